@@ -1,0 +1,37 @@
+"""mpadrc: a workbench for MIMO Modified-Plant ADRC (Gouvêa et al., Sensors 2023).
+
+The public names are loaded lazily so that ``import mpadrc`` stays cheap (the
+numba kernels compile, or load from cache, only when first used).
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+__version__ = "0.1.0"
+
+# public name -> module that defines it
+_LAZY: dict[str, str] = {
+    "WingParams": "mpadrc.params",
+    "AeroParams": "mpadrc.params",
+    "parameter_sets": "mpadrc.params",
+    "get_parameter_set": "mpadrc.params",
+    "WingModel": "mpadrc.plants.wing",
+    "GenericPlant": "mpadrc.plants.generic",
+}
+
+__all__ = ["__version__", *_LAZY]
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'mpadrc' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

@@ -1,0 +1,67 @@
+"""The ``mpadrc`` command line: thin subcommands over the library.
+
+Every subcommand lives in its own module of this package and exposes
+``add_parser(subparsers)`` and ``run(args) -> int``.  Bad input never shows a
+traceback: :class:`ValueError` (and file errors) raised by the library at its
+boundary become one line on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+__all__ = ["main", "CliError", "OneLineParser"]
+
+# Subcommand modules, in the order ``mpadrc --help`` lists them.
+COMMANDS: tuple[str, ...] = ("model",)
+
+
+class CliError(Exception):
+    """A user error detected by the CLI itself (exit code 2)."""
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line and exit code 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> OneLineParser:
+    from mpadrc import __version__
+
+    parser = OneLineParser(
+        prog="mpadrc",
+        description="MIMO Modified-Plant ADRC workbench (ornithopter wing).",
+    )
+    parser.add_argument("--version", action="version", version=f"mpadrc {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
+    for name in COMMANDS:
+        module = importlib.import_module(f"mpadrc.cli.{name}")
+        p = module.add_parser(sub)
+        p.set_defaults(_run=module.run)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if getattr(args, "_run", None) is None:
+        parser.print_help(sys.stderr)
+        return 2
+    try:
+        return int(args._run(args) or 0)
+    except (ValueError, CliError, OSError) as exc:
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        print(f"mpadrc {args.command}: error: {msg}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"mpadrc {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
