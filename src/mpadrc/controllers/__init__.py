@@ -1,0 +1,44 @@
+"""Controllers, each defined once as a linear realization (docs/architecture.md).
+
+* :func:`mp_adrc` — MIMO Modified-Plant ADRC, Eq. (25)-(43) / (64)-(75).
+* :func:`ladrc` — standard MIMO linear ADRC with nominal B, Eq. (11)-(15).
+* :func:`augmented_pd` — augmented PD with computed torque, Eq. (76)-(77).
+* :class:`Actuator` — saturation; :data:`ANTI_WINDUP_RULES`.
+"""
+
+from mpadrc.controllers.actuator import ANTI_WINDUP_RULES, Actuator
+from mpadrc.controllers.ladrc import LADRCGains, ladrc
+from mpadrc.controllers.mp_adrc import (
+    MPADRCGains,
+    eso_gains,
+    expanded_observer_polynomial,
+    mp_adrc,
+    observer_matrix,
+)
+from mpadrc.controllers.pd import PDGains, augmented_pd
+from mpadrc.controllers.realization import (
+    INPUT_BLOCKS,
+    DiscreteController,
+    LinearController,
+    SampledESOWarning,
+    as_gain_matrix,
+)
+
+__all__ = [
+    "ANTI_WINDUP_RULES",
+    "Actuator",
+    "DiscreteController",
+    "INPUT_BLOCKS",
+    "LADRCGains",
+    "LinearController",
+    "MPADRCGains",
+    "PDGains",
+    "SampledESOWarning",
+    "as_gain_matrix",
+    "augmented_pd",
+    "eso_gains",
+    "expanded_observer_polynomial",
+    "ladrc",
+    "mp_adrc",
+    "observer_matrix",
+]

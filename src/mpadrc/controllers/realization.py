@@ -1,0 +1,269 @@
+"""The one linear realization every controller is defined by.
+
+Each controller of the paper is linear time-invariant once its reference
+feed-forward and the actuator limit are set aside (docs/architecture.md).  It
+is therefore defined once, as continuous matrices ``(A, B, C, D)`` with named
+signals, and both the linear analysis (:mod:`mpadrc.linear`) and the
+simulation engine (:mod:`mpadrc.sim`) read that same object.
+
+Input layout (blocks of ``n``, identical for every controller)::
+
+    y, r, r_dot, r_ddot, u_applied
+
+Outputs: the first ``n`` rows are the commanded torque ``u``; further rows are
+recorded signals (observer estimates...), named in ``output_names``.  ``D``
+has zero columns for ``u_applied``, so closing ``u_applied = sat(u)`` never
+creates an algebraic loop.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+from typing import Any
+
+import control
+import numpy as np
+import scipy.linalg
+
+__all__ = [
+    "INPUT_BLOCKS",
+    "LinearController",
+    "DiscreteController",
+    "SampledESOWarning",
+    "as_gain_matrix",
+    "frozen_array",
+]
+
+INPUT_BLOCKS: tuple[str, ...] = ("y", "r", "r_dot", "r_ddot", "u_applied")
+
+
+class SampledESOWarning(UserWarning):
+    """The sample period is too long for the observer bandwidth."""
+
+
+def frozen_array(value: Any, dtype: type = float) -> np.ndarray:
+    """A read-only copy of ``value`` as a numpy array."""
+    arr = np.array(value, dtype=dtype, copy=True)
+    arr.setflags(write=False)
+    return arr
+
+
+def as_gain_matrix(value: Any, n: int, name: str) -> np.ndarray:
+    """Interpret a gain given as a scalar (times I), a length-n list (diagonal) or an n x n matrix.
+
+    Raises
+    ------
+    ValueError
+        If the value is not finite or has the wrong shape.
+    """
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, a list of {n} numbers or an {n}x{n} matrix") from None
+    if arr.ndim == 0:
+        mat = float(arr) * np.eye(n)
+    elif arr.ndim == 1:
+        if arr.shape[0] != n:
+            raise ValueError(f"{name} as a list must have {n} entries (diagonal), got {arr.shape[0]}")
+        mat = np.diag(arr)
+    elif arr.ndim == 2:
+        if arr.shape != (n, n):
+            raise ValueError(f"{name} as a matrix must be {n}x{n}, got {arr.shape[0]}x{arr.shape[1]}")
+        mat = arr.copy()
+    else:
+        raise ValueError(f"{name} must be a number, a list or a matrix, got a {arr.ndim}-d array")
+    if not np.all(np.isfinite(mat)):
+        raise ValueError(f"{name} must be finite")
+    return frozen_array(mat)
+
+
+def check_positive(value: Any, name: str) -> float:
+    """``value`` as a float, or ValueError if it is not finite and > 0."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(x) or x <= 0.0:
+        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
+    return x
+
+
+@dataclass(frozen=True, eq=False)
+class LinearController:
+    """A controller as one continuous LTI realization with named signals.
+
+    Attributes
+    ----------
+    name : str
+        ``"mp-adrc"``, ``"ladrc"`` or ``"pd"``.
+    n : int
+        Number of axes (plant inputs = outputs).
+    A, B, C, D : ndarray
+        Continuous realization; ``B`` and ``D`` have ``5 n`` columns in the
+        order of :data:`INPUT_BLOCKS`.
+    state_names, output_names : tuple of str
+    state_scale : ndarray
+        ``x_physical = state_scale * x`` elementwise: the realization's
+        states are scaled (ESO state k by omega0^(k-1)) for conditioning.
+    feedforward : str or None
+        ``"computed-torque"`` when the controller adds the model-based
+        feed-forward of Eq. (76) (evaluated by whoever closes the loop).
+    clamp_states : tuple of int
+        States clamped to +/- tau_max by the anti-windup rule (empty for
+        none).
+    design : object
+        The frozen gains the realization was built from.
+    """
+
+    name: str
+    n: int
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    state_names: tuple[str, ...]
+    output_names: tuple[str, ...]
+    state_scale: np.ndarray
+    feedforward: str | None = None
+    clamp_states: tuple[int, ...] = ()
+    design: Any = None
+    notes: str = field(default="")
+
+    def __post_init__(self) -> None:
+        ns, n = self.A.shape[0], self.n
+        if self.A.shape != (ns, ns):
+            raise ValueError("A must be square")
+        if self.B.shape != (ns, 5 * n):
+            raise ValueError(f"B must be {ns}x{5 * n}, got {self.B.shape}")
+        no = self.C.shape[0]
+        if self.C.shape != (no, ns) or self.D.shape != (no, 5 * n):
+            raise ValueError("C/D shapes do not match A/B")
+        if len(self.state_names) != ns or len(self.output_names) != no:
+            raise ValueError("signal names do not match the realization")
+        if np.any(self.D[:n, 4 * n :] != 0.0):
+            raise ValueError("D must not feed u_applied through to u (algebraic loop)")
+        for name in ("A", "B", "C", "D", "state_scale"):
+            getattr(self, name).setflags(write=False)
+
+    # ----------------------------------------------------------------- names
+    @property
+    def n_states(self) -> int:
+        return self.A.shape[0]
+
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        return tuple(f"{blk}[{i}]" for blk in INPUT_BLOCKS for i in range(self.n))
+
+    def input_slice(self, block: str) -> slice:
+        """Columns of ``B``/``D`` belonging to one input block (``"y"``, ``"r"``...)."""
+        if block not in INPUT_BLOCKS:
+            raise ValueError(f"unknown input block {block!r}; valid: {INPUT_BLOCKS}")
+        k = INPUT_BLOCKS.index(block)
+        return slice(k * self.n, (k + 1) * self.n)
+
+    def output_index(self, name: str) -> int:
+        try:
+            return self.output_names.index(name)
+        except ValueError:
+            raise ValueError(f"unknown output {name!r}; valid: {self.output_names}") from None
+
+    # ------------------------------------------------------------ conversions
+    def ss(self, *, physical: bool = False) -> control.StateSpace:
+        """The realization as a named python-control ``StateSpace``.
+
+        ``physical=True`` undoes the state scaling (same transfer, worse
+        conditioning); use it only to compare against unscaled forms.
+        """
+        A, B, C = self.A, self.B, self.C
+        if physical:
+            s = self.state_scale
+            A = (s[:, None] * A) / s[None, :]
+            B = s[:, None] * B
+            C = C / s[None, :]
+        return control.ss(
+            A, B, C, self.D,
+            inputs=list(self.input_names),
+            outputs=list(self.output_names),
+            states=list(self.state_names),
+            name=self.name,
+        )
+
+    def physical_states(self, x: np.ndarray) -> np.ndarray:
+        """Convert realization states (last axis) to physical units."""
+        return np.asarray(x) * self.state_scale
+
+    def discretize(self, Ts: float, method: str = "zoh", *, warn: bool = True) -> DiscreteController:
+        """Sample the controller at period ``Ts``.
+
+        ``method="zoh"``: exact zero-order-hold discretization, the inputs
+        held constant over each period (matrix exponential of the augmented
+        matrix ``[[A, B], [0, 0]] Ts``).  ``method="euler"``: forward Euler,
+        ``Ad = I + Ts A``, ``Bd = Ts B``, kept so users can see the
+        difference.  Emits :class:`SampledESOWarning` with the numbers when
+        the fastest controller mode makes the sampled observer inaccurate
+        (``|lambda| Ts > 0.1`` for ZOH; ``> 1`` for Euler, whose triple
+        observer pole leaves the unit disc at ``omega0 Ts = 2``).
+        """
+        Ts = check_positive(Ts, "Ts")
+        if method not in ("zoh", "euler"):
+            raise ValueError(f"method must be 'zoh' or 'euler', got {method!r}")
+        ns, nu = self.B.shape
+        if method == "zoh":
+            blk = np.zeros((ns + nu, ns + nu))
+            blk[:ns, :ns] = self.A * Ts
+            blk[:ns, ns:] = self.B * Ts
+            E = scipy.linalg.expm(blk)
+            Ad, Bd = E[:ns, :ns], E[:ns, ns:]
+        else:
+            Ad = np.eye(ns) + Ts * self.A
+            Bd = Ts * self.B
+        fastest = float(np.max(np.abs(np.linalg.eigvals(self.A)))) if ns else 0.0
+        limit = 0.1 if method == "zoh" else 1.0
+        if warn and fastest * Ts > limit:
+            warnings.warn(
+                f"{self.name}: fastest controller mode |lambda| = {fastest:.4g} rad/s with "
+                f"Ts = {Ts:.4g} s gives |lambda| Ts = {fastest * Ts:.3g} > {limit} "
+                f"({method}); the sampled observer is inaccurate",
+                SampledESOWarning,
+                stacklevel=2,
+            )
+        return DiscreteController(
+            continuous=self,
+            Ts=Ts,
+            method=method,
+            Ad=frozen_array(Ad),
+            Bd=frozen_array(Bd),
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class DiscreteController:
+    """A :class:`LinearController` sampled at period ``Ts``.
+
+    ``x[k+1] = Ad x[k] + Bd w[k]``, ``v[k] = C x[k] + D w[k]`` with ``w``
+    the input vector of :data:`INPUT_BLOCKS` held over the period.
+    """
+
+    continuous: LinearController
+    Ts: float
+    method: str
+    Ad: np.ndarray
+    Bd: np.ndarray
+
+    @property
+    def C(self) -> np.ndarray:
+        return self.continuous.C
+
+    @property
+    def D(self) -> np.ndarray:
+        return self.continuous.D
+
+    def ss(self) -> control.StateSpace:
+        c = self.continuous
+        return control.ss(
+            self.Ad, self.Bd, c.C, c.D, self.Ts,
+            inputs=list(c.input_names), outputs=list(c.output_names),
+            states=list(c.state_names), name=f"{c.name}-d",
+        )
