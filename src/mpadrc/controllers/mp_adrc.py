@@ -169,7 +169,6 @@ def mp_adrc(
     a1, a0, w0 = g.alpha1, g.alpha0, g.omega0
     L1, L2, L3 = eso_gains(g.p, w0)
     I = np.eye(n)
-    Z0 = np.zeros((n, n))
     b0 = np.asarray(g.beta0)
 
     # Physical coordinates first: x = [w1, w2, z1, xi, z3, tau], inputs
