@@ -1,0 +1,1 @@
+"""Simulation: reference, wind and noise signals, and (later) the compiled engine."""
