@@ -1,0 +1,176 @@
+"""Boundary validation and trustworthy eigenvalues shared by :mod:`mpadrc.linear`.
+
+Every public function of the package validates its arguments here, so the
+messages (which name the argument and the rule) are the same everywhere
+(docs/architecture.md, DESIGN.md habit 7).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+
+__all__ = [
+    "as_matrix",
+    "as_input_matrix",
+    "as_beta0",
+    "positive",
+    "nonnegative",
+    "frozen",
+    "EigenCheck",
+    "checked_eigvals",
+    "complex_pairs",
+]
+
+#: B is called singular when its condition number exceeds this.
+COND_LIMIT = 1e12
+
+
+def frozen(value: Any, dtype: type = float) -> np.ndarray:
+    """A read-only copy of ``value``."""
+    arr = np.array(value, dtype=dtype, copy=True)
+    arr.setflags(write=False)
+    return arr
+
+
+def positive(value: Any, name: str) -> float:
+    """``value`` as a float, or ValueError unless it is finite and > 0."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(x) or x <= 0.0:
+        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
+    return x
+
+
+def nonnegative(value: Any, name: str) -> float:
+    """``value`` as a float, or ValueError unless it is finite and >= 0."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(x) or x < 0.0:
+        raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
+    return x
+
+
+def as_matrix(value: Any, name: str, n: int | None = None) -> np.ndarray:
+    """A finite square float matrix (n x n when ``n`` is given)."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a square matrix of numbers") from None
+    if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
+        raise ValueError(f"{name} must be a non-empty square matrix, got shape {arr.shape}")
+    if n is not None and arr.shape[0] != n:
+        raise ValueError(f"{name} must be {n}x{n} (the size of B), got {arr.shape[0]}x{arr.shape[1]}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite")
+    return frozen(arr)
+
+
+def as_input_matrix(value: Any, name: str = "B") -> np.ndarray:
+    """The plant input matrix B of Eq. (21): square, finite and nonsingular (Assumption 3)."""
+    B = as_matrix(value, name)
+    cond = np.linalg.cond(B)
+    if not np.isfinite(cond) or cond > COND_LIMIT:
+        raise ValueError(f"{name} must be nonsingular (Assumption 3); condition number {cond:.3g}")
+    return B
+
+
+def as_beta0(value: Any, n: int, name: str = "beta0") -> np.ndarray:
+    """beta0 of Eq. (27): a scalar (times I), a length-n list (diagonal) or an n x n matrix."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, a list of {n} numbers or an {n}x{n} matrix") from None
+    if arr.ndim == 0:
+        mat = float(arr) * np.eye(n)
+    elif arr.ndim == 1:
+        if arr.shape[0] != n:
+            raise ValueError(f"{name} as a list must have {n} entries (the diagonal), got {arr.shape[0]}")
+        mat = np.diag(arr)
+    elif arr.ndim == 2:
+        if arr.shape != (n, n):
+            raise ValueError(f"{name} as a matrix must be {n}x{n}, got {arr.shape[0]}x{arr.shape[1]}")
+        mat = arr
+    else:
+        raise ValueError(f"{name} must be a number, a list or a matrix, got a {arr.ndim}-d array")
+    if not np.all(np.isfinite(mat)):
+        raise ValueError(f"{name} must be finite")
+    return frozen(mat)
+
+
+@dataclass(frozen=True, eq=False)
+class EigenCheck:
+    """Eigenvalues with the figures that say whether to trust them.
+
+    Attributes
+    ----------
+    values : ndarray of complex
+        Eigenvalues, sorted by decreasing real part.
+    condition : ndarray
+        Eigenvalue condition numbers ``1/|y^H x|`` (unit left/right
+        eigenvectors) of the balanced matrix; ``inf`` for a defective
+        eigenvalue (a triple ESO root is nearly so: expect ~1e4-1e6 there).
+    error_bound : ndarray
+        First-order error estimate ``eps * ||A_bal||_2 * condition`` (rad/s).
+    residual : float
+        ``max ||A v - lambda v|| / (||A|| ||v||)`` on the original matrix.
+    """
+
+    values: np.ndarray
+    condition: np.ndarray
+    error_bound: np.ndarray
+    residual: float
+
+    @property
+    def max_real_part(self) -> float:
+        return float(np.max(self.values.real))
+
+    @property
+    def max_real_part_error(self) -> float:
+        """Error bound of the eigenvalue with the largest real part."""
+        return float(self.error_bound[0])
+
+
+def checked_eigvals(A: np.ndarray) -> EigenCheck:
+    """Eigenvalues of ``A`` after balancing, with condition numbers and a residual.
+
+    The matrix is balanced (``scipy.linalg.matrix_balance``, a diagonal
+    similarity) before the QR algorithm; the condition numbers come from the
+    left and right eigenvectors of the balanced matrix.
+    """
+    A = np.asarray(A, dtype=float)
+    if A.size == 0:
+        empty = frozen(np.zeros(0, dtype=complex), complex)
+        return EigenCheck(empty, frozen(np.zeros(0)), frozen(np.zeros(0)), 0.0)
+    Ab, T = scipy.linalg.matrix_balance(A, permute=False)
+    w, vl, vr = scipy.linalg.eig(Ab, left=True, right=True)
+    vl = vl / np.linalg.norm(vl, axis=0)
+    vr = vr / np.linalg.norm(vr, axis=0)
+    dots = np.abs(np.sum(vl.conj() * vr, axis=0))
+    with np.errstate(divide="ignore"):
+        cond = np.where(dots > 0, 1.0 / dots, np.inf)
+    nrm = np.linalg.norm(Ab, 2)
+    err = np.finfo(float).eps * nrm * cond
+    # residual on the original matrix: v = T vr
+    v = T @ vr
+    res = np.linalg.norm(A @ v - v * w[None, :], axis=0) / (np.linalg.norm(A, 2) * np.linalg.norm(v, axis=0))
+    order = np.lexsort((w.imag, -w.real))
+    return EigenCheck(
+        values=frozen(w[order], complex),
+        condition=frozen(cond[order]),
+        error_bound=frozen(err[order]),
+        residual=float(np.max(res)) if res.size else 0.0,
+    )
+
+
+def complex_pairs(values: np.ndarray) -> list[list[float]]:
+    """Complex numbers as ``[re, im]`` lists (the JSON convention of the CLI)."""
+    return [[float(z.real), float(z.imag)] for z in np.asarray(values, dtype=complex).ravel()]

@@ -1,0 +1,184 @@
+"""Gershgorin discs of c0 B beta0 and a diagonal beta0 that clears the imaginary axis.
+
+Theorem 1 asks for the eigenvalues of the factor ``(sI + c0 B beta0)`` of
+Eq. (57) in the LHP, i.e. ``-c0 B beta0`` Hurwitz, i.e. every eigenvalue of
+``c0 B beta0`` in the open *right* half-plane (the extracted text says
+"eigenvalues of c0 B beta0 on the LHP"; with the minus signs restored it is
+the factor's roots that are meant).  The paper appeals to Assumption 3
+(B nonsingular, diagonally dominant, known diagonal signs) and the Gershgorin
+circle theorem: if every disc of one family (rows, or columns) of
+``M = c0 B beta0`` lies in the open RHP, so do all eigenvalues.
+
+:func:`diagonal_beta0` picks ``beta0 = diag(d)`` with ``sign(d_i) = sign(B_ii)``
+such that the discs clear the axis by a margin:
+
+* column discs of ``c0 B D``: centre ``c0 B_jj d_j``, radius
+  ``c0 |d_j| sum_{i != j} |B_ij|``: a closed form,
+  ``|d_j| = margin / (c0 (|B_jj| - sum_{i != j} |B_ij|))``, feasible iff B is
+  column diagonally dominant;
+* row discs: centre ``c0 B_ii d_i``, radius ``c0 sum_{j != i} |B_ij| |d_j|``:
+  coupled, so a linear programme in ``x = |d|`` (minimise ``sum x`` subject to
+  ``|B_ii| x_i - sum_{j != i} |B_ij| x_j >= margin/c0``), feasible iff the
+  comparison matrix of B is a nonsingular M-matrix (B generalized diagonally
+  dominant).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.optimize
+
+from mpadrc.linear._checks import as_beta0, as_input_matrix, as_matrix, frozen, positive
+
+__all__ = ["GershgorinResult", "gershgorin", "gershgorin_c0Bbeta0", "Beta0Design", "diagonal_beta0"]
+
+
+@dataclass(frozen=True, eq=False)
+class GershgorinResult:
+    """Gershgorin discs of a square matrix M by rows and by columns, with its eigenvalues.
+
+    ``row_margin = min_i (Re c_i - r_i)`` is how far the row discs clear the
+    imaginary axis into the RHP (negative: some disc reaches the LHP);
+    likewise ``col_margin``.
+    """
+
+    matrix: np.ndarray
+    row_centers: np.ndarray
+    row_radii: np.ndarray
+    col_centers: np.ndarray
+    col_radii: np.ndarray
+    eigenvalues: np.ndarray
+
+    @property
+    def row_margin(self) -> float:
+        return float(np.min(self.row_centers.real - self.row_radii))
+
+    @property
+    def col_margin(self) -> float:
+        return float(np.min(self.col_centers.real - self.col_radii))
+
+    @property
+    def rows_in_open_rhp(self) -> bool:
+        return self.row_margin > 0.0
+
+    @property
+    def cols_in_open_rhp(self) -> bool:
+        return self.col_margin > 0.0
+
+    @property
+    def in_open_rhp(self) -> bool:
+        """Every disc of at least one family lies in the open RHP (so does every eigenvalue)."""
+        return self.rows_in_open_rhp or self.cols_in_open_rhp
+
+    @property
+    def eigenvalues_in_open_rhp(self) -> bool:
+        return bool(np.all(self.eigenvalues.real > 0.0))
+
+    def contains(self, z: complex, family: str = "rows", rtol: float = 1e-9) -> bool:
+        """Whether ``z`` lies in the union of the discs of ``family`` (with a relative tolerance)."""
+        if family == "rows":
+            c, r = self.row_centers, self.row_radii
+        elif family == "columns":
+            c, r = self.col_centers, self.col_radii
+        else:
+            raise ValueError(f"family must be 'rows' or 'columns', got {family!r}")
+        tol = rtol * (np.max(np.abs(c)) + np.max(r) + 1e-300)
+        return bool(np.any(np.abs(z - c) <= r + tol))
+
+
+def gershgorin(M) -> GershgorinResult:
+    """Gershgorin discs of ``M`` (real square) by rows and columns, and its eigenvalues."""
+    Mm = as_matrix(M, "M")
+    d = np.diag(Mm).astype(complex)
+    absM = np.abs(Mm)
+    off = absM - np.diag(np.diag(absM))
+    return GershgorinResult(
+        matrix=Mm,
+        row_centers=frozen(d, complex),
+        row_radii=frozen(off.sum(axis=1)),
+        col_centers=frozen(d, complex),
+        col_radii=frozen(off.sum(axis=0)),
+        eigenvalues=frozen(np.linalg.eigvals(Mm), complex),
+    )
+
+
+def gershgorin_c0Bbeta0(B, beta0, c0: float = 1.0) -> GershgorinResult:
+    """Gershgorin discs of ``c0 B beta0`` (the matrix of Theorem 1 and Eq. 57)."""
+    Bm = as_input_matrix(B)
+    b0 = as_beta0(beta0, Bm.shape[0])
+    return gershgorin(positive(c0, "c0") * Bm @ b0)
+
+
+@dataclass(frozen=True, eq=False)
+class Beta0Design:
+    """Result of :func:`diagonal_beta0`.
+
+    ``feasible`` False means no diagonal beta0 with the signs of diag(B)
+    makes that disc family clear the axis, and ``reason`` says why;
+    ``beta0`` is then None.
+    """
+
+    feasible: bool
+    family: str
+    margin: float
+    c0: float
+    beta0: np.ndarray | None
+    achieved_margin: float | None
+    reason: str
+
+
+def diagonal_beta0(B, margin: float, *, c0: float = 1.0, family: str = "rows") -> Beta0Design:
+    """Pick ``beta0 = diag(d)``, ``sign(d_i) = sign(B_ii)`` (Assumption 3), so the discs of
+    ``c0 B beta0`` clear the imaginary axis by ``margin`` (rad/s), with the smallest gains.
+
+    Parameters
+    ----------
+    B : (n, n)
+        Plant input matrix (nonsingular).
+    margin : float
+        Required ``min_i (centre_i - radius_i)``, > 0.
+    c0 : float
+        ESO gain of Eq. (49).
+    family : {"rows", "columns"}
+        Disc family; rows use an LP (``scipy.optimize.linprog``), columns a
+        closed form.
+    """
+    Bm = as_input_matrix(B)
+    margin = positive(margin, "margin")
+    c0 = positive(c0, "c0")
+    if family not in ("rows", "columns"):
+        raise ValueError(f"family must be 'rows' or 'columns', got {family!r}")
+    n = Bm.shape[0]
+    diag = np.diag(Bm)
+    if np.any(diag == 0.0):
+        return Beta0Design(False, family, margin, c0, None, None,
+                           "B has a zero diagonal entry: its sign is undefined (Assumption 3)")
+    absB = np.abs(Bm)
+    off = absB - np.diag(np.abs(diag))
+    target = margin / c0
+    if family == "columns":
+        slack = np.abs(diag) - off.sum(axis=0)
+        bad = np.nonzero(slack <= 0.0)[0]
+        if bad.size:
+            return Beta0Design(False, family, margin, c0, None, None,
+                               f"B is not column diagonally dominant in column(s) {bad.tolist()}: "
+                               "no diagonal beta0 moves those column discs off the axis")
+        x = target / slack
+    else:
+        # |B_ii| x_i - sum_{j!=i} |B_ij| x_j >= target  <=>  -(comparison matrix) x <= -target
+        comp = np.diag(np.abs(diag)) - off
+        res = scipy.optimize.linprog(
+            c=np.ones(n), A_ub=-comp, b_ub=-target * np.ones(n), bounds=[(0, None)] * n, method="highs",
+        )
+        if res.status != 0:
+            return Beta0Design(False, family, margin, c0, None, None,
+                               "no positive x with |B_ii| x_i > sum_j |B_ij| x_j: B is not generalized "
+                               f"diagonally dominant by rows (linprog: {res.message})")
+        x = np.asarray(res.x)
+    beta0 = np.diag(np.sign(diag) * x)
+    g = gershgorin(c0 * Bm @ beta0)
+    achieved = g.row_margin if family == "rows" else g.col_margin
+    return Beta0Design(True, family, margin, c0, frozen(beta0), float(achieved), "")
+

@@ -1,0 +1,171 @@
+"""The sampled-data loop: exactly discretized plant, ZOH-discretized controller, sampling at k Ts.
+
+At the instants ``t_k = k Ts`` the controller reads ``y[k] = X(t_k)``, steps
+its ZOH discretization (:meth:`LinearController.discretize`, inputs held over
+the period) and outputs ``u[k]``, which a zero-order hold applies to the
+plant over ``[t_k, t_k+1)``; the applied torque fed back to the controller is
+that same held ``u[k]`` (no saturation).  The plant of Eq. (21) is
+discretized exactly for a held torque: ``Phi = e^(Ap Ts)``,
+``Gamma = int_0^Ts e^(Ap t) dt Bp`` (matrix exponential of the augmented
+matrix).  Closed loop, states ``[x_p, x_c]``::
+
+    x_p[k+1] = (Phi + Gamma Du_y Cp) x_p[k] + Gamma Cu x_c[k]
+    x_c[k+1] = (Bd_y + Bd_ua Du_y) Cp x_p[k] + (Ad + Bd_ua Cu) x_c[k]
+
+Stability: spectral radius < 1.  :func:`max_stable_Ts` does not assume the
+stable set of Ts is an interval: it scans a logarithmic grid, bisects every
+stable/unstable transition, and reports them all; ``Ts_max`` is the first
+loss of stability from small Ts.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from mpadrc.controllers import LinearController, SampledESOWarning
+from mpadrc.linear._checks import frozen, positive
+from mpadrc.linear.closed_loop import PlantMatrices, _plant_blocks
+
+__all__ = ["SampledLoop", "sampled_loop", "SampledLimit", "max_stable_Ts"]
+
+
+@dataclass(frozen=True, eq=False)
+class SampledLoop:
+    """The sampled-data closed loop at period ``Ts``."""
+
+    Ts: float
+    A: np.ndarray
+    eigenvalues: np.ndarray
+    spectral_radius: float
+
+    @property
+    def stable(self) -> bool:
+        return bool(self.spectral_radius < 1.0)
+
+
+def _discrete_matrix(plant: PlantMatrices, ctrl: LinearController, Ts: float) -> np.ndarray:
+    n = plant.n
+    Ap, Bp, _, Cp = _plant_blocks(plant)
+    ns = Ap.shape[0]
+    M = np.zeros((ns + n, ns + n))
+    M[:ns, :ns] = Ap * Ts
+    M[:ns, ns:] = Bp * Ts
+    E = scipy.linalg.expm(M)
+    Phi, Gam = E[:ns, :ns], E[:ns, ns:]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SampledESOWarning)
+        d = ctrl.discretize(Ts, "zoh", warn=False)
+    Y, UA = ctrl.input_slice("y"), ctrl.input_slice("u_applied")
+    Cu = ctrl.C[:n]
+    Du_y = ctrl.D[:n, Y]
+    Bd_y, Bd_ua = d.Bd[:, Y], d.Bd[:, UA]
+    return np.block([
+        [Phi + Gam @ Du_y @ Cp, Gam @ Cu],
+        [(Bd_y + Bd_ua @ Du_y) @ Cp, d.Ad + Bd_ua @ Cu],
+    ])
+
+
+def sampled_loop(plant: PlantMatrices, ctrl: LinearController, Ts: float) -> SampledLoop:
+    """The sampled-data loop at ``Ts`` (s) and its spectral radius.
+
+    Examples
+    --------
+    >>> from mpadrc.controllers import mp_adrc
+    >>> from mpadrc.linear.closed_loop import plant_matrices
+    >>> sampled_loop(plant_matrices([[1000.0]]), mp_adrc(80.0, 3e4, 1.0, n=1), 1e-6).stable
+    True
+    """
+    Ts = positive(Ts, "Ts")
+    if ctrl.n != plant.n:
+        raise ValueError(f"ctrl has {ctrl.n} axes but the plant has {plant.n}")
+    A = _discrete_matrix(plant, ctrl, Ts)
+    ev = np.linalg.eigvals(A)
+    return SampledLoop(Ts=Ts, A=frozen(A), eigenvalues=frozen(ev, complex),
+                       spectral_radius=float(np.max(np.abs(ev))))
+
+
+@dataclass(frozen=True, eq=False)
+class SampledLimit:
+    """Where the sampled loop is stable in Ts, on ``[Ts_lo, Ts_hi]``.
+
+    Attributes
+    ----------
+    Ts_max : float or None
+        The first loss of stability from small Ts (the supremum of T with
+        the loop stable on the whole grid below T), bisected to ``rtol``;
+        None if the loop is unstable already at ``Ts_lo``; ``Ts_hi`` if it
+        never loses stability on the range.
+    transitions : tuple of (float, bool)
+        Every bisected transition ``(Ts, stable_above)``.
+    stable_intervals : tuple of (float, float)
+        Maximal stable intervals found (to grid resolution then bisected).
+    grid, radius : ndarray
+        The scan and its spectral radii.
+    """
+
+    Ts_lo: float
+    Ts_hi: float
+    Ts_max: float | None
+    transitions: tuple[tuple[float, bool], ...]
+    stable_intervals: tuple[tuple[float, float], ...]
+    grid: np.ndarray
+    radius: np.ndarray
+
+
+def max_stable_Ts(
+    plant: PlantMatrices,
+    ctrl: LinearController,
+    *,
+    Ts_lo: float = 1e-8,
+    Ts_hi: float = 1e-2,
+    n_grid: int = 121,
+    rtol: float = 1e-6,
+) -> SampledLimit:
+    """Scan ``Ts`` on a log grid over ``[Ts_lo, Ts_hi]`` and bisect every stability transition."""
+    lo, hi = positive(Ts_lo, "Ts_lo"), positive(Ts_hi, "Ts_hi")
+    if hi <= lo:
+        raise ValueError(f"Ts_hi must exceed Ts_lo, got {Ts_lo!r}, {Ts_hi!r}")
+    if int(n_grid) < 2:
+        raise ValueError(f"n_grid must be >= 2, got {n_grid!r}")
+    rtol = positive(rtol, "rtol")
+    grid = np.geomspace(lo, hi, int(n_grid))
+
+    def rho(T: float) -> float:
+        return float(np.max(np.abs(np.linalg.eigvals(_discrete_matrix(plant, ctrl, T)))))
+
+    radius = np.array([rho(T) for T in grid])
+    stable = radius < 1.0
+    transitions: list[tuple[float, bool]] = []
+    for k in range(len(grid) - 1):
+        if stable[k] != stable[k + 1]:
+            a, b = grid[k], grid[k + 1]
+            sa = stable[k]
+            while b / a - 1.0 > rtol:
+                m = np.sqrt(a * b)
+                if (rho(m) < 1.0) == sa:
+                    a = m
+                else:
+                    b = m
+            transitions.append((float(np.sqrt(a * b)), bool(not sa)))
+    intervals: list[tuple[float, float]] = []
+    start = lo if stable[0] else None
+    for T, up in transitions:
+        if up:
+            start = T
+        elif start is not None:
+            intervals.append((start, T))
+            start = None
+    if start is not None:
+        intervals.append((start, hi))
+    if not stable[0]:
+        Ts_max = None
+    else:
+        Ts_max = next((T for T, up in transitions if not up), hi)
+    return SampledLimit(
+        Ts_lo=lo, Ts_hi=hi, Ts_max=Ts_max, transitions=tuple(transitions),
+        stable_intervals=tuple(intervals), grid=frozen(grid), radius=frozen(radius),
+    )
