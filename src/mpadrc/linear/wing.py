@@ -1,0 +1,260 @@
+"""Theorem 1 and exact stability over sets of wing operating points: envelope, trajectory, parameter box.
+
+The wing of Eq. (1)-(3) (:class:`mpadrc.plants.wing.WingModel`) is put into
+the class of Eq. (21) locally: at an operating point ``(q, qd)`` with the
+torque ``tau0`` that holds it (``qdd = 0``; along a trajectory, the computed
+torque that produces the reference acceleration), the wing model's
+``linearization`` gives ``A1 = -d qdd/d qd``, ``A0 = -d qdd/d q`` and
+``B(q) = M(q)^-1``.  At ``qd = 0`` in still air the aerodynamic torque
+vanishes, so ``A1 = 0`` there and ``A0 = M^-1 dN/dq``.
+
+Each sweep stacks the local ``(A1, A0, B)`` and evaluates every Theorem 1
+condition and the exact MP-ADRC poles in one batch
+(:func:`mpadrc.linear.batch.theorem1_batch`), then reports the worst case of
+each (its signed margin, see :class:`~mpadrc.linear.batch.BatchResult`) and
+where it is attained.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mpadrc.linear._checks import frozen, positive
+from mpadrc.linear.batch import CONDITION_IDS, BatchResult, theorem1_batch
+from mpadrc.linear.theorem import DEFAULT_KAPPA
+
+__all__ = [
+    "WING_SETS",
+    "wing_model",
+    "hold_torque",
+    "wing_linearization",
+    "WorstCase",
+    "WingSweep",
+    "linearize_points",
+    "sweep_points",
+    "sweep_envelope",
+    "sweep_trajectory",
+    "sweep_parameter_box",
+]
+
+#: CLI names of the wing parameter sets (paper Table 1).
+WING_SETS: dict[str, str] = {"sim1": "gouvea2023-sim1", "sim2": "gouvea2023-sim2"}
+
+
+def wing_model(name: str, variant: str = "derived"):
+    """The :class:`WingModel` of ``"sim1"``/``"sim2"`` (or a full set name)."""
+    from mpadrc.plants.wing import WingModel
+
+    return WingModel.from_set(WING_SETS.get(name, name), variant=variant)
+
+
+def hold_torque(wing, q, qd=(0.0, 0.0, 0.0), qdd=(0.0, 0.0, 0.0), wind=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """``tau0 = M(q) (qdd - qdd_free)``: the torque giving acceleration ``qdd`` at ``(q, qd)``.
+
+    ``qdd_free`` is the acceleration with zero torque; the dynamics are
+    affine in the torque (Eq. 3), so this is exact.
+    """
+    q = np.asarray(q, dtype=float)
+    free = wing.acceleration(q, qd, np.zeros(3), wind)
+    return wing.inertia(q) @ (np.asarray(qdd, dtype=float) - free)
+
+
+def wing_linearization(wing, q, qd=(0.0, 0.0, 0.0), qdd=(0.0, 0.0, 0.0), wind=(0.0, 0.0, 0.0)):
+    """The wing's local Eq. (21) model at ``(q, qd)`` with the torque that gives ``qdd`` (default hold)."""
+    tau0 = hold_torque(wing, q, qd, qdd, wind)
+    return wing.linearization(q, qd, tau0, wind)
+
+
+@dataclass(frozen=True)
+class WorstCase:
+    """The worst value of one quantity over a set and where it is attained."""
+
+    id: str
+    margin: float
+    index: int
+    point: tuple[float, ...]
+    holds_everywhere: bool
+
+
+@dataclass(frozen=True, eq=False)
+class WingSweep:
+    """Theorem 1 and exact stability over a set of operating points (or parameter sets).
+
+    Attributes
+    ----------
+    points : ndarray (N, k)
+        The set (``q`` for the envelope, ``(t, q)`` along a trajectory,
+        ``(m, C, l, alpha, beta, gamma)`` for the parameter box).
+    point_names : tuple of str
+        Column names of ``points``.
+    batch : BatchResult
+        All conditions and exact stability per point.
+    worst : dict of WorstCase
+        Per condition id (smallest margin) and ``"exact_stability"``
+        (margin ``-max_real_part``: negative means unstable somewhere).
+    """
+
+    points: np.ndarray
+    point_names: tuple[str, ...]
+    batch: BatchResult
+    worst: dict[str, WorstCase]
+
+    @property
+    def theorem_holds_everywhere(self) -> bool:
+        return bool(np.all(self.batch.theorem_holds))
+
+    @property
+    def stable_everywhere(self) -> bool:
+        return bool(np.all(self.batch.stable))
+
+
+def _worst(points: np.ndarray, batch: BatchResult) -> dict[str, WorstCase]:
+    out = {}
+    for k in CONDITION_IDS:
+        m = np.asarray(batch.margin[k])
+        i = int(np.argmin(m))
+        out[k] = WorstCase(k, float(m[i]), i, tuple(float(v) for v in points[i]),
+                           bool(np.all(batch.holds[k])))
+    m = -np.asarray(batch.max_real_part)
+    i = int(np.argmin(m))
+    out["exact_stability"] = WorstCase("exact_stability", float(m[i]), i, tuple(float(v) for v in points[i]),
+                                       bool(np.all(m > 0)))
+    return out
+
+
+def linearize_points(wing, q, qd=None, qdd=None, wind=(0.0, 0.0, 0.0)):
+    """Stacks ``(A1, A0, B)`` of the local models at each row of ``q`` (N, 3)."""
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    N = q.shape[0]
+    qd = np.zeros((N, 3)) if qd is None else np.atleast_2d(np.asarray(qd, dtype=float))
+    qdd = np.zeros((N, 3)) if qdd is None else np.atleast_2d(np.asarray(qdd, dtype=float))
+    if q.shape[1] != 3 or qd.shape != q.shape or qdd.shape != q.shape:
+        raise ValueError(f"q, qd, qdd must be (N, 3) arrays of the same shape, got {q.shape}, "
+                         f"{qd.shape}, {qdd.shape}")
+    A1 = np.empty((N, 3, 3))
+    A0 = np.empty((N, 3, 3))
+    B = np.empty((N, 3, 3))
+    for i in range(N):
+        lin = wing_linearization(wing, q[i], qd[i], qdd[i], wind)
+        A1[i], A0[i], B[i] = lin.A1, lin.A0, lin.B
+    return A1, A0, B
+
+
+def sweep_points(
+    points: np.ndarray,
+    point_names: tuple[str, ...],
+    A1: np.ndarray,
+    A0: np.ndarray,
+    B: np.ndarray,
+    beta0,
+    p: float,
+    omega0: float,
+    *,
+    c0: float = 1.0,
+    kappa: float = DEFAULT_KAPPA,
+) -> WingSweep:
+    """Evaluate stacks of local models (already computed) and find the worst cases."""
+    batch = theorem1_batch(B, beta0, p, omega0, A1=A1, A0=A0, c0=c0, kappa=kappa)
+    pts = frozen(np.atleast_2d(points))
+    return WingSweep(points=pts, point_names=tuple(point_names), batch=batch, worst=_worst(pts, batch))
+
+
+def sweep_envelope(
+    wing,
+    beta0,
+    p: float,
+    omega0: float,
+    *,
+    alpha=None,
+    beta=None,
+    gamma=None,
+    c0: float = 1.0,
+    kappa: float = DEFAULT_KAPPA,
+) -> WingSweep:
+    """Hold points ``(q, qd = 0)`` on the grid ``alpha x beta x gamma`` (rad) of the working envelope.
+
+    Defaults: 9 points each, alpha in [-pi, pi], beta in [-80, 80] deg (the
+    envelope edge ``|beta| <= 80 deg``), gamma in [-pi/2, pi/2]; the alpha
+    and gamma ranges are a choice (the paper gives none).
+    """
+    alpha = np.linspace(-np.pi, np.pi, 9) if alpha is None else alpha
+    beta = np.deg2rad(np.linspace(-80.0, 80.0, 9)) if beta is None else beta
+    gamma = np.linspace(-np.pi / 2, np.pi / 2, 9) if gamma is None else gamma
+    grids = [np.asarray(g, dtype=float).ravel() for g in (alpha, beta, gamma)]
+    if any(g.size == 0 or not np.all(np.isfinite(g)) for g in grids):
+        raise ValueError("alpha, beta, gamma must be non-empty finite arrays")
+    Q = np.stack(np.meshgrid(*grids, indexing="ij"), axis=-1).reshape(-1, 3)
+    A1, A0, B = linearize_points(wing, Q)
+    return sweep_points(Q, ("alpha", "beta", "gamma"), A1, A0, B, beta0, p, omega0, c0=c0, kappa=kappa)
+
+
+def sweep_trajectory(
+    wing,
+    t,
+    q,
+    qd,
+    qdd,
+    beta0,
+    p: float,
+    omega0: float,
+    *,
+    wind=(0.0, 0.0, 0.0),
+    c0: float = 1.0,
+    kappa: float = DEFAULT_KAPPA,
+) -> WingSweep:
+    """Along a reference trajectory ``q(t)``: local models at ``(q, qd)`` with the computed torque
+    giving ``qdd`` (arrays (N, 3); ``t`` (N,) only labels the points)."""
+    t = np.asarray(t, dtype=float).ravel()
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    if t.shape[0] != q.shape[0]:
+        raise ValueError(f"t must have one entry per row of q, got {t.shape[0]} and {q.shape[0]}")
+    A1, A0, B = linearize_points(wing, q, qd, qdd, wind)
+    pts = np.column_stack([t, q])
+    return sweep_points(pts, ("t", "alpha", "beta", "gamma"), A1, A0, B, beta0, p, omega0, c0=c0, kappa=kappa)
+
+
+def sweep_parameter_box(
+    set_name: str,
+    percent: float,
+    beta0,
+    p: float,
+    omega0: float,
+    *,
+    q_points=((0.0, 0.0, 0.0),),
+    n_random: int = 0,
+    seed: int = 0,
+    c0: float = 1.0,
+    kappa: float = DEFAULT_KAPPA,
+    variant: str = "derived",
+) -> WingSweep:
+    """Table 1 values (wing mass, chord, span) +/- ``percent`` %: the 8 corners, the centre and
+    ``n_random`` seeded uniform samples, each at every hold point of ``q_points``."""
+    from mpadrc.params import get_parameter_set
+    from mpadrc.plants.wing import WingModel
+
+    pct = positive(percent, "percent")
+    if pct >= 100.0:
+        raise ValueError(f"percent must be < 100, got {percent!r}")
+    base = get_parameter_set(WING_SETS.get(set_name, set_name))
+    nominal = np.array([base.wing_mass_kg, base.chord_m, base.span_m])
+    corners = np.array(np.meshgrid(*[[-1.0, 1.0]] * 3, indexing="ij")).reshape(3, -1).T
+    rel = np.vstack([np.zeros((1, 3)), corners])
+    if n_random:
+        rng = np.random.default_rng(seed)
+        rel = np.vstack([rel, rng.uniform(-1.0, 1.0, (int(n_random), 3))])
+    Qs = np.atleast_2d(np.asarray(q_points, dtype=float))
+    pts, A1s, A0s, Bs = [], [], [], []
+    for r in rel:
+        m, C, l = nominal * (1.0 + pct / 100.0 * r)
+        wing = WingModel(base.with_changes(wing_mass_kg=m, chord_m=C, span_m=l), variant=variant)
+        A1, A0, B = linearize_points(wing, Qs)
+        A1s.append(A1)
+        A0s.append(A0)
+        Bs.append(B)
+        pts.extend([(m, C, l, *qq) for qq in Qs])
+    return sweep_points(
+        np.asarray(pts), ("wing_mass_kg", "chord_m", "span_m", "alpha", "beta", "gamma"),
+        np.concatenate(A1s), np.concatenate(A0s), np.concatenate(Bs), beta0, p, omega0, c0=c0, kappa=kappa,
+    )
