@@ -1,0 +1,197 @@
+"""``mpadrc theorem``: Theorem 1 condition by condition, Gershgorin, and the exact (and sampled) verdict.
+
+Examples
+--------
+``mpadrc theorem --B '[[1352,0,0],[0,1407,0],[0,0,34914]]' --p 80 --omega0 3e4 --beta0 5000``
+``mpadrc theorem --wing sim1 --q 0,0,0 --p 80 --omega0 3e4 --beta0 5000 --Ts 1e-5 --json``
+
+Without ``--omega`` or ``--c0``, c0 = H(0) = 1 (the steady-state gain of the
+ESO, Eq. 48-49; see docs/theorem1.md).  With ``--wing``, A1, A0 and B come from
+the wing's linearization at the hold point ``(q, qd = 0)`` (unless ``--A1`` /
+``--A0`` are given); with ``--B`` they default to zero.  The exit code is 0
+whether or not the theorem holds; bad input exits 2 with one line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+import numpy as np
+
+from mpadrc.cli._parse import parse_float, parse_json_matrix, parse_positive, parse_vector
+
+__all__ = ["add_parser", "run"]
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Register ``theorem`` on the ``mpadrc`` subparsers."""
+    p = subparsers.add_parser(
+        "theorem",
+        help="check Theorem 1 for a B and MP-ADRC gains, with the exact closed-loop verdict",
+        description="Every condition of Theorem 1 (signs restored), the Gershgorin discs of c0 B beta0, "
+        "the exact closed-loop poles of MP-ADRC on x'' = -A1 x' - A0 x + G + B tau (Eq. 21), the roots of "
+        "P(s) (Eq. 54-57) and, with --Ts, the sampled-data loop.",
+    )
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--B", help="input matrix B as a JSON n x n matrix")
+    src.add_argument("--wing", choices=("sim1", "sim2"), help="use the wing of Table 1 (needs --q)")
+    p.add_argument("--q", help="wing angles alpha,beta,gamma in rad (with --wing)")
+    p.add_argument("--variant", default="derived", help="wing model variant: derived (default) or appendix-a")
+    p.add_argument("--p", required=True, help="filter pole p > 0, rad/s (Eq. 26)")
+    p.add_argument("--omega0", required=True, help="ESO bandwidth omega0 > 0, rad/s (Eq. 39)")
+    p.add_argument("--beta0", required=True,
+                   help="beta0: a number (times I), a JSON list (diagonal) or a JSON n x n matrix")
+    p.add_argument("--A1", help="A1 as a JSON n x n matrix (default: zero, or the wing's)")
+    p.add_argument("--A0", help="A0 as a JSON n x n matrix (default: zero, or the wing's)")
+    c0g = p.add_mutually_exclusive_group()
+    c0g.add_argument("--omega", help="frequency (rad/s) at which c0 = |H(j omega)| (Eq. 49)")
+    c0g.add_argument("--c0", help="c0 in (0, 1] directly (default: H(0) = 1)")
+    p.add_argument("--kappa", default="10", help="'much greater than' means ratio >= kappa (default 10)")
+    p.add_argument("--M0", help="bound M0 > sigma_M(A0) (default sigma_M(A0))")
+    p.add_argument("--M1", help="bound M1 > sigma_M(A1) (default sigma_M(A1))")
+    p.add_argument("--Mb", help="bound Mb < sigma_m(B) (default sigma_m(B))")
+    p.add_argument("--Ts", help="sample period in s: also check the sampled-data loop")
+    p.add_argument("--window", action="store_true",
+                   help="also compute the exact stability window in a scalar beta0 (sign of diag B)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    return p
+
+
+def _clean(x):
+    """JSON-safe: non-finite floats become null."""
+    if isinstance(x, dict):
+        return {k: _clean(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_clean(v) for v in x]
+    if isinstance(x, float | np.floating):
+        return float(x) if math.isfinite(x) else None
+    if isinstance(x, np.bool_):
+        return bool(x)
+    return x
+
+
+def _inputs(args) -> dict:
+    p = parse_positive(args.p, "--p")
+    omega0 = parse_positive(args.omega0, "--omega0")
+    beta0 = parse_json_matrix(args.beta0, "--beta0")
+    A1 = parse_json_matrix(args.A1, "--A1") if args.A1 is not None else None
+    A0 = parse_json_matrix(args.A0, "--A0") if args.A0 is not None else None
+    source: dict = {}
+    if args.B is not None:
+        if args.q is not None:
+            raise ValueError("--q is only meaningful with --wing")
+        B = parse_json_matrix(args.B, "--B")
+        if B.ndim != 2 or B.shape[0] != B.shape[1] or B.size == 0:
+            raise ValueError(f"--B must be a square JSON matrix, got shape {B.shape}")
+        source = {"kind": "matrix"}
+    else:
+        if args.q is None:
+            raise ValueError("--wing needs --q alpha,beta,gamma")
+        q = parse_vector(args.q, "--q")
+        from mpadrc.linear.wing import wing_linearization, wing_model
+
+        wing = wing_model(args.wing, variant=args.variant)
+        lin = wing_linearization(wing, q)
+        B = lin.B
+        A1 = lin.A1 if A1 is None else A1
+        A0 = lin.A0 if A0 is None else A0
+        source = {"kind": "wing", "set": args.wing, "variant": args.variant, "q": q.tolist(),
+                  "qd": [0.0, 0.0, 0.0], "operating_point": "hold (qdd = 0)"}
+    n = B.shape[0]
+    for name, M in (("--A1", A1), ("--A0", A0)):
+        if M is not None and (M.ndim != 2 or M.shape != (n, n)):
+            raise ValueError(f"{name} must be a {n}x{n} JSON matrix (the size of B), got shape {M.shape}")
+    return dict(
+        B=B, beta0=beta0, p=p, omega0=omega0, A1=A1, A0=A0,
+        omega=parse_float(args.omega, "--omega") if args.omega is not None else None,
+        c0=parse_positive(args.c0, "--c0") if args.c0 is not None else None,
+        kappa=parse_positive(args.kappa, "--kappa"),
+        M0=parse_float(args.M0, "--M0") if args.M0 is not None else None,
+        M1=parse_float(args.M1, "--M1") if args.M1 is not None else None,
+        Mb=parse_float(args.Mb, "--Mb") if args.Mb is not None else None,
+        Ts=parse_positive(args.Ts, "--Ts") if args.Ts is not None else None,
+        source=source,
+    )
+
+
+def _fmt(x) -> str:
+    if x is None:
+        return "-"
+    if isinstance(x, float) and math.isinf(x):
+        return "inf"
+    return f"{x:.4g}"
+
+
+def _table(d: dict) -> str:
+    L = []
+    L.append(f"MP-ADRC, Theorem 1: n = {d['n']}, p = {_fmt(d['p'])}, omega0 = {_fmt(d['omega0'])}, "
+             f"c0 = {d['c0']:.6g} ({d['c0_source']}), kappa = {_fmt(d['kappa'])}")
+    L.append(f"source: {d['source']['kind']}" + (f" {d['source']['set']} q = {d['source']['q']}"
+                                                   if d["source"]["kind"] == "wing" else ""))
+    L.append("")
+    L.append(f"{'condition':<28} {'lhs':>12} {'rel':>3} {'rhs':>12} {'ratio':>12}  holds")
+    for c in d["conditions"]:
+        L.append(f"{c['id']:<28} {_fmt(c['lhs']):>12} {c['relation']:>3} {_fmt(c['rhs']):>12} "
+                 f"{_fmt(c['ratio']):>12}  {'yes' if c['holds'] else 'NO'}")
+    L.append(f"Theorem 1 holds: {'yes' if d['theorem_holds'] else 'no'}")
+    L.append("")
+    L.append("assumptions (reported, not part of the verdict):")
+    for c in d["assumptions"]:
+        L.append(f"  {c['id']:<10} {c['text']}: {_fmt(c['lhs'])} vs {_fmt(c['rhs'])} "
+                 f"{'yes' if c['holds'] else 'NO'}")
+    L.append("")
+    ev = ", ".join(f"{re:.4g}{im:+.3g}j" for re, im in d["eigenvalues_c0Bbeta0"])
+    L.append(f"eig(c0 B beta0): {ev}")
+    g = d["gershgorin"]
+    L.append(f"Gershgorin rows: centres {[round(v, 6) for v in g['row_centers']]}, "
+             f"radii {[round(v, 6) for v in g['row_radii']]}, margin {_fmt(g['row_margin'])}")
+    L.append(f"Gershgorin cols: centres {[round(v, 6) for v in g['col_centers']]}, "
+             f"radii {[round(v, 6) for v in g['col_radii']]}, margin {_fmt(g['col_margin'])}")
+    L.append("discs in the open RHP (-c0 B beta0 Hurwitz by Gershgorin): "
+             + ("yes" if g["in_open_rhp"] else "no"))
+    L.append("")
+    e = d["exact"]
+    L.append(f"exact closed loop ({e['n_states']} states): {'STABLE' if e['stable'] else 'UNSTABLE'}, "
+             f"max Re(pole) = {e['max_real_part']:.6g} (error bound {e['max_real_part_error_bound']:.2g}, "
+             f"residual {e['residual']:.2g})")
+    L.append("  rightmost poles: " + ", ".join(f"{re:.5g}{im:+.5g}j" for re, im in e["poles"][:4]))
+    L.append("roots of det P(s):")
+    for k, m in d["polynomials"].items():
+        L.append(f"  {k:<6} max Re = {m['max_real_part']:<12.6g} {'stable' if m['stable'] else 'UNSTABLE':<9}"
+                 f" backward error {m['max_backward_error']:.1e}  {m['equation']}")
+    if "sampled" in d:
+        s = d["sampled"]
+        L.append(f"sampled-data loop at Ts = {s['Ts']:g} s: {'stable' if s['stable'] else 'UNSTABLE'}, "
+                 f"spectral radius {s['spectral_radius']:.6g}")
+    if "window" in d:
+        w = d["window"]
+        iv = ", ".join(f"[{a:.6g}, {b:.6g}]" for a, b in w["intervals"]) or "none"
+        L.append(f"exact stability window in scalar beta0 (scan {w['scan'][0]:g}..{w['scan'][1]:g}): {iv}")
+    return "\n".join(L)
+
+
+def run(args) -> int:
+    """Run ``mpadrc theorem``; returns 0 (bad input raises ValueError -> exit 2)."""
+    from mpadrc.linear import stability_window, verdict
+
+    inp = _inputs(args)
+    source = inp.pop("source")
+    v = verdict(**inp)
+    d = v.as_dict()
+    d["source"] = source
+    d["agree"] = v.agree
+    if args.window:
+        B = v.theorem.B
+        sign = 1.0 if np.all(np.diag(B) > 0) else (-1.0 if np.all(np.diag(B) < 0) else None)
+        if sign is None:
+            raise ValueError("--window needs diag(B) of one sign (a scalar beta0 has one sign)")
+        w = stability_window(B, v.theorem.p, v.theorem.omega0, A1=v.theorem.A1, A0=v.theorem.A0, sign=sign)
+        d["window"] = {"intervals": [list(iv) for iv in w.intervals], "scan": [1e-6, 1e8], "sign": sign}
+    d = _clean(d)
+    if args.json:
+        print(json.dumps(d, allow_nan=False))
+    else:
+        print(_table(d))
+    return 0
