@@ -1,0 +1,9 @@
+"""Figures.  The only package that imports matplotlib (DESIGN.md habit 3).
+
+Every function takes the result object of a compute function and an optional
+``ax``, draws, and returns its artists; none calls ``plt.show()``.
+"""
+
+from mpadrc.plotting.linear import eso_bode, gershgorin, poles
+
+__all__ = ["eso_bode", "gershgorin", "poles"]
