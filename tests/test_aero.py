@@ -43,9 +43,7 @@ vec_wind = st.tuples(speed, speed, speed).map(np.array)
 def kernel(q, qd, wind, prm=PRM, n=8):
     x, w = span_quadrature(L, n)
     out = np.full(3, np.nan)
-    aero_torque_kernel(
-        np.asarray(q, float), np.asarray(qd, float), np.asarray(wind, float), prm, x, w, out
-    )
+    aero_torque_kernel(np.asarray(q, float), np.asarray(qd, float), np.asarray(wind, float), prm, x, w, out)
     return out
 
 
@@ -302,12 +300,7 @@ def test_pure_flapping_rate_closed_form(alpha, w):
     qd = np.array([0.0, w, 0.0])
     wy = w * math.cos(alpha)
     expected = (
-        -K
-        * wy
-        * abs(wy)
-        * L**4
-        / 4
-        * np.array([0.0, math.cos(alpha), -math.sin(alpha) * math.cos(beta)])
+        -K * wy * abs(wy) * L**4 / 4 * np.array([0.0, math.cos(alpha), -math.sin(alpha) * math.cos(beta)])
     )
     np.testing.assert_allclose(kernel(q, qd, np.zeros(3)), expected, rtol=1e-13, atol=1e-18)
     x, wt = span_quadrature(L, 8)
@@ -379,9 +372,7 @@ def test_reference_is_complex_step_differentiable():
 def test_aero_torque_api_matches_kernel():
     q, qd, v = [0.1, 0.2, 0.3], [1.0, -2.0, 3.0], [2.0, 0.5, -0.3]
     np.testing.assert_array_equal(aero_torque(q, qd, v, wing=WING), kernel(q, qd, v))
-    np.testing.assert_array_equal(
-        aero_torque(q, qd, v, wing=WING, chord_points=4), chordwise(q, qd, v)
-    )
+    np.testing.assert_array_equal(aero_torque(q, qd, v, wing=WING, chord_points=4), chordwise(q, qd, v))
 
 
 @pytest.mark.parametrize(

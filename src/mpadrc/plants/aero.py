@@ -190,8 +190,18 @@ def aero_torque_kernel(q, qd, wind, prm, gl_x, gl_w, out):  # noqa: D417
         Receives ``tau_v`` (N m).  Nothing is allocated.
     """
     aero_torque_core(
-        np.sin(q[0]), np.cos(q[0]), np.sin(q[1]), np.cos(q[1]), np.sin(q[2]), np.cos(q[2]),
-        qd, wind, prm, gl_x, gl_w, out,
+        np.sin(q[0]),
+        np.cos(q[0]),
+        np.sin(q[1]),
+        np.cos(q[1]),
+        np.sin(q[2]),
+        np.cos(q[2]),
+        qd,
+        wind,
+        prm,
+        gl_x,
+        gl_w,
+        out,
     )
 
 

@@ -149,9 +149,7 @@ class ConstantReference:
     value_rad: tuple[float, float, float]
 
     def __post_init__(self) -> None:
-        object.__setattr__(
-            self, "value_rad", _checks.vector3("value_rad", self.value_rad, broadcast=True)
-        )
+        object.__setattr__(self, "value_rad", _checks.vector3("value_rad", self.value_rad, broadcast=True))
 
     def evaluate(self, t) -> ReferenceSignals:
         """``(r, 0, 0)`` at the times ``t``, each ``(N, 3)``."""
@@ -224,9 +222,7 @@ def _d1(f, t, h):
 
 def _d2(f, t, h):
     # fourth-order central difference, error h^4 f^(6) / 90
-    return (
-        -f(t - 2 * h) + 16.0 * f(t - h) - 30.0 * f(t) + 16.0 * f(t + h) - f(t + 2 * h)
-    ) / (12.0 * h * h)
+    return (-f(t - 2 * h) + 16.0 * f(t - h) - 30.0 * f(t) + 16.0 * f(t + h) - f(t + 2 * h)) / (12.0 * h * h)
 
 
 @dataclass(frozen=True)
@@ -273,9 +269,7 @@ class CallableReference:
             value = getattr(self, name)
             if value is not None and not callable(value):
                 raise ValueError(f"{name} must be callable or None, got {value!r}")
-        object.__setattr__(
-            self, "fd_step_s", _checks.real_scalar("fd_step_s", self.fd_step_s, positive=True)
-        )
+        object.__setattr__(self, "fd_step_s", _checks.real_scalar("fd_step_s", self.fd_step_s, positive=True))
 
     @staticmethod
     def _checked(name: str, fn, t: np.ndarray) -> np.ndarray:
@@ -332,8 +326,9 @@ class CallableReference:
         n = max(n, 2)
         grid = dt * np.arange(n)
         sig = self.evaluate(grid)
-        return _spec(REF_TABLE, np.concatenate([[0.0, dt, n], sig.r.ravel(), sig.r_dot.ravel(),
-                                                 sig.r_ddot.ravel()]))
+        return _spec(
+            REF_TABLE, np.concatenate([[0.0, dt, n], sig.r.ravel(), sig.r_dot.ravel(), sig.r_ddot.ravel()])
+        )
 
 
 def default_flapping(frequency_hz: float = 4.0) -> SinusoidReference:

@@ -248,9 +248,7 @@ class OneMinusCosineGust(WindProfile):
     base_m_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
-        object.__setattr__(
-            self, "amplitude_m_s", _checks.vector3("amplitude_m_s", self.amplitude_m_s)
-        )
+        object.__setattr__(self, "amplitude_m_s", _checks.vector3("amplitude_m_s", self.amplitude_m_s))
         object.__setattr__(self, "start_s", _checks.real_scalar("start_s", self.start_s))
         object.__setattr__(
             self, "duration_s", _checks.real_scalar("duration_s", self.duration_s, positive=True)
@@ -475,9 +473,7 @@ class TurbulentWind(WindProfile):
     def __post_init__(self) -> None:
         set_ = object.__setattr__
         sigma = _checks.vector3("intensity_m_s", self.intensity_m_s, broadcast=True, nonnegative=True)
-        tau = _checks.vector3(
-            "correlation_time_s", self.correlation_time_s, broadcast=True, positive=True
-        )
+        tau = _checks.vector3("correlation_time_s", self.correlation_time_s, broadcast=True, positive=True)
         set_(self, "intensity_m_s", sigma)
         set_(self, "correlation_time_s", tau)
         set_(self, "mean_m_s", _checks.vector3("mean_m_s", self.mean_m_s))
@@ -491,9 +487,7 @@ class TurbulentWind(WindProfile):
         set_(self, "seed", _checks.integer("seed", self.seed, low=0))
         n = int(math.ceil(duration / dt - 1e-9)) + 1
         if n > _MAX_TABLE:
-            raise ValueError(
-                f"duration_s/dt_s = {duration}/{dt} needs {n} samples, more than {_MAX_TABLE}"
-            )
+            raise ValueError(f"duration_s/dt_s = {duration}/{dt} needs {n} samples, more than {_MAX_TABLE}")
         rng = np.random.default_rng(self.seed)
         z = rng.standard_normal((n, 3))
         values = np.empty((n, 3))
@@ -525,9 +519,7 @@ class TurbulentWind(WindProfile):
         **kwargs
             Further fields (``mean_m_s``, ``duration_s``, ``dt_s``, ``seed``).
         """
-        lengths = np.array(
-            _checks.vector3("length_scale_m", length_scale_m, broadcast=True, positive=True)
-        )
+        lengths = np.array(_checks.vector3("length_scale_m", length_scale_m, broadcast=True, positive=True))
         speed = _checks.real_scalar("airspeed_m_s", airspeed_m_s, positive=True)
         return cls(intensity_m_s, tuple(float(x) for x in lengths / speed), **kwargs)
 
