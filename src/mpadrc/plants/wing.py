@@ -1,0 +1,358 @@
+"""The ornithopter wing of the paper, Eq. (1)-(3) and Appendix A, as one immutable object.
+
+.. math:: M(q)\\,\\ddot q + C(q, \\dot q)\\,\\dot q + N(q) = \\tau + \\tau_v
+   \\qquad \\ddot q = F(q, \\dot q, \\tau_v) + B(q)\\,\\tau,\\quad B = M^{-1}
+
+Two variants share the interface (see ``docs/wing-model.md``):
+
+* ``"derived"`` (default): Lagrange's equations of a uniform flat plate hinged
+  at its root, under the convention of ``docs/architecture.md``
+  (``R = Rx(gamma) Ry(beta) Rz(alpha)``); it reproduces the printed
+  ``m12, m13, m23, m33`` of Appendix A exactly and ``N`` at
+  ``alpha = gamma = 0``.
+* ``"appendix-a"``: ``M`` and ``N`` exactly as printed in Appendix A, with the
+  Christoffel ``C`` of that ``M``.  Its ``m11``, ``m22`` carry the extra
+  ``3 l^2 cos^2(beta)`` and ``3 l^2`` (inside ``m (...)/12``), which no rigid
+  body produces under this convention.
+
+Working envelope: ``|beta| <= 80 deg`` (:data:`BETA_MAX_RAD`); ``alpha`` and
+``gamma`` are unrestricted.  Both inertia matrices are singular at
+``cos(beta) = 0`` (gimbal lock: ``det M`` is proportional to
+``cos^2(beta)``) and their condition number grows like ``1/cos^2(beta)``.  The
+properties (positive definiteness, ``Mdot - 2C`` skew, energy balance) are
+tested on the envelope; methods that need ``M^-1`` raise :class:`ValueError`
+when ``|cos(beta)| < 1e-6``; elsewhere outside the envelope they compute, but
+:meth:`WingModel.in_envelope` returns False.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import control
+import numpy as np
+
+from mpadrc.params import AeroParams, WingParams, get_parameter_set
+from mpadrc.plants import _wing_generated as gen
+from mpadrc.plants.aero import aero_kernel_params, aero_torque_kernel, span_quadrature
+from mpadrc.plants.generic import Linearization
+from mpadrc.plants.kernels import (
+    VARIANT_INDEX,
+    wing_acceleration,
+    wing_acceleration_reference,
+)
+
+__all__ = ["BETA_MAX_RAD", "KernelArgs", "VARIANTS", "WingEnergy", "WingModel"]
+
+#: Variant names accepted by :class:`WingModel`.
+VARIANTS: tuple[str, ...] = tuple(VARIANT_INDEX)
+
+#: Edge of the working envelope, ``|beta| <= 80 deg``.
+BETA_MAX_RAD: float = math.radians(80.0)
+
+_COS_SINGULAR = 1e-6
+_COMPLEX_STEP = 1e-20
+
+_FUNCS = {
+    "derived": (gen.mass_derived, gen.coriolis_matrix_derived, gen.coriolis_vector_derived,
+                gen.gravity_derived, gen.potential_derived, gen.kinetic_derived),
+    "appendix-a": (gen.mass_appendix, gen.coriolis_matrix_appendix,
+                   gen.coriolis_vector_appendix, gen.gravity_appendix,
+                   gen.potential_appendix, gen.kinetic_appendix),
+}
+
+
+def _vec3(name: str, value) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a real array of shape (3,), got {value!r}") from None
+    if arr.shape != (3,):
+        raise ValueError(f"{name} must have shape (3,), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
+    return np.ascontiguousarray(arr)
+
+
+@dataclass(frozen=True)
+class WingEnergy:
+    """Kinetic and potential energy of the wing (J); ``total`` is their sum."""
+
+    kinetic: float
+    potential: float
+
+    @property
+    def total(self) -> float:
+        """``kinetic + potential`` (J)."""
+        return self.kinetic + self.potential
+
+
+@dataclass(frozen=True)
+class KernelArgs:
+    """Everything :func:`mpadrc.plants.kernels.wing_acceleration` needs besides the state.
+
+    Attributes
+    ----------
+    prm : numpy.ndarray (7,)
+        ``[m, C, l, g, rho, C_N, aero_on]`` (``docs/architecture.md``).
+    gl_x, gl_w : numpy.ndarray (n,)
+        Gauss-Legendre span nodes on ``[0, l]`` and scaled weights.
+    variant : int
+        Kernel variant index (0 derived, 1 appendix-a).
+    """
+
+    prm: np.ndarray
+    gl_x: np.ndarray
+    gl_w: np.ndarray
+    variant: int
+
+
+@dataclass(frozen=True)
+class WingModel:
+    """Wing dynamics of Eq. (1)-(3) with the terms of Appendix A or of the derivation.
+
+    Parameters
+    ----------
+    params : WingParams
+        Mass ``m``, chord ``C``, span ``l``, gravity ``g`` (paper Table 1).
+    variant : {"derived", "appendix-a"}
+        Which inertia matrix and gravity vector to use (module docstring).
+    aero : AeroParams
+        Quasi-steady aerodynamics (``tau_v``, :mod:`mpadrc.plants.aero`);
+        ``AeroParams(enabled=False)`` switches it off.
+
+    Examples
+    --------
+    >>> import mpadrc
+    >>> wing = mpadrc.WingModel.from_set("gouvea2023-sim1")
+    >>> M = wing.inertia([0.1, 0.2, 0.3])
+    >>> bool(np.allclose(M, M.T))
+    True
+    """
+
+    params: WingParams
+    variant: str = "derived"
+    aero: AeroParams = field(default_factory=AeroParams)
+    _prm: np.ndarray = field(init=False, repr=False, compare=False)
+    _gl_x: np.ndarray = field(init=False, repr=False, compare=False)
+    _gl_w: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.params, WingParams):
+            raise ValueError(f"params must be a WingParams, got {type(self.params).__name__}")
+        if self.variant not in VARIANT_INDEX:
+            raise ValueError(
+                f"unknown variant {self.variant!r}; valid: {', '.join(VARIANTS)}"
+            )
+        if not isinstance(self.aero, AeroParams):
+            raise ValueError(f"aero must be an AeroParams, got {type(self.aero).__name__}")
+        prm = aero_kernel_params(self.params, self.aero)
+        gl_x, gl_w = span_quadrature(self.params.span_m, self.aero.span_points)
+        for a in (prm, gl_x, gl_w):
+            a.setflags(write=False)
+        object.__setattr__(self, "_prm", prm)
+        object.__setattr__(self, "_gl_x", gl_x)
+        object.__setattr__(self, "_gl_w", gl_w)
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_set(cls, name: str, variant: str = "derived",
+                 aero: AeroParams | None = None) -> WingModel:
+        """Wing of a named parameter set (``"gouvea2023-sim1"``, ``"gouvea2023-sim2"``).
+
+        Unknown names raise :class:`ValueError` listing the valid ones
+        (:func:`mpadrc.params.get_parameter_set`).
+        """
+        return cls(get_parameter_set(name), variant=variant,
+                   aero=AeroParams() if aero is None else aero)
+
+    def with_variant(self, variant: str) -> WingModel:
+        """The same wing with another variant."""
+        return WingModel(self.params, variant=variant, aero=self.aero)
+
+    def without_aero(self) -> WingModel:
+        """The same wing with aerodynamics switched off (``tau_v = 0``)."""
+        a = self.aero
+        return WingModel(self.params, variant=self.variant,
+                         aero=AeroParams(a.air_density_kg_m3, a.normal_force_coefficient,
+                                         a.span_points, enabled=False))
+
+    # ------------------------------------------------------------------ helpers
+    @property
+    def variant_index(self) -> int:
+        """Kernel index of the variant (0 derived, 1 appendix-a)."""
+        return VARIANT_INDEX[self.variant]
+
+    def _p(self) -> tuple[float, float, float, float]:
+        p = self.params
+        return p.wing_mass_kg, p.chord_m, p.span_m, p.gravity_m_s2
+
+    def _f(self, i: int):
+        return _FUNCS[self.variant][i]
+
+    @staticmethod
+    def _check_regular(q: np.ndarray) -> None:
+        if abs(math.cos(q[1])) < _COS_SINGULAR:
+            raise ValueError(
+                f"q[1] (beta) = {float(q[1])!r} is at the singularity cos(beta) = 0 where M(q) is "
+                f"singular; the working envelope is |beta| <= 80 deg"
+            )
+
+    def in_envelope(self, q) -> bool:
+        """Whether ``q`` lies in the working envelope ``|beta| <= 80 deg``.
+
+        ``beta`` is taken modulo ``2 pi`` into ``(-pi, pi]``.
+        """
+        q = _vec3("q", q)
+        beta = math.remainder(float(q[1]), 2.0 * math.pi)
+        return abs(beta) <= BETA_MAX_RAD
+
+    # ------------------------------------------------------------------ terms of Eq. (1)
+    def inertia(self, q) -> np.ndarray:
+        """Inertia matrix ``M(q)`` (3, 3), Eq. (1) / Appendix A (symmetric)."""
+        q = _vec3("q", q)
+        m11, m12, m13, m22, m23, m33 = self._f(0)(q[0], q[1], q[2], *self._p())
+        return np.array([[m11, m12, m13], [m12, m22, m23], [m13, m23, m33]])
+
+    def coriolis(self, q, qd) -> np.ndarray:
+        """Coriolis matrix ``C(q, qd)`` (3, 3) from the Christoffel symbols of ``M``.
+
+        ``C_kj = sum_i 1/2 (dM_kj/dq_i + dM_ki/dq_j - dM_ij/dq_k) qd_i``, so that
+        ``Mdot - 2C`` is skew-symmetric.  The paper's printed ``C`` (Appendix A)
+        is too damaged to transcribe and is not used.
+        """
+        q = _vec3("q", q)
+        qd = _vec3("qd", qd)
+        c = self._f(1)(q[0], q[1], q[2], qd[0], qd[1], qd[2], *self._p())
+        return np.array(c).reshape(3, 3)
+
+    def coriolis_vector(self, q, qd) -> np.ndarray:
+        """``C(q, qd) qd`` (3,)."""
+        q = _vec3("q", q)
+        qd = _vec3("qd", qd)
+        return np.array(self._f(2)(q[0], q[1], q[2], qd[0], qd[1], qd[2], *self._p()))
+
+    def gravity(self, q) -> np.ndarray:
+        """Gravity vector ``N(q) = dV/dq`` (3,), Eq. (1) / Appendix A."""
+        q = _vec3("q", q)
+        return np.array(self._f(3)(q[0], q[1], q[2], *self._p()))
+
+    def aero_torque(self, q, qd, wind=(0.0, 0.0, 0.0)) -> np.ndarray:
+        """Aerodynamic torque ``tau_v`` (3,) of :mod:`mpadrc.plants.aero` (zero if off)."""
+        q = _vec3("q", q)
+        qd = _vec3("qd", qd)
+        wind = _vec3("wind", wind)
+        out = np.empty(3)
+        aero_torque_kernel(q, qd, wind, self._prm, self._gl_x, self._gl_w, out)
+        return out
+
+    def acceleration(self, q, qd, tau, wind=(0.0, 0.0, 0.0)) -> np.ndarray:
+        """``qdd = M^-1 (tau + tau_v - C qd - N)`` (Eq. (2)), through the compiled kernel."""
+        q = _vec3("q", q)
+        qd = _vec3("qd", qd)
+        tau = _vec3("tau", tau)
+        wind = _vec3("wind", wind)
+        self._check_regular(q)
+        out = np.empty(3)
+        wing_acceleration(q, qd, tau, wind, self._prm, self._gl_x, self._gl_w,
+                          self.variant_index, out)
+        return out
+
+    def acceleration_reference(self, q, qd, tau, wind=(0.0, 0.0, 0.0)) -> np.ndarray:
+        """The same as :meth:`acceleration`, evaluated in plain numpy (benchmark baseline)."""
+        q = _vec3("q", q)
+        qd = _vec3("qd", qd)
+        tau = _vec3("tau", tau)
+        wind = _vec3("wind", wind)
+        self._check_regular(q)
+        return wing_acceleration_reference(q, qd, tau, wind, self._prm, self._gl_x,
+                                           self._gl_w, self.variant_index)
+
+    def input_matrix(self, q) -> np.ndarray:
+        """``B(q) = M(q)^-1`` (3, 3), the input matrix of Eq. (3)."""
+        q = _vec3("q", q)
+        self._check_regular(q)
+        return np.linalg.inv(self.inertia(q))
+
+    # ------------------------------------------------------------------ energy
+    def energy(self, q, qd) -> WingEnergy:
+        """Kinetic ``1/2 qd^T M qd`` and potential ``V`` (``N = dV/dq``) energy, J."""
+        q = _vec3("q", q)
+        qd = _vec3("qd", qd)
+        t = self._f(5)(q[0], q[1], q[2], qd[0], qd[1], qd[2], *self._p())
+        v = self._f(4)(q[0], q[1], q[2], *self._p())
+        return WingEnergy(kinetic=float(t), potential=float(v))
+
+    # ------------------------------------------------------------------ linearization
+    def linearization(self, q, qd, tau, wind=(0.0, 0.0, 0.0)) -> Linearization:
+        """Local model ``qdd ~ -A1 qd - A0 q + G + B tau + E wind`` about a point.
+
+        ``A0 = -d(qdd)/dq``, ``A1 = -d(qdd)/d(qd)`` and the wind Jacobian ``E``
+        are computed by complex-step differentiation (step 1e-20, exact to
+        round-off, no subtractive cancellation) of the plain-numpy
+        :func:`mpadrc.plants.kernels.wing_acceleration_reference`, which is
+        analytic in its arguments; ``B = M(q)^-1`` exactly (Eq. (3)).  ``G``
+        makes the affine model exact at the point (Eq. (21) with constant
+        ``G``).
+
+        Raises
+        ------
+        ValueError
+            For bad shapes, non-finite values, or ``cos(beta) ~ 0``.
+        """
+        q = _vec3("q", q)
+        qd = _vec3("qd", qd)
+        tau = _vec3("tau", tau)
+        wind = _vec3("wind", wind)
+        self._check_regular(q)
+        args = (self._prm, self._gl_x, self._gl_w, self.variant_index)
+        h = _COMPLEX_STEP
+
+        def jac(which: int) -> np.ndarray:
+            J = np.empty((3, 3))
+            for k in range(3):
+                x = [q.astype(complex), qd.astype(complex), tau.astype(complex),
+                     wind.astype(complex)]
+                x[which][k] += 1j * h
+                J[:, k] = wing_acceleration_reference(*x, *args).imag / h
+            return J
+
+        A0 = -jac(0)
+        A1 = -jac(1)
+        E = jac(3)
+        B = self.input_matrix(q)
+        qdd0 = wing_acceleration_reference(q, qd, tau, wind, *args)
+        G = qdd0 + A1 @ qd + A0 @ q - B @ tau - E @ wind
+        return Linearization(A1=A1, A0=A0, B=B, G=G, x0=q, xd0=qd, tau0=tau, xdd0=qdd0,
+                             E=E, wind0=wind, method="complex-step")
+
+    def linearize(self, q, qd, tau, wind=(0.0, 0.0, 0.0)) -> control.StateSpace:
+        """``control.StateSpace`` of :meth:`linearization`.
+
+        States ``[dq, dqd]`` (deviations from the point), inputs ``dtau``,
+        outputs ``dq``; named ``alpha, beta, gamma, alpha_d, ...``,
+        ``tau_alpha, ...``.
+        """
+        lin = self.linearization(q, qd, tau, wind)
+        ang = ["alpha", "beta", "gamma"]
+        n = 3
+        Bs = np.vstack([np.zeros((n, n)), lin.B])
+        Cs = np.hstack([np.eye(n), np.zeros((n, n))])
+        return control.ss(lin.A, Bs, Cs, np.zeros((n, n)),
+                          states=ang + [a + "_d" for a in ang],
+                          inputs=["tau_" + a for a in ang], outputs=ang)
+
+    # ------------------------------------------------------------------ kernels
+    def kernel_params(self) -> np.ndarray:
+        """The float64 parameter array ``prm`` of ``docs/architecture.md`` (a copy).
+
+        ``[m, C, l, g, rho, C_N, aero_on]``; the span quadrature is in
+        :meth:`kernel_args`.
+        """
+        return self._prm.copy()
+
+    def kernel_args(self) -> KernelArgs:
+        """``prm``, span quadrature ``gl_x``, ``gl_w`` and the variant index, for kernels."""
+        return KernelArgs(prm=self._prm.copy(), gl_x=self._gl_x.copy(),
+                          gl_w=self._gl_w.copy(), variant=self.variant_index)
