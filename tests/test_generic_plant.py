@@ -1,0 +1,103 @@
+"""GenericPlant: the plant class of Eq. (21), x'' = -A1 x' - A0 x + G(t) + B tau."""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import mpadrc
+from mpadrc.plants.generic import GenericPlant, Linearization
+
+
+def _random_plant(rng, n, p, g="const"):
+    A1 = rng.normal(size=(n, n))
+    A0 = rng.normal(size=(n, n))
+    B = rng.normal(size=(n, p))
+    G = rng.normal(size=n) if g == "const" else (lambda t: np.sin(t) * np.arange(1.0, n + 1))
+    return GenericPlant(A1=A1, A0=A0, B=B, G=G)
+
+
+@settings(max_examples=30, deadline=None, derandomize=True)
+@given(n=st.integers(1, 6), p=st.integers(1, 6), seed=st.integers(0, 2**31))
+def test_linearization_reproduces_matrices_exactly(n, p, seed):
+    rng = np.random.default_rng(seed)
+    plant = _random_plant(rng, n, p)
+    x, xd, tau = rng.normal(size=n), rng.normal(size=n), rng.normal(size=p)
+    lin = plant.linearization(x, xd, tau)
+    np.testing.assert_array_equal(lin.A1, plant.A1)
+    np.testing.assert_array_equal(lin.A0, plant.A0)
+    np.testing.assert_array_equal(lin.B, plant.B)
+    np.testing.assert_array_equal(lin.G, plant.disturbance())
+    sys = plant.linearize(x, xd, tau)
+    assert isinstance(sys, control.StateSpace)
+    np.testing.assert_array_equal(sys.A, np.block([[np.zeros((n, n)), np.eye(n)],
+                                                   [-plant.A0, -plant.A1]]))
+    np.testing.assert_array_equal(sys.B, np.vstack([np.zeros((n, p)), plant.B]))
+    np.testing.assert_array_equal(sys.C, np.hstack([np.eye(n), np.zeros((n, n))]))
+    np.testing.assert_array_equal(sys.D, np.zeros((n, p)))
+
+
+def test_acceleration_is_equation_21_and_linear():
+    rng = np.random.default_rng(4)
+    plant = _random_plant(rng, 3, 2, g="fun")
+    x, xd, tau = rng.normal(size=3), rng.normal(size=3), rng.normal(size=2)
+    t = 0.7
+    expect = -plant.A1 @ xd - plant.A0 @ x + np.sin(t) * np.arange(1.0, 4.0) + plant.B @ tau
+    np.testing.assert_allclose(plant.acceleration(x, xd, tau, t), expect, rtol=1e-15)
+    lin = plant.linearization(x, xd, tau, t)
+    np.testing.assert_allclose(lin.xdd0, expect, rtol=1e-15)
+    # affine model exact everywhere (not only at the point)
+    x2, xd2, tau2 = rng.normal(size=3), rng.normal(size=3), rng.normal(size=2)
+    np.testing.assert_allclose(-lin.A1 @ xd2 - lin.A0 @ x2 + lin.G + lin.B @ tau2,
+                               plant.acceleration(x2, xd2, tau2, t), rtol=1e-13, atol=1e-14)
+
+
+def test_wing_linearization_has_the_same_result_type():
+    wing = mpadrc.WingModel.from_set("sim1")
+    lin = wing.linearization([0.1, 0.2, 0.3], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
+    assert isinstance(lin, Linearization) and lin.n == 3 and lin.method == "complex-step"
+    # the wing's local model can be wrapped in the generic class
+    plant = GenericPlant(A1=lin.A1, A0=lin.A0, B=lin.B, G=lin.G)
+    np.testing.assert_allclose(plant.acceleration(lin.x0, lin.xd0, lin.tau0), lin.xdd0,
+                               rtol=1e-10, atol=1e-10)
+
+
+def test_zero_disturbance_by_default_and_immutable():
+    plant = GenericPlant(A1=[[1.0]], A0=[[4.0]], B=[[2.0]])
+    assert plant.n == 1 and plant.p == 1
+    np.testing.assert_array_equal(plant.disturbance(3.0), [0.0])
+    assert plant.acceleration([1.0], [0.0], [0.5]).tolist() == [-3.0]
+    assert not plant.A1.flags.writeable
+    with pytest.raises(AttributeError):
+        plant.A1 = np.eye(1)  # type: ignore[misc]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"A1": [[1.0, 0.0]], "A0": [[1.0]], "B": [[1.0]]}, "A1 must be square"),
+        ({"A1": [[1.0]], "A0": [[1.0, 2.0]], "B": [[1.0]]}, "A0 must be a 1x1"),
+        ({"A1": [[1.0]], "A0": [[1.0]], "B": [1.0]}, "B must be a 1xn"),
+        ({"A1": [[np.nan]], "A0": [[1.0]], "B": [[1.0]]}, "A1 must be finite"),
+        ({"A1": [[1.0]], "A0": [[1.0]], "B": [[1.0]], "G": [1.0, 2.0]}, "G must have shape"),
+    ],
+)
+def test_bad_construction(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        GenericPlant(**kwargs)
+
+
+def test_bad_call_arguments():
+    plant = GenericPlant(A1=np.eye(2), A0=np.eye(2), B=np.ones((2, 1)),
+                         G=lambda t: np.array([t, np.nan]))
+    with pytest.raises(ValueError, match="^x must have shape"):
+        plant.acceleration([1.0], [0.0, 0.0], [0.0])
+    with pytest.raises(ValueError, match="^tau must have shape"):
+        plant.acceleration([1.0, 0.0], [0.0, 0.0], [0.0, 1.0])
+    with pytest.raises(ValueError, match=r"^G\(t\) must be finite"):
+        plant.acceleration([1.0, 0.0], [0.0, 0.0], [0.0])
+    with pytest.raises(ValueError, match="^t must be finite"):
+        plant.disturbance(np.inf)
