@@ -1,0 +1,233 @@
+"""The compiled engine against independent computations of the same loop."""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import mpadrc
+from mpadrc.controllers import Actuator, augmented_pd, ladrc, mp_adrc
+from mpadrc.params import AeroParams
+from mpadrc.sim.engine import DEFAULT_RECORD_SAMPLES, simulate, simulate_continuous
+from mpadrc.sim.references import ConstantReference, SinusoidReference
+from mpadrc.sim.result import SimulationResult
+from mpadrc.sim.signals import ConstantWind, WhiteNoise
+
+NOSAT = Actuator(tau_max=float("inf"))
+
+
+def wing_noaero():
+    return mpadrc.WingModel.from_set("gouvea2023-sim1", aero=AeroParams(enabled=False))
+
+
+def generic_plant():
+    A1 = np.array([[2.0, 0.3, 0.0], [0.1, 1.5, 0.2], [0.0, 0.4, 1.0]])
+    A0 = np.array([[9.0, 1.0, 0.0], [0.5, 4.0, 0.3], [0.0, 0.2, 6.0]])
+    B = np.array([[1300.0, 50.0, -20.0], [40.0, 1400.0, 30.0], [-10.0, 30.0, 1100.0]])
+    return mpadrc.GenericPlant(A1=A1, A0=A0, B=B)
+
+
+def discrete_loop(plant, dctrl, Ts):
+    """The sampled closed loop assembled by hand (plant ZOH + controller ZOH), input r."""
+    c = dctrl.continuous
+    n = c.n
+    sysp = control.c2d(
+        control.ss(
+            np.block([[np.zeros((n, n)), np.eye(n)], [-plant.A0, -plant.A1]]),
+            np.vstack([np.zeros((n, n)), plant.B]),
+            np.hstack([np.eye(n), np.zeros((n, n))]),
+            np.zeros((n, n)),
+        ),
+        Ts,
+        "zoh",
+    )
+    Y, R, UA = c.input_slice("y"), c.input_slice("r"), c.input_slice("u_applied")
+    Cu, Duy, Dur = c.C[:n], c.D[:n, Y], c.D[:n, R]
+    Bd_y = dctrl.Bd[:, Y] + dctrl.Bd[:, UA] @ Duy
+    Bd_r = dctrl.Bd[:, R] + dctrl.Bd[:, UA] @ Dur
+    Ac = dctrl.Ad + dctrl.Bd[:, UA] @ Cu
+    Cp = sysp.C
+    A = np.block([[sysp.A + sysp.B @ Duy @ Cp, sysp.B @ Cu], [Bd_y @ Cp, Ac]])
+    B = np.vstack([sysp.B @ Dur, Bd_r])
+    C = np.hstack([Cp, np.zeros((n, c.n_states))])
+    return control.ss(A, B, C, np.zeros((n, n)), Ts)
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: mp_adrc(20.0, 3000.0, np.diag([0.05, 0.04, 0.03])),
+        lambda: augmented_pd(40.0, 0.9, 1e-3, feedforward=False),
+        lambda: ladrc(np.diag([1300.0, 1400.0, 1100.0]), 3000.0, omega_c=50.0),
+    ],
+)
+def test_engine_matches_discrete_linear_loop(make):
+    """On Eq. (21) with saturation inactive, the engine is the exact sampled loop (round-off)."""
+    plant = generic_plant()
+    Ts = 2e-5
+    ctrl = make()
+    ref = SinusoidReference(amplitude_rad=(0.1, 0.05, 0.08), frequency_hz=(2.0, 3.0, 5.0),
+                            phase_rad=(0.0, 1.0, 2.0), offset_rad=(0.0, 0.01, -0.02))
+    if ctrl.name == "ladrc":  # feeds r_dot, r_ddot too; use a constant reference
+        ref = ConstantReference((0.1, -0.05, 0.02))
+    res = simulate(plant, ctrl, ref, Ts=Ts, duration=0.2, actuator=NOSAT, transient_s=0.0)
+    loop = discrete_loop(plant, ctrl.discretize(Ts), Ts)
+    k = np.arange(res.t.size)
+    r = ref.evaluate(k * Ts).r
+    out = control.forced_response(loop, T=k * Ts, U=r.T)
+    scale = np.max(np.abs(res.q))
+    assert scale > 1e-3  # the loop moved
+    np.testing.assert_allclose(res.q, out.outputs.T, atol=1e-10 * scale)
+
+
+@pytest.mark.parametrize(
+    "make", [lambda: mp_adrc(80.0, 3e4, 5000.0), lambda: augmented_pd(4096.0, 89.6, 1e-4)]
+)
+def test_sampled_controller_is_its_zoh_discretization(make):
+    """Frozen plant (B = 0): the engine's torque for input y = noise equals forced_response of
+    the ZOH-discretized controller, so both have the same frequency response."""
+    plant = mpadrc.GenericPlant(A1=np.zeros((3, 3)), A0=np.zeros((3, 3)), B=np.zeros((3, 3)))
+    ctrl = make()
+    if ctrl.feedforward:
+        ctrl = augmented_pd(4096.0, 89.6, 1e-4, feedforward=False)
+    Ts = 1e-6
+    noise = WhiteNoise(1e-3, seed=7)
+    res = simulate(plant, ctrl, Ts=Ts, duration=2e-3, noise=noise, actuator=NOSAT)
+    y = noise.samples(res.t.size)
+    d = ctrl.discretize(Ts).ss()
+    U = np.zeros((d.ninputs, y.shape[0]))
+    U[ctrl.input_slice("y")] = y.T
+    U[ctrl.input_slice("u_applied")] = res.tau.T  # the applied torque fed back (= command)
+    out = control.forced_response(d, T=res.t, U=U)
+    np.testing.assert_allclose(res.signals["tau_cmd"], out.outputs[:3].T, rtol=1e-9,
+                               atol=1e-9 * np.abs(res.tau).max())
+
+
+def _numpy_closed_loop(wing, ctrl, ref):
+    n = 3
+
+    def rhs(t, x):
+        q, qd, xc = x[:n], x[n : 2 * n], x[2 * n :]
+        r = ref.evaluate(np.array([t]))
+        w = np.concatenate([q, r.r[0], r.r_dot[0], r.r_ddot[0], np.zeros(n)])
+        u = ctrl.C[:n] @ xc + ctrl.D[:n] @ w
+        w[4 * n :] = u
+        dxc = ctrl.A @ xc + ctrl.B @ w
+        return np.concatenate([qd, wing.acceleration(q, qd, u), dxc])
+
+    return rhs
+
+
+def test_continuous_engine_matches_solve_ivp_on_the_wing():
+    """Noise off, saturation inactive: RK4 engine vs LSODA (tight) within 1e-6 rad."""
+    wing = wing_noaero()
+    ctrl = mp_adrc(20.0, 3000.0, 0.05)
+    ref = SinusoidReference(amplitude_rad=(0.05, 0.1, 0.05), frequency_hz=(4.0, 4.0, 4.0),
+                            phase_rad=(0.0, 0.5, 1.0), offset_rad=(0.0, 0.0, 0.0))
+    T = 0.05
+    run = simulate_continuous(wing, ctrl, ref, h=2e-5, duration=T, actuator=NOSAT, record_every=50)
+    sol = solve_ivp(_numpy_closed_loop(wing, ctrl, ref), (0.0, T), np.zeros(6 + ctrl.n_states),
+                    method="LSODA", rtol=1e-11, atol=1e-13, t_eval=run.t)
+    assert sol.success
+    assert np.max(np.abs(run.q)) > 1e-3
+    np.testing.assert_allclose(run.q, sol.y[:3].T, atol=1e-6)
+
+
+def test_rk4_converges_at_fourth_order():
+    wing = wing_noaero()
+    ctrl = mp_adrc(20.0, 3000.0, 0.05)
+    ref = SinusoidReference(amplitude_rad=(0.05, 0.1, 0.05), frequency_hz=(4.0, 4.0, 4.0),
+                            phase_rad=(0.0, 0.5, 1.0), offset_rad=(0.0, 0.0, 0.0))
+    T = 0.02
+    runs = {
+        h: simulate_continuous(wing, ctrl, ref, h=h, duration=T, actuator=NOSAT,
+                               record_every=int(round(4e-4 / h)))
+        for h in (4e-5, 2e-5, 1e-5, 2.5e-6)
+    }
+    best = runs[2.5e-6].q
+    errs = [np.max(np.abs(runs[h].q - best)) for h in (4e-5, 2e-5, 1e-5)]
+    orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert np.all(orders > 3.6) and np.all(orders < 4.5), orders
+
+
+def test_saturation_never_exceeded_and_counted():
+    wing = mpadrc.WingModel.from_set("gouvea2023-sim1")
+    res = simulate(wing, augmented_pd(4096.0, 89.6, 1e-4), ref_flap(), noise=WhiteNoise(1e-3, seed=3),
+                   Ts=1e-5, duration=0.02, actuator=Actuator(5.0))
+    assert np.max(np.abs(res.tau)) <= 5.0
+    assert res.metrics.saturation_fraction > 0.5  # 1e-3 rad noise x Kv/tau_d = 900 N m
+    assert np.max(np.abs(res.signals["tau_cmd"])) > 5.0
+
+
+def ref_flap():
+    from mpadrc.sim.references import default_flapping
+
+    return default_flapping()
+
+
+def test_same_seed_is_bit_identical_and_seeds_differ():
+    wing = mpadrc.WingModel.from_set("gouvea2023-sim1")
+    kw = dict(wind=ConstantWind((2.0, 0.0, 1.0)), Ts=1e-6, duration=3e-3)
+    ctrl = mp_adrc(80.0, 3e4, 0.5)
+    a = simulate(wing, ctrl, ref_flap(), noise=WhiteNoise(1e-4, seed=11), **kw)
+    b = simulate(wing, ctrl, ref_flap(), noise=WhiteNoise(1e-4, seed=11), **kw)
+    c = simulate(wing, ctrl, ref_flap(), noise=WhiteNoise(1e-4, seed=12), **kw)
+    assert np.array_equal(a.q, b.q) and np.array_equal(a.tau, b.tau)
+    assert not np.array_equal(a.tau, c.tau)
+
+
+def test_unstable_tuning_is_reported_not_raised():
+    plant = generic_plant()
+    # beta0 = 5000 on B ~ 1e3 with omega0 = 3e4 is far outside the stability window
+    res = simulate(plant, mp_adrc(80.0, 3e4, 5000.0), ConstantReference((0.01, 0.0, 0.0)), Ts=1e-6,
+                   duration=0.05, actuator=NOSAT, q_bound=1.0)
+    assert res.diverged
+    assert res.metrics.divergence_reason in ("state bound exceeded", "non-finite state")
+    assert 0.0 < res.metrics.divergence_time < 0.05
+    assert res.t.size > 0 and np.all(np.isfinite(res.q))
+
+
+def test_decimated_recording_keeps_a_million_steps_small(tmp_path):
+    plant = generic_plant()
+    res = simulate(plant, mp_adrc(20.0, 3000.0, 0.05), ConstantReference((0.01, 0.0, 0.0)), Ts=1e-6,
+                   duration=1.0, actuator=NOSAT)
+    assert res.meta["steps"] == 1_000_000
+    assert res.t.size <= DEFAULT_RECORD_SAMPLES
+    nbytes = sum(a.nbytes for a in (res.t, res.q, res.qd, res.q_ref, res.qd_ref, res.tau))
+    nbytes += sum(a.nbytes for a in res.signals.values())
+    assert nbytes < 200e6
+    assert np.all(np.diff(res.t) > 0)
+
+
+def test_result_roundtrip_and_conversions(tmp_path):
+    wing = mpadrc.WingModel.from_set("gouvea2023-sim1")
+    res = simulate(wing, mp_adrc(80.0, 3e4, 0.5), ref_flap(), Ts=1e-6, duration=5e-3,
+                   noise=WhiteNoise(1e-4, seed=1))
+    back = SimulationResult.load(res.save(tmp_path / "run.npz"))
+    assert np.array_equal(back.q, res.q) and back.metrics == res.metrics
+    assert set(back.signals) == set(res.signals) and "omega_hat" in res.signals
+    res.save(tmp_path / "run.csv")
+    header = (tmp_path / "run.csv").read_text().splitlines()[0].split(",")
+    assert header[0] == "t" and "tau[2]" in header and "omega_hat[0]" in header
+    tr = res.to_timeresponse()
+    assert isinstance(tr, control.TimeResponseData)
+    np.testing.assert_array_equal(tr.outputs, res.q.T)
+    with pytest.raises(ValueError, match=".npz or .csv"):
+        res.save(tmp_path / "run.txt")
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(Ts=0.0), "Ts must be"),
+        (dict(Ts=1e-5, duration=-1.0), "duration must be"),
+        (dict(Ts=1e-5, substeps=0), "substeps"),
+        (dict(Ts=1e-5, q0=[0.0, np.nan, 0.0]), "q0"),
+        (dict(Ts=1e-5, record_every=0), "record_every"),
+    ],
+)
+def test_bad_arguments_raise(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        simulate(generic_plant(), mp_adrc(20.0, 3000.0, 0.05), **kwargs)
