@@ -81,7 +81,7 @@ def exact_S(a, b, span):
         return a * a * r * r / 2 + 2 * a * b * r**3 / 3 + b * b * r**4 / 4
 
     cuts = [0.0, span]
-    if b != 0.0 and 0.0 < -a / b < span:
+    if a * (a + b * span) < 0.0:  # v_n changes sign inside (0, l)
         cuts.insert(1, -a / b)
     total = 0.0
     for lo, hi in zip(cuts[:-1], cuts[1:], strict=True):
