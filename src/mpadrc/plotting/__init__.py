@@ -5,5 +5,6 @@ Every function takes the result object of a compute function and an optional
 """
 
 from mpadrc.plotting.linear import eso_bode, gershgorin, poles
+from mpadrc.plotting.sim import plot_comparison, plot_result, save_result_figure
 
-__all__ = ["eso_bode", "gershgorin", "poles"]
+__all__ = ["eso_bode", "gershgorin", "plot_comparison", "plot_result", "poles", "save_result_figure"]

@@ -1,0 +1,43 @@
+"""Benchmark: the full nonlinear closed loop, engine vs python-control (issue: engine speed).
+
+Run: ``python benchmarks/bench_simulation.py``.  Prints the engine's median
+controller periods per second (Sim 1 wing with aerodynamics, constant wind,
+seeded noise, MP-ADRC, RK4 with one substep, Ts = 1 us), the same loop run by
+``control.input_output_response`` in the same process, their ratio, and the
+largest difference in q between the two (they compute the same numbers).
+The first-call (compile or cache-load) time is reported apart; numba caches
+the compiled loop on disk, so a second process loads it.
+"""
+
+import json
+import platform
+import subprocess
+import sys
+import warnings
+
+from mpadrc.sim.bench import run_benchmark
+
+
+def main() -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        r = run_benchmark(duration=0.2, repeats=7, pc_steps=3000)
+    print(f"machine: {platform.machine()}, python {platform.python_version()}, one core")
+    print(f"{'':28}{'periods/s':>14}{'target':>12}")
+    print(f"{'engine (median of 7)':28}{r.steps_per_second:14,.0f}{500_000:12,}")
+    print(f"{'python-control interconnect':28}{r.python_control_steps_per_second:14,.0f}")
+    print(f"speedup {r.speedup_vs_python_control:.0f}x (target >= 100x); "
+          f"max |q| difference {r.max_abs_q_difference:.1e} rad over {r.python_control_steps} periods")
+    print(f"first call in this process: {r.compile_s:.2f} s")
+    # a fresh process loads the cached compilation
+    code = ("import time; t=time.perf_counter(); from mpadrc.sim.bench import _setup, _start; "
+            "from mpadrc.sim.engine import simulate; w,c,ref,wi,n=_setup(); q0,qd0=_start(ref); "
+            "simulate(w,c,ref,wind=wi,noise=n,Ts=1e-6,duration=1e-5,q0=q0,qd0=qd0); "
+            "print(time.perf_counter()-t)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    print(f"first call in a fresh process (imports + cached compile): {float(out.stdout):.2f} s")
+    print(json.dumps({"runs": r.steps_per_second_runs}))
+
+
+if __name__ == "__main__":
+    main()

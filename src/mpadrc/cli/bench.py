@@ -1,0 +1,59 @@
+"""``mpadrc bench``: engine throughput beside the same loop in python-control."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+
+from mpadrc.cli._parse import parse_positive
+
+__all__ = ["add_parser", "run"]
+
+
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    p = sub.add_parser("bench", help="measure simulation throughput (controller periods per second)",
+                       description="Median throughput of the compiled engine on the full nonlinear loop "
+                       "(Sim 1 wing, aero, wind, noise, MP-ADRC, RK4, Ts = 1 us) and the ratio to the same "
+                       "loop run by control.input_output_response.")
+    p.add_argument("--duration", default="0.2", help="simulated seconds per engine run (default 0.2)")
+    p.add_argument("--repeats", default="5", help="engine runs; the median is reported (default 5)")
+    p.add_argument("--pc-steps", dest="pc_steps", default="2000",
+                   help="periods run by python-control (default 2000)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    return p
+
+
+def _count(text: str, name: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise ValueError(f"{name} must be an integer, got {text!r}") from None
+    if value < 1:
+        raise ValueError(f"{name} must be >= 1, got {value}")
+    return value
+
+
+def run(args: argparse.Namespace) -> int:
+    import warnings
+
+    from mpadrc.sim.bench import run_benchmark
+
+    duration = parse_positive(args.duration, "--duration")
+    repeats = _count(args.repeats, "--repeats")
+    pc_steps = _count(args.pc_steps, "--pc-steps")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # python-control: unused recorded outputs
+        res = run_benchmark(duration=duration, repeats=repeats, pc_steps=pc_steps)
+    data = res.as_dict()
+    data["machine"] = f"{platform.machine()}, {platform.python_implementation()} {platform.python_version()}"
+    if args.json:
+        print(json.dumps(data))
+    else:
+        print(f"engine           {res.steps_per_second:,.0f} periods/s (median of {repeats}; "
+              f"target 500,000)")
+        print(f"python-control   {res.python_control_steps_per_second:,.0f} periods/s")
+        print(f"speedup          {res.speedup_vs_python_control:.0f}x (target 100x)")
+        print(f"max |q| diff     {res.max_abs_q_difference:.2e} rad over {res.python_control_steps} periods")
+        print(f"first call       {res.compile_s:.2f} s (numba compile or cache load)")
+    return 0
