@@ -121,6 +121,8 @@ def _check(section: str, key: str, value: Any, kind: Any) -> Any:
         for v in value:
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                 raise ValueError(f"{w}: entries must be finite numbers, got {value!r}")
+            if kind == "vec3b" and v < 0:
+                raise ValueError(f"{w}: entries must be >= 0, got {value!r}")
             out.append(float(v))
         return tuple(out)
     if kind == "strlist":

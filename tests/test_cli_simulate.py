@@ -1,0 +1,73 @@
+"""``mpadrc simulate`` and ``mpadrc bench`` from the command line (in-process)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from mpadrc.cli import main
+from mpadrc.sim.result import SimulationResult
+from mpadrc.sim.scenario import load_scenario
+
+
+def run_json(capsys, argv):
+    rc = main(argv)
+    out, err = capsys.readouterr()
+    assert rc == 0, err
+    return json.loads(out)
+
+
+def test_simulate_json_keys_and_values_equal_the_library(capsys):
+    data = run_json(capsys, ["simulate", "--scenario", "sim1", "--controller", "pd-1e-3",
+                             "--duration", "0.002", "--json"])
+    for key in ("rms_error", "max_abs_error", "max_abs_torque", "control_noise"):
+        assert len(data[key]) == 3
+    for key in ("saturation_fraction", "diverged", "steps", "wall_s"):
+        assert key in data
+    assert data["steps"] == 2000
+    lib = load_scenario("sim1").run("pd-1e-3", duration=0.002)
+    np.testing.assert_allclose(data["rms_error"], lib.metrics.rms_error, rtol=0, atol=0)
+
+
+def test_simulate_writes_outputs(tmp_path, capsys):
+    out, fig = tmp_path / "run.npz", tmp_path / "run.png"
+    main(["simulate", "--duration", "0.001", "--beta0", "[7.4, 7.1, 0.29]", "--out", str(out),
+          "--plot", str(fig)])
+    capsys.readouterr()
+    res = SimulationResult.load(out)
+    assert res.meta["gains"]["beta0"] == [7.4, 7.1, 0.29]
+    assert res.t.size == 1000 and res.meta["controller"] == "mp-adrc"
+    assert fig.stat().st_size > 1000
+
+
+def test_diverged_run_exits_zero_with_flag(capsys):
+    data = run_json(capsys, ["simulate", "--params", "sim1", "--controller", "mp-adrc", "--beta0", "5000",
+                             "--duration", "0.01", "--noise-std", "0", "--json"])
+    # Table 2's beta0 is exactly unstable but the +/-30 N m clamp keeps the state bounded:
+    # a saturated limit cycle, reported as such, not as divergence.
+    assert data["diverged"] is False and data["saturation_fraction"] > 0.9
+
+
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["simulate", "--p", "0"], "--p must be > 0"),
+        (["simulate", "--omega0", "-3"], "--omega0 must be > 0"),
+        (["simulate", "--beta0", "[1, 2]"], "beta0"),
+        (["simulate", "--beta0", "nan"], "--beta0"),
+        (["simulate", "--Ts", "0"], "--Ts must be > 0"),
+        (["simulate", "--scenario", "nowhere.toml"], "scenario file not found"),
+        (["simulate", "--params", "sim9"], "unknown parameter set"),
+        (["simulate", "--out", "x.txt"], "--out must end in"),
+        (["simulate", "--seed", "-1"], "--seed must be >= 0"),
+        (["simulate", "--controller", "lqr"], "no controller 'lqr'"),
+        (["simulate", "--tau-d", "1e-3"], "tau_d does not apply"),
+        (["bench", "--repeats", "0"], "--repeats must be >= 1"),
+    ],
+)
+def test_bad_arguments_exit_2_with_one_line(argv, needle, capsys):
+    assert main(argv) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.strip().splitlines()) == 1 and needle in err
