@@ -10,9 +10,11 @@ the compiled loop on disk, so a second process loads it.
 """
 
 import json
+import os
 import platform
 import subprocess
 import sys
+import tempfile
 import warnings
 
 from mpadrc.sim.bench import run_benchmark
@@ -34,8 +36,12 @@ def main() -> None:
             "from mpadrc.sim.engine import simulate; w,c,ref,wi,n=_setup(); q0,qd0=_start(ref); "
             "simulate(w,c,ref,wind=wi,noise=n,Ts=1e-6,duration=1e-5,q0=q0,qd0=qd0); "
             "print(time.perf_counter()-t)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    print(f"first call in a fresh process (imports + cached compile): {float(out.stdout):.2f} s")
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        cold = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
+        warm = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
+    print(f"fresh process, empty numba cache (imports + compile): {float(cold.stdout):.2f} s")
+    print(f"fresh process, cache filled by the previous one:      {float(warm.stdout):.2f} s")
     print(json.dumps({"runs": r.steps_per_second_runs}))
 
 
