@@ -14,6 +14,8 @@ from typing import Any
 import numpy as np
 import scipy.linalg
 
+from mpadrc.controllers.realization import as_gain_matrix
+
 __all__ = [
     "as_matrix",
     "as_input_matrix",
@@ -84,26 +86,11 @@ def as_input_matrix(value: Any, name: str = "B") -> np.ndarray:
 
 
 def as_beta0(value: Any, n: int, name: str = "beta0") -> np.ndarray:
-    """beta0 of Eq. (27): a scalar (times I), a length-n list (diagonal) or an n x n matrix."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, a list of {n} numbers or an {n}x{n} matrix") from None
-    if arr.ndim == 0:
-        mat = float(arr) * np.eye(n)
-    elif arr.ndim == 1:
-        if arr.shape[0] != n:
-            raise ValueError(f"{name} as a list must have {n} entries (the diagonal), got {arr.shape[0]}")
-        mat = np.diag(arr)
-    elif arr.ndim == 2:
-        if arr.shape != (n, n):
-            raise ValueError(f"{name} as a matrix must be {n}x{n}, got {arr.shape[0]}x{arr.shape[1]}")
-        mat = arr
-    else:
-        raise ValueError(f"{name} must be a number, a list or a matrix, got a {arr.ndim}-d array")
-    if not np.all(np.isfinite(mat)):
-        raise ValueError(f"{name} must be finite")
-    return frozen(mat)
+    """beta0 of Eq. (27): a scalar (times I), a length-n list (diagonal) or an n x n matrix.
+
+    The one rule shared with the controllers (:func:`mpadrc.controllers.as_gain_matrix`).
+    """
+    return as_gain_matrix(value, n, name)
 
 
 @dataclass(frozen=True, eq=False)
