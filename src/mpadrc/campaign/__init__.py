@@ -1,0 +1,73 @@
+"""Robustness campaigns: many runs over uncertain wings, seeds and gain grids, locally or on Dask.
+
+A study file (:mod:`~mpadrc.campaign.study`) names a scenario, controllers,
+a distribution of the wing's span, chord and mass around a Table 1 set,
+wind and noise seeds per run and grids over the gains.  Each run
+(:func:`~mpadrc.campaign.execute.run_one`) yields its metrics and the exact
+linear verdict at the scenario's hold point; :func:`run_campaign` runs them
+on a local process pool or a Dask cluster, journals each as it finishes
+(resumable), and writes ``results.csv`` (+ Parquet) and ``summary.json``.
+Figures: :mod:`mpadrc.plotting.campaign`.  See docs/campaigns.md.
+
+Examples
+--------
+>>> from mpadrc.campaign import run_campaign
+>>> res = run_campaign("quick", workers=0, runs=1)
+>>> sorted(res.summary.groups) == sorted({r.configuration for r in res.records})
+True
+"""
+
+from mpadrc.campaign.backends import (
+    Backend,
+    DaskBackend,
+    InlineBackend,
+    LocalBackend,
+    WorkerLost,
+    check_scheduler_address,
+    default_workers,
+)
+from mpadrc.campaign.execute import RunContext, context_for, run_one
+from mpadrc.campaign.plan import RunSpec, Sample, draw_sample, plan_runs
+from mpadrc.campaign.progress import ProgressBar
+from mpadrc.campaign.records import AXES, METRIC_COLUMNS, STATUSES, RunRecord
+from mpadrc.campaign.runner import CampaignResult, check_out_dir, load_campaign, run_campaign
+from mpadrc.campaign.store import pyarrow_available, read_journal
+from mpadrc.campaign.study import GRID_KEYS, Study, load_study, study_path
+from mpadrc.campaign.summary import QUANTILES, CampaignSummary, GroupSummary, MetricSummary, summarize
+
+__all__ = [
+    "AXES",
+    "Backend",
+    "CampaignResult",
+    "CampaignSummary",
+    "DaskBackend",
+    "GRID_KEYS",
+    "GroupSummary",
+    "InlineBackend",
+    "LocalBackend",
+    "METRIC_COLUMNS",
+    "MetricSummary",
+    "ProgressBar",
+    "QUANTILES",
+    "RunContext",
+    "RunRecord",
+    "RunSpec",
+    "STATUSES",
+    "Sample",
+    "Study",
+    "WorkerLost",
+    "check_out_dir",
+    "check_scheduler_address",
+    "context_for",
+    "default_workers",
+    "draw_sample",
+    "load_campaign",
+    "load_study",
+    "plan_runs",
+    "pyarrow_available",
+    "read_journal",
+    "run_campaign",
+    "run_one",
+    "study_path",
+    "summarize",
+]

@@ -1,0 +1,221 @@
+"""Where runs execute: in this process, on a local process pool, or on a Dask distributed cluster.
+
+Every backend runs the same pure function
+(:func:`mpadrc.campaign.execute.run_one`) on the same plain inputs and yields
+the records as they finish, keeping at most ``window`` runs in flight (so a
+stop or an interruption loses at most those).  Order of completion does not
+matter: the campaign sorts by run index.
+
+* :class:`InlineBackend` -- this process, one run after another.
+* :class:`LocalBackend` -- ``concurrent.futures.ProcessPoolExecutor`` with
+  the ``forkserver`` start method on Linux (safe with threads, the package
+  imported once in the server and then forked), ``spawn`` elsewhere; the
+  workers ignore SIGINT so that Ctrl-C reaches only the parent.
+* :class:`DaskBackend` -- ``dask.distributed.Client``: an address
+  (``tcp://host:port``) of an existing scheduler, or a ``Client`` you made
+  (it is left open).  dask reschedules the runs of a lost worker itself.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import re
+import signal
+import sys
+from collections.abc import Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from typing import Any
+
+from mpadrc.campaign.execute import RunContext, run_one
+from mpadrc.campaign.plan import RunSpec
+from mpadrc.campaign.records import RunRecord
+
+__all__ = ["Backend", "InlineBackend", "LocalBackend", "DaskBackend", "WorkerLost", "default_workers",
+           "check_scheduler_address"]
+
+_ADDRESS = re.compile(r"^(tcp|tls)://(\[[0-9a-fA-F:.]+\]|[A-Za-z0-9.\-]+):([0-9]{1,5})$")
+
+
+class WorkerLost(RuntimeError):
+    """A worker process died (or a Dask worker was lost for good); finished runs are kept."""
+
+
+def default_workers() -> int:
+    """All cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def check_scheduler_address(address: str) -> str:
+    """Validate ``tcp://host:port`` (or ``tls://``); raises ValueError naming ``--scheduler``."""
+    if not isinstance(address, str):
+        raise ValueError(f"--scheduler must be an address tcp://host:port, got {address!r}")
+    m = _ADDRESS.match(address.strip())
+    if not m or not 1 <= int(m.group(3)) <= 65535:
+        raise ValueError(f"--scheduler must be an address tcp://host:port (port 1-65535), got {address!r}")
+    return address.strip()
+
+
+class Backend:
+    """Base: ``run(ctx, specs)`` yields records as they finish; a context manager."""
+
+    workers: int = 1
+
+    def __enter__(self) -> Backend:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Release processes or connections."""
+
+    def run(self, ctx: RunContext, specs: Sequence[RunSpec]) -> Iterator[RunRecord]:  # pragma: no cover
+        raise NotImplementedError
+
+    def describe(self) -> str:
+        return type(self).__name__
+
+
+class InlineBackend(Backend):
+    """Runs in this process, in index order (for debugging and small tests)."""
+
+    def run(self, ctx: RunContext, specs: Sequence[RunSpec]) -> Iterator[RunRecord]:
+        for spec in specs:
+            yield run_one(ctx, spec)
+
+    def describe(self) -> str:
+        return "this process"
+
+
+def _worker_init() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class LocalBackend(Backend):
+    """A local process pool of ``workers`` processes (default: all cores)."""
+
+    def __init__(self, workers: int | None = None) -> None:
+        if workers is None:
+            workers = default_workers()
+        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+            raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+        self.workers = workers
+        method = "forkserver" if sys.platform.startswith("linux") else "spawn"
+        ctx = multiprocessing.get_context(method)
+        if method == "forkserver":
+            ctx.set_forkserver_preload(["mpadrc.campaign.execute", "mpadrc.sim.engine", "mpadrc.linear"])
+        self._pool: ProcessPoolExecutor | None = ProcessPoolExecutor(
+            max_workers=workers, mp_context=ctx, initializer=_worker_init)
+
+    def describe(self) -> str:
+        return f"local pool, {self.workers} worker{'s' if self.workers > 1 else ''}"
+
+    def run(self, ctx: RunContext, specs: Sequence[RunSpec]) -> Iterator[RunRecord]:
+        from concurrent.futures.process import BrokenProcessPool
+
+        if self._pool is None:
+            raise RuntimeError("backend is closed")
+        window = 2 * self.workers
+        todo = iter(specs)
+        pending: set[Future] = set()
+        try:
+            for spec in todo:
+                pending.add(self._pool.submit(run_one, ctx, spec))
+                if len(pending) >= window:
+                    break
+            while pending:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    yield fut.result()
+                    nxt = next(todo, None)
+                    if nxt is not None:
+                        pending.add(self._pool.submit(run_one, ctx, nxt))
+        except BrokenProcessPool:
+            raise WorkerLost("a worker process died; the finished runs are kept (use --resume)") from None
+        finally:
+            for fut in pending:
+                fut.cancel()
+
+    def close(self) -> None:
+        pool, self._pool = self._pool, None
+        if pool is None:
+            return
+        procs = list(getattr(pool, "_processes", {}).values() or [])
+        pool.shutdown(wait=False, cancel_futures=True)
+        for p in procs:  # our own workers: do not wait for runs nobody will collect
+            if p.is_alive():
+                p.terminate()
+        for p in procs:
+            p.join(timeout=5)
+
+
+class DaskBackend(Backend):
+    """Runs on a Dask distributed cluster.
+
+    Parameters
+    ----------
+    scheduler : str or distributed.Client
+        ``tcp://host:port`` of a running scheduler, or a client (left open on close).
+    timeout : float
+        Seconds to wait for the connection.
+    """
+
+    def __init__(self, scheduler: Any, timeout: float = 10.0) -> None:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise ValueError("--scheduler needs dask.distributed: pip install 'distributed'") from None
+        if isinstance(scheduler, Client):
+            self.client, self._own = scheduler, False
+        else:
+            address = check_scheduler_address(scheduler)
+            try:
+                self.client = Client(address, timeout=timeout, set_as_default=False)
+            except Exception as exc:  # noqa: BLE001 - any failure to connect is the user's address
+                msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+                raise ValueError(f"--scheduler: cannot connect to {address}: {msg}") from None
+            self._own = True
+        info = self.client.scheduler_info()
+        self.workers = max(1, sum(int(w.get("nthreads", 1)) for w in info.get("workers", {}).values()))
+
+    def describe(self) -> str:
+        return f"dask cluster at {self.client.scheduler.address}, {self.workers} worker threads"
+
+    def run(self, ctx: RunContext, specs: Sequence[RunSpec]) -> Iterator[RunRecord]:
+        from distributed import as_completed
+
+        window = 2 * self.workers
+        todo = iter(specs)
+        first = []
+        for spec in todo:
+            first.append(self.client.submit(run_one, ctx, spec, pure=False))
+            if len(first) >= window:
+                break
+        ac = as_completed(first, loop=self.client.loop)
+        outstanding = set(first)
+        try:
+            for fut in ac:
+                outstanding.discard(fut)
+                try:
+                    rec = fut.result()
+                except Exception as exc:  # noqa: BLE001 - KilledWorker, CommClosedError...
+                    raise WorkerLost(f"dask: {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}; "
+                                     f"the finished runs are kept (use --resume)") from None
+                yield rec
+                fut.release()
+                nxt = next(todo, None)
+                if nxt is not None:
+                    f = self.client.submit(run_one, ctx, nxt, pure=False)
+                    outstanding.add(f)
+                    ac.add(f)
+        finally:
+            for f in outstanding:
+                f.cancel()
+
+    def close(self) -> None:
+        if self._own:
+            self.client.close()

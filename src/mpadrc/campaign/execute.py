@@ -1,0 +1,183 @@
+"""One campaign run, as a pure function of plain data (the same on a local process and a Dask worker).
+
+:func:`run_one` takes a :class:`RunContext` (the scenario's file contents,
+the per-run duration and period, the Table 1 set) and a
+:class:`~mpadrc.campaign.plan.RunSpec`, and returns a
+:class:`~mpadrc.campaign.records.RunRecord`.  It reads no file and no
+global state apart from a per-process cache of the validated scenario, so
+the same inputs give bit-identical records wherever they run.  It never
+raises for a numerical outcome: a diverging run, an ill-conditioned
+verdict, or an exception inside the run become the record's ``status``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from mpadrc.campaign.plan import RunSpec, configuration_label
+from mpadrc.campaign.records import AXIS_METRICS, RunRecord, nan_note
+
+__all__ = ["RunContext", "run_one", "context_for"]
+
+_CACHE: dict[str, Any] = {}
+
+
+@dataclass(frozen=True)
+class RunContext:
+    """What every run of a campaign shares (plain data, shipped to the workers).
+
+    Attributes
+    ----------
+    key : str
+        The study fingerprint (cache key).
+    scenario_json : str
+        The scenario file's contents as JSON.
+    scenario_source : str
+        For messages only.
+    params_set : str
+        The Table 1 set the wings are drawn around.
+    duration, Ts : float
+        Run length and controller period, s.
+    """
+
+    key: str
+    scenario_json: str
+    scenario_source: str
+    params_set: str
+    duration: float
+    Ts: float
+
+
+def context_for(study: Any) -> RunContext:
+    """The :class:`RunContext` of a :class:`~mpadrc.campaign.study.Study`."""
+    d = study.as_dict()
+    return RunContext(
+        key=study.fingerprint(), scenario_json=json.dumps(d["scenario_data"], sort_keys=True),
+        scenario_source=study.scenario.source, params_set=study.params_set,
+        duration=study.duration, Ts=study.Ts,
+    )
+
+
+def _scenario(ctx: RunContext) -> Any:
+    scen = _CACHE.get(ctx.key)
+    if scen is None:
+        from mpadrc.sim.scenario import Scenario
+
+        scen = Scenario.from_dict(json.loads(ctx.scenario_json), source=ctx.scenario_source)
+        _CACHE.clear()
+        _CACHE[ctx.key] = scen
+    return scen
+
+
+def _overrides(scen: Any, spec: RunSpec) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in spec.gains:
+        if key == "beta0_scale":
+            out["beta0"] = (np.asarray(scen.controllers[spec.controller]["beta0"], dtype=float) * value).tolist()
+        elif isinstance(value, tuple):
+            out[key] = list(value)
+        else:
+            out[key] = value
+    return out
+
+
+def _linear(wing: Any, ctrl: Any, q0: Any) -> dict[str, Any]:
+    """Exact continuous verdict at the hold point ``(q0, qd = 0)``; never raises for numerics."""
+    from mpadrc.linear import closed_loop, plant_matrices
+    from mpadrc.linear.wing import wing_linearization
+
+    lin = wing_linearization(wing, np.asarray(q0, dtype=float))
+    cond_b = float(np.linalg.cond(lin.B))
+    try:
+        loop = closed_loop(plant_matrices(lin.B, lin.A1, lin.A0), ctrl)
+    except ValueError as exc:
+        return {"linear_stable": None, "linear_max_real_part": None, "linear_error_bound": None,
+                "linear_eig_condition": None, "B_condition": cond_b, "linear_trusted": False,
+                "_why": f"linear loop not formed: {exc}"}
+    eig = loop.eig
+    mre, bound = float(eig.max_real_part), float(eig.max_real_part_error)
+    cond = float(np.max(eig.condition)) if eig.condition.size else 0.0
+    trusted = math.isfinite(mre) and math.isfinite(bound) and abs(mre) > bound
+    why = "" if trusted else (f"linear verdict undecided: max Re(pole) = {mre:.3g} within its error bound "
+                              f"{bound:.3g} (eigenvalue condition {cond:.3g})")
+    return {"linear_stable": bool(loop.stable), "linear_max_real_part": mre, "linear_error_bound": bound,
+            "linear_eig_condition": cond, "B_condition": cond_b, "linear_trusted": trusted, "_why": why}
+
+
+def run_one(ctx: RunContext, spec: RunSpec) -> RunRecord:
+    """Run one campaign case: the nonlinear simulation and the exact linear verdict.
+
+    Parameters
+    ----------
+    ctx : RunContext
+    spec : RunSpec
+
+    Returns
+    -------
+    RunRecord
+        Status ``"error"`` (message in ``note``) if anything raised; the
+        campaign goes on.
+    """
+    base = {
+        "index": spec.index, "sample": spec.sample, "controller": spec.controller,
+        "controller_type": spec.controller_type, "configuration": configuration_label(spec.controller, spec.gains),
+        "gains": spec.gains, "span_m": spec.span_m, "chord_m": spec.chord_m, "wing_mass_kg": spec.wing_mass_kg,
+        "wind_seed": spec.wind_seed, "noise_seed": spec.noise_seed,
+    }
+    try:
+        return _run(ctx, spec, base)
+    except Exception as exc:  # noqa: BLE001 - a failing case is a result, not a crash of the campaign
+        nan3 = (math.nan,) * 3
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+        return RunRecord(
+            **base, status="error", note=f"{type(exc).__name__}: {msg}",
+            rms_error=nan3, max_abs_error=nan3, max_abs_torque=nan3, control_noise=nan3,
+            total_variation_per_s=nan3, saturation_fraction=math.nan, diverged=False, divergence_time=None,
+            divergence_reason="", steps=0, linear_stable=None, linear_max_real_part=None,
+            linear_error_bound=None, linear_eig_condition=None, B_condition=None, linear_trusted=False,
+        )
+
+
+def _run(ctx: RunContext, spec: RunSpec, base: dict[str, Any]) -> RunRecord:
+    from mpadrc.params import get_parameter_set
+    from mpadrc.plants.wing import WingModel
+
+    scen = _scenario(ctx)
+    changes: dict[str, Any] = {}
+    if spec.wind_seed is not None:
+        changes["wind"] = replace(scen.wind, seed=spec.wind_seed)
+    if spec.noise_seed is not None:
+        changes["noise"] = replace(scen.noise, seed=spec.noise_seed)
+    if changes:
+        scen = replace(scen, **changes)
+    params = get_parameter_set(ctx.params_set).with_changes(
+        span_m=spec.span_m, chord_m=spec.chord_m, wing_mass_kg=spec.wing_mass_kg)
+    wing = WingModel(params=params, variant=scen.variant, aero=scen.aero)
+    overrides = _overrides(scen, spec)
+    res = scen.run(spec.controller, wing=wing, Ts=ctx.Ts, duration=ctx.duration, **overrides)
+    m = res.metrics
+    lin = _linear(wing, scen.controller(spec.controller, **overrides), scen.q0)
+    why_linear = lin.pop("_why")
+    values: dict[str, Any] = {name: tuple(float(x) for x in getattr(m, name)) for name in AXIS_METRICS}
+    values["saturation_fraction"] = float(m.saturation_fraction)
+    divergence = ""
+    if m.diverged:
+        divergence = (f"diverged at t = "
+                      f"{m.divergence_time:.6g} s ({m.divergence_reason}); metrics cover the run up to then")
+    notes = [n for n in (divergence, nan_note(values, m.diverged, "the run diverged"), why_linear) if n]
+    if m.diverged:
+        status = "diverged"
+    elif not lin["linear_trusted"]:
+        status = "ill-conditioned"
+    else:
+        status = "ok"
+    return RunRecord(
+        **base, status=status, note="; ".join(dict.fromkeys(notes)), **values,
+        diverged=bool(m.diverged), divergence_time=None if m.divergence_time is None else float(m.divergence_time),
+        divergence_reason=str(m.divergence_reason) if m.diverged else "", steps=int(res.meta["steps"]), **lin,
+    )

@@ -1,0 +1,184 @@
+"""The result of one campaign run: metrics, the exact linear verdict, and a status that explains any gap.
+
+A :class:`RunRecord` never holds a silent NaN: a metric that is undefined
+(a diverged run's window, too few samples for the control-noise filter) is
+NaN *and* named in :attr:`RunRecord.note` with the reason; a diverged run
+carries its divergence time and reason; a linear verdict that the
+eigenvalue error bound cannot decide, or a singular input matrix, is status
+``"ill-conditioned"`` with the condition numbers.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields
+from typing import Any
+
+__all__ = [
+    "RunRecord",
+    "AXES",
+    "AXIS_METRICS",
+    "SCALAR_METRICS",
+    "METRIC_COLUMNS",
+    "STATUSES",
+    "columns",
+]
+
+AXES = ("alpha", "beta", "gamma")
+#: Per-axis metrics of :class:`mpadrc.sim.result.Metrics`, flattened to ``NAME_AXIS`` columns.
+AXIS_METRICS = ("rms_error", "max_abs_error", "max_abs_torque", "control_noise", "total_variation_per_s")
+SCALAR_METRICS = ("saturation_fraction",)
+#: Every numeric metric column summarized per configuration.
+METRIC_COLUMNS: tuple[str, ...] = tuple(f"{m}_{a}" for m in AXIS_METRICS for a in AXES) + SCALAR_METRICS
+#: ``ok``: ran to the end, verdict trusted; ``diverged``: the nonlinear run stopped (see
+#: ``divergence_time``); ``ill-conditioned``: the linear verdict is not decided by its error bound
+#: or B is singular; ``error``: the run raised (message in ``note``).
+STATUSES = ("ok", "diverged", "ill-conditioned", "error")
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """One run: its inputs, metrics, linear verdict and status.
+
+    Attributes
+    ----------
+    index, sample : int
+        Campaign order and Monte Carlo sample.
+    controller, controller_type, configuration : str
+        Scenario entry, its type, and entry plus grid point (the summary's group).
+    gains : tuple of (str, value)
+        The grid point.
+    span_m, chord_m, wing_mass_kg : float
+        The wing of the sample.
+    wind_seed, noise_seed : int or None
+        Seeds used (``None``: the scenario's own).
+    status : str
+        One of :data:`STATUSES`.
+    note : str
+        Why a metric is NaN, when and why a run diverged, what was ill-conditioned.
+    rms_error, max_abs_error, max_abs_torque, control_noise, total_variation_per_s : tuple of 3 float
+        :class:`mpadrc.sim.result.Metrics` per axis (NaN only where ``note`` says why).
+    saturation_fraction : float
+    diverged : bool
+    divergence_time : float or None
+        s; set when ``diverged``.
+    divergence_reason : str
+    steps : int
+        Controller periods simulated.
+    linear_stable : bool or None
+        Exact continuous closed loop at the scenario's hold point ``(q0, qd = 0)`` of this
+        sample's wing (:func:`mpadrc.linear.closed_loop`); ``None`` if it could not be formed.
+    linear_max_real_part : float or None
+        Largest real part of its poles, rad/s.
+    linear_error_bound : float or None
+        First-order error bound of that pole (eigenvalue condition x eps x norm).
+    linear_eig_condition : float or None
+        Largest eigenvalue condition number of the loop matrix.
+    B_condition : float or None
+        2-norm condition number of ``B = M(q0)^-1``.
+    linear_trusted : bool
+        ``|max Re| > error bound``: the sign of the verdict is certain.
+    """
+
+    index: int
+    sample: int
+    controller: str
+    controller_type: str
+    configuration: str
+    gains: tuple[tuple[str, Any], ...]
+    span_m: float
+    chord_m: float
+    wing_mass_kg: float
+    wind_seed: int | None
+    noise_seed: int | None
+    status: str
+    note: str
+    rms_error: tuple[float, float, float]
+    max_abs_error: tuple[float, float, float]
+    max_abs_torque: tuple[float, float, float]
+    control_noise: tuple[float, float, float]
+    total_variation_per_s: tuple[float, float, float]
+    saturation_fraction: float
+    diverged: bool
+    divergence_time: float | None
+    divergence_reason: str
+    steps: int
+    linear_stable: bool | None
+    linear_max_real_part: float | None
+    linear_error_bound: float | None
+    linear_eig_condition: float | None
+    B_condition: float | None
+    linear_trusted: bool
+
+    # ---------------------------------------------------------- rows
+    def metric(self, column: str) -> float:
+        """The value of a :data:`METRIC_COLUMNS` column."""
+        if column in SCALAR_METRICS:
+            return float(getattr(self, column))
+        name, axis = column.rsplit("_", 1)
+        return float(getattr(self, name)[AXES.index(axis)])
+
+    def row(self, grid_keys: tuple[str, ...] = ()) -> dict[str, Any]:
+        """A flat table row: scalars only, per-axis metrics as ``NAME_AXIS``, one ``gain_KEY`` per grid key."""
+        out: dict[str, Any] = {}
+        gains = dict(self.gains)
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name in AXIS_METRICS:
+                for a, x in zip(AXES, v, strict=True):
+                    out[f"{f.name}_{a}"] = float(x)
+            elif f.name == "gains":
+                for k in grid_keys:
+                    g = gains.get(k)
+                    out[f"gain_{k}"] = None if g is None else (
+                        ",".join(repr(float(x)) for x in g) if isinstance(g, tuple) else float(g))
+            else:
+                out[f.name] = v
+        return out
+
+    # ------------------------------------------------------ journal
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready (non-finite floats stay floats: the journal writes them as NaN/Infinity)."""
+        d = asdict(self)
+        d["gains"] = [[k, list(v) if isinstance(v, tuple) else v] for k, v in self.gains]
+        for name in AXIS_METRICS:
+            d[name] = list(d[name])
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> RunRecord:
+        """Inverse of :meth:`as_dict` (exact: floats round-trip through JSON's repr)."""
+        valid = {f.name for f in fields(cls)}
+        if set(d) != valid:
+            raise ValueError(f"run record keys differ from {sorted(valid)}: {sorted(set(d) ^ valid)}")
+        kw = dict(d)
+        kw["gains"] = tuple((str(k), tuple(float(x) for x in v) if isinstance(v, list) else v) for k, v in d["gains"])
+        for name in AXIS_METRICS:
+            kw[name] = tuple(float(x) for x in d[name])
+        return cls(**kw)
+
+
+def columns(grid_keys: tuple[str, ...] = ()) -> tuple[str, ...]:
+    """Column names of :meth:`RunRecord.row`, in order."""
+    out: list[str] = []
+    for f in fields(RunRecord):
+        if f.name in AXIS_METRICS:
+            out += [f"{f.name}_{a}" for a in AXES]
+        elif f.name == "gains":
+            out += [f"gain_{k}" for k in grid_keys]
+        else:
+            out.append(f.name)
+    return tuple(out)
+
+
+def nan_note(values: dict[str, tuple[float, ...] | float], diverged: bool, divergence: str) -> str:
+    """Name every non-finite metric and why (``""`` when all are finite)."""
+    bad = []
+    for name, v in values.items():
+        vals = v if isinstance(v, tuple) else (v,)
+        if any(not math.isfinite(x) for x in vals):
+            bad.append(name)
+    if not bad:
+        return ""
+    why = divergence if diverged else "undefined on the metrics window (too few samples or too short a run)"
+    return f"{', '.join(bad)} not finite: {why}"

@@ -1,0 +1,295 @@
+"""Run a campaign: plan, skip what the journal already has, execute, journal, summarize, write.
+
+:func:`run_campaign` is what ``mpadrc sweep`` calls.  The records, sorted
+by run index, depend only on the study (and its seed): not on the backend,
+the number of workers, the order of completion, nor on how many times the
+campaign was interrupted and resumed.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import IO, Any
+
+from mpadrc.campaign.backends import Backend, DaskBackend, InlineBackend, LocalBackend, WorkerLost
+from mpadrc.campaign.execute import context_for
+from mpadrc.campaign.plan import plan_runs
+from mpadrc.campaign.progress import ProgressBar
+from mpadrc.campaign.records import RunRecord, columns
+from mpadrc.campaign.store import (
+    JOURNAL,
+    SUMMARY_FILE,
+    Journal,
+    csv_text,
+    grid_keys_of,
+    read_journal,
+    write_json,
+    write_tables,
+)
+from mpadrc.campaign.study import Study, load_study
+from mpadrc.campaign.summary import CampaignSummary, summarize
+
+__all__ = ["CampaignResult", "run_campaign", "load_campaign", "check_out_dir"]
+
+
+@dataclass(frozen=True, eq=False)
+class CampaignResult:
+    """The finished runs of a campaign, in campaign order, and their summary.
+
+    Attributes
+    ----------
+    name : str
+    study : dict
+        The normalized study (:meth:`Study.as_dict`).
+    records : tuple of RunRecord
+        Finished runs sorted by index (all of them when :attr:`complete`).
+    runs_total : int
+    summary : CampaignSummary
+    out_dir : Path or None
+    files : tuple of Path
+        Files written (tables, summary).
+    resumed : int
+        Runs taken from an existing journal.
+    backend : str
+        Where the new runs ran.
+    """
+
+    name: str
+    study: dict[str, Any]
+    records: tuple[RunRecord, ...]
+    runs_total: int
+    summary: CampaignSummary
+    out_dir: Path | None = None
+    files: tuple[Path, ...] = ()
+    resumed: int = 0
+    backend: str = ""
+
+    @property
+    def complete(self) -> bool:
+        return len(self.records) == self.runs_total
+
+    @property
+    def grid_keys(self) -> tuple[str, ...]:
+        return grid_keys_of(self.records, self.study.get("grid"))
+
+    def column_names(self) -> tuple[str, ...]:
+        return columns(self.grid_keys)
+
+    def rows(self) -> list[dict[str, Any]]:
+        """One flat dict per run (the CSV's columns)."""
+        return [r.row(self.grid_keys) for r in self.records]
+
+    def columns(self) -> dict[str, list[Any]]:
+        """Column name -> values (``pandas.DataFrame(result.columns())`` gives the table)."""
+        rows = self.rows()
+        return {c: [row[c] for row in rows] for c in self.column_names()}
+
+    def csv(self) -> str:
+        """The CSV table as text (floats exact)."""
+        return csv_text(self.records, self.grid_keys)
+
+    def summary_dict(self) -> dict[str, Any]:
+        """What ``summary.json`` holds."""
+        return {
+            "campaign": self.name,
+            "complete": self.complete,
+            "runs_done": len(self.records),
+            "runs_total": self.runs_total,
+            "resumed": self.resumed,
+            "backend": self.backend,
+            "study": {k: v for k, v in self.study.items() if k != "scenario_data"},
+            **{k: v for k, v in self.summary.as_dict().items() if k not in ("runs_done", "runs_total", "complete")},
+        }
+
+
+def check_out_dir(out: str | Path, resume: bool, name: str = "--out") -> Path:
+    """Validate an output folder before any computation.
+
+    It may exist (a folder) or not (its parent must exist and be writable);
+    an existing journal needs ``resume``.
+    """
+    path = Path(out)
+    if path.exists():
+        if not path.is_dir():
+            raise ValueError(f"{name}: not a folder: {path}")
+        if not os.access(path, os.W_OK | os.X_OK):
+            raise ValueError(f"{name}: folder is not writable: {path}")
+        if (path / JOURNAL).exists() and not resume:
+            raise ValueError(f"{name}: {path} already holds a campaign journal; pass --resume to continue it "
+                             f"or choose another folder")
+    else:
+        parent = path.parent if str(path.parent) else Path(".")
+        if not parent.is_dir():
+            raise ValueError(f"{name}: parent folder does not exist: {parent}")
+        if not os.access(parent, os.W_OK | os.X_OK):
+            raise ValueError(f"{name}: parent folder is not writable: {parent}")
+    return path
+
+
+def _backend(workers: int | None, scheduler: Any) -> Backend:
+    if scheduler is not None:
+        if workers is not None:
+            raise ValueError("workers does not apply with a Dask scheduler (the cluster has its own)")
+        return DaskBackend(scheduler)
+    if workers == 0:
+        return InlineBackend()
+    return LocalBackend(workers)
+
+
+def _write(out: Path, result: CampaignResult) -> tuple[Path, ...]:
+    files = write_tables(out, result.records, result.grid_keys)
+    files.append(write_json(out / SUMMARY_FILE, result.summary_dict()))
+    return tuple(files)
+
+
+def run_campaign(
+    study: Study | str | Path,
+    *,
+    workers: int | None = None,
+    scheduler: Any = None,
+    backend: Backend | None = None,
+    runs: int | None = None,
+    out: str | Path | None = None,
+    resume: bool = False,
+    progress: bool | IO[str] = False,
+    max_new_runs: int | None = None,
+) -> CampaignResult:
+    """Run (or resume) a campaign.
+
+    Parameters
+    ----------
+    study : Study or str or Path
+        A study, or a study file for :func:`load_study`.
+    workers : int, optional
+        Local process pool size (default all cores); ``0`` runs in this process.
+    scheduler : str or distributed.Client, optional
+        Run on a Dask cluster instead (``tcp://host:port`` or a client).
+    backend : Backend, optional
+        A backend to use (and leave open), e.g. to run several campaigns on one pool.
+    runs : int, optional
+        Override the number of Monte Carlo samples (sample ``i`` keeps its seeds).
+    out : str or Path, optional
+        Output folder: journal, ``results.csv`` (+ ``.parquet``), ``summary.json``.
+        Without it nothing is written and nothing can be resumed.
+    resume : bool
+        Continue the journal in ``out``: finished runs are read back, not rerun.
+    progress : bool or file
+        Draw a progress bar (on stderr, or on the given stream).
+    max_new_runs : int, optional
+        Stop after this many new runs (the result is then incomplete; resume continues).
+
+    Returns
+    -------
+    CampaignResult
+
+    Raises
+    ------
+    ValueError
+        Bad arguments, or an ``out`` folder holding another campaign (before any run).
+    WorkerLost
+        A worker died; finished runs are journaled and the tables written
+        (``exc.partial_result``).
+    KeyboardInterrupt
+        The same, on Ctrl-C.
+
+    Examples
+    --------
+    >>> res = run_campaign("quick", workers=0, runs=1)
+    >>> res.complete, len(res.records) == res.runs_total
+    (True, True)
+    """
+    if not isinstance(study, Study):
+        study = load_study(study)
+    if runs is not None:
+        study = study.with_runs(runs)
+    if max_new_runs is not None and (isinstance(max_new_runs, bool) or not isinstance(max_new_runs, int)
+                                     or max_new_runs < 0):
+        raise ValueError(f"max_new_runs must be an integer >= 0, got {max_new_runs!r}")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
+        raise ValueError(f"workers must be an integer >= 0, got {workers!r}")
+    specs = plan_runs(study)
+    total = len(specs)
+    ctx = context_for(study)
+    study_dict = study.as_dict()
+    journal = None
+    existing: list[RunRecord] = []
+    out_path = None
+    if out is not None:
+        out_path = check_out_dir(out, resume)
+        journal = Journal(out_path, ctx.key, study_dict)
+        existing = [r for r in journal.existing() if r.index < total]
+    done = {r.index for r in existing}
+    todo: Sequence = [s for s in specs if s.index not in done]
+    if max_new_runs is not None:
+        todo = todo[:max_new_runs]
+    own = backend is None and bool(todo)
+    be = _backend(workers, scheduler) if own else backend
+    new: list[RunRecord] = []
+    bar = ProgressBar(total, len(done), stream=None if isinstance(progress, bool) else progress,
+                      enabled=bool(progress), label="runs")
+    described = be.describe() if be is not None else "none (all runs resumed)"
+
+    def result() -> CampaignResult:
+        recs = tuple(sorted(existing + new, key=lambda r: r.index))
+        res = CampaignResult(name=study.name, study=study_dict, records=recs, runs_total=total,
+                             summary=summarize(recs, total), out_dir=out_path, resumed=len(existing),
+                             backend=described)
+        if out_path is not None:
+            files = _write(out_path, res)
+            object.__setattr__(res, "files", files)
+        return res
+
+    try:
+        if journal is not None:
+            journal.open()
+        if todo:
+            for rec in be.run(ctx, todo):
+                if journal is not None:
+                    journal.append(rec)
+                new.append(rec)
+                bar.update()
+    except (KeyboardInterrupt, WorkerLost) as exc:
+        bar.close()
+        if journal is not None:
+            journal.close()
+        exc.partial_result = result()  # type: ignore[attr-defined]
+        raise
+    finally:
+        if journal is not None:
+            journal.close()
+        if own and be is not None:
+            be.close()
+    bar.close()
+    return result()
+
+
+def load_campaign(folder: str | Path) -> CampaignResult:
+    """Read a campaign folder back from its journal (exact values), complete or not.
+
+    The number of runs planned is the study's at the time of the journal's
+    creation or last ``resume`` (from ``summary.json`` when present).
+    """
+    import json
+
+    folder = Path(folder)
+    path = folder / JOURNAL
+    if not path.is_file():
+        raise ValueError(f"no campaign journal in {folder}")
+    header, records = read_journal(path)
+    total = len(records)
+    backend = ""
+    summ = folder / SUMMARY_FILE
+    if summ.is_file():
+        try:
+            d = json.loads(summ.read_text())
+            total = max(int(d.get("runs_total", total)), 0)
+            backend = str(d.get("backend", ""))
+        except (json.JSONDecodeError, ValueError, TypeError):
+            pass
+    recs = tuple(sorted((r for r in records if r.index < total), key=lambda r: r.index))
+    study = header.get("study", {})
+    return CampaignResult(name=str(header.get("name", folder.name)), study=study, records=recs, runs_total=total,
+                          summary=summarize(recs, total), out_dir=folder, resumed=len(recs), backend=backend)

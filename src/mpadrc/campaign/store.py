@@ -1,0 +1,230 @@
+"""Campaign files: the append-only journal, and the tables and summary written from it.
+
+An output folder holds
+
+* ``runs.jsonl`` -- the journal: a header line (study fingerprint and
+  contents), then one JSON line per finished run, appended and flushed as
+  each run finishes, in completion order.  Floats are written with
+  ``repr`` (exact round trip; NaN and Infinity as JSON extensions).  A run
+  is in the campaign once its line is complete, so Ctrl-C, a lost worker or
+  a killed process keep every finished run; ``resume`` reads the journal
+  (ignoring a torn last line) and skips them.
+* ``results.csv`` (always) and ``results.parquet`` (when pyarrow is
+  importable) -- the finished runs in campaign order, one flat row each;
+* ``summary.json`` -- :class:`~mpadrc.campaign.summary.CampaignSummary`
+  plus the study.
+
+Tables and summary are written to a temporary name and renamed, so they are
+never seen half-written.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import IO, Any
+
+from mpadrc.campaign.records import RunRecord, columns
+
+__all__ = ["JOURNAL", "CSV_FILE", "PARQUET_FILE", "SUMMARY_FILE", "Journal", "read_journal", "write_tables",
+           "write_json", "pyarrow_available"]
+
+JOURNAL = "runs.jsonl"
+CSV_FILE = "results.csv"
+PARQUET_FILE = "results.parquet"
+SUMMARY_FILE = "summary.json"
+_MAGIC = "mpadrc-campaign-journal"
+_VERSION = 1
+
+
+def pyarrow_available() -> bool:
+    """True when ``pyarrow`` can be imported (Parquet output is then written too)."""
+    try:
+        import pyarrow  # noqa: F401
+        import pyarrow.parquet  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def read_journal(path: str | Path) -> tuple[dict[str, Any], list[RunRecord]]:
+    """The header and the records of a journal (a torn last line is ignored; duplicates keep the first).
+
+    Raises
+    ------
+    ValueError
+        If the file is not a campaign journal.
+    """
+    path = Path(path)
+    with path.open("r", encoding="utf-8") as fh:
+        lines = fh.read().split("\n")
+    try:
+        header = json.loads(lines[0])
+    except (json.JSONDecodeError, IndexError):
+        raise ValueError(f"{path}: not a campaign journal (bad header line)") from None
+    if not isinstance(header, dict) or header.get("journal") != _MAGIC:
+        raise ValueError(f"{path}: not a campaign journal")
+    records: list[RunRecord] = []
+    seen: set[int] = set()
+    body = lines[1:]
+    for i, line in enumerate(body):
+        if not line.strip():
+            continue
+        try:
+            rec = RunRecord.from_dict(json.loads(line))
+        except (json.JSONDecodeError, ValueError, TypeError):
+            if i >= len(body) - 2:  # the torn last line of an interrupted write
+                break
+            raise ValueError(f"{path}: line {i + 2} is not a run record") from None
+        if rec.index not in seen:
+            seen.add(rec.index)
+            records.append(rec)
+    return header, records
+
+
+class Journal:
+    """The append-only journal of a campaign folder (see the module docstring).
+
+    Parameters
+    ----------
+    folder : Path
+        The output folder (created by :meth:`open`).
+    fingerprint : str
+        The study's :meth:`~mpadrc.campaign.study.Study.fingerprint`.
+    study : dict
+        The normalized study (stored in the header).
+    """
+
+    def __init__(self, folder: Path, fingerprint: str, study: dict[str, Any]) -> None:
+        self.folder = Path(folder)
+        self.path = self.folder / JOURNAL
+        self.fingerprint = fingerprint
+        self.study = study
+        self._fh: IO[str] | None = None
+
+    def existing(self) -> list[RunRecord]:
+        """Records already in the journal (``[]`` if there is none); ValueError if it is another campaign's."""
+        if not self.path.exists():
+            return []
+        header, records = read_journal(self.path)
+        if header.get("fingerprint") != self.fingerprint:
+            raise ValueError(f"{self.path} holds a different campaign ({header.get('name')!r}, other settings); "
+                             f"use another --out folder")
+        return records
+
+    def open(self) -> None:
+        """Create the folder and the header if needed, then open for appending."""
+        self.folder.mkdir(parents=True, exist_ok=True)
+        new = not self.path.exists() or self.path.stat().st_size == 0
+        if not new:
+            self._repair_tail()
+        self._fh = self.path.open("a", encoding="utf-8")
+        if new:
+            header = {"journal": _MAGIC, "version": _VERSION, "name": self.study.get("name"),
+                      "fingerprint": self.fingerprint, "study": self.study}
+            self._fh.write(json.dumps(header, sort_keys=True) + "\n")
+            self._fh.flush()
+
+    def _repair_tail(self) -> None:
+        """Drop a torn last line so that appended records start on a line of their own."""
+        with self.path.open("rb+") as fh:
+            data = fh.read()
+            if data.endswith(b"\n"):
+                return
+            cut = data.rfind(b"\n") + 1
+            fh.truncate(cut)
+
+    def append(self, record: RunRecord) -> None:
+        """Append one record and flush it to the operating system."""
+        if self._fh is None:
+            raise RuntimeError("journal is not open")
+        self._fh.write(json.dumps(record.as_dict()) + "\n")
+        self._fh.flush()
+
+    def close(self) -> None:
+        if self._fh is not None:
+            self._fh.flush()
+            os.fsync(self._fh.fileno())
+            self._fh.close()
+            self._fh = None
+
+
+def _atomic_write(path: Path, write) -> Path:
+    tmp = path.with_name(f".{path.name}.part")
+    try:
+        write(tmp)
+        tmp.replace(path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
+def _cell(v: Any) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return repr(v) if math.isfinite(v) else ("nan" if math.isnan(v) else ("inf" if v > 0 else "-inf"))
+    return str(v)
+
+
+def csv_text(records: Sequence[RunRecord], grid_keys: tuple[str, ...]) -> str:
+    """The CSV table of ``records`` (floats as ``repr``: exact)."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    cols = columns(grid_keys)
+    w.writerow(cols)
+    for r in records:
+        row = r.row(grid_keys)
+        w.writerow([_cell(row[c]) for c in cols])
+    return buf.getvalue()
+
+
+def write_tables(folder: Path, records: Sequence[RunRecord], grid_keys: tuple[str, ...]) -> list[Path]:
+    """Write ``results.csv`` and, with pyarrow, ``results.parquet``; returns the paths written."""
+    folder = Path(folder)
+    text = csv_text(records, grid_keys)
+    out = [_atomic_write(folder / CSV_FILE, lambda p: p.write_text(text, encoding="utf-8"))]
+    if pyarrow_available():
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        cols = columns(grid_keys)
+        rows = [r.row(grid_keys) for r in records]
+        table = pa.table({c: [row[c] for row in rows] for c in cols})
+        out.append(_atomic_write(folder / PARQUET_FILE, lambda p: pq.write_table(table, p)))
+    return out
+
+
+def _json_clean(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {k: _json_clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_json_clean(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def write_json(path: Path, data: dict[str, Any]) -> Path:
+    """Write strict JSON (non-finite floats become null) atomically."""
+    text = json.dumps(_json_clean(data), indent=2, allow_nan=False) + "\n"
+    return _atomic_write(Path(path), lambda p: p.write_text(text, encoding="utf-8"))
+
+
+def grid_keys_of(records: Iterable[RunRecord], study_grid: dict[str, Any] | None = None) -> tuple[str, ...]:
+    """Union of grid keys, in first-seen order."""
+    keys: list[str] = []
+    if study_grid:
+        for axes in study_grid.values():
+            keys += [k for k in axes if k not in keys]
+    for r in records:
+        keys += [k for k, _ in r.gains if k not in keys]
+    return tuple(keys)

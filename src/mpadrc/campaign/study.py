@@ -1,0 +1,464 @@
+"""Campaign study files (TOML): a scenario, controllers, a parameter distribution, seeds and gain grids.
+
+A study says *what* to run many times; :func:`mpadrc.campaign.run_campaign`
+runs it.  Every key is checked before anything is computed, as strictly as
+scenario files (:mod:`mpadrc.sim.scenario`): an unknown section or key, a
+wrong type, a non-finite, zero or negative value where a positive one is
+needed, or an unknown name raises :class:`ValueError` naming the key
+(``[parameters] percnt: unknown key; valid: ...``).  Every controller of the
+study is then built at every point of its gain grid, so bad gains fail here
+too, before any run.
+
+Format (``[campaign]`` required, the rest optional; see docs/campaigns.md)::
+
+    [campaign]    name, description, scenario ("sim1" | "sim2" | a path, relative to the
+                  study file), controllers (list of [controllers.NAME] entries or types),
+                  runs (Monte Carlo samples, int >= 1), seed (int >= 0),
+                  duration, Ts (s, > 0; override the scenario's for speed)
+    [parameters]  set (Table 1 set, default the scenario's), distribution = "box" | "normal"
+                  | "nominal", percent (box half-width, % in (0, 100)), std_percent (normal,
+                  % in (0, 33]; draws truncated at +/- 3 std), vary (subset of "span",
+                  "chord", "wing_mass"; default all three)
+    [seeds]       wind = "per-run" | "scenario", noise = "per-run" | "scenario"
+    [grid.TYPE]   TYPE = mp-adrc: beta0 (numbers or lists of 3) or beta0_scale, p, omega0;
+                  ladrc: omega0, omega_c; pd: tau_d, Kp, Kv (each a non-empty list of
+                  positive numbers; every controller of that type runs at every point)
+
+Each Monte Carlo sample (one wing, one wind seed, one noise seed) is run for
+every controller and every point of its grid, so controllers are compared
+on common random numbers.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import tomllib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "Study",
+    "load_study",
+    "study_path",
+    "GRID_KEYS",
+    "VARY_NAMES",
+    "DISTRIBUTIONS",
+    "MAX_RUNS",
+]
+
+_ANALYSIS = Path(__file__).resolve().parents[3] / "analysis"
+
+#: Grid keys allowed per controller type.
+GRID_KEYS: dict[str, tuple[str, ...]] = {
+    "mp-adrc": ("beta0", "beta0_scale", "p", "omega0"),
+    "ladrc": ("omega0", "omega_c"),
+    "pd": ("tau_d", "Kp", "Kv"),
+}
+#: ``[parameters] vary`` names and the :class:`~mpadrc.params.WingParams` fields they perturb.
+VARY_NAMES: dict[str, str] = {"span": "span_m", "chord": "chord_m", "wing_mass": "wing_mass_kg"}
+DISTRIBUTIONS = ("box", "normal", "nominal")
+SEED_MODES = ("per-run", "scenario")
+#: Upper bound on the number of runs of one campaign (samples x configurations).
+MAX_RUNS = 1_000_000
+_MAX_GRID = 10_000
+
+_CAMPAIGN_KEYS = ("name", "description", "scenario", "controllers", "runs", "seed", "duration", "Ts")
+_PARAMETER_KEYS = ("set", "distribution", "percent", "std_percent", "vary")
+_SEED_KEYS = ("wind", "noise")
+_SECTIONS = ("campaign", "parameters", "seeds", "grid")
+
+
+def study_path(name_or_path: str | Path) -> Path:
+    """Resolve ``quick``/``sim1`` (``analysis/campaign-NAME.toml``) or a path to a study file."""
+    text = str(name_or_path)
+    bundled = _ANALYSIS / f"campaign-{text}.toml"
+    if text and "/" not in text and not text.endswith(".toml") and bundled.is_file():
+        return bundled
+    path = Path(text)
+    if not text or not path.is_file():
+        raise ValueError(f"study file not found: {text!r}")
+    return path
+
+
+# ----------------------------------------------------------------- checks
+def _w(section: str, key: str) -> str:
+    return f"[{section}] {key}"
+
+
+def _string(section: str, key: str, value: Any) -> str:
+    if not isinstance(value, str):
+        raise ValueError(f"{_w(section, key)}: must be a string, got {value!r}")
+    return value
+
+
+def _integer(section: str, key: str, value: Any, low: int, high: int | None = None) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ValueError(f"{_w(section, key)}: must be an integer, got {value!r}")
+    if value < low or (high is not None and value > high):
+        rule = f">= {low}" if high is None else f"between {low} and {high}"
+        raise ValueError(f"{_w(section, key)}: must be {rule}, got {value}")
+    return value
+
+
+def _positive(section: str, key: str, value: Any, below: float | None = None, le: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"{_w(section, key)}: must be a number, got {value!r}")
+    x = float(value)
+    if not math.isfinite(x) or x <= 0.0:
+        raise ValueError(f"{_w(section, key)}: must be finite and > 0, got {value!r}")
+    if below is not None and (x > below if le else x >= below):
+        raise ValueError(f"{_w(section, key)}: must be {'<=' if le else '<'} {below:g}, got {value!r}")
+    return x
+
+
+def _table(data: Mapping[str, Any], name: str) -> Mapping[str, Any]:
+    raw = data.get(name, {})
+    if not isinstance(raw, Mapping):
+        raise ValueError(f"[{name}] must be a table")
+    return raw
+
+
+def _known(section: str, raw: Mapping[str, Any], valid: Sequence[str]) -> None:
+    for key in raw:
+        if key not in valid:
+            raise ValueError(f"{_w(section, key)}: unknown key; valid: {', '.join(sorted(valid))}")
+
+
+def _grid_value(section: str, key: str, i: int, value: Any) -> float | tuple[float, ...]:
+    where = f"{key}[{i}]"
+    if key == "beta0" and isinstance(value, list):
+        if len(value) != 3:
+            raise ValueError(f"{_w(section, where)}: a beta0 list must have 3 entries (the diagonal), "
+                             f"got {len(value)}")
+        return tuple(_positive(section, f"{where}[{j}]", v) for j, v in enumerate(value))
+    return _positive(section, where, value)
+
+
+def _grid(data: Mapping[str, Any], types_used: set[str]) -> dict[str, dict[str, tuple[Any, ...]]]:
+    raw = _table(data, "grid")
+    out: dict[str, dict[str, tuple[Any, ...]]] = {}
+    for ctype, entry in raw.items():
+        section = f"grid.{ctype}"
+        if ctype not in GRID_KEYS:
+            raise ValueError(f"[{section}]: unknown controller type; valid: {', '.join(GRID_KEYS)}")
+        if not isinstance(entry, Mapping):
+            raise ValueError(f"[{section}] must be a table")
+        if ctype not in types_used:
+            raise ValueError(f"[{section}]: no controller of type {ctype} in [campaign] controllers")
+        _known(section, entry, GRID_KEYS[ctype])
+        if "beta0" in entry and "beta0_scale" in entry:
+            raise ValueError(f"[{section}] beta0_scale: give beta0 or beta0_scale, not both")
+        axes: dict[str, tuple[Any, ...]] = {}
+        for key, values in entry.items():
+            if not isinstance(values, list) or not values:
+                raise ValueError(f"{_w(section, key)}: must be a non-empty list, got {values!r}")
+            vals = tuple(_grid_value(section, key, i, v) for i, v in enumerate(values))
+            if len(set(vals)) != len(vals):
+                raise ValueError(f"{_w(section, key)}: values must be distinct, got {values!r}")
+            axes[key] = vals
+        size = math.prod(len(v) for v in axes.values())
+        if size > _MAX_GRID:
+            raise ValueError(f"[{section}]: {size} grid points; at most {_MAX_GRID}")
+        out[ctype] = axes
+    return out
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+@dataclass(frozen=True, eq=False)
+class Study:
+    """A validated campaign study (see the module docstring for the file format).
+
+    Attributes
+    ----------
+    name, description : str
+    scenario_ref : str
+        The ``[campaign] scenario`` value as resolved (``sim1``, ``sim2`` or an absolute path).
+    scenario : mpadrc.sim.scenario.Scenario
+        The validated scenario.
+    controllers : tuple of str
+        Scenario entries (a bare type is resolved to its first entry).
+    runs : int
+        Monte Carlo samples; each runs every controller at every grid point.
+    seed : int
+        Campaign seed; sample ``i`` draws from ``SeedSequence(seed, spawn_key=(i,))``.
+    duration, Ts : float
+        Per-run length and controller period (the scenario's unless overridden).
+    params_set : str
+        The Table 1 set the distribution is centred on.
+    distribution : str
+        ``"box"`` (uniform within +/- ``percent`` %), ``"normal"`` (``std_percent`` %,
+        truncated at 3 std) or ``"nominal"`` (no perturbation).
+    percent, std_percent : float or None
+    vary : tuple of str
+        Perturbed parameters (:data:`VARY_NAMES`).
+    wind_seeds, noise_seeds : str
+        ``"per-run"`` or ``"scenario"``.
+    grid : mapping
+        ``{controller type: {gain: values}}``.
+    source : str
+        The study file (empty when built from a dict).
+    """
+
+    name: str
+    description: str
+    scenario_ref: str
+    scenario: Any
+    controllers: tuple[str, ...]
+    runs: int
+    seed: int
+    duration: float
+    Ts: float
+    params_set: str
+    distribution: str
+    percent: float | None
+    std_percent: float | None
+    vary: tuple[str, ...]
+    wind_seeds: str
+    noise_seeds: str
+    grid: Mapping[str, Mapping[str, tuple[Any, ...]]]
+    source: str = ""
+
+    # ----------------------------------------------------------- loading
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], source: str = "", base_dir: Path | None = None) -> Study:
+        """Validate a parsed study document (raises ValueError naming the key)."""
+        from mpadrc.params import resolve_set_name
+        from mpadrc.sim.scenario import load_scenario
+
+        if not isinstance(data, Mapping):
+            raise ValueError("a study must be a table")
+        for key in data:
+            if key not in _SECTIONS:
+                raise ValueError(f"[{key}]: unknown section; valid: {', '.join(_SECTIONS)}")
+        if "campaign" not in data:
+            raise ValueError("[campaign]: missing section (needs at least scenario and controllers)")
+        camp = _table(data, "campaign")
+        _known("campaign", camp, _CAMPAIGN_KEYS)
+        for key in ("scenario", "controllers"):
+            if key not in camp:
+                raise ValueError(f"[campaign] {key}: missing")
+        name = _string("campaign", "name", camp.get("name", Path(source).stem if source else "campaign"))
+        if not name or any(c in name for c in "/\\\n") or name.startswith("."):
+            raise ValueError(f"[campaign] name: must be a non-empty name without slashes, got {name!r}")
+        description = _string("campaign", "description", camp.get("description", ""))
+        runs = _integer("campaign", "runs", camp.get("runs", 100), 1, MAX_RUNS)
+        seed = _integer("campaign", "seed", camp.get("seed", 0), 0, 2**63 - 1)
+        scen_text = _string("campaign", "scenario", camp["scenario"])
+        if scen_text in ("sim1", "sim2"):
+            scen_ref = scen_text
+        else:
+            p = Path(scen_text)
+            if not p.is_absolute() and base_dir is not None:
+                p = base_dir / p
+            if not p.is_file():
+                raise ValueError(f"[campaign] scenario: file not found: {scen_text!r}")
+            scen_ref = str(p.resolve())
+        try:
+            scenario = load_scenario(scen_ref)
+        except ValueError as exc:
+            raise ValueError(f"[campaign] scenario: {exc}") from None
+        duration = _positive("campaign", "duration", camp.get("duration", scenario.duration))
+        Ts = _positive("campaign", "Ts", camp.get("Ts", scenario.Ts))
+        if Ts >= duration:
+            raise ValueError(f"[campaign] Ts: must be shorter than duration ({Ts:g} >= {duration:g})")
+        if duration / Ts > 1e9:
+            raise ValueError(f"[campaign] duration: more than 1e9 periods per run ({duration:g} / {Ts:g})")
+
+        ctrls_raw = camp["controllers"]
+        if not isinstance(ctrls_raw, list) or not ctrls_raw:
+            raise ValueError(f"[campaign] controllers: must be a non-empty list of names, got {ctrls_raw!r}")
+        entries: list[str] = []
+        for i, c in enumerate(ctrls_raw):
+            _string("campaign", f"controllers[{i}]", c)
+            try:
+                entry = scenario.entry(c)
+            except ValueError as exc:
+                raise ValueError(f"[campaign] controllers[{i}]: {exc}") from None
+            if entry in entries:
+                raise ValueError(f"[campaign] controllers[{i}]: {c!r} is listed twice")
+            entries.append(entry)
+
+        prm = _table(data, "parameters")
+        _known("parameters", prm, _PARAMETER_KEYS)
+        set_name = prm.get("set", scenario.params_name)
+        _string("parameters", "set", set_name)
+        try:
+            set_name = resolve_set_name(set_name)
+        except ValueError as exc:
+            raise ValueError(f"[parameters] set: {exc}") from None
+        dist = _string("parameters", "distribution", prm.get("distribution", "box"))
+        if dist not in DISTRIBUTIONS:
+            raise ValueError(f"[parameters] distribution: unknown {dist!r}; valid: {', '.join(DISTRIBUTIONS)}")
+        percent = std_percent = None
+        if dist == "box":
+            if "std_percent" in prm:
+                raise ValueError("[parameters] std_percent: only for distribution = \"normal\"")
+            percent = _positive("parameters", "percent", prm.get("percent", 10.0), below=100.0)
+        elif dist == "normal":
+            if "percent" in prm:
+                raise ValueError("[parameters] percent: only for distribution = \"box\"")
+            std_percent = _positive("parameters", "std_percent", prm.get("std_percent", 5.0),
+                                    below=100.0 / 3.0, le=True)
+        else:
+            for key in ("percent", "std_percent"):
+                if key in prm:
+                    raise ValueError(f"[parameters] {key}: not used with distribution = \"nominal\"")
+        vary_raw = prm.get("vary", list(VARY_NAMES))
+        if not isinstance(vary_raw, list) or not vary_raw:
+            raise ValueError(f"[parameters] vary: must be a non-empty list, got {vary_raw!r}")
+        for i, v in enumerate(vary_raw):
+            if v not in VARY_NAMES:
+                raise ValueError(f"[parameters] vary[{i}]: unknown {v!r}; valid: {', '.join(VARY_NAMES)}")
+        if len(set(vary_raw)) != len(vary_raw):
+            raise ValueError(f"[parameters] vary: names must be distinct, got {vary_raw!r}")
+        vary = tuple(v for v in VARY_NAMES if v in vary_raw)
+
+        seeds = _table(data, "seeds")
+        _known("seeds", seeds, _SEED_KEYS)
+        modes = {}
+        for key in _SEED_KEYS:
+            mode = _string("seeds", key, seeds.get(key, "per-run"))
+            if mode not in SEED_MODES:
+                raise ValueError(f"[seeds] {key}: unknown {mode!r}; valid: {', '.join(SEED_MODES)}")
+            modes[key] = mode
+        if "wind" in seeds and modes["wind"] == "per-run" and not hasattr(scenario.wind, "seed"):
+            raise ValueError(f"[seeds] wind: the scenario's wind ({type(scenario.wind).__name__}) has no seed")
+        if "noise" in seeds and modes["noise"] == "per-run" and scenario.noise is None:
+            raise ValueError("[seeds] noise: the scenario has no measurement noise")
+
+        types_used = {scenario.controllers[e]["type"] for e in entries}
+        grid = _grid(data, types_used)
+        study = cls(
+            name=name, description=description, scenario_ref=scen_ref, scenario=scenario,
+            controllers=tuple(entries), runs=runs, seed=seed, duration=duration, Ts=Ts,
+            params_set=set_name, distribution=dist, percent=percent, std_percent=std_percent, vary=vary,
+            wind_seeds=modes["wind"], noise_seeds=modes["noise"],
+            grid={k: dict(v) for k, v in grid.items()}, source=source,
+        )
+        total = runs * study.configurations_per_sample
+        if total > MAX_RUNS:
+            raise ValueError(f"[campaign] runs: {runs} samples x {study.configurations_per_sample} "
+                             f"configurations = {total} runs; at most {MAX_RUNS}")
+        for entry in entries:  # build every controller at every grid point: bad gains fail here
+            for point in study.grid_points(entry):
+                try:
+                    scenario.controller(entry, **study.overrides(entry, point))
+                except ValueError as exc:
+                    where = f"[grid.{scenario.controllers[entry]['type']}]" if point else "[campaign] controllers"
+                    raise ValueError(f"{where}: controller {entry!r} at {dict(point)}: {exc}") from None
+        return study
+
+    # -------------------------------------------------------- the runs
+    def controller_type(self, entry: str) -> str:
+        """The controller type (``mp-adrc``, ``ladrc``, ``pd``) of a scenario entry."""
+        return str(self.scenario.controllers[entry]["type"])
+
+    def grid_points(self, entry: str) -> tuple[tuple[tuple[str, Any], ...], ...]:
+        """Grid points of a controller entry as ``((key, value), ...)`` tuples (one empty point without a grid).
+
+        Keys in :data:`GRID_KEYS` order, the last key varying fastest.
+        """
+        axes = self.grid.get(self.controller_type(entry), {})
+        keys = [k for k in GRID_KEYS[self.controller_type(entry)] if k in axes]
+        return tuple(tuple(zip(keys, combo, strict=True)) for combo in itertools.product(*(axes[k] for k in keys)))
+
+    def overrides(self, entry: str, point: Sequence[tuple[str, Any]]) -> dict[str, Any]:
+        """Gain overrides for :meth:`Scenario.run` at a grid point (``beta0_scale`` resolved)."""
+        out: dict[str, Any] = {}
+        for key, value in point:
+            if key == "beta0_scale":
+                base = np.asarray(self.scenario.controllers[entry]["beta0"], dtype=float)
+                out["beta0"] = (base * value).tolist()
+            elif isinstance(value, tuple):
+                out[key] = list(value)
+            else:
+                out[key] = value
+        return out
+
+    @property
+    def configurations_per_sample(self) -> int:
+        """Controller configurations (entry x grid point) run on each Monte Carlo sample."""
+        return sum(len(self.grid_points(e)) for e in self.controllers)
+
+    @property
+    def total_runs(self) -> int:
+        return self.runs * self.configurations_per_sample
+
+    def with_runs(self, runs: int) -> Study:
+        """The same study with another number of Monte Carlo samples (seeds of sample i unchanged)."""
+        from dataclasses import replace
+
+        if isinstance(runs, bool) or not isinstance(runs, (int, np.integer)) or not 1 <= runs <= MAX_RUNS:
+            raise ValueError(f"runs must be an integer between 1 and {MAX_RUNS}, got {runs!r}")
+        total = int(runs) * self.configurations_per_sample
+        if total > MAX_RUNS:
+            raise ValueError(f"runs: {runs} samples give {total} runs; at most {MAX_RUNS}")
+        return replace(self, runs=int(runs))
+
+    # ------------------------------------------------------ identity
+    def as_dict(self) -> dict[str, Any]:
+        """The normalized study (JSON-ready; the scenario as its file contents)."""
+        return {
+            "name": self.name,
+            "description": self.description,
+            "scenario": self.scenario_ref,
+            "scenario_data": _plain(self.scenario.raw),
+            "controllers": list(self.controllers),
+            "runs": self.runs,
+            "seed": self.seed,
+            "duration": self.duration,
+            "Ts": self.Ts,
+            "params_set": self.params_set,
+            "distribution": self.distribution,
+            "percent": self.percent,
+            "std_percent": self.std_percent,
+            "vary": list(self.vary),
+            "wind_seeds": self.wind_seeds,
+            "noise_seeds": self.noise_seeds,
+            "grid": _plain(self.grid),
+        }
+
+    def fingerprint(self) -> str:
+        """SHA-256 of everything that defines a run (not ``runs``: a campaign may be extended on resume)."""
+        from mpadrc import __version__
+
+        d = self.as_dict()
+        d.pop("runs")
+        d.pop("description")
+        d.pop("scenario")  # the path may differ between machines; its contents are in scenario_data
+        d["mpadrc"] = __version__
+        text = json.dumps(d, sort_keys=True, allow_nan=False)
+        return hashlib.sha256(text.encode()).hexdigest()
+
+
+def load_study(name_or_path: str | Path) -> Study:
+    """Load and validate a study file (``quick``, ``sim1`` from ``analysis/``, or a path).
+
+    Examples
+    --------
+    >>> study = load_study("quick")
+    >>> study.total_runs == study.runs * study.configurations_per_sample
+    True
+    """
+    path = study_path(name_or_path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{path.name}: not valid TOML: {exc}") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"{path.name}: not a text file") from None
+    return Study.from_dict(data, source=str(path), base_dir=path.parent)
