@@ -32,7 +32,7 @@ from typing import IO, Any
 from mpadrc.campaign.records import RunRecord, columns
 
 __all__ = ["JOURNAL", "CSV_FILE", "PARQUET_FILE", "SUMMARY_FILE", "Journal", "read_journal", "write_tables",
-           "write_json", "pyarrow_available"]
+           "write_json", "json_clean", "pyarrow_available"]
 
 JOURNAL = "runs.jsonl"
 CSV_FILE = "results.csv"
@@ -203,11 +203,11 @@ def write_tables(folder: Path, records: Sequence[RunRecord], grid_keys: tuple[st
     return out
 
 
-def _json_clean(obj: Any) -> Any:
+def json_clean(obj: Any) -> Any:
     if isinstance(obj, dict):
-        return {k: _json_clean(v) for k, v in obj.items()}
+        return {k: json_clean(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_json_clean(v) for v in obj]
+        return [json_clean(v) for v in obj]
     if isinstance(obj, float) and not math.isfinite(obj):
         return None
     return obj
@@ -215,7 +215,7 @@ def _json_clean(obj: Any) -> Any:
 
 def write_json(path: Path, data: dict[str, Any]) -> Path:
     """Write strict JSON (non-finite floats become null) atomically."""
-    text = json.dumps(_json_clean(data), indent=2, allow_nan=False) + "\n"
+    text = json.dumps(json_clean(data), indent=2, allow_nan=False) + "\n"
     return _atomic_write(Path(path), lambda p: p.write_text(text, encoding="utf-8"))
 
 

@@ -1,0 +1,132 @@
+"""``mpadrc sweep``: run a robustness campaign (study file) locally or on a Dask cluster.
+
+Examples
+--------
+``mpadrc sweep --study analysis/campaign-sim1.toml``
+``mpadrc sweep --study quick --workers 2 --runs 5 --out /tmp/quick --json``
+``mpadrc sweep --study analysis/campaign-sim1.toml --scheduler tcp://10.0.0.5:8786 --resume``
+
+Every argument and the whole study file are validated before any run; the
+output folder is created only then.  Exit codes: 0 finished, 2 bad input
+(one line), 3 a worker was lost, 130 interrupted (finished runs are kept:
+rerun with ``--resume``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+__all__ = ["add_parser", "run"]
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Register ``sweep`` on the ``mpadrc`` subparsers."""
+    p = subparsers.add_parser(
+        "sweep",
+        help="run a robustness campaign (Monte Carlo over wings, seeds and gain grids)",
+        description="Run every case of a campaign study file: the nonlinear simulation and the exact linear "
+        "verdict at the scenario's hold point, on a local process pool or a Dask cluster. Writes the journal "
+        "runs.jsonl (append-only, resumable), results.csv (and results.parquet with pyarrow), summary.json and "
+        "figures into --out. See docs/campaigns.md.",
+    )
+    p.add_argument("--study", required=True, help="study TOML file (or quick / sim1 for analysis/campaign-*.toml)")
+    p.add_argument("--workers", help="local worker processes (int >= 1; default: all cores)")
+    p.add_argument("--scheduler", help="run on an existing Dask cluster: tcp://host:port of its scheduler")
+    p.add_argument("--runs", help="Monte Carlo samples, overriding the study's (int >= 1)")
+    p.add_argument("--out", help="output folder (default ./campaign-NAME)")
+    p.add_argument("--resume", action="store_true", help="continue the journal in --out, skipping finished runs")
+    p.add_argument("--no-plots", dest="no_plots", action="store_true", help="do not draw figures")
+    p.add_argument("--no-progress", dest="no_progress", action="store_true", help="no progress bar on stderr")
+    p.add_argument("--json", action="store_true", help="print summary.json to stdout")
+    return p
+
+
+def _int(text: str | None, name: str, low: int, high: int) -> int | None:
+    if text is None:
+        return None
+    try:
+        value = int(text.strip())
+    except (ValueError, AttributeError):
+        raise ValueError(f"{name} must be an integer, got {text!r}") from None
+    if not low <= value <= high:
+        raise ValueError(f"{name} must be between {low} and {high}, got {value}")
+    return value
+
+
+def _fmt(x) -> str:
+    return "-" if x is None else f"{x:.3g}"
+
+
+def _table(res) -> str:
+    lines = [f"campaign {res.name}: {len(res.records)} of {res.runs_total} runs "
+             f"({res.resumed} resumed) on {res.backend}"]
+    head = f"{'configuration':<36} {'n':>5} {'stable':>7} {'diverged':>8} {'rms beta median':>16} {'q95':>9}"
+    lines.append(head)
+    for name, g in res.summary.groups.items():
+        m = g.metrics["rms_error_beta"]
+        med = m.quantiles[2] if m.quantiles else None
+        q95 = m.quantiles[4] if m.quantiles else None
+        lines.append(f"{name:<36} {g.n:>5} {100 * g.fraction_stable:>6.0f}% {100 * g.fraction_diverged:>7.0f}% "
+                     f"{_fmt(med):>16} {_fmt(q95):>9}")
+        if g.n_diverged:
+            lines.append(f"  {g.n_diverged} diverged (first at t = {_fmt(g.first_divergence_time)} s)")
+        if g.n_ill_conditioned or g.n_error:
+            lines.append(f"  {g.n_ill_conditioned} ill-conditioned verdicts, {g.n_error} failed runs (see note column)")
+    if res.files:
+        lines.append("files: " + ", ".join(str(p) for p in res.files))
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    """Run ``mpadrc sweep``; bad input raises ValueError (exit 2 in the frame)."""
+    from mpadrc.campaign import WorkerLost, check_out_dir, check_scheduler_address, load_study, run_campaign
+    from mpadrc.campaign.study import MAX_RUNS
+
+    workers = _int(args.workers, "--workers", 1, 1024)
+    runs = _int(args.runs, "--runs", 1, MAX_RUNS)
+    scheduler = check_scheduler_address(args.scheduler) if args.scheduler is not None else None
+    if scheduler is not None and workers is not None:
+        raise ValueError("--workers does not apply with --scheduler (the cluster has its own workers)")
+    study = load_study(args.study)
+    if runs is not None:
+        study = study.with_runs(runs)
+    out = check_out_dir(args.out if args.out is not None else f"campaign-{study.name}", args.resume)
+    backend = None
+    if scheduler is not None:
+        from mpadrc.campaign import DaskBackend
+
+        backend = DaskBackend(scheduler)  # connect (or fail with one line) before creating any file
+    try:
+        res = run_campaign(study, workers=workers, backend=backend, out=out, resume=args.resume,
+                           progress=not args.no_progress)
+    except KeyboardInterrupt as exc:
+        part = getattr(exc, "partial_result", None)
+        done = f"{len(part.records)} of {part.runs_total} runs" if part is not None else "the finished runs"
+        print(f"mpadrc sweep: interrupted; {done} kept in {out}; rerun with --resume", file=sys.stderr)
+        return 130
+    except WorkerLost as exc:
+        part = getattr(exc, "partial_result", None)
+        done = f"{len(part.records)} of {part.runs_total} runs kept in {out}" if part is not None else ""
+        print(f"mpadrc sweep: error: {exc}; {done}", file=sys.stderr)
+        return 3
+    finally:
+        if backend is not None:
+            backend.close()
+    files = list(res.files)
+    if not args.no_plots and res.records:
+        from mpadrc.plotting.campaign import save_campaign_figures
+
+        files += save_campaign_figures(res, Path(out))
+        object.__setattr__(res, "files", tuple(files))
+    if args.json:
+        d = res.summary_dict()
+        d["files"] = [str(p) for p in files]
+        from mpadrc.campaign.store import json_clean
+
+        print(json.dumps(json_clean(d), allow_nan=False))
+    else:
+        print(_table(res))
+    return 0

@@ -1,0 +1,167 @@
+"""Figures of robustness campaigns (:mod:`mpadrc.campaign`): metric distributions and stability regions.
+
+Each function takes a :class:`~mpadrc.campaign.CampaignResult` and returns
+the figure it drew on; none calls ``plt.show()``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+__all__ = ["plot_distributions", "plot_stability_region", "save_campaign_figures", "DEFAULT_METRICS"]
+
+DEFAULT_METRICS = ("rms_error_alpha", "rms_error_beta", "rms_error_gamma", "control_noise_beta")
+_UNITS = {"rms_error": "rad", "max_abs_error": "rad", "max_abs_torque": "N m", "control_noise": "N m",
+          "total_variation_per_s": "N m/s", "saturation_fraction": ""}
+
+
+def _unit(metric: str) -> str:
+    for k, u in _UNITS.items():
+        if metric.startswith(k):
+            return u
+    return ""
+
+
+def plot_distributions(result: Any, metrics: tuple[str, ...] = DEFAULT_METRICS, fig: Figure | None = None) -> Figure:
+    """Box plots of each metric per configuration, over the runs that ran to the end.
+
+    Diverged and failed runs are not drawn; their count is written under
+    each box (``div k``), so they are never hidden.
+
+    Parameters
+    ----------
+    result : CampaignResult
+    metrics : tuple of str
+        Columns of :data:`mpadrc.campaign.METRIC_COLUMNS`.
+    fig : Figure, optional
+    """
+    from mpadrc.campaign.records import METRIC_COLUMNS
+
+    for m in metrics:
+        if m not in METRIC_COLUMNS:
+            raise ValueError(f"unknown metric {m!r}; valid: {', '.join(METRIC_COLUMNS)}")
+    groups = list(result.summary.groups.values())
+    fig = fig if fig is not None else Figure(figsize=(max(6.0, 1.2 * len(groups) + 3), 2.6 * len(metrics)),
+                                             layout="constrained")
+    axs = fig.subplots(len(metrics), 1, squeeze=False)[:, 0]
+    by_group: dict[str, list[Any]] = {g.configuration: [] for g in groups}
+    for r in result.records:
+        by_group[r.configuration].append(r)
+    labels = [g.configuration.replace(" ", "\n") for g in groups]
+    for ax, metric in zip(axs, metrics, strict=True):
+        data = []
+        for g in groups:
+            vals = [r.metric(metric) for r in by_group[g.configuration] if r.status in ("ok", "ill-conditioned")]
+            data.append([v for v in vals if math.isfinite(v)])
+        pos = np.arange(1, len(groups) + 1)
+        nonempty = [i for i, d in enumerate(data) if d]
+        if nonempty:
+            ax.boxplot([data[i] for i in nonempty], positions=pos[nonempty], widths=0.6, showfliers=True)
+        for i, g in enumerate(groups):
+            if g.n_diverged or g.n_error:
+                ax.annotate(f"div {g.n_diverged}" + (f", err {g.n_error}" if g.n_error else ""),
+                            (pos[i], 0.0), xycoords=("data", "axes fraction"), xytext=(0, 2),
+                            textcoords="offset points", ha="center", va="bottom", fontsize=7, color="C3")
+        ax.set_xticks(pos, labels if ax is axs[-1] else [""] * len(groups), fontsize=7)
+        unit = _unit(metric)
+        ax.set_ylabel(f"{metric}" + (f" [{unit}]" if unit else ""), fontsize=8)
+        ax.set_xlim(0.4, len(groups) + 0.6)
+    fig.suptitle(f"campaign {result.name}: {len(result.records)} of {result.runs_total} runs")
+    return fig
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, tuple):
+        return "[" + ",".join(f"{x:g}" for x in v) + "]"
+    return f"{v:g}"
+
+
+def plot_stability_region(result: Any, controller: str | None = None, x: str | None = None, y: str | None = None,
+                          fig: Figure | None = None) -> Figure:
+    """Fraction of samples whose exact linear loop is stable, over a controller's gain grid.
+
+    Each cell is one grid point, coloured by the fraction linearly stable
+    (0 red to 1 green) and labelled ``stable% / diverged%`` of the
+    nonlinear runs.  One grid key gives a single row.
+
+    Parameters
+    ----------
+    result : CampaignResult
+    controller : str, optional
+        A controller entry with a grid (default the first one).
+    x, y : str, optional
+        Grid keys for the columns and rows (default the first two); other keys
+        are pooled.
+    fig : Figure, optional
+    """
+    groups = [g for g in result.summary.groups.values() if g.gains]
+    entries = list(dict.fromkeys(g.controller for g in groups))
+    if not entries:
+        raise ValueError("the campaign has no gain grid")
+    controller = entries[0] if controller is None else controller
+    if controller not in entries:
+        raise ValueError(f"controller {controller!r} has no gain grid; valid: {', '.join(entries)}")
+    mine = [r for r in result.records if r.controller == controller]
+    keys = list(dict.fromkeys(k for r in mine for k, _ in r.gains))
+    x = keys[0] if x is None else x
+    if y is None:
+        y = next((k for k in keys if k != x), None)
+    for name, key in (("x", x), ("y", y)):
+        if key is not None and key not in keys:
+            raise ValueError(f"{name}: {key!r} is not a grid key of {controller!r}; valid: {', '.join(keys)}")
+    xs = list(dict.fromkeys(dict(r.gains)[x] for r in mine))
+    ys = list(dict.fromkeys(dict(r.gains)[y] for r in mine)) if y is not None else [None]
+    stable = np.zeros((len(ys), len(xs)))
+    diverged = np.zeros((len(ys), len(xs)))
+    count = np.zeros((len(ys), len(xs)))
+    for r in mine:
+        g = dict(r.gains)
+        i, j = ys.index(g[y]) if y is not None else 0, xs.index(g[x])
+        count[i, j] += 1
+        stable[i, j] += r.linear_stable is True
+        diverged[i, j] += r.status == "diverged"
+    with np.errstate(invalid="ignore", divide="ignore"):
+        frac = np.where(count > 0, stable / count, np.nan)
+        fdiv = np.where(count > 0, diverged / count, np.nan)
+    fig = fig if fig is not None else Figure(figsize=(1.1 * len(xs) + 3.0, 0.8 * len(ys) + 2.2),
+                                             layout="constrained")
+    ax = fig.subplots()
+    im = ax.imshow(frac, origin="lower", cmap="RdYlGn", vmin=0.0, vmax=1.0, aspect="auto")
+    for i in range(len(ys)):
+        for j in range(len(xs)):
+            if count[i, j]:
+                ax.text(j, i, f"{100 * frac[i, j]:.0f}% / {100 * fdiv[i, j]:.0f}%", ha="center", va="center",
+                        fontsize=7)
+    ax.set_xticks(range(len(xs)), [_fmt(v) for v in xs], fontsize=7)
+    ax.set_xlabel(x)
+    if y is not None:
+        ax.set_yticks(range(len(ys)), [_fmt(v) for v in ys], fontsize=7)
+        ax.set_ylabel(y)
+    else:
+        ax.set_yticks([])
+    fig.colorbar(im, ax=ax, label="fraction linearly stable")
+    ax.set_title(f"{controller}: exact linear stability\n(cell: linearly stable % / nonlinear runs diverged %)",
+                 fontsize=8)
+    return fig
+
+
+def save_campaign_figures(result: Any, folder: str | Path, fmt: str = "png") -> tuple[Path, ...]:
+    """Write ``distributions.FMT`` and one ``stability-ENTRY.FMT`` per controller with a grid."""
+    folder = Path(folder)
+    out = []
+    if result.records:
+        fig = plot_distributions(result)
+        path = folder / f"distributions.{fmt}"
+        fig.savefig(path, dpi=110)
+        out.append(path)
+    for entry in dict.fromkeys(g.controller for g in result.summary.groups.values() if g.gains):
+        fig = plot_stability_region(result, controller=entry)
+        path = folder / f"stability-{entry}.{fmt}"
+        fig.savefig(path, dpi=110)
+        out.append(path)
+    return tuple(out)
