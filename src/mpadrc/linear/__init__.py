@@ -11,6 +11,12 @@
 * :mod:`~mpadrc.linear.window` — the stability window in a scalar beta0.
 * :mod:`~mpadrc.linear.verdict` — all of the above for one B (what ``mpadrc theorem`` prints).
 * :mod:`~mpadrc.linear.wing` — the same over the wing's envelope, trajectory, parameter box.
+* :mod:`~mpadrc.linear.tuning` — every stable interval of beta0 (scalar or diagonal), continuous and sampled.
+* :mod:`~mpadrc.linear.maps` — largest real part over (beta0, omega0) / (beta0, p) with Theorem 1's region.
+* :mod:`~mpadrc.linear.rootlocus` — tracked root loci against beta0, omega0, p and axis crossings.
+* :mod:`~mpadrc.linear.proposal` — a tuning helper with a stated criterion.
+* :mod:`~mpadrc.linear.frequency` — error/torque maps of the exact loop and Eq. (58)-(60).
+* :mod:`~mpadrc.linear.margins` — loop-at-a-time and disk margins at the actuators.
 
 Nothing here imports matplotlib (figures: :mod:`mpadrc.plotting.linear`).
 """
@@ -34,6 +40,15 @@ from mpadrc.linear.eso import (
     eso_estimation_ss,
     eso_frequency_response,
 )
+from mpadrc.linear.frequency import (
+    FrequencyMap,
+    LoopFrequencyResponse,
+    PaperErrorMaps,
+    frequency_response_mp,
+    loop_frequency_response,
+    paper_error_maps,
+    sampled_frequency_response,
+)
 from mpadrc.linear.gershgorin import (
     Beta0Design,
     GershgorinResult,
@@ -41,31 +56,63 @@ from mpadrc.linear.gershgorin import (
     gershgorin,
     gershgorin_c0Bbeta0,
 )
+from mpadrc.linear.maps import StabilityMap, stability_map
+from mpadrc.linear.margins import (
+    ActuatorMargins,
+    BrokenLoop,
+    DiskMargin,
+    MultiloopDiskMargin,
+    SisoMargins,
+    actuator_margins,
+    broken_loop,
+    loop_margins,
+    siso_margins,
+)
 from mpadrc.linear.polynomial import FORMS, MatrixPolynomial, closed_loop_polynomials, matrix_polynomial
+from mpadrc.linear.proposal import TuningProposal, propose_tuning, wing_plants
+from mpadrc.linear.rootlocus import Crossing, RootLocus, root_locus
 from mpadrc.linear.sampled import SampledLimit, SampledLoop, max_stable_Ts, sampled_loop
 from mpadrc.linear.theorem import DEFAULT_KAPPA, Condition, Theorem1Result, resolve_c0, theorem1
+from mpadrc.linear.tuning import Beta0Window, WindowSweep, beta0_window, siso_window, window_sweep
 from mpadrc.linear.verdict import Verdict, verdict
 from mpadrc.linear.window import StabilityWindow, stability_window
 
 __all__ = [
+    "ActuatorMargins",
     "BatchResult",
     "Beta0Design",
+    "Beta0Window",
+    "BrokenLoop",
     "CONDITION_IDS",
     "ClosedLoop",
     "Condition",
+    "Crossing",
     "DEFAULT_C0",
     "DEFAULT_KAPPA",
+    "DiskMargin",
     "ESOFrequencyResponse",
     "EigenCheck",
     "FORMS",
+    "FrequencyMap",
     "GershgorinResult",
+    "LoopFrequencyResponse",
     "MatrixPolynomial",
+    "MultiloopDiskMargin",
+    "PaperErrorMaps",
     "PlantMatrices",
+    "RootLocus",
     "SampledLimit",
     "SampledLoop",
+    "SisoMargins",
+    "StabilityMap",
     "StabilityWindow",
     "Theorem1Result",
+    "TuningProposal",
     "Verdict",
+    "WindowSweep",
+    "actuator_margins",
+    "beta0_window",
+    "broken_loop",
     "c0_from_omega",
     "checked_eigvals",
     "closed_loop",
@@ -77,16 +124,28 @@ __all__ = [
     "eso_estimation_ss",
     "eso_frequency_response",
     "frequency_response",
+    "frequency_response_mp",
     "gershgorin",
     "gershgorin_c0Bbeta0",
+    "loop_frequency_response",
+    "loop_margins",
     "matrix_polynomial",
     "max_stable_Ts",
+    "paper_error_maps",
     "plant_matrices",
     "plant_ss",
+    "propose_tuning",
     "resolve_c0",
+    "root_locus",
+    "sampled_frequency_response",
     "sampled_loop",
+    "siso_margins",
+    "siso_window",
+    "stability_map",
     "stability_window",
     "theorem1",
     "theorem1_batch",
     "verdict",
+    "window_sweep",
+    "wing_plants",
 ]

@@ -1,0 +1,453 @@
+"""Stability margins at the actuators: loop-at-a-time gain/phase margins and MIMO disk margins.
+
+All margins are computed from frequency data of state-space models by
+batched linear solves, refined by root finding on the same exact
+evaluation; no transfer function is formed and slycot is not used.
+
+The loop is broken at the plant input (the actuators).  With the
+controller's ``u_applied = u`` closed inside it (the linear analysis does not
+saturate; the perturbation sits *after* the controller's own copy of the
+applied torque, i.e. it models an actuator whose gain/phase the controller
+does not know), the broken loop has input ``tau`` (applied torque) and
+output ``u`` (commanded torque):
+
+``x' = A_ol x + B_ol tau``, ``u = C_ol x``, loop closed by ``tau = u``.
+
+We write ``L(s) = -C_ol (sI - A_ol)^-1 B_ol`` so that the loop is the
+standard negative-feedback ``I + L`` (``L = K P`` with the controller's
+sign absorbed), input sensitivity ``S = (I + L)^-1``, ``T = I - S``.
+
+Definitions implemented
+-----------------------
+* **Loop-at-a-time** (classical) margins of actuator i: break loop i only,
+  all others closed; ``l_i(s)`` is the SISO loop seen there
+  (``l_i = L_ii - L_io (I + L_oo)^-1 L_oi``, computed in state space by
+  closing the other channels).  The gain margins are the factors ``k``
+  with ``1 + k l_i(j w) = 0`` for a real ``k > 0``, i.e. ``k = -1/l_i``
+  where ``l_i`` is real and negative (phase crossover); the *upper* margin
+  is the smallest such ``k > 1`` (infinite if none), the *lower* the
+  largest ``k < 1`` (0 if none).  With the nominal loop stable, the loop is
+  stable for every gain strictly between them (the closed-loop poles move
+  continuously with k and can only cross the imaginary axis at those k).
+  Phase margin: at each gain crossover ``|l_i| = 1``, ``phi = angle(l_i)
+  + 180 deg`` wrapped to (-180, 180]; the margin is the smallest ``|phi|``;
+  the delay margin is ``phi / omega_c`` (rad over rad/s) at the critical
+  crossover.
+* **Disk margins** (P. Seiler, A. Packard, P. Gahinet, "An introduction to
+  disk margins", IEEE Control Systems Magazine 40(5):78-95, 2020), skew
+  ``sigma = 0`` (symmetric, the "balanced" sensitivity):
+  SISO ``alpha = 1 / max_w |S(jw) - 1/2|`` ``= 2 / ||S - T||_inf``; the
+  loop tolerates simultaneous gain and phase variations ``f`` in the disk
+  ``D(alpha) = {(1 + delta/2)/(1 - delta/2): |delta| < alpha}``, which
+  contains the real gains ``[(2 - alpha)/(2 + alpha), (2 + alpha)/(2 - alpha)]``
+  and phases ``+/- 2 atan(alpha/2)``.
+  **Multiloop** (independent perturbation ``diag(f_1..f_n)`` at all
+  actuators at once): ``alpha = 1 / max_w mu_Delta(S(jw) - I/2)`` with
+  ``Delta`` complex diagonal.  We compute the D-scaled upper bound
+  ``min_D sigma_max(D (S - I/2) D^-1)`` per frequency (exact for n <= 3
+  complex scalar blocks, Doyle 1982, since 2S + F <= 3), hence a
+  multiloop margin that is exact for the wing's three actuators and a
+  guaranteed lower bound beyond; and the unstructured
+  ``1 / max_w sigma_max(S - I/2)`` (full-block perturbation, smaller still).
+  Since ``mu >= |M_ii|`` and ``M_ii = 1/(1 + l_i) - 1/2``, the multiloop
+  disk margin never exceeds any loop-at-a-time disk margin, and a disk
+  margin's gain range never exceeds the classical gain margins.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.optimize
+
+from mpadrc.controllers import LinearController
+from mpadrc.linear._checks import frozen
+from mpadrc.linear.closed_loop import PlantMatrices, _plant_blocks, closed_controller
+
+__all__ = [
+    "BrokenLoop",
+    "broken_loop",
+    "SisoMargins",
+    "siso_margins",
+    "DiskMargin",
+    "disk_margin_from_alpha",
+    "MultiloopDiskMargin",
+    "multiloop_disk_margin",
+    "ActuatorMargins",
+    "actuator_margins",
+    "loop_margins",
+    "margin_omega",
+]
+
+
+@dataclass(frozen=True, eq=False)
+class BrokenLoop:
+    """The loop broken at the plant input: ``x' = A x + B tau``, ``u = C x``; ``L = -C (sI - A)^-1 B``."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    n: int
+    name: str = ""
+
+    def L(self, omega) -> np.ndarray:
+        """``L(j omega)``, shape ``(len(omega), n, n)``, by batched solves."""
+        return _L(self.A, self.B, self.C, np.asarray(omega, dtype=float).ravel())
+
+    def closed(self, gains=None) -> np.ndarray:
+        """The closed-loop matrix with real actuator gains ``tau = diag(gains) u`` (default 1)."""
+        g = np.ones(self.n) if gains is None else np.asarray(gains, dtype=float).ravel()
+        return self.A + self.B @ np.diag(g) @ self.C
+
+    def one_open(self, i: int) -> BrokenLoop:
+        """Channel i broken, every other channel closed (``tau_o = u_o``)."""
+        o = [k for k in range(self.n) if k != i]
+        A = self.A + self.B[:, o] @ self.C[o, :]
+        return BrokenLoop(A=frozen(A), B=frozen(self.B[:, [i]]), C=frozen(self.C[[i], :]), n=1,
+                          name=f"{self.name} loop {i}")
+
+
+def _L(A, B, C, w) -> np.ndarray:
+    ns = A.shape[0]
+    M = 1j * w[:, None, None] * np.eye(ns)[None] - A[None]
+    X = np.linalg.solve(M, np.broadcast_to(B.astype(complex), (w.size, *B.shape)))
+    return -(C[None] @ X)
+
+
+def broken_loop(plant: PlantMatrices, ctrl: LinearController) -> BrokenLoop:
+    """Break the exact loop of :func:`mpadrc.linear.closed_loop` at the plant input.
+
+    States ``[X, X', x_c]``; ``A = [[Ap, 0], [Bc_y Cp, Ac]]``, ``B = [Bp; 0]``,
+    ``C = [Du_y Cp, Cu]`` (controller with ``u_applied = u``).  ``closed()``
+    reproduces :attr:`ClosedLoop.A` exactly.
+    """
+    n = plant.n
+    if ctrl.n != n:
+        raise ValueError(f"ctrl has {ctrl.n} axes but the plant has {n}")
+    Ap, Bp, _, Cp = _plant_blocks(plant)
+    Ac, Bc, Cc, Dc = closed_controller(ctrl)
+    nc = Ac.shape[0]
+    Y = slice(0, n)
+    A = np.block([[Ap, np.zeros((2 * n, nc))], [Bc[:, Y] @ Cp, Ac]])
+    B = np.vstack([Bp, np.zeros((nc, n))])
+    C = np.hstack([Dc[:n, Y] @ Cp, Cc[:n]])
+    return BrokenLoop(A=frozen(A), B=frozen(B), C=frozen(C), n=n, name=ctrl.name)
+
+
+def margin_omega(A, n_points: int = 3000, decades: float = 3.0) -> np.ndarray:
+    """A log grid spanning the moduli of the eigenvalues of ``A`` and ``decades`` beyond each end."""
+    ev = np.abs(np.linalg.eigvals(np.asarray(A, dtype=float)))
+    ev = ev[ev > 1e-9]
+    lo = float(ev.min()) if ev.size else 1.0
+    hi = float(ev.max()) if ev.size else 1.0
+    return np.geomspace(lo * 10.0**-decades, hi * 10.0**decades, int(n_points))
+
+
+@dataclass(frozen=True)
+class DiskMargin:
+    """A symmetric (sigma = 0) disk margin and what it guarantees."""
+
+    alpha: float
+    gain_low: float
+    gain_high: float
+    phase_deg: float
+    omega: float
+
+    @property
+    def gain_db(self) -> float:
+        return 20.0 * math.log10(self.gain_high) if math.isfinite(self.gain_high) else math.inf
+
+
+def disk_margin_from_alpha(alpha: float, omega: float = math.nan) -> DiskMargin:
+    """Gain range ``[(2-a)/(2+a), (2+a)/(2-a)]`` and phase ``2 atan(a/2)`` of a symmetric disk (Seiler et al. 2020)."""
+    a = float(alpha)
+    if a >= 2.0:
+        lo, hi = 0.0, math.inf
+    else:
+        lo, hi = (2.0 - a) / (2.0 + a), (2.0 + a) / (2.0 - a)
+    return DiskMargin(alpha=a, gain_low=lo, gain_high=hi, phase_deg=math.degrees(2.0 * math.atan(a / 2.0)),
+                      omega=float(omega))
+
+
+@dataclass(frozen=True, eq=False)
+class SisoMargins:
+    """Classical and disk margins of one SISO loop ``l(s)`` (negative feedback ``1 + l``).
+
+    Attributes
+    ----------
+    gain_margin_upper, gain_margin_lower : float
+        Smallest crossing gain above 1 (``inf`` if none), largest below 1
+        (0 if none); the loop is stable for gains strictly between them.
+    phase_margin_deg : float
+        Smallest ``|angle(l) + 180|`` over the gain crossovers (``inf`` if
+        ``|l|`` never crosses 1).
+    delay_margin_s : float
+        ``phase margin / crossover frequency`` at the critical crossover.
+    phase_crossovers, gain_crossovers : tuple of float
+        Every refined crossover frequency (rad/s).
+    crossing_gains : tuple of float
+        ``k = -1/l`` at every phase crossover with ``l < 0``.
+    disk : DiskMargin
+        Symmetric disk margin of this loop.
+    omega, l : ndarray
+        The grid and ``l(j omega)`` on it.
+    """
+
+    gain_margin_upper: float
+    gain_margin_lower: float
+    omega_gain_margin_upper: float
+    omega_gain_margin_lower: float
+    phase_margin_deg: float
+    omega_phase_margin: float
+    delay_margin_s: float
+    phase_crossovers: tuple[float, ...]
+    gain_crossovers: tuple[float, ...]
+    crossing_gains: tuple[float, ...]
+    disk: DiskMargin
+    omega: np.ndarray
+    l: np.ndarray
+
+    @property
+    def gain_margin_upper_db(self) -> float:
+        g = self.gain_margin_upper
+        return 20.0 * math.log10(g) if math.isfinite(g) else math.inf
+
+    @property
+    def gain_margin_lower_db(self) -> float:
+        g = self.gain_margin_lower
+        return 20.0 * math.log10(g) if g > 0 else -math.inf
+
+
+def siso_margins(A, B, C, D=None, omega=None, *, sign: float = 1.0) -> SisoMargins:
+    """Margins of ``l(s) = sign * (C (sI - A)^-1 B + D)`` in negative feedback ``1 + l``.
+
+    Grid values are refined by Brent's method on the exact evaluation
+    (each a linear solve).  Use ``sign=-1`` for a :class:`BrokenLoop`
+    (``l = -C (sI - A)^-1 B``).
+    """
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float).reshape(A.shape[0], 1)
+    C = np.asarray(C, dtype=float).reshape(1, A.shape[0])
+    d = 0.0 if D is None else float(np.asarray(D, dtype=float).ravel()[0])
+    w = margin_omega(A) if omega is None else np.asarray(omega, dtype=float).ravel()
+    if w.size < 2 or np.any(w <= 0) or not np.all(np.isfinite(w)):
+        raise ValueError("omega must hold at least 2 finite frequencies > 0")
+    ns = A.shape[0]
+
+    def lv(x: np.ndarray) -> np.ndarray:
+        x = np.atleast_1d(x)
+        M = 1j * x[:, None, None] * np.eye(ns)[None] - A[None]
+        X = np.linalg.solve(M, np.broadcast_to(B.astype(complex), (x.size, ns, 1)))
+        return sign * ((C[None] @ X)[:, 0, 0] + d)
+
+    def l1(x: float) -> complex:
+        return complex(lv(np.array([x]))[0])
+
+    def refine(f, a: float, b: float) -> float:
+        try:
+            return float(scipy.optimize.brentq(lambda lx: f(math.exp(lx)), math.log(a), math.log(b),
+                                               xtol=1e-13, rtol=1e-13, maxiter=200))
+        except ValueError:
+            return 0.5 * (math.log(a) + math.log(b))
+
+    lw = lv(w)
+    # phase crossovers: Im l changes sign
+    pcs, kgains = [], []
+    im = lw.imag
+    for k in range(w.size - 1):
+        if im[k] == 0.0 or im[k] * im[k + 1] < 0.0:
+            x = math.exp(refine(lambda t: l1(t).imag, w[k], w[k + 1]))
+            lx = l1(x)
+            pcs.append(x)
+            if lx.real < 0.0:
+                kgains.append((-1.0 / lx.real, x))
+    gcs, phis = [], []
+    mag = np.abs(lw) - 1.0
+    for k in range(w.size - 1):
+        if mag[k] == 0.0 or mag[k] * mag[k + 1] < 0.0:
+            x = math.exp(refine(lambda t: abs(l1(t)) - 1.0, w[k], w[k + 1]))
+            phi = math.degrees(np.angle(l1(x))) + 180.0
+            phi = (phi + 180.0) % 360.0 - 180.0
+            gcs.append(x)
+            phis.append((abs(phi), x))
+    up = [(g, x) for g, x in kgains if g > 1.0]
+    lo = [(g, x) for g, x in kgains if g < 1.0]
+    gmu, wu = min(up) if up else (math.inf, math.nan)
+    gml, wl = max(lo) if lo else (0.0, math.nan)
+    if phis:
+        pm, wp = min(phis)
+        dm = math.radians(pm) / wp
+    else:
+        pm, wp, dm = math.inf, math.nan, math.inf
+    Sm = np.abs(1.0 / (1.0 + lw) - 0.5)
+    j = int(np.argmax(Sm))
+    # refine the peak of |S - 1/2| by a bounded search around the grid maximum
+    a, b = w[max(j - 1, 0)], w[min(j + 1, w.size - 1)]
+    if b > a:
+        res = scipy.optimize.minimize_scalar(lambda t: -abs(1.0 / (1.0 + l1(math.exp(t))) - 0.5),
+                                             bounds=(math.log(a), math.log(b)), method="bounded",
+                                             options={"xatol": 1e-10})
+        peak, wpk = max((float(Sm[j]), float(w[j])), (-float(res.fun), math.exp(res.x)))
+    else:
+        peak, wpk = float(Sm[j]), float(w[j])
+    disk = disk_margin_from_alpha(1.0 / peak if peak > 0 else math.inf, wpk)
+    return SisoMargins(
+        gain_margin_upper=float(gmu), gain_margin_lower=float(gml),
+        omega_gain_margin_upper=float(wu), omega_gain_margin_lower=float(wl),
+        phase_margin_deg=float(pm), omega_phase_margin=float(wp), delay_margin_s=float(dm),
+        phase_crossovers=tuple(pcs), gain_crossovers=tuple(gcs),
+        crossing_gains=tuple(g for g, _ in kgains), disk=disk,
+        omega=frozen(w), l=frozen(lw, complex),
+    )
+
+
+def _mu_upper(M: np.ndarray) -> float:
+    """``min_D sigma_max(D M D^-1)`` over positive diagonal D (complex scalar blocks)."""
+    n = M.shape[0]
+    if n == 1:
+        return float(abs(M[0, 0]))
+    absM = np.abs(M)
+    # Perron start: D from the Perron vectors of |M| (Osborne-type scaling)
+    ev, V = np.linalg.eig(absM + 1e-300)
+    x0 = np.zeros(n - 1)
+    try:
+        v = np.abs(V[:, int(np.argmax(ev.real))])
+        evl, U = np.linalg.eig(absM.T + 1e-300)
+        u = np.abs(U[:, int(np.argmax(evl.real))])
+        if np.all(v > 0) and np.all(u > 0):
+            dd = np.sqrt(u / v)
+            x0 = np.log(dd[1:] / dd[0])
+    except np.linalg.LinAlgError:
+        pass
+
+    def f(x: np.ndarray) -> float:
+        dd = np.exp(np.concatenate([[0.0], x]))
+        return float(np.linalg.norm(dd[:, None] * M / dd[None, :], 2))
+
+    best = min(f(x0), f(np.zeros(n - 1)))
+    res = scipy.optimize.minimize(f, x0, method="Nelder-Mead",
+                                  options={"xatol": 1e-9, "fatol": 1e-12 * max(best, 1e-300), "maxiter": 2000})
+    return float(min(best, res.fun))
+
+
+@dataclass(frozen=True, eq=False)
+class MultiloopDiskMargin:
+    """Multiloop (simultaneous, independent) and unstructured disk margins of a MIMO loop.
+
+    Attributes
+    ----------
+    structured : DiskMargin
+        ``alpha = 1 / max_w mu_upper(S - I/2)`` (D-scaled bound; exact for n <= 3).
+    unstructured : DiskMargin
+        ``alpha = 1 / max_w sigma_max(S - I/2)``.
+    omega, mu, sigma : ndarray
+        Grid and the per-frequency ``mu`` upper bound and ``sigma_max``.
+    """
+
+    structured: DiskMargin
+    unstructured: DiskMargin
+    omega: np.ndarray
+    mu: np.ndarray
+    sigma: np.ndarray
+
+
+def multiloop_disk_margin(L: np.ndarray, omega: np.ndarray, *, mu_points: int = 200) -> MultiloopDiskMargin:
+    """Disk margins from ``L(j omega)`` (shape ``(N, n, n)``) on a grid.
+
+    ``sigma_max(S - I/2)`` is evaluated on the whole grid; the D-scaled
+    ``mu`` bound (an optimisation per frequency) on the ``mu_points``
+    frequencies where ``sigma_max`` is largest and where the largest diagonal
+    entry peaks (elsewhere ``mu <= sigma_max`` is used: it only bounds
+    ``mu`` above, so the structured margin stays a guaranteed lower bound).
+    """
+    L = np.asarray(L, dtype=complex)
+    w = np.asarray(omega, dtype=float).ravel()
+    n = L.shape[1]
+    eye = np.eye(n)[None]
+    S = np.linalg.solve(eye + L, np.broadcast_to(eye, L.shape).astype(complex))
+    M = S - 0.5 * eye
+    sig = np.linalg.svd(M, compute_uv=False)[:, 0]
+    mu = sig.copy()
+    diag_max = np.max(np.abs(np.diagonal(M, axis1=1, axis2=2)), axis=1)
+    cand = set(np.argsort(-sig)[: int(mu_points)].tolist()) | set(np.argsort(-diag_max)[: int(mu_points) // 4])
+    # every local maximum of sigma too
+    loc = np.where((sig[1:-1] >= sig[:-2]) & (sig[1:-1] >= sig[2:]))[0] + 1
+    cand |= set(loc.tolist())
+    for k in sorted(cand):
+        mu[k] = min(sig[k], max(_mu_upper(M[k]), float(diag_max[k])))
+    ks, ku = int(np.argmax(mu)), int(np.argmax(sig))
+    return MultiloopDiskMargin(
+        structured=disk_margin_from_alpha(1.0 / mu[ks], w[ks]),
+        unstructured=disk_margin_from_alpha(1.0 / sig[ku], w[ku]),
+        omega=frozen(w), mu=frozen(mu), sigma=frozen(sig),
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class ActuatorMargins:
+    """Loop-at-a-time margins at each actuator and the multiloop disk margin.
+
+    Attributes
+    ----------
+    loops : tuple of SisoMargins
+        One per actuator (others closed).
+    multiloop : MultiloopDiskMargin
+    stable : bool
+        The nominal closed loop is stable (margins are meaningless otherwise).
+    max_real_part : float
+        Of the nominal closed loop.
+    controller : str
+    """
+
+    loops: tuple[SisoMargins, ...]
+    multiloop: MultiloopDiskMargin
+    stable: bool
+    max_real_part: float
+    controller: str
+
+    def summary(self) -> dict:
+        """Plain numbers (JSON-ready; ``inf`` kept as float)."""
+        return {
+            "stable": self.stable,
+            "max_real_part": self.max_real_part,
+            "loops": [
+                {"gain_margin_upper": m.gain_margin_upper, "gain_margin_lower": m.gain_margin_lower,
+                 "phase_margin_deg": m.phase_margin_deg, "omega_phase_margin": m.omega_phase_margin,
+                 "delay_margin_s": m.delay_margin_s, "disk_alpha": m.disk.alpha,
+                 "disk_gain_low": m.disk.gain_low, "disk_gain_high": m.disk.gain_high,
+                 "disk_phase_deg": m.disk.phase_deg}
+                for m in self.loops
+            ],
+            "multiloop_disk_alpha": self.multiloop.structured.alpha,
+            "multiloop_disk_gain": [self.multiloop.structured.gain_low, self.multiloop.structured.gain_high],
+            "multiloop_disk_phase_deg": self.multiloop.structured.phase_deg,
+            "unstructured_disk_alpha": self.multiloop.unstructured.alpha,
+        }
+
+
+def loop_margins(loop: BrokenLoop, omega=None, *, mu_points: int = 200) -> ActuatorMargins:
+    """Margins of a :class:`BrokenLoop` (any negative-feedback loop ``I + L`` in state space)."""
+    w = margin_omega(loop.closed()) if omega is None else np.asarray(omega, dtype=float).ravel()
+    loops = tuple(siso_margins(lp.A, lp.B, lp.C, omega=w, sign=-1.0)
+                  for lp in (loop.one_open(i) for i in range(loop.n)))
+    ml = multiloop_disk_margin(loop.L(w), w, mu_points=mu_points)
+    mr = float(np.max(np.linalg.eigvals(loop.closed()).real))
+    return ActuatorMargins(loops=loops, multiloop=ml, stable=bool(mr < 0.0), max_real_part=mr,
+                           controller=loop.name)
+
+
+def actuator_margins(plant: PlantMatrices, ctrl: LinearController, omega=None, *,
+                     mu_points: int = 200) -> ActuatorMargins:
+    """Loop-at-a-time and multiloop disk margins of the exact loop at the plant input.
+
+    Examples
+    --------
+    >>> from mpadrc.controllers import mp_adrc
+    >>> from mpadrc.linear import plant_matrices
+    >>> m = actuator_margins(plant_matrices([[1000.0]]), mp_adrc(80.0, 3e4, 0.3, n=1))
+    >>> m.stable, m.loops[0].gain_margin_upper > 1.0
+    (True, True)
+    """
+    return loop_margins(broken_loop(plant, ctrl), omega, mu_points=mu_points)

@@ -1,0 +1,268 @@
+"""A tuning helper for MP-ADRC: propose a diagonal beta0, p and omega0, and say why.
+
+Criterion (stated, and returned with the result): **maximise the decay rate
+of the slowest closed-loop pole**, ``sigma = -max Re(poles)`` of the exact
+continuous loop over every given operating point, subject to
+
+1. *gain margin*: the exact loop is stable at every operating point for
+   every simultaneous actuator gain ``g`` in ``[1/gm, gm]`` (checked at
+   ``g = 1/gm, 1, gm``; with the per-axis loops of the wing each in its own
+   window this is the range that matters, and the window scan of
+   :mod:`mpadrc.linear.tuning` is exact in g);
+2. *sampling*: the sampled-data loop at ``Ts`` (ZOH controller, exact plant
+   discretization, :mod:`mpadrc.linear.sampled`) is stable at every point
+   for the same gains;
+3. *noise* (optional): the peak singular value of the torque-from-noise map
+   (:func:`mpadrc.linear.frequency.loop_frequency_response`) at the nominal
+   point does not exceed ``noise_limit`` (N m per rad of sensor noise).
+
+Search space: ``beta0 = k diag(1/B_ii)`` of the nominal point (the same
+per-axis loop gain ``k = B_ii beta0_i``, rad/s, on every axis, which
+compensates the 25x lighter gamma axis), ``(p, omega0)`` on log grids, and
+for each pair ``k`` on a log grid inside the SISO window
+``(k_- gm, k_+ / gm)`` of :func:`mpadrc.linear.tuning.siso_window` (outside
+it the decoupled loop already violates constraint 1).  All MP-ADRC poles
+include the two filter modes at ``-p`` per axis (hidden in Eq. 53 but
+modes of the realization), so ``sigma <= p``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from mpadrc.controllers import mp_adrc
+from mpadrc.linear._checks import frozen, positive
+from mpadrc.linear.batch import closed_loop_batch
+from mpadrc.linear.closed_loop import PlantMatrices, plant_matrices
+from mpadrc.linear.frequency import loop_frequency_response
+from mpadrc.linear.sampled import _discrete_matrix
+from mpadrc.linear.tuning import siso_window
+
+__all__ = ["CRITERION", "TuningCandidate", "TuningProposal", "propose_tuning", "wing_plants"]
+
+CRITERION = (
+    "maximise sigma = -max Re(pole) of the exact loop over all operating points, subject to stability "
+    "for actuator gains in [1/gm, gm] (continuous and sampled at Ts) and, if given, the peak "
+    "torque-from-noise gain <= noise_limit"
+)
+
+
+@dataclass(frozen=True)
+class TuningCandidate:
+    """One evaluated (p, omega0, k) with its figures."""
+
+    p: float
+    omega0: float
+    k: float
+    decay_rate: float
+    stable_gain_range: bool
+    sampled_stable: bool
+    sampled_radius: float
+    noise_peak: float | None
+
+
+@dataclass(frozen=True, eq=False)
+class TuningProposal:
+    """The proposed tuning and why.
+
+    Attributes
+    ----------
+    beta0 : ndarray (n,)
+        Diagonal of beta0.
+    p, omega0, k : float
+        Filter pole, ESO bandwidth (rad/s) and per-axis loop gain ``B_ii beta0_i``.
+    decay_rate : float
+        ``-max Re`` over the points at nominal gain (rad/s).
+    sampled_radius : float
+        Largest spectral radius of the sampled loop over points and gains.
+    noise_peak : float or None
+        Peak torque-from-noise singular value at the nominal point, N m/rad.
+    reason : str
+        What the criterion chose and which constraint binds.
+    candidates : tuple of TuningCandidate
+        Everything evaluated.
+    """
+
+    beta0: np.ndarray
+    p: float
+    omega0: float
+    k: float
+    decay_rate: float
+    sampled_radius: float
+    noise_peak: float | None
+    gain_margin: float
+    Ts: float
+    noise_limit: float | None
+    n_points: int
+    criterion: str
+    reason: str
+    candidates: tuple[TuningCandidate, ...]
+
+    def as_dict(self) -> dict:
+        return {
+            "beta0": [float(x) for x in self.beta0], "p": self.p, "omega0": self.omega0, "k": self.k,
+            "decay_rate": self.decay_rate, "sampled_radius": self.sampled_radius,
+            "noise_peak": self.noise_peak, "gain_margin": self.gain_margin, "Ts": self.Ts,
+            "noise_limit": self.noise_limit, "n_points": self.n_points, "criterion": self.criterion,
+            "reason": self.reason, "n_candidates": len(self.candidates),
+            "n_feasible": sum(c.stable_gain_range and c.sampled_stable for c in self.candidates),
+        }
+
+
+def wing_plants(wing, points) -> tuple[PlantMatrices, ...]:
+    """The wing's local Eq. (21) models at hold points ``q`` (rows of ``points``)."""
+    from mpadrc.linear.wing import wing_linearization
+
+    pts = np.atleast_2d(np.asarray(points, dtype=float))
+    if pts.shape[1] != 3:
+        raise ValueError(f"points must be rows of 3 angles (alpha, beta, gamma), got shape {pts.shape}")
+    out = []
+    for q in pts:
+        lin = wing_linearization(wing, q)
+        out.append(plant_matrices(lin.B, lin.A1, lin.A0))
+    return tuple(out)
+
+
+def _as_plants(plants) -> tuple[PlantMatrices, ...]:
+    if isinstance(plants, PlantMatrices):
+        return (plants,)
+    if isinstance(plants, Sequence) and plants and all(isinstance(x, PlantMatrices) for x in plants):
+        return tuple(plants)
+    raise ValueError("plants must be a PlantMatrices or a non-empty sequence of them")
+
+
+def propose_tuning(
+    plants,
+    Ts: float,
+    *,
+    gain_margin: float = 2.0,
+    noise_limit: float | None = None,
+    p_values=None,
+    omega0_values=None,
+    n_k: int = 7,
+    nominal: int = 0,
+    omega_noise=None,
+) -> TuningProposal:
+    """Search ``(p, omega0, k)`` for the tuning that maximises the slowest pole's decay (see module docstring).
+
+    Parameters
+    ----------
+    plants : PlantMatrices or sequence of them
+        Operating points (e.g. :func:`wing_plants` over an envelope or along
+        a reference trajectory); ``plants[nominal]`` sets ``diag(1/B_ii)``.
+    Ts : float
+        Controller sample period, s.
+    gain_margin : float
+        Required simultaneous gain margin ``gm > 1`` (2 = 6 dB).
+    noise_limit : float, optional
+        Limit on the peak torque-from-noise gain, N m/rad.
+    p_values, omega0_values : array, optional
+        Search grids (defaults: p in 10..640 rad/s, omega0 from 1e3 to
+        ``0.3/Ts`` rad/s, log spaced).
+    n_k : int
+        Loop gains per (p, omega0).
+    """
+    pl = _as_plants(plants)
+    Ts = positive(Ts, "Ts")
+    gm = positive(gain_margin, "gain_margin")
+    if gm < 1.0:
+        raise ValueError(f"gain_margin must be >= 1, got {gain_margin!r}")
+    if noise_limit is not None:
+        noise_limit = positive(noise_limit, "noise_limit")
+    if not 0 <= int(nominal) < len(pl):
+        raise ValueError(f"nominal must index plants (0..{len(pl) - 1}), got {nominal!r}")
+    n = pl[0].n
+    if any(P.n != n for P in pl):
+        raise ValueError("every plant must have the same size")
+    Bn = pl[int(nominal)].B
+    dB = np.diag(Bn)
+    if np.any(dB == 0.0):
+        raise ValueError("the nominal B needs a nonzero diagonal (beta0_i = k / B_ii)")
+    d = 1.0 / dB
+    ps = np.geomspace(10.0, 640.0, 7) if p_values is None else np.asarray(p_values, dtype=float).ravel()
+    ws = (np.geomspace(1e3, 0.3 / Ts, 6) if omega0_values is None
+          else np.asarray(omega0_values, dtype=float).ravel())
+    for name, arr in (("p_values", ps), ("omega0_values", ws)):
+        if arr.size == 0 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+            raise ValueError(f"{name} must be a non-empty list of finite numbers > 0")
+    Bs = np.stack([P.B for P in pl])
+    A1s = np.stack([P.A1 for P in pl])
+    A0s = np.stack([P.A0 for P in pl])
+    gains = np.array([1.0 / gm, 1.0, gm]) if gm > 1.0 else np.array([1.0])
+    om = np.geomspace(1.0, 0.9 * math.pi / Ts, 300) if omega_noise is None else omega_noise
+    cands: list[TuningCandidate] = []
+    for p in ps:
+        for w0 in ws:
+            klo, khi = siso_window(p, w0)
+            if not (math.isfinite(klo) and math.isfinite(khi)):
+                continue
+            a, b = klo * gm * 1.001, khi / (gm * 1.001)
+            if b <= a:
+                continue
+            ks = np.geomspace(a, b, int(n_k))
+            ctrl = mp_adrc(p, w0, d, n=n)
+            # continuous: stack over (k, gain, point)
+            fac = (ks[:, None] * gains[None, :]).ravel()
+            stack = (fac[:, None, None, None] * Bs[None]).reshape(-1, n, n)
+            rep = fac.size
+            mr, _ = closed_loop_batch(stack, ctrl, A1=np.tile(A1s, (rep, 1, 1)), A0=np.tile(A0s, (rep, 1, 1)))
+            mr = mr.reshape(ks.size, gains.size, len(pl))
+            ig = int(np.argmin(np.abs(gains - 1.0)))
+            decay = -mr[:, ig, :].max(axis=1)
+            okc = np.all(mr < 0.0, axis=(1, 2))
+            # sampled: affine in the scale of beta0
+            rad = np.zeros((ks.size, gains.size, len(pl)))
+            for j, P in enumerate(pl):
+                M0 = _discrete_matrix(P, mp_adrc(p, w0, 0.0 * d, n=n), Ts)
+                M1 = _discrete_matrix(P, ctrl, Ts) - M0
+                ev = np.linalg.eigvals(M0[None] + fac[:, None, None] * M1[None])
+                rad[:, :, j] = np.max(np.abs(ev), axis=1).reshape(ks.size, gains.size)
+            for i, k in enumerate(ks):
+                cands.append(TuningCandidate(p=float(p), omega0=float(w0), k=float(k), decay_rate=float(decay[i]),
+                                             stable_gain_range=bool(okc[i]),
+                                             sampled_stable=bool(np.all(rad[i] < 1.0)),
+                                             sampled_radius=float(rad[i].max()), noise_peak=None))
+    if not cands:
+        raise ValueError("no (p, omega0) on the grids has a SISO window wider than the required gain margin")
+    order = sorted(range(len(cands)), key=lambda i: -cands[i].decay_rate)
+    feasible = [i for i in order if cands[i].stable_gain_range and cands[i].sampled_stable]
+    chosen = None
+    rejected_noise = 0
+    for i in feasible:
+        c = cands[i]
+        fr = loop_frequency_response(pl[int(nominal)], mp_adrc(c.p, c.omega0, c.k * d, n=n), om)
+        peak = fr["torque_from_noise"].peak
+        cands[i] = TuningCandidate(**{**c.__dict__, "noise_peak": float(peak)})
+        if noise_limit is None or peak <= noise_limit:
+            chosen = i
+            break
+        rejected_noise += 1
+    if chosen is None:
+        raise ValueError("no candidate meets the constraints: relax gain_margin, noise_limit or Ts, or widen the grids")
+    c = cands[chosen]
+    better = [cands[i] for i in order if cands[i].decay_rate > c.decay_rate]
+    why = []
+    n_gain = sum(not x.stable_gain_range for x in better)
+    n_samp = sum(x.stable_gain_range and not x.sampled_stable for x in better)
+    if n_gain:
+        why.append(f"{n_gain} faster candidates lose stability for a gain in [1/{gm:g}, {gm:g}] somewhere")
+    if n_samp:
+        why.append(f"{n_samp} faster candidates are unstable when sampled at Ts = {Ts:g} s")
+    if rejected_noise:
+        why.append(f"{rejected_noise} faster feasible candidates exceed the noise limit {noise_limit:g} N m/rad")
+    if c.decay_rate >= 0.95 * c.p:
+        why.append(f"the decay is capped by the filter modes at -p = -{c.p:g} rad/s")
+    reason = (f"p = {c.p:.4g}, omega0 = {c.omega0:.4g} rad/s, per-axis loop gain k = {c.k:.4g} rad/s "
+              f"(beta0_i = k/B_ii) gives the slowest pole at -{c.decay_rate:.4g} rad/s over {len(pl)} point(s), "
+              f"stable for gains [1/{gm:g}, {gm:g}] continuous and sampled (max spectral radius "
+              f"{c.sampled_radius:.6f}); noise-to-torque peak {c.noise_peak:.4g} N m/rad. "
+              + ("; ".join(why) if why else "it is the fastest candidate on the grid"))
+    return TuningProposal(
+        beta0=frozen(c.k * d), p=c.p, omega0=c.omega0, k=c.k, decay_rate=c.decay_rate,
+        sampled_radius=c.sampled_radius, noise_peak=c.noise_peak, gain_margin=gm, Ts=Ts,
+        noise_limit=noise_limit, n_points=len(pl), criterion=CRITERION, reason=reason, candidates=tuple(cands),
+    )

@@ -1,0 +1,210 @@
+"""Root loci of the exact MIMO MP-ADRC loop against beta0, omega0 or p, with branch tracking.
+
+python-control's ``root_locus_map`` handles a SISO loop gain only; here the
+swept parameter enters the 8n-state loop matrix of
+:func:`mpadrc.linear.closed_loop` in any way (beta0 along a direction, the
+ESO bandwidth omega0, the filter pole p).  At each value the poles are the
+eigenvalues of the balanced loop matrix; successive eigenvalue sets are
+matched into continuous branches by the Hungarian algorithm
+(``scipy.optimize.linear_sum_assignment``) on the distance to a linear
+prediction from the two previous points, relative to the pole's size
+(``|lambda - pred| / (|lambda| + |pred| + 1)``), so slow and fast poles are
+matched on the same footing.  Where a step moves a branch by more than
+``max_step`` (relative), the interval is subdivided (up to ``max_refine``
+times).
+
+Imaginary-axis crossings: wherever the number of poles in the open right
+half-plane changes between two values, the change is bisected (on a log
+scale) to relative width ``rtol``; the crossing reports the parameter
+value, the crossing frequency ``|Im lambda|`` of the pole(s) nearest the axis
+there, and the direction (+1: into the RHP as the parameter grows).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+import scipy.optimize
+
+from mpadrc.controllers import mp_adrc
+from mpadrc.linear._checks import frozen, positive
+from mpadrc.linear.closed_loop import closed_loop, plant_matrices
+from mpadrc.linear.tuning import _plant, beta0_direction
+
+__all__ = ["PARAMETERS", "Crossing", "RootLocus", "root_locus", "track_branches"]
+
+#: Parameters a root locus can sweep.
+PARAMETERS: tuple[str, ...] = ("beta0", "omega0", "p")
+
+
+@dataclass(frozen=True)
+class Crossing:
+    """A crossing of the imaginary axis: at ``value`` a pole (pair) crosses at ``+/- j omega``."""
+
+    value: float
+    omega: float
+    direction: int
+
+
+@dataclass(frozen=True, eq=False)
+class RootLocus:
+    """Tracked pole branches of the exact loop over a swept parameter.
+
+    Attributes
+    ----------
+    parameter : str
+        ``"beta0"`` (the scale b of ``beta0 = b diag(direction)``),
+        ``"omega0"`` or ``"p"``.
+    values : ndarray (N,)
+        Parameter values, increasing (including refinement points).
+    branches : ndarray (N, ns) complex
+        ``branches[k, j]``: branch j at ``values[k]``.
+    crossings : tuple of Crossing
+    max_real_part : ndarray (N,)
+    fixed : dict
+        The parameters held fixed (``p``, ``omega0``, ``beta0`` diagonal).
+    """
+
+    parameter: str
+    values: np.ndarray
+    branches: np.ndarray
+    crossings: tuple[Crossing, ...]
+    max_real_part: np.ndarray
+    fixed: dict
+
+    @property
+    def stable(self) -> np.ndarray:
+        return self.max_real_part < 0.0
+
+
+def _eig(A: np.ndarray) -> np.ndarray:
+    Ab, _ = scipy.linalg.matrix_balance(A, permute=False)
+    return np.linalg.eigvals(Ab)
+
+
+def track_branches(eigs: list[np.ndarray]) -> np.ndarray:
+    """Order each eigenvalue set to continue the branches of the previous ones (Hungarian matching)."""
+    out = [np.asarray(eigs[0], dtype=complex)]
+    for k in range(1, len(eigs)):
+        prev = out[-1]
+        pred = 2.0 * prev - out[-2] if k >= 2 else prev
+        cur = np.asarray(eigs[k], dtype=complex)
+        cost = np.abs(pred[:, None] - cur[None, :]) / (np.abs(pred)[:, None] + np.abs(cur)[None, :] + 1.0)
+        _, col = scipy.optimize.linear_sum_assignment(cost)
+        out.append(cur[col])
+    return np.array(out)
+
+
+def root_locus(
+    B,
+    parameter: str,
+    values,
+    *,
+    p: float = 80.0,
+    omega0: float = 3e4,
+    beta0=None,
+    direction=None,
+    A1=None,
+    A0=None,
+    max_step: float = 0.2,
+    max_refine: int = 3,
+    rtol: float = 1e-9,
+) -> RootLocus:
+    """Sweep ``parameter`` over ``values`` and track the exact loop's poles.
+
+    Parameters
+    ----------
+    B, A1, A0
+        Plant of Eq. (21).
+    parameter : {"beta0", "omega0", "p"}
+        ``"beta0"``: ``values`` are scales b of ``beta0 = b diag(direction)``.
+    values : array of float > 0
+        Sorted internally.
+    p, omega0 : float
+        Held fixed when not swept.
+    beta0 : scalar, (n,) diagonal, optional
+        Held fixed when omega0 or p is swept (required then).
+    direction
+        See :func:`mpadrc.linear.tuning.beta0_direction` (beta0 sweeps).
+    """
+    Bm, A1m, A0m, n = _plant(B, A1, A0)
+    if parameter not in PARAMETERS:
+        raise ValueError(f"parameter must be one of {PARAMETERS}, got {parameter!r}")
+    vals = np.sort(np.asarray(values, dtype=float).ravel())
+    if vals.size < 2 or not np.all(np.isfinite(vals)) or np.any(vals <= 0):
+        raise ValueError("values must hold at least 2 finite numbers > 0")
+    p, omega0 = positive(p, "p"), positive(omega0, "omega0")
+    P = plant_matrices(Bm, A1m, A0m)
+    if parameter == "beta0":
+        d = beta0_direction(Bm, direction)
+        fixed = {"p": p, "omega0": omega0, "direction": d.tolist()}
+    else:
+        if beta0 is None:
+            raise ValueError(f"beta0 is required when sweeping {parameter}")
+        b0 = np.asarray(beta0, dtype=float)
+        if b0.ndim == 0:
+            b0 = np.full(n, float(b0))
+        if b0.shape != (n,) or not np.all(np.isfinite(b0)):
+            raise ValueError(f"beta0 must be a number or {n} numbers (the diagonal)")
+        fixed = {"p": p, "omega0": omega0, "beta0": b0.tolist()}
+        fixed.pop(parameter)
+
+    def poles(v: float) -> np.ndarray:
+        if parameter == "beta0":
+            c = mp_adrc(p, omega0, v * d, n=n)
+        elif parameter == "omega0":
+            c = mp_adrc(p, v, b0, n=n)
+        else:
+            c = mp_adrc(v, omega0, b0, n=n)
+        return _eig(closed_loop(P, c).A)
+
+    def n_rhp(v: float) -> int:
+        return int(np.sum(poles(v).real > 0.0))
+
+    vs = list(vals)
+    eigs = [poles(v) for v in vs]
+    for _ in range(int(max_refine)):
+        tracked = track_branches(eigs)
+        step = np.max(np.abs(np.diff(tracked, axis=0)) / (np.abs(tracked[1:]) + np.abs(tracked[:-1]) + 1.0), axis=1)
+        bad = np.where(step > max_step)[0]
+        if bad.size == 0:
+            break
+        new_v, new_e = [], []
+        for k in range(len(vs)):
+            new_v.append(vs[k])
+            new_e.append(eigs[k])
+            if k in set(bad.tolist()):
+                m = math.sqrt(vs[k] * vs[k + 1])
+                new_v.append(m)
+                new_e.append(poles(m))
+        vs, eigs = new_v, new_e
+    br = track_branches(eigs)
+    mr = br.real.max(axis=1)
+    counts = (br.real > 0.0).sum(axis=1)
+    crossings = []
+    for k in range(len(vs) - 1):
+        lo_v, hi_v = vs[k], vs[k + 1]
+        ca, cb = int(counts[k]), int(counts[k + 1])
+        # several pairs may cross within one step: locate every change of the count in turn
+        for _ in range(4 * n):
+            if ca == cb or hi_v / lo_v - 1.0 <= rtol:
+                break
+            a, b = lo_v, hi_v
+            while b / a - 1.0 > rtol:
+                m = math.sqrt(a * b)
+                if n_rhp(m) == ca:
+                    a = m
+                else:
+                    b = m
+            x = math.sqrt(a * b)
+            ev = poles(x)
+            j = int(np.argmin(np.abs(ev.real)))
+            cnew = n_rhp(b)
+            crossings.append(Crossing(value=float(x), omega=float(abs(ev[j].imag)),
+                                      direction=1 if cnew > ca else -1))
+            lo_v, ca = b, cnew
+    return RootLocus(parameter=parameter, values=frozen(np.array(vs)), branches=frozen(br, complex),
+                     crossings=tuple(crossings), max_real_part=frozen(mr), fixed=fixed)
