@@ -4,7 +4,9 @@ Every function takes the result object of a compute function and an optional
 ``ax``, draws, and returns its artists; none calls ``plt.show()``.
 """
 
+from mpadrc.plotting.campaign import plot_distributions, plot_stability_region, save_campaign_figures
 from mpadrc.plotting.linear import eso_bode, gershgorin, poles
 from mpadrc.plotting.sim import plot_comparison, plot_result, save_result_figure
 
-__all__ = ["eso_bode", "gershgorin", "plot_comparison", "plot_result", "poles", "save_result_figure"]
+__all__ = ["eso_bode", "gershgorin", "plot_comparison", "plot_distributions", "plot_result", "plot_stability_region",
+           "poles", "save_campaign_figures", "save_result_figure"]
