@@ -86,9 +86,9 @@ def _overrides(scen: Any, spec: RunSpec) -> dict[str, Any]:
     return out
 
 
-def _linear(wing: Any, ctrl: Any, q0: Any) -> dict[str, Any]:
-    """Exact continuous verdict at the hold point ``(q0, qd = 0)``; never raises for numerics."""
-    from mpadrc.linear import closed_loop, plant_matrices
+def _linear(wing: Any, ctrl: Any, q0: Any, Ts: float) -> dict[str, Any]:
+    """Exact continuous (and sampled) verdict at the hold point ``(q0, qd = 0)``; never raises for numerics."""
+    from mpadrc.linear import closed_loop, plant_matrices, sampled_loop
     from mpadrc.linear.wing import wing_linearization
 
     lin = wing_linearization(wing, np.asarray(q0, dtype=float))
@@ -98,15 +98,18 @@ def _linear(wing: Any, ctrl: Any, q0: Any) -> dict[str, Any]:
     except ValueError as exc:
         return {"linear_stable": None, "linear_max_real_part": None, "linear_error_bound": None,
                 "linear_eig_condition": None, "B_condition": cond_b, "linear_trusted": False,
-                "_why": f"linear loop not formed: {exc}"}
+                "sampled_stable": None, "sampled_spectral_radius": None,
+                "_why": f"linear loop not formed (B condition number {cond_b:.3g}): {exc}"}
     eig = loop.eig
     mre, bound = float(eig.max_real_part), float(eig.max_real_part_error)
     cond = float(np.max(eig.condition)) if eig.condition.size else 0.0
     trusted = math.isfinite(mre) and math.isfinite(bound) and abs(mre) > bound
     why = "" if trusted else (f"linear verdict undecided: max Re(pole) = {mre:.3g} within its error bound "
                               f"{bound:.3g} (eigenvalue condition {cond:.3g})")
+    samp = sampled_loop(plant_matrices(lin.B, lin.A1, lin.A0), ctrl, Ts)
     return {"linear_stable": bool(loop.stable), "linear_max_real_part": mre, "linear_error_bound": bound,
-            "linear_eig_condition": cond, "B_condition": cond_b, "linear_trusted": trusted, "_why": why}
+            "linear_eig_condition": cond, "B_condition": cond_b, "linear_trusted": trusted,
+            "sampled_stable": bool(samp.stable), "sampled_spectral_radius": float(samp.spectral_radius), "_why": why}
 
 
 def run_one(ctx: RunContext, spec: RunSpec) -> RunRecord:
@@ -140,6 +143,7 @@ def run_one(ctx: RunContext, spec: RunSpec) -> RunRecord:
             total_variation_per_s=nan3, saturation_fraction=math.nan, diverged=False, divergence_time=None,
             divergence_reason="", steps=0, linear_stable=None, linear_max_real_part=None,
             linear_error_bound=None, linear_eig_condition=None, B_condition=None, linear_trusted=False,
+            sampled_stable=None, sampled_spectral_radius=None,
         )
 
 
@@ -161,7 +165,7 @@ def _run(ctx: RunContext, spec: RunSpec, base: dict[str, Any]) -> RunRecord:
     overrides = _overrides(scen, spec)
     res = scen.run(spec.controller, wing=wing, Ts=ctx.Ts, duration=ctx.duration, **overrides)
     m = res.metrics
-    lin = _linear(wing, scen.controller(spec.controller, **overrides), scen.q0)
+    lin = _linear(wing, scen.controller(spec.controller, **overrides), scen.q0, ctx.Ts)
     why_linear = lin.pop("_why")
     values: dict[str, Any] = {name: tuple(float(x) for x in getattr(m, name)) for name in AXIS_METRICS}
     values["saturation_fraction"] = float(m.saturation_fraction)

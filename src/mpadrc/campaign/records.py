@@ -78,6 +78,10 @@ class RunRecord:
         2-norm condition number of ``B = M(q0)^-1``.
     linear_trusted : bool
         ``|max Re| > error bound``: the sign of the verdict is certain.
+    sampled_stable : bool or None
+        The same linear loop sampled at the campaign's ``Ts`` (ZOH, no saturation;
+        :func:`mpadrc.linear.sampled_loop`): spectral radius < 1.
+    sampled_spectral_radius : float or None
     """
 
     index: int
@@ -109,6 +113,8 @@ class RunRecord:
     linear_eig_condition: float | None
     B_condition: float | None
     linear_trusted: bool
+    sampled_stable: bool | None
+    sampled_spectral_radius: float | None
 
     # ---------------------------------------------------------- rows
     def metric(self, column: str) -> float:

@@ -57,6 +57,8 @@ class GroupSummary:
         By status.
     fraction_stable, fraction_diverged : float
         Over ``n``.
+    fraction_sampled_stable : float
+        Sampled linear loop at the campaign's Ts stable, over ``n``.
     metrics : mapping of str to MetricSummary
         Per :data:`~mpadrc.campaign.records.METRIC_COLUMNS` column.
     first_divergence_time : float or None
@@ -75,6 +77,7 @@ class GroupSummary:
     n_error: int
     fraction_stable: float
     fraction_diverged: float
+    fraction_sampled_stable: float
     metrics: Mapping[str, MetricSummary]
     first_divergence_time: float | None
 
@@ -91,6 +94,7 @@ class GroupSummary:
             "n_error": self.n_error,
             "fraction_stable": self.fraction_stable,
             "fraction_diverged": self.fraction_diverged,
+            "fraction_sampled_stable": self.fraction_sampled_stable,
             "first_divergence_time": self.first_divergence_time,
             "metrics": {k: m.as_dict() for k, m in self.metrics.items()},
         }
@@ -155,7 +159,8 @@ def summarize(records: Iterable[RunRecord], runs_total: int | None = None) -> Ca
             n_linear_undecided=sum(1 for r in rs if not r.linear_trusted),
             n_diverged=n_div, n_ill_conditioned=sum(1 for r in rs if r.status == "ill-conditioned"),
             n_error=sum(1 for r in rs if r.status == "error"),
-            fraction_stable=n_stable / n, fraction_diverged=n_div / n, metrics=metrics,
+            fraction_stable=n_stable / n, fraction_diverged=n_div / n,
+            fraction_sampled_stable=sum(1 for r in rs if r.sampled_stable is True) / n, metrics=metrics,
             first_divergence_time=min(times) if times else None,
         )
     return CampaignSummary(groups=out, runs_done=len(recs), runs_total=len(recs) if runs_total is None else runs_total)

@@ -1,0 +1,26 @@
+"""Shared helpers for the campaign tests: study dictionaries built from analysis/campaign-quick.toml."""
+
+from __future__ import annotations
+
+import copy
+import os
+import tomllib
+from pathlib import Path
+
+ANALYSIS = Path(__file__).resolve().parents[1] / "analysis"
+QUICK = ANALYSIS / "campaign-quick.toml"
+IS_QUICK = os.environ.get("MPADRC_QUICK") == "1"
+
+
+def quick_dict() -> dict:
+    """A fresh copy of the quick study as a dict."""
+    return copy.deepcopy(tomllib.loads(QUICK.read_text()))
+
+
+def study(**campaign):
+    """The quick study with ``[campaign]`` keys replaced."""
+    from mpadrc.campaign import Study
+
+    d = quick_dict()
+    d["campaign"].update(campaign)
+    return Study.from_dict(d, base_dir=ANALYSIS)
