@@ -1,0 +1,91 @@
+"""``build_report``: validate the study and the output folder, compute, write into a temporary sibling folder,
+then swap it into place, so that a failed or interrupted build never leaves a half-written report."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from mpadrc.report.compute import compute_study, n_stages
+from mpadrc.report.progress import Progress
+from mpadrc.report.results import StudyResults
+from mpadrc.report.study import Study, load_study
+from mpadrc.report.writer import write_report
+
+__all__ = ["BuildResult", "build_report", "check_out_dir", "DEFAULT_OUT"]
+
+#: Where ``mpadrc report`` writes without ``--out`` (relative to the working directory).
+DEFAULT_OUT = Path("reports") / "paper"
+_MARKER = "report.json"
+
+
+@dataclass(frozen=True, eq=False)
+class BuildResult:
+    """What a build produced: the folder, the results and the wall times (s)."""
+
+    folder: Path
+    results: StudyResults
+    compute_s: float
+    write_s: float
+
+
+def check_out_dir(out: str | Path) -> Path:
+    """Validate an output folder before any computation.
+
+    Its parent must be an existing writable folder; ``out`` itself must not exist, be empty, or hold a previous
+    report (a ``report.json``), since it is replaced wholesale.
+    """
+    path = Path(out)
+    parent = path.resolve().parent
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"--out: {out} exists and is not a folder")
+    if path.is_dir() and any(path.iterdir()) and not (path / _MARKER).is_file():
+        raise ValueError(f"--out: {out} is a non-empty folder that holds no report; refusing to replace it")
+    if not parent.is_dir():
+        raise ValueError(f"--out: parent folder does not exist: {parent}")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ValueError(f"--out: folder is not writable: {parent}")
+    return path
+
+
+def build_report(study: str | Path | Study | None = None, out: str | Path | None = None, *, quick: bool = False,
+                 progress: bool | Any = True) -> BuildResult:
+    """Build a report: ``study`` (a path, or None for the paper study) into ``out`` (default ``reports/paper``).
+
+    Raises ValueError (naming the key or argument) before computing anything when the study file or the output
+    folder is invalid.
+    """
+    st = study if isinstance(study, Study) else load_study(study)
+    folder = check_out_dir(DEFAULT_OUT if out is None else out)
+    if progress is True:
+        prog = Progress(n_stages(st, quick))
+    elif progress is False or progress is None:
+        prog = Progress(1, enabled=False)
+    else:
+        prog = progress
+    t0 = time.perf_counter()
+    results = compute_study(st, quick=quick, progress=prog)
+    t1 = time.perf_counter()
+    prog.add(sum(len(s.figures) for s in results.sections))
+    tmp = folder.resolve().parent / f".{folder.name}.tmp-{os.getpid()}"
+    old = folder.resolve().parent / f".{folder.name}.old-{os.getpid()}"
+    try:
+        if tmp.exists():
+            shutil.rmtree(tmp)
+        write_report(results, tmp, progress=prog)
+        if folder.exists():
+            folder.rename(old)
+        tmp.rename(folder)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if old.exists() and not folder.exists():
+            old.rename(folder)
+        raise
+    shutil.rmtree(old, ignore_errors=True)
+    t2 = time.perf_counter()
+    prog.finish(f"report written to {folder}")
+    return BuildResult(folder=folder, results=results, compute_s=t1 - t0, write_s=t2 - t1)

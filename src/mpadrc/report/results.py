@@ -1,0 +1,155 @@
+"""Result types of a study: tables, figure data, sections and the whole study (all frozen).
+
+Compute and drawing are apart (DESIGN.md habit 3): :func:`mpadrc.report.compute_study`
+returns a :class:`StudyResults` holding only numbers and text; the writer
+(:mod:`mpadrc.report.writer`) turns it into files and draws every
+:class:`FigureData` through :mod:`mpadrc.plotting.report`.  The numbers a
+figure is drawn from are exactly the ones saved beside it.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+
+__all__ = ["Table", "FigureData", "SectionResult", "StudyResults", "slug", "fmt"]
+
+
+def slug(text: str) -> str:
+    """The anchor a code-hosting site gives a Markdown heading (lower case, spaces to '-')."""
+    s = text.strip().lower()
+    s = re.sub(r"[^\w\- ]", "", s)
+    return s.replace(" ", "-")
+
+
+def fmt(x: Any, digits: int = 4) -> str:
+    """A table cell: numbers to ``digits`` significant figures, booleans as yes/no, None as '-'."""
+    if x is None:
+        return "-"
+    if isinstance(x, (bool, np.bool_)):
+        return "yes" if x else "no"
+    if isinstance(x, (int, np.integer)):
+        return str(int(x))
+    if isinstance(x, (float, np.floating)):
+        v = float(x)
+        if math.isnan(v):
+            return "nan"
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return f"{v:.{digits}g}"
+    if isinstance(x, complex):
+        return f"{x.real:.{digits}g}{x.imag:+.{digits}g}j"
+    return str(x)
+
+
+@dataclass(frozen=True)
+class Table:
+    """A table of the report: an id (its CSV file name), a caption, column names and rows of plain values.
+
+    Cells are numbers, strings, booleans or None; :func:`fmt` renders them.
+    """
+
+    id: str
+    caption: str
+    columns: tuple[str, ...]
+    rows: tuple[tuple[Any, ...], ...]
+    note: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.rows:
+            raise ValueError(f"table {self.id!r} has no rows")
+        for r in self.rows:
+            if len(r) != len(self.columns):
+                raise ValueError(f"table {self.id!r}: a row has {len(r)} cells for {len(self.columns)} columns")
+
+    def column(self, name: str) -> list[Any]:
+        i = self.columns.index(name)
+        return [r[i] for r in self.rows]
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"id": self.id, "caption": self.caption, "columns": list(self.columns),
+                "rows": [list(r) for r in self.rows], "note": self.note}
+
+
+@dataclass(frozen=True, eq=False)
+class FigureData:
+    """A figure to draw: ``kind`` names a function of :mod:`mpadrc.plotting.report`, ``data`` its numbers.
+
+    ``data`` maps names to arrays, numbers, strings or frozen library result
+    objects (e.g. a :class:`~mpadrc.linear.GershgorinResult`); the writer saves
+    it as JSON beside the figure (:meth:`saved_data`: numbers already saved with
+    another figure are referenced, not repeated).
+    """
+
+    id: str
+    caption: str
+    kind: str
+    data: Mapping[str, Any]
+    #: keys of ``data`` whose numbers are already saved with other figures: key -> {name: figure id}
+    data_refs: Mapping[str, Mapping[str, str]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "data", MappingProxyType(dict(self.data)))
+        object.__setattr__(self, "data_refs", MappingProxyType(dict(self.data_refs)))
+
+    def saved_data(self) -> dict[str, Any]:
+        """``data`` with the referenced keys replaced by the data files that hold their numbers."""
+        out = dict(self.data)
+        for key, refs in self.data_refs.items():
+            out[key] = {name: f"data/{fid}.json" for name, fid in refs.items()}
+        return out
+
+
+@dataclass(frozen=True)
+class SectionResult:
+    """One section: its number and title, computed paragraphs, tables and figures."""
+
+    number: int
+    key: str
+    title: str
+    paragraphs: tuple[str, ...]
+    tables: tuple[Table, ...]
+    figures: tuple[FigureData, ...]
+    data: Mapping[str, Any] = field(default_factory=dict, repr=False)
+
+    @property
+    def heading(self) -> str:
+        return f"{self.number}. {self.title}"
+
+    @property
+    def anchor(self) -> str:
+        return slug(self.heading)
+
+    def table(self, table_id: str) -> Table:
+        for t in self.tables:
+            if t.id == table_id:
+                return t
+        raise KeyError(f"section {self.key!r} has no table {table_id!r}; has {[t.id for t in self.tables]}")
+
+
+@dataclass(frozen=True)
+class StudyResults:
+    """Everything a report shows: metadata and the sections in report order."""
+
+    title: str
+    meta: Mapping[str, Any]
+    sections: tuple[SectionResult, ...]
+
+    def section(self, key: str) -> SectionResult:
+        for s in self.sections:
+            if s.key == key:
+                return s
+        raise KeyError(f"no section {key!r}; have {[s.key for s in self.sections]}")
+
+    def table(self, table_id: str) -> Table:
+        for s in self.sections:
+            for t in s.tables:
+                if t.id == table_id:
+                    return t
+        raise KeyError(f"no table {table_id!r}")

@@ -1,0 +1,149 @@
+"""Section 4, the exact closed loop: poles against the roots of det P(s) of Eq. (54)-(57), the stability window
+in a scalar beta0, the sampled-data limit on Ts, and how each approximation of P(s) fares against the exact
+loop over a range of beta0.
+
+Library: :func:`mpadrc.linear.verdict`, :func:`~mpadrc.linear.stability_window`,
+:func:`~mpadrc.linear.max_stable_Ts`, :func:`~mpadrc.linear.closed_loop_polynomials`,
+:func:`~mpadrc.linear.closed_loop_batch`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mpadrc.controllers import mp_adrc
+from mpadrc.linear import (
+    FORMS,
+    closed_loop_batch,
+    closed_loop_polynomials,
+    max_stable_Ts,
+    plant_matrices,
+    stability_window,
+    verdict,
+)
+from mpadrc.report.results import FigureData, SectionResult, Table, fmt
+from mpadrc.report.sections.common import beta0_text, hold_model, tuning
+
+__all__ = ["compute"]
+
+
+def _intervals_text(w) -> str:
+    if not w.intervals:
+        return "none"
+    return " U ".join(f"({lo:.4g}, {hi:.4g})" for lo, hi in w.intervals)
+
+
+def compute(study, cfg, progress=None) -> SectionResult:
+    c0, kappa = cfg.get("study", "c0"), cfg.get("study", "kappa")
+    tunings = cfg.get("theorem", "tunings")
+    lo_b, hi_b = cfg.get("closed_loop", "approx_beta0_range")
+    Ts_lo, Ts_hi = cfg.get("closed_loop", "Ts_range")
+    form_rows, win_rows, ts_rows, agree_rows, figs = [], [], [], [], []
+    summary: dict = {}
+    for scen in study.scenarios:
+        if progress is not None:
+            progress.stage(f"exact loop: {scen.name}")
+        lin = hold_model(scen)
+        plant = plant_matrices(lin.B, lin.A1, lin.A0)
+        verdicts = {}
+        for entry in tunings:
+            tun = tuning(scen, entry)
+            v = verdict(lin.B, tun.beta0_value, tun.p, tun.omega0, A1=lin.A1, A0=lin.A0, c0=c0, kappa=kappa,
+                        Ts=scen.Ts)
+            verdicts[entry] = v
+            for k, m in v.polynomials.items():
+                form_rows.append((scen.name, entry, k, m.equation, m.degree * v.exact.n, m.stable, m.max_real_part))
+            form_rows.append((scen.name, entry, "state space", "exact loop, plant Eq. (21) + MP-ADRC realization",
+                              v.exact.n_states, v.exact.stable, v.exact.max_real_part))
+            form_rows.append((scen.name, entry, f"sampled, Ts = {scen.Ts:g} s", "spectral radius of the ZOH loop",
+                              v.exact.n_states, v.sampled.stable, v.sampled.spectral_radius))
+            summary[(scen.name, entry)] = {"exact_stable": v.exact.stable, "max_real": v.exact.max_real_part,
+                                           "sampled_stable": v.sampled.stable,
+                                           "spectral_radius": v.sampled.spectral_radius,
+                                           "theorem_holds": v.theorem_holds,
+                                           "eq57_stable": v.polynomials["eq57"].stable}
+        figs.append(FigureData(
+            f"poles_{scen.name}", "Exact closed-loop poles (state space) beside the roots of det P(s) of Eq. (54)-(57) "
+            f"and the exact polynomial, at q0, {scen.name} wing, for each tuning (symmetric-log axes).",
+            "poles_panels", {"verdicts": verdicts, "labels": {e: beta0_text(tuning(scen, e).beta0) for e in verdicts}}))
+        # stability window in a scalar beta0 along beta (Table 2's p and omega0: the first tuning)
+        t0 = tuning(scen, tunings[0])
+        windows = {}
+        for bdeg in cfg.get("closed_loop", "window_beta_deg"):
+            q = (0.0, float(np.deg2rad(bdeg)), 0.0)
+            lq = hold_model(scen, q)
+            w = stability_window(lq.B, t0.p, t0.omega0, A1=lq.A1, A0=lq.A0, n_grid=cfg.get("closed_loop",
+                                                                                             "window_grid"))
+            windows[bdeg] = w
+            win_rows.append((scen.name, bdeg, float(np.linalg.cond(lq.B)), _intervals_text(w),
+                             w.intervals[0][0] if w.intervals else None, w.intervals[-1][1] if w.intervals else None,
+                             isinstance(t0.beta0, float) and w.contains(t0.beta0)))
+        figs.append(FigureData(
+            f"window_{scen.name}", f"Rightmost exact pole against a scalar beta0 = b I (p = {t0.p:g}, omega0 = "
+            f"{t0.omega0:g}), {scen.name} wing at q = (0, beta, 0); stable where max Re < 0.",
+            "stability_window", {"windows": windows, "marks": {e: tuning(scen, e).beta0 for e in tunings}}))
+        # sampled-data limit on Ts
+        cases = {e: tuning(scen, e).beta0_value for e in tunings}
+        lim0 = windows[cfg.get("closed_loop", "window_beta_deg")[0]]
+        if lim0.intervals:
+            lo, hi = lim0.intervals[0]
+            cases["window centre"] = float(np.sqrt(lo * hi))
+        limits = {}
+        for name, b0 in cases.items():
+            ctrl = mp_adrc(t0.p, t0.omega0, b0)
+            lim = max_stable_Ts(plant, ctrl, Ts_lo=Ts_lo, Ts_hi=Ts_hi, n_grid=cfg.get("closed_loop", "Ts_grid"))
+            limits[name] = lim
+            ts_rows.append((scen.name, name, beta0_text(b0 if isinstance(b0, float) else tuple(np.ravel(b0))),
+                            lim.Ts_max, scen.Ts, any(a <= scen.Ts <= b for a, b in lim.stable_intervals),
+                            float(np.min(lim.radius))))
+            if (scen.name, name) in summary:
+                summary[(scen.name, name)]["Ts_max"] = lim.Ts_max
+        figs.append(FigureData(
+            f"sampled_{scen.name}", f"Spectral radius of the sampled (ZOH) loop against Ts at q0, {scen.name} wing; "
+            "stable below 1.", "sampled_radius", {"limits": limits, "Ts": scen.Ts}))
+        # approximations of P(s) against the exact loop over beta0
+        grid = np.geomspace(lo_b, hi_b, cfg.get("closed_loop", "approx_points"))
+        mr = {f: np.empty(grid.size) for f in FORMS}
+        for i, b in enumerate(grid):
+            for f, m in closed_loop_polynomials(lin.B, b, t0.p, t0.omega0, A1=lin.A1, A0=lin.A0, c0=c0).items():
+                mr[f][i] = m.max_real_part
+        ex, _ = closed_loop_batch(grid[:, None, None] * lin.B[None], mp_adrc(t0.p, t0.omega0, 1.0),
+                                  A1=lin.A1, A0=lin.A0)
+        mr["state space"] = np.asarray(ex)
+        st_exact = mr["state space"] < 0
+        for f in (*FORMS, "state space"):
+            st = mr[f] < 0
+            agree_rows.append((scen.name, f, float(np.mean(st)), float(np.mean(st == st_exact)),
+                               float(grid[st].min()) if st.any() else None,
+                               float(grid[st].max()) if st.any() else None))
+        figs.append(FigureData(
+            f"approx_{scen.name}", f"Rightmost root of det P(s) for each approximation and of the exact loop against a "
+            f"scalar beta0, {scen.name} wing at q0 (sign-preserving log scale).",
+            "approx_vs_exact", {"beta0": grid, "max_real_part": mr}))
+    t_forms = Table("closed_loop_forms", "At the hold point q0: stability by each form of P(s) (Eq. 54-57, exact "
+                    "polynomial), by the exact state-space loop and by the sampled loop at the scenario's Ts.",
+                    ("scenario", "tuning", "form", "equation", "poles", "stable", "max Re (rad/s) / radius"),
+                    tuple(form_rows))
+    t_win = Table("closed_loop_window", "Stability window of the exact loop in a scalar beta0 at q = (0, beta, 0) "
+                  f"(p and omega0 of {tunings[0]}).", ("scenario", "beta (deg)", "cond B", "stable beta0",
+                                                       "lower edge", "upper edge", "Table 2 beta0 inside"),
+                  tuple(win_rows))
+    t_ts = Table("closed_loop_Ts", f"Largest stable sample time of the sampled loop at q0, scanned on "
+                 f"[{Ts_lo:g}, {Ts_hi:g}] s ('-': unstable at every Ts of the range).",
+                 ("scenario", "tuning", "beta0", "Ts_max (s)", "scenario Ts (s)", "stable at scenario Ts",
+                  "min spectral radius"), tuple(ts_rows))
+    t_agree = Table("closed_loop_approximations", f"Each form of P(s) against the exact loop over {grid.size} scalar "
+                    f"beta0 in [{lo_b:g}, {hi_b:g}] at q0: fraction predicted stable, fraction agreeing with the "
+                    "exact loop, and the range predicted stable.",
+                    ("scenario", "form", "fraction stable", "agreement with exact", "stable from", "stable to"),
+                    tuple(agree_rows))
+    paras = []
+    for (sname, entry), v in summary.items():
+        if "exact_stable" not in v:
+            continue
+        paras.append(f"{sname}, {entry}: Eq. (57) predicts {'stable' if v['eq57_stable'] else 'unstable'}; the exact "
+                     f"loop is {'stable' if v['exact_stable'] else 'unstable'} (max Re = {fmt(v['max_real'])} rad/s), "
+                     f"the sampled loop at Ts is {'stable' if v['sampled_stable'] else 'unstable'} "
+                     f"(spectral radius {fmt(v['spectral_radius'], 6)}).")
+    return SectionResult(4, "closed_loop", "The exact closed loop", tuple(paras), (t_forms, t_win, t_ts, t_agree),
+                         tuple(figs), data={"summary": summary})

@@ -1,0 +1,122 @@
+"""Section 6, Simulations 1 and 2 on the nonlinear wing: angles against references, tracking errors and torques
+for MP-ADRC, the augmented PD at each tau_d, the standard ADRC and the workbench tuning (counterparts of the
+paper's Figs. 11-26), and a metrics table.
+
+Every run is :meth:`mpadrc.sim.scenario.Scenario.run` (the compiled sampled-data engine); the metrics are
+:class:`mpadrc.sim.result.Metrics`.  Only a min/max envelope of each signal (``plot_points`` bins) is kept for
+the figures, so that every drawn point is saved beside the figure.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mpadrc.report.results import FigureData, SectionResult, Table, fmt
+
+__all__ = ["compute", "envelope", "SimRun", "PAPER_FIGURES"]
+
+#: The paper's figures each run corresponds to (Sec. 7; Sim 2 repeats Sim 1's set as Figs. 21-26).
+PAPER_FIGURES: dict[tuple[str, str], str] = {
+    ("sim1", "mp-adrc"): "Figs. 11, 13, 15",
+    ("sim1", "pd-1e-4"): "Figs. 12, 14, 16",
+    ("sim1", "pd-1e-3"): "Figs. 17, 18",
+    ("sim1", "pd-1e-2"): "Figs. 19, 20",
+    ("sim2", "mp-adrc"): "Figs. 21-26 (MP-ADRC)",
+    ("sim2", "pd-1e-4"): "Figs. 21-26 (PD)",
+}
+
+
+def envelope(t: np.ndarray, x: np.ndarray, bins: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Min/max envelope of ``x`` (N, k) over ``bins`` equal chunks: ``(t_mid, lo, hi)``, each ``(bins, ...)``.
+
+    Keeps the band a noisy signal fills (plain decimation would alias it).  With fewer than ``bins``
+    samples every sample is its own chunk (``lo == hi``).
+    """
+    n = t.size
+    bins = min(int(bins), n)
+    edges = np.linspace(0, n, bins + 1).astype(int)
+    tm = np.array([0.5 * (t[a] + t[b - 1]) for a, b in zip(edges[:-1], edges[1:], strict=True)])
+    lo = np.minimum.reduceat(x, edges[:-1], axis=0)
+    hi = np.maximum.reduceat(x, edges[:-1], axis=0)
+    return tm, lo, hi
+
+
+@dataclass(frozen=True, eq=False)
+class SimRun:
+    """One run as kept by the report: its metrics summary and the plotted min/max envelopes (``*_lo``, ``*_hi``,
+    shape (bins, 3), over the bin centres ``t``)."""
+
+    scenario: str
+    entry: str
+    label: str
+    summary: dict
+    t: np.ndarray
+    q_lo: np.ndarray
+    q_hi: np.ndarray
+    q_ref: np.ndarray
+    error_lo: np.ndarray
+    error_hi: np.ndarray
+    tau_lo: np.ndarray
+    tau_hi: np.ndarray
+
+
+def compute(study, cfg, progress=None) -> SectionResult:
+    duration = cfg.get("simulation", "duration")
+    bins = cfg.get("simulation", "plot_points")
+    runs: dict[tuple[str, str], SimRun] = {}
+    rows, figs = [], []
+    for scen in study.scenarios:
+        for entry in cfg.get("simulation", "controllers"):
+            if progress is not None:
+                progress.stage(f"simulation: {scen.name} {entry} ({duration:g} s)")
+            res = scen.run(entry, duration=duration)
+            s = res.summary()
+            t, q_lo, q_hi = envelope(res.t, res.q, bins)
+            _, r_lo, r_hi = envelope(res.t, res.q_ref, bins)
+            _, e_lo, e_hi = envelope(res.t, res.error, bins)
+            _, u_lo, u_hi = envelope(res.t, res.tau, bins)
+            run = SimRun(scen.name, entry, scen.label(entry), s, t, q_lo, q_hi, 0.5 * (r_lo + r_hi), e_lo, e_hi,
+                         u_lo, u_hi)
+            runs[(scen.name, entry)] = run
+            m = res.metrics
+            rows.append((scen.name, entry, *m.rms_error, *m.max_abs_error, *m.control_noise,
+                         *m.total_variation_per_s, m.saturation_fraction, m.diverged))
+            paper = PAPER_FIGURES.get((scen.name, entry), "")
+            figs.append(FigureData(
+                f"sim_{scen.name}_{entry}",
+                f"{scen.name}, {run.label}: angles against references, tracking errors and applied torques"
+                + (f" (counterpart of the paper's {paper})" if paper else "") + ".",
+                "sim_run", {"run": run}))
+        scen_runs = {e: r for (sn, e), r in runs.items() if sn == scen.name}
+        for signal in ("error", "tau"):
+            figs.append(FigureData(
+                f"sim_{scen.name}_compare_{signal}",
+                f"{scen.name}: {'tracking errors' if signal == 'error' else 'applied torques'} of every controller "
+                "overlaid (min/max envelopes).", "sim_compare", {"runs": scen_runs, "signal": signal},
+                data_refs={"runs": {e: f"sim_{scen.name}_{e}" for e in scen_runs}}))
+    cols = ["scenario", "controller"]
+    for what in ("RMS error (rad)", "max |error| (rad)", "control noise (N m)", "TV (N m/s)"):
+        cols += [f"{what} {a}" for a in ("alpha", "beta", "gamma")]
+    cols += ["saturation fraction", "diverged"]
+    sc0 = study.scenarios[0]
+    table = Table(
+        "sim_metrics", f"Metrics of every run ({duration:g} s, Ts = {sc0.Ts:g} s): RMS and max tracking error after "
+        f"the transient, control noise (RMS of the torque above {sc0.noise_cutoff_hz:g} Hz), total variation per "
+        "second, fraction of periods with an axis saturated.", tuple(cols), tuple(rows),
+        note="Definitions: mpadrc.sim.metrics. Scenario assumptions (reference, wind, noise level, Ts) are listed "
+             "in the scenario files and in the report's front matter.")
+    paras = []
+    for scen in study.scenarios:
+        parts = []
+        for entry in cfg.get("simulation", "controllers"):
+            s = runs[(scen.name, entry)].summary
+            parts.append(f"{entry}: RMS error {fmt(max(s['rms_error']), 3)} rad (worst axis), saturated "
+                         f"{100 * s['saturation_fraction']:.0f} % of the time"
+                         + (", DIVERGED" if s["diverged"] else ""))
+        paras.append(f"{scen.name} ({scen.description}): " + "; ".join(parts) + ".")
+        if scen.assumptions:
+            paras.append(f"{scen.name} assumptions: " + "; ".join(scen.assumptions) + ".")
+    return SectionResult(6, "simulations", "Simulations 1 and 2", tuple(paras), (table,), tuple(figs),
+                         data={"runs": runs, "duration": duration})

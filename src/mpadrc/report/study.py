@@ -1,0 +1,295 @@
+"""Study files (TOML): what a report computes, validated strictly before any computation.
+
+A study names the scenarios (``analysis/sim1.toml``, ``analysis/sim2.toml``...),
+the controller entries to simulate, the tunings to analyse and the sizes of
+every grid; ``[quick]`` holds smaller sizes for tests and CI.  The paper study
+is ``analysis/paper.toml``.
+
+Every key is checked in the style of :mod:`mpadrc.sim.scenario`: an unknown
+section or key, a wrong type, an impossible value (a grid of 0 points, a
+percentage of 100, a reversed range), an unknown parameter set or a
+controller entry missing from a scenario raises :class:`ValueError` naming
+the key (``[simulation] duratoin: unknown key; valid: ...``).
+
+Format (every section but ``[study]`` optional; defaults in :data:`DEFAULTS`)::
+
+    [study]        title, scenarios (names or paths, relative to the study file), kappa, c0
+    [plant]        sets (Table 1 set names), grid_alpha, grid_beta
+    [eso]          n_omega, omega_range (relative to omega0, two numbers)
+    [theorem]      tunings (mp-adrc entries), envelope_grid ([n_alpha, n_beta, n_gamma]),
+                   trajectory_points, box_percent, box_beta_deg, box_random
+    [closed_loop]  window_grid, window_beta_deg, Ts_range, Ts_grid, approx_beta0_range, approx_points
+    [simulation]   duration, controllers (entries of every scenario), plot_points
+    [claims]       similar_tracking_ratio, saturation_max, robustness_ratio
+    [quick]        sub-tables with the same keys as the sections above, replacing them in quick mode
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any
+
+from mpadrc.params import resolve_set_name
+from mpadrc.sim.scenario import Scenario, load_scenario, scenario_path
+
+__all__ = ["DEFAULTS", "Study", "StudyConfig", "load_study", "study_path", "DEFAULT_STUDY"]
+
+_ANALYSIS = Path(__file__).resolve().parents[3] / "analysis"
+#: The paper study, built by ``mpadrc report`` without arguments.
+DEFAULT_STUDY: Path = _ANALYSIS / "paper.toml"
+
+# key -> (kind, default).  Kinds: "str", "strlist", "pos", "frac" (0 < x <= 1), "percent" (0 < x < 100),
+# "ge1" (>= 1), "int>=k", "ints3" (three ints >= 1), "range" (two increasing positives),
+# "deglist" (angles in [-80, 80] deg).
+_SPEC: dict[str, dict[str, tuple[str, Any]]] = {
+    "study": {
+        "title": ("str", "Study"),
+        "scenarios": ("strlist", None),
+        "kappa": ("pos", 10.0),
+        "c0": ("frac", 1.0),
+        "description": ("str", ""),
+    },
+    "plant": {
+        "sets": ("strlist", ["gouvea2023-sim1", "gouvea2023-sim2"]),
+        "grid_alpha": ("int>=2", 37),
+        "grid_beta": ("int>=2", 33),
+    },
+    "eso": {
+        "n_omega": ("int>=10", 400),
+        "omega_range": ("range", [1e-3, 1e3]),
+    },
+    "theorem": {
+        "tunings": ("strlist", ["mp-adrc"]),
+        "envelope_grid": ("ints3", [9, 9, 9]),
+        "trajectory_points": ("int>=2", 41),
+        "box_percent": ("percent", 10.0),
+        "box_beta_deg": ("deglist", [0.0, 80.0, -80.0]),
+        "box_random": ("int>=0", 0),
+    },
+    "closed_loop": {
+        "window_grid": ("int>=10", 481),
+        "window_beta_deg": ("deglist", [0.0, 40.0, 60.0, 70.0, 80.0]),
+        "Ts_range": ("range", [1e-8, 1e-2]),
+        "Ts_grid": ("int>=4", 121),
+        "approx_beta0_range": ("range", [1e-3, 1e5]),
+        "approx_points": ("int>=2", 49),
+    },
+    "simulation": {
+        "duration": ("pos", 1.0),
+        "controllers": ("strlist", ["mp-adrc", "pd-1e-4", "pd-1e-3", "pd-1e-2", "ladrc"]),
+        "plot_points": ("int>=50", 600),
+    },
+    "claims": {
+        "similar_tracking_ratio": ("ge1", 2.0),
+        "saturation_max": ("frac", 0.05),
+        "robustness_ratio": ("ge1", 2.0),
+    },
+}
+_SECTIONS = tuple(_SPEC)
+
+#: Default values of every key, by section.
+DEFAULTS: Mapping[str, Mapping[str, Any]] = MappingProxyType(
+    {s: MappingProxyType({k: v[1] for k, v in spec.items()}) for s, spec in _SPEC.items()}
+)
+
+
+def _num(w: str, v: Any) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)):
+        raise ValueError(f"{w}: must be a finite number, got {v!r}")
+    return float(v)
+
+
+def _int(w: str, v: Any, low: int) -> int:
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise ValueError(f"{w}: must be an integer, got {v!r}")
+    if v < low:
+        raise ValueError(f"{w}: must be >= {low}, got {v}")
+    return v
+
+
+def _value(section: str, key: str, value: Any, kind: str) -> Any:
+    w = f"[{section}] {key}"
+    if kind == "str":
+        if not isinstance(value, str):
+            raise ValueError(f"{w}: must be a string, got {value!r}")
+        return value
+    if kind == "strlist":
+        if not isinstance(value, list) or not value or not all(isinstance(v, str) and v for v in value):
+            raise ValueError(f"{w}: must be a non-empty list of strings, got {value!r}")
+        if len(set(value)) != len(value):
+            raise ValueError(f"{w}: has repeated entries: {value!r}")
+        return tuple(value)
+    if kind in ("pos", "frac", "percent", "ge1"):
+        x = _num(w, value)
+        ok = {"pos": x > 0, "frac": 0 < x <= 1, "percent": 0 < x < 100, "ge1": x >= 1}[kind]
+        if not ok:
+            rule = {"pos": "> 0", "frac": "in (0, 1]", "percent": "in (0, 100)", "ge1": ">= 1"}[kind]
+            raise ValueError(f"{w}: must be {rule}, got {value!r}")
+        return x
+    if kind.startswith("int>="):
+        return _int(w, value, int(kind[5:]))
+    if kind == "ints3":
+        if not isinstance(value, list) or len(value) != 3:
+            raise ValueError(f"{w}: must be a list of 3 integers, got {value!r}")
+        return tuple(_int(w, v, 1) for v in value)
+    if kind == "range":
+        if not isinstance(value, list) or len(value) != 2:
+            raise ValueError(f"{w}: must be a list [low, high], got {value!r}")
+        lo, hi = (_num(w, v) for v in value)
+        if not 0 < lo < hi:
+            raise ValueError(f"{w}: must satisfy 0 < low < high, got {value!r}")
+        return (lo, hi)
+    if kind == "deglist":
+        if not isinstance(value, list) or not value:
+            raise ValueError(f"{w}: must be a non-empty list of angles in degrees, got {value!r}")
+        out = tuple(_num(w, v) for v in value)
+        if any(abs(v) > 80.0 for v in out):
+            raise ValueError(f"{w}: angles must lie in the working envelope |beta| <= 80 deg, got {value!r}")
+        return out
+    raise AssertionError(kind)  # pragma: no cover
+
+
+def _sections(data: Mapping[str, Any], where: str = "") -> dict[str, dict[str, Any]]:
+    out: dict[str, dict[str, Any]] = {}
+    for name, raw in data.items():
+        label = f"{where}{name}"
+        if name not in _SPEC:
+            raise ValueError(f"[{label}]: unknown section; valid: {', '.join(_SECTIONS + ('quick',))}")
+        if not isinstance(raw, Mapping):
+            raise ValueError(f"[{label}] must be a table")
+        spec = _SPEC[name]
+        sec = {}
+        for key, value in raw.items():
+            if key not in spec:
+                raise ValueError(f"[{label}] {key}: unknown key; valid: {', '.join(sorted(spec))}")
+            sec[key] = _value(label, key, value, spec[key][0])
+        out[name] = sec
+    return out
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    """The resolved settings of one mode (full or quick) of a study: ``section -> key -> value``."""
+
+    quick: bool
+    values: Mapping[str, Mapping[str, Any]]
+
+    def __getitem__(self, section: str) -> Mapping[str, Any]:
+        return self.values[section]
+
+    def get(self, section: str, key: str) -> Any:
+        return self.values[section][key]
+
+    def as_dict(self) -> dict[str, dict[str, Any]]:
+        return {s: {k: (list(v) if isinstance(v, tuple) else v) for k, v in d.items()}
+                for s, d in self.values.items()}
+
+
+@dataclass(frozen=True, eq=False)
+class Study:
+    """A validated study file: its settings, the quick overrides and the loaded scenarios."""
+
+    path: str
+    title: str
+    base: Mapping[str, Mapping[str, Any]]
+    quick_overrides: Mapping[str, Mapping[str, Any]]
+    scenarios: tuple[Scenario, ...]
+    text: str = field(default="", repr=False)
+
+    def config(self, quick: bool = False) -> StudyConfig:
+        """The settings with ``[quick]`` applied when ``quick``."""
+        vals = {s: dict(v) for s, v in self.base.items()}
+        if quick:
+            for s, over in self.quick_overrides.items():
+                vals[s].update(over)
+        return StudyConfig(quick=quick, values=MappingProxyType({s: MappingProxyType(v) for s, v in vals.items()}))
+
+    def scenario(self, name: str) -> Scenario:
+        for s in self.scenarios:
+            if s.name == name:
+                return s
+        raise KeyError(name)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], source: str = "", text: str = "") -> Study:
+        """Validate a parsed study document (ValueError naming the key); loads and validates its scenarios."""
+        body = {k: v for k, v in data.items() if k != "quick"}
+        parsed = _sections(body)
+        if "study" not in parsed or "scenarios" not in parsed["study"]:
+            raise ValueError("[study] scenarios: required (a list of scenario names or files)")
+        quick_raw = data.get("quick", {})
+        if not isinstance(quick_raw, Mapping):
+            raise ValueError("[quick] must be a table of [quick.SECTION] tables")
+        quick = _sections(quick_raw, where="quick.")
+        if "study" in quick and "scenarios" in quick["study"]:
+            raise ValueError("[quick.study] scenarios: the quick study must use the same scenarios")
+        base = {s: {k: spec[1] for k, spec in _SPEC[s].items()} for s in _SECTIONS}
+        for s, v in parsed.items():
+            base[s].update(v)
+        for s in _SECTIONS:  # normalise defaults to the validated types
+            for k, v in base[s].items():
+                if v is not None and k not in parsed.get(s, {}):
+                    base[s][k] = _value(s, k, v, _SPEC[s][k][0])
+        for name in base["plant"]["sets"]:
+            try:
+                resolve_set_name(name)
+            except ValueError as exc:
+                raise ValueError(f"[plant] sets: {exc}") from None
+        folder = Path(source).parent if source else Path(".")
+        scenarios = []
+        for name in base["study"]["scenarios"]:
+            ref = name if name in ("sim1", "sim2") else str((folder / name) if not Path(name).is_absolute() else name)
+            try:
+                scenario_path(ref)
+                scen = load_scenario(ref)
+            except ValueError as exc:
+                raise ValueError(f"[study] scenarios: {name!r}: {exc}") from None
+            scenarios.append(scen)
+        names = [s.name for s in scenarios]
+        if len(set(names)) != len(names):
+            raise ValueError(f"[study] scenarios: two scenarios share a name: {names}")
+        for section, key in (("simulation", "controllers"), ("theorem", "tunings")):
+            for mode in (base, {**base, **{k: {**base[k], **v} for k, v in quick.items()}}):
+                for entry in mode[section][key]:
+                    for scen in scenarios:
+                        if entry not in scen.controllers:
+                            raise ValueError(f"[{section}] {key}: scenario {scen.name!r} has no controller entry "
+                                             f"{entry!r}; valid: {', '.join(scen.controllers)}")
+                        if key == "tunings" and scen.controllers[entry]["type"] != "mp-adrc":
+                            raise ValueError(f"[theorem] tunings: {entry!r} is a {scen.controllers[entry]['type']} "
+                                             "entry; Theorem 1 applies to mp-adrc entries")
+        for scen in scenarios:
+            for mode_duration in (base["simulation"]["duration"],
+                                  quick.get("simulation", {}).get("duration", base["simulation"]["duration"])):
+                if scen.Ts >= mode_duration:
+                    raise ValueError(f"[simulation] duration: must exceed the sample time Ts = {scen.Ts} of "
+                                     f"scenario {scen.name!r}, got {mode_duration}")
+        freeze = lambda d: MappingProxyType({s: MappingProxyType(v) for s, v in d.items()})  # noqa: E731
+        return cls(path=source, title=base["study"]["title"], base=freeze(base), quick_overrides=freeze(quick),
+                   scenarios=tuple(scenarios), text=text)
+
+
+def study_path(name_or_path: str | Path | None) -> Path:
+    """Resolve ``None``/``"paper"`` to ``analysis/paper.toml``, or check that a path is a file."""
+    if name_or_path is None or str(name_or_path) == "paper":
+        return DEFAULT_STUDY
+    path = Path(name_or_path)
+    if not path.is_file():
+        raise ValueError(f"--study: study file not found: {name_or_path}")
+    return path
+
+
+def load_study(name_or_path: str | Path | None = None) -> Study:
+    """Load and validate a study file (default: the paper study ``analysis/paper.toml``)."""
+    path = study_path(name_or_path)
+    text = path.read_text()
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{path.name}: not valid TOML: {exc}") from None
+    return Study.from_dict(data, source=str(path), text=text)

@@ -1,0 +1,246 @@
+"""Write a :class:`~mpadrc.report.results.StudyResults` into a folder: ``index.html`` (opens offline, figures as
+files beside it), ``report.md`` (renders on a code-hosting site), every figure as PNG and SVG under
+``figures/``, the numbers behind every table (CSV) and figure (JSON) under ``data/``, ``report.json`` (metadata
+and every table) and ``study.toml`` (the study file as used).
+
+Figures are drawn by :func:`mpadrc.plotting.report.draw` on :class:`matplotlib.figure.Figure` objects (no
+pyplot state).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import contextlib
+import csv
+import dataclasses
+import html
+import json
+import logging
+import math
+import multiprocessing
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mpadrc.report.results import FigureData, StudyResults, Table, fmt
+
+__all__ = ["write_report", "to_jsonable", "REPORT_FILES"]
+
+#: Files every report folder holds (besides figures/ and data/).
+REPORT_FILES: tuple[str, ...] = ("index.html", "report.md", "report.json", "study.toml")
+
+PNG_DPI = 72
+#: significant digits of the numbers saved behind figures (tables keep full precision)
+FIGURE_DIGITS = 7
+
+
+def to_jsonable(obj: Any, digits: int | None = None) -> Any:
+    """Numbers, arrays (complex as ``{"re": [...], "im": [...]}``), mappings, dataclasses (or their
+    ``as_dict()``) as JSON-ready values; non-finite floats become None; with ``digits``, floats are rounded
+    to that many significant digits (figure data: the precision they are drawn at)."""
+    def rec(o: Any) -> Any:
+        return to_jsonable(o, digits)
+
+    if hasattr(obj, "as_dict") and callable(obj.as_dict):
+        return rec(obj.as_dict())
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return {f.name: rec(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    if isinstance(obj, Mapping):
+        return {(k if isinstance(k, str) else str(k)): rec(v) for k, v in obj.items()}
+    if isinstance(obj, np.ndarray):
+        if np.iscomplexobj(obj):
+            return {"re": rec(obj.real), "im": rec(obj.imag)}
+        return rec(obj.tolist())
+    if isinstance(obj, (list, tuple)):
+        return [rec(v) for v in obj]
+    if isinstance(obj, (complex, np.complexfloating)):
+        return {"re": rec(obj.real), "im": rec(obj.imag)}
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        x = float(obj)
+        if not math.isfinite(x):
+            return None
+        return float(f"{x:.{digits}g}") if digits else x
+    if obj is None or isinstance(obj, str):
+        return obj
+    return str(obj)
+
+
+def _csv(table: Table, path: Path) -> None:
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(table.columns)
+        for r in table.rows:
+            w.writerow(["" if v is None else (repr(float(v)) if isinstance(v, (float, np.floating)) else v)
+                        for v in r])
+
+
+def _md_cell(v: Any, anchors: Mapping[str, str]) -> str:
+    if isinstance(v, str) and v.startswith("#") and v[1:] in anchors:
+        return f"[{anchors[v[1:]]}]({v})"
+    return fmt(v).replace("|", "\\|").replace("\n", " ")
+
+
+def _html_cell(v: Any, anchors: Mapping[str, str]) -> str:
+    if isinstance(v, str) and v.startswith("#") and v[1:] in anchors:
+        return f'<a href="{html.escape(v)}">{html.escape(anchors[v[1:]])}</a>'
+    return html.escape(fmt(v))
+
+
+def _front(results: StudyResults) -> list[tuple[str, str]]:
+    m = results.meta
+    rows = [("package", f"mpadrc {m['version']}"), ("git commit", m.get("git_commit") or "none (not a git checkout)"),
+            ("study file", f"{m['study_file']} (copied as study.toml)"), ("date", m["date"]),
+            ("mode", "quick ([quick] sizes)" if m["quick"] else "full"),
+            ("compute time", f"{m['compute_s']:.1f} s on {m['machine']}, Python {m['python']}")]
+    if m.get("not_included"):
+        rows.append(("not in this build", ", ".join(m["not_included"]) +
+                     " (their library modules are not installed yet)"))
+    return rows
+
+
+def _markdown(results: StudyResults, figure_files: dict[str, str]) -> str:
+    anchors = {s.anchor: s.heading for s in results.sections}
+    out = [f"# {results.title}", ""]
+    desc = results.meta.get("config", {}).get("study", {}).get("description", "")
+    if desc:
+        out += [desc, ""]
+    out += ["| | |", "|---|---|"] + [f"| {k} | {v} |" for k, v in _front(results)] + [""]
+    out += ["## Contents", ""] + [f"- [{s.heading}](#{s.anchor})" for s in results.sections] + [""]
+    for s in results.sections:
+        out += [f"## {s.heading}", ""]
+        for p in s.paragraphs:
+            out += [p, ""]
+        for t in s.tables:
+            out += [f"**Table `{t.id}`.** {t.caption} ([CSV](data/{t.id}.csv))", ""]
+            out += ["| " + " | ".join(t.columns) + " |", "|" + "---|" * len(t.columns)]
+            out += ["| " + " | ".join(_md_cell(v, anchors) for v in r) + " |" for r in t.rows]
+            out += [""] + ([f"*{t.note}*", ""] if t.note else [])
+        for f in s.figures:
+            out += [f"![{f.id}]({figure_files[f.id]}.png)", "",
+                    f"*Figure `{f.id}`.* {f.caption} ([SVG]({figure_files[f.id]}.svg), [data](data/{f.id}.json))", ""]
+    return "\n".join(out) + "\n"
+
+
+_CSS = """body{font-family:system-ui,sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;line-height:1.45}
+table{border-collapse:collapse;margin:.5em 0 1em;font-size:.82em}td,th{border:1px solid #bbb;padding:2px 6px;
+vertical-align:top}th{background:#eee}figure{margin:1em 0}img{max-width:100%}figcaption{font-size:.9em;color:#333}
+caption{text-align:left;font-weight:600;padding:.3em 0}.note{font-size:.85em;color:#444}"""
+
+
+def _html(results: StudyResults, figure_files: dict[str, str]) -> str:
+    anchors = {s.anchor: s.heading for s in results.sections}
+    e = html.escape
+    out = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">', f"<title>{e(results.title)}</title>",
+           f"<style>{_CSS}</style></head><body>", f"<h1>{e(results.title)}</h1>", "<table>"]
+    out += [f"<tr><th>{e(k)}</th><td>{e(v)}</td></tr>" for k, v in _front(results)]
+    out += ["</table>", "<h2>Contents</h2><ul>"]
+    out += [f'<li><a href="#{s.anchor}">{e(s.heading)}</a></li>' for s in results.sections] + ["</ul>"]
+    for s in results.sections:
+        out.append(f'<h2 id="{s.anchor}">{e(s.heading)}</h2>')
+        out += [f"<p>{e(p)}</p>" for p in s.paragraphs]
+        for t in s.tables:
+            out.append(f'<table id="table-{e(t.id)}"><caption>Table {e(t.id)}. {e(t.caption)} '
+                       f'(<a href="data/{e(t.id)}.csv">CSV</a>)</caption>')
+            out.append("<tr>" + "".join(f"<th>{e(c)}</th>" for c in t.columns) + "</tr>")
+            out += ["<tr>" + "".join(f"<td>{_html_cell(v, anchors)}</td>" for v in r) + "</tr>" for r in t.rows]
+            out.append("</table>")
+            if t.note:
+                out.append(f'<p class="note">{e(t.note)}</p>')
+        for f in s.figures:
+            base = figure_files[f.id]
+            out.append(f'<figure id="figure-{e(f.id)}"><img src="{e(base)}.svg" alt="{e(f.id)}">'
+                       f"<figcaption>Figure {e(f.id)}. {e(f.caption)} (<a href=\"{e(base)}.png\">PNG</a>, "
+                       f'<a href="data/{e(f.id)}.json">data</a>)</figcaption></figure>')
+    out.append("</body></html>")
+    return "\n".join(out) + "\n"
+
+
+def _draw_files(kind: str, data: Mapping[str, Any], folder: str, fid: str) -> str:
+    """Draw one figure and save it as PNG and SVG (runs in a worker process too)."""
+    from matplotlib import rc_context
+
+    from mpadrc.plotting.report import draw
+
+    with _quiet_matplotlib(), rc_context({"svg.fonttype": "none", "svg.hashsalt": fid}):
+        fig = draw(kind, data)
+        base = f"figures/{fid}"
+        fig.savefig(Path(folder) / f"{base}.png", dpi=PNG_DPI, metadata={"Software": None})
+        fig.set_layout_engine("none")  # keep the layout just computed: the SVG does not redo it
+        fig.savefig(Path(folder) / f"{base}.svg", dpi=PNG_DPI, metadata={"Date": None})
+    return base
+
+
+def _figures(figs: list[FigureData], folder: Path, progress: Any, workers: int) -> dict[str, str]:
+    """Draw every figure, in ``workers`` processes when more than one (figures are independent)."""
+    out: dict[str, str] = {}
+    if workers > 1 and len(figs) > 1:
+        methods = multiprocessing.get_all_start_methods()
+        ctx = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+        with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+            futs = {pool.submit(_draw_files, f.kind, dict(f.data), str(folder), f.id): f for f in figs}
+            for fut in concurrent.futures.as_completed(futs):
+                f = futs[fut]
+                out[f.id] = fut.result()
+                if progress is not None:
+                    progress.stage(f"figure {f.id}")
+        return out
+    for f in figs:
+        if progress is not None:
+            progress.stage(f"figure {f.id}")
+        out[f.id] = _draw_files(f.kind, f.data, str(folder), f.id)
+    return out
+
+
+@contextlib.contextmanager
+def _quiet_matplotlib():
+    """Silence matplotlib's log notes (e.g. equal-aspect limit adjustments) while drawing."""
+    log = logging.getLogger("matplotlib")
+    level = log.level
+    log.setLevel(logging.ERROR)
+    try:
+        yield
+    finally:
+        log.setLevel(level)
+
+
+def write_report(results: StudyResults, folder: str | Path, progress: Any = None, workers: int | None = None) -> Path:
+    """Write every file of the report into ``folder`` (created; must not exist or be empty).
+
+    ``workers`` processes draw the figures (default: up to 2, the CPU count permitting; 1 draws in-process).
+    """
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    if any(folder.iterdir()):
+        raise ValueError(f"report folder is not empty: {folder}")
+    (folder / "figures").mkdir()
+    (folder / "data").mkdir()
+    workers = min(2, os.cpu_count() or 1) if workers is None else max(1, int(workers))
+    figs = [f for s in results.sections for f in s.figures]
+    figure_files = _figures(figs, folder, progress, workers)
+    for s in results.sections:
+        for t in s.tables:
+            _csv(t, folder / "data" / f"{t.id}.csv")
+        for f in s.figures:
+            (folder / "data" / f"{f.id}.json").write_text(json.dumps(
+                {"id": f.id, "caption": f.caption, "kind": f.kind, "data": to_jsonable(f.saved_data(), FIGURE_DIGITS)},
+                allow_nan=False, separators=(",", ":")))
+    meta = {k: v for k, v in results.meta.items() if k != "study_text"}
+    doc = {"title": results.title, "meta": to_jsonable(meta),
+           "sections": [{"number": s.number, "key": s.key, "heading": s.heading, "anchor": s.anchor,
+                         "paragraphs": list(s.paragraphs), "tables": [to_jsonable(t.as_dict()) for t in s.tables],
+                         "figures": [{"id": f.id, "caption": f.caption, "files": [f"{figure_files[f.id]}.png",
+                                      f"{figure_files[f.id]}.svg"], "data": f"data/{f.id}.json"}
+                                     for f in s.figures]}
+                        for s in results.sections]}
+    (folder / "report.json").write_text(json.dumps(doc, indent=1, allow_nan=False))
+    (folder / "study.toml").write_text(results.meta.get("study_text", ""))
+    (folder / "report.md").write_text(_markdown(results, figure_files))
+    (folder / "index.html").write_text(_html(results, figure_files))
+    return folder
