@@ -22,6 +22,7 @@ import multiprocessing
 import os
 import re
 import signal
+import socket
 import sys
 from collections.abc import Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -173,6 +174,12 @@ class DaskBackend(Backend):
             self.client, self._own = scheduler, False
         else:
             address = check_scheduler_address(scheduler)
+            m = _ADDRESS.match(address)
+            host = m.group(2).strip("[]")
+            try:  # fail fast on a refused or unresolvable address (Client would retry until its timeout)
+                socket.create_connection((host, int(m.group(3))), timeout=timeout).close()
+            except OSError as exc:
+                raise ValueError(f"--scheduler: cannot connect to {address}: {exc.strerror or exc}") from None
             try:
                 self.client = Client(address, timeout=timeout, set_as_default=False)
             except Exception as exc:  # noqa: BLE001 - any failure to connect is the user's address
