@@ -16,7 +16,7 @@ from collections.abc import Sequence
 __all__ = ["main", "CliError", "OneLineParser"]
 
 # Subcommand modules, in the order ``mpadrc --help`` lists them.
-COMMANDS: tuple[str, ...] = ("model", "simulate", "theorem", "bench", "report", "sweep")
+COMMANDS: tuple[str, ...] = ("model", "simulate", "theorem", "bench", "report", "sweep", "tune")
 
 
 class CliError(Exception):

@@ -353,7 +353,14 @@ class MultiloopDiskMargin:
     sigma: np.ndarray
 
 
-def multiloop_disk_margin(L: np.ndarray, omega: np.ndarray, *, mu_points: int = 200) -> MultiloopDiskMargin:
+def _M_of(L: np.ndarray) -> np.ndarray:
+    n = L.shape[-1]
+    eye = np.eye(n)
+    return np.linalg.solve(eye + L, eye.astype(complex)) - 0.5 * eye
+
+
+def multiloop_disk_margin(L: np.ndarray, omega: np.ndarray, *, mu_points: int = 200,
+                          L_fn=None) -> MultiloopDiskMargin:
     """Disk margins from ``L(j omega)`` (shape ``(N, n, n)``) on a grid.
 
     ``sigma_max(S - I/2)`` is evaluated on the whole grid; the D-scaled
@@ -361,6 +368,8 @@ def multiloop_disk_margin(L: np.ndarray, omega: np.ndarray, *, mu_points: int = 
     frequencies where ``sigma_max`` is largest and where the largest diagonal
     entry peaks (elsewhere ``mu <= sigma_max`` is used: it only bounds
     ``mu`` above, so the structured margin stays a guaranteed lower bound).
+    With ``L_fn`` (``omega array -> L(j omega)``) the peaks of mu and sigma are
+    refined between grid points by a bounded scalar search.
     """
     L = np.asarray(L, dtype=complex)
     w = np.asarray(omega, dtype=float).ravel()
@@ -378,9 +387,29 @@ def multiloop_disk_margin(L: np.ndarray, omega: np.ndarray, *, mu_points: int = 
     for k in sorted(cand):
         mu[k] = min(sig[k], max(_mu_upper(M[k]), float(diag_max[k])))
     ks, ku = int(np.argmax(mu)), int(np.argmax(sig))
+    mu_pk, w_mu = float(mu[ks]), float(w[ks])
+    sg_pk, w_sg = float(sig[ku]), float(w[ku])
+    if L_fn is not None:
+        def mu_at(x: float) -> float:
+            Mx = _M_of(np.asarray(L_fn(np.array([x])))[0])
+            return max(_mu_upper(Mx), float(np.max(np.abs(np.diag(Mx)))))
+
+        def sg_at(x: float) -> float:
+            return float(np.linalg.norm(_M_of(np.asarray(L_fn(np.array([x])))[0]), 2))
+
+        for fn, k in ((mu_at, ks), (sg_at, ku)):
+            a, b = w[max(k - 1, 0)], w[min(k + 1, w.size - 1)]
+            if b > a:
+                r = scipy.optimize.minimize_scalar(lambda t, fn=fn: -fn(math.exp(t)),
+                                                   bounds=(math.log(a), math.log(b)), method="bounded",
+                                                   options={"xatol": 1e-10})
+                if fn is mu_at and -r.fun > mu_pk:
+                    mu_pk, w_mu = float(-r.fun), math.exp(r.x)
+                if fn is sg_at and -r.fun > sg_pk:
+                    sg_pk, w_sg = float(-r.fun), math.exp(r.x)
     return MultiloopDiskMargin(
-        structured=disk_margin_from_alpha(1.0 / mu[ks], w[ks]),
-        unstructured=disk_margin_from_alpha(1.0 / sig[ku], w[ku]),
+        structured=disk_margin_from_alpha(1.0 / mu_pk, w_mu),
+        unstructured=disk_margin_from_alpha(1.0 / max(sg_pk, mu_pk), w_sg),
         omega=frozen(w), mu=frozen(mu), sigma=frozen(sig),
     )
 
@@ -432,7 +461,16 @@ def loop_margins(loop: BrokenLoop, omega=None, *, mu_points: int = 200) -> Actua
     w = margin_omega(loop.closed()) if omega is None else np.asarray(omega, dtype=float).ravel()
     loops = tuple(siso_margins(lp.A, lp.B, lp.C, omega=w, sign=-1.0)
                   for lp in (loop.one_open(i) for i in range(loop.n)))
-    ml = multiloop_disk_margin(loop.L(w), w, mu_points=mu_points)
+    ml = multiloop_disk_margin(loop.L(w), w, mu_points=mu_points, L_fn=loop.L)
+    # mu >= |M_ii| at every frequency, so the multiloop margin never exceeds a loop-at-a-time
+    # disk margin; enforce it against the loops' refined (off-grid) peaks as well.
+    a_loop = min(lp.disk.alpha for lp in loops)
+    if ml.structured.alpha > a_loop:
+        j = int(np.argmin([lp.disk.alpha for lp in loops]))
+        ml = MultiloopDiskMargin(structured=disk_margin_from_alpha(a_loop, loops[j].disk.omega),
+                                 unstructured=ml.unstructured if ml.unstructured.alpha <= a_loop
+                                 else disk_margin_from_alpha(a_loop, loops[j].disk.omega),
+                                 omega=ml.omega, mu=ml.mu, sigma=ml.sigma)
     mr = float(np.max(np.linalg.eigvals(loop.closed()).real))
     return ActuatorMargins(loops=loops, multiloop=ml, stable=bool(mr < 0.0), max_real_part=mr,
                            controller=loop.name)

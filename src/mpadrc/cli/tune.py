@@ -1,0 +1,303 @@
+"""``mpadrc tune``: stability windows in beta0, margins, root loci, maps and Bode figures, a tuning proposal.
+
+Examples
+--------
+``mpadrc tune --wing sim1 --q 0,0,0 --p 80 --omega0 3e4 --Ts 1e-6 --json``
+``mpadrc tune --B '[[1352,0,0],[0,1407,0],[0,0,34914]]' --p 80 --omega0 3e4 --beta0-range 1e-3,10``
+``mpadrc tune --wing sim1 --q 0,0,0 --p 80 --omega0 3e4 --Ts 1e-6 --propose --plot-dir figs``
+
+``beta0_window`` lists the intervals of the scalar beta0 (times I) on which
+the exact continuous loop is stable (all of them, found by scan and
+bisection); with ``--Ts``, ``beta0_window_sampled`` does the same for the
+sampled-data loop.  ``--direction per-axis`` adds the window of the per-axis
+gain ``k`` with ``beta0_i = k / B_ii``.  ``--beta0 X`` (a number or a JSON
+diagonal) evaluates one tuning: poles and margins at the actuators.
+``--propose`` runs :func:`mpadrc.linear.propose_tuning` (criterion in
+docs/tuning.md).  ``--plot-dir`` writes the figures (PNG) there; the folder
+is checked before anything is computed.  Bad input exits 2 with one line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from mpadrc.cli._parse import parse_json_matrix, parse_positive, parse_vector
+
+__all__ = ["add_parser", "run"]
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Register ``tune`` on the ``mpadrc`` subparsers."""
+    p = subparsers.add_parser(
+        "tune",
+        help="stability windows in beta0 (continuous/sampled), margins, root loci, Bode, a tuning proposal",
+        description="Exact stability windows of MP-ADRC in a scalar beta0 on x'' = -A1 x' - A0 x + G + B tau "
+        "(Eq. 21), with --Ts the sampled-data window, margins of a given beta0, a proposed tuning and figures.",
+    )
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--B", help="input matrix B as a JSON n x n matrix")
+    src.add_argument("--wing", choices=("sim1", "sim2"), help="the wing of Table 1 (needs --q)")
+    p.add_argument("--q", help="wing angles alpha,beta,gamma in rad (with --wing)")
+    p.add_argument("--variant", default="derived", help="wing model variant: derived (default) or appendix-a")
+    p.add_argument("--p", required=True, help="filter pole p > 0, rad/s (Eq. 26)")
+    p.add_argument("--omega0", required=True, help="ESO bandwidth omega0 > 0, rad/s (Eq. 39)")
+    p.add_argument("--A1", help="A1 as a JSON n x n matrix (default: zero, or the wing's)")
+    p.add_argument("--A0", help="A0 as a JSON n x n matrix (default: zero, or the wing's)")
+    p.add_argument("--Ts", help="sample period in s: also the sampled-data window")
+    p.add_argument("--beta0-range", dest="beta0_range", default="1e-6,1e8",
+                   help="scan range LO,HI of the scalar beta0 (default 1e-6,1e8)")
+    p.add_argument("--direction", choices=("scalar", "per-axis"), default="scalar",
+                   help="also report the window along beta0 = k diag(1/B_ii) with per-axis (default scalar only)")
+    p.add_argument("--beta0", help="evaluate this beta0 (number or JSON diagonal): poles and actuator margins")
+    p.add_argument("--propose", action="store_true", help="run the tuning helper (needs --Ts)")
+    p.add_argument("--gain-margin", dest="gain_margin", default="2",
+                   help="required simultaneous gain margin for --propose (default 2 = 6 dB)")
+    p.add_argument("--noise-limit", dest="noise_limit",
+                   help="limit on the peak torque-from-noise gain for --propose, N m/rad")
+    p.add_argument("--plot-dir", dest="plot_dir", help="write root loci, maps and Bode figures (PNG) here")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    return p
+
+
+def _clean(x):
+    if isinstance(x, dict):
+        return {k: _clean(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_clean(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _clean(x.tolist())
+    if isinstance(x, float | np.floating):
+        return float(x) if math.isfinite(x) else None
+    if isinstance(x, np.bool_):
+        return bool(x)
+    if isinstance(x, np.integer):
+        return int(x)
+    return x
+
+
+def _check_plot_dir(text: str) -> Path:
+    path = Path(text)
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"--plot-dir {text!r} exists and is not a directory")
+    parent = path if path.exists() else path.parent if str(path.parent) else Path(".")
+    while not parent.exists():
+        parent = parent.parent
+    if not os.access(parent, os.W_OK):
+        raise ValueError(f"--plot-dir {text!r} is not writable")
+    return path
+
+
+def _range(text: str) -> tuple[float, float]:
+    parts = text.split(",")
+    if len(parts) != 2:
+        raise ValueError(f"--beta0-range must be LO,HI, got {text!r}")
+    lo, hi = parse_positive(parts[0], "--beta0-range"), parse_positive(parts[1], "--beta0-range")
+    if hi <= lo:
+        raise ValueError(f"--beta0-range must have HI > LO, got {text!r}")
+    return lo, hi
+
+
+def _inputs(args) -> dict:
+    p = parse_positive(args.p, "--p")
+    omega0 = parse_positive(args.omega0, "--omega0")
+    A1 = parse_json_matrix(args.A1, "--A1") if args.A1 is not None else None
+    A0 = parse_json_matrix(args.A0, "--A0") if args.A0 is not None else None
+    if args.B is not None:
+        if args.q is not None:
+            raise ValueError("--q is only meaningful with --wing")
+        B = parse_json_matrix(args.B, "--B")
+        if B.ndim == 0:
+            B = B.reshape(1, 1)
+        if B.ndim != 2 or B.shape[0] != B.shape[1] or B.size == 0:
+            raise ValueError(f"--B must be a square JSON matrix, got shape {B.shape}")
+        source: dict = {"kind": "matrix"}
+        q = None
+    else:
+        if args.q is None:
+            raise ValueError("--wing needs --q alpha,beta,gamma")
+        q = parse_vector(args.q, "--q")
+        from mpadrc.linear.wing import wing_linearization, wing_model
+
+        lin = wing_linearization(wing_model(args.wing, variant=args.variant), q)
+        B = lin.B
+        A1 = lin.A1 if A1 is None else A1
+        A0 = lin.A0 if A0 is None else A0
+        source = {"kind": "wing", "set": args.wing, "variant": args.variant, "q": q.tolist(),
+                  "operating_point": "hold (qd = 0, qdd = 0)"}
+    n = B.shape[0]
+    for name, M in (("--A1", A1), ("--A0", A0)):
+        if M is not None and (M.ndim != 2 or M.shape != (n, n)):
+            raise ValueError(f"{name} must be a {n}x{n} JSON matrix (the size of B), got shape {M.shape}")
+    from mpadrc.linear import plant_matrices
+
+    try:
+        plant = plant_matrices(B, A1, A0)
+    except ValueError as exc:
+        raise ValueError(f"--B: {exc}") from None
+    Ts = parse_positive(args.Ts, "--Ts") if args.Ts is not None else None
+    beta0 = None
+    if args.beta0 is not None:
+        beta0 = parse_json_matrix(args.beta0, "--beta0")
+        if beta0.ndim == 0:
+            beta0 = np.full(n, float(beta0))
+        if beta0.shape != (n,):
+            raise ValueError(f"--beta0 must be a number or a JSON list of {n} numbers (the diagonal)")
+    if args.propose and Ts is None:
+        raise ValueError("--propose needs --Ts")
+    gm = parse_positive(args.gain_margin, "--gain-margin")
+    if gm < 1.0:
+        raise ValueError(f"--gain-margin must be >= 1, got {args.gain_margin!r}")
+    nl = parse_positive(args.noise_limit, "--noise-limit") if args.noise_limit is not None else None
+    return dict(plant=plant, p=p, omega0=omega0, Ts=Ts, beta0=beta0, source=source, q=q,
+                b_range=_range(args.beta0_range), gain_margin=gm, noise_limit=nl)
+
+
+def _figures(inp: dict, out: Path, beta0_diag, window) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    from matplotlib.figure import Figure
+
+    from mpadrc import plotting
+    from mpadrc.controllers import mp_adrc
+    from mpadrc.linear import (
+        actuator_margins,
+        loop_frequency_response,
+        paper_error_maps,
+        root_locus,
+        stability_map,
+    )
+
+    P, p, w0 = inp["plant"], inp["p"], inp["omega0"]
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+
+    def save(fig, name):
+        path = out / name
+        fig.savefig(path, dpi=110, bbox_inches="tight")
+        written.append(str(path))
+
+    lo, hi = inp["b_range"]
+    fig = Figure(figsize=(7, 4.5))
+    plotting.beta0_window_plot(window, ax=fig.add_subplot())
+    save(fig, "beta0_window.png")
+    bs = np.geomspace(lo, hi, 60)
+    for par, vals, kw in (("beta0", bs, {}),
+                          ("omega0", np.geomspace(w0 / 100, w0 * 100, 60), {"beta0": beta0_diag}),
+                          ("p", np.geomspace(p / 100, min(p * 100, w0), 60), {"beta0": beta0_diag})):
+        rl = root_locus(P.B, par, vals, p=p, omega0=w0, A1=P.A1, A0=P.A0, max_refine=1, **kw)
+        fig = Figure(figsize=(7, 6))
+        plotting.root_locus_plot(rl, ax=fig.add_subplot())
+        save(fig, f"root_locus_{par}.png")
+    for par, vals, kw in (("omega0", np.geomspace(w0 / 100, w0 * 100, 30), {"p": p}),
+                          ("p", np.geomspace(p / 100, min(p * 100, w0), 30), {"omega0": w0})):
+        m = stability_map(P.B, np.geomspace(lo, hi, 50), parameter=par, values=vals, A1=P.A1, A0=P.A0, **kw)
+        fig = Figure(figsize=(7, 5))
+        plotting.stability_map_plot(m, ax=fig.add_subplot())
+        save(fig, f"map_beta0_{par}.png")
+    om = np.geomspace(1e-1, 1e7, 400)
+    ctrl = mp_adrc(p, w0, beta0_diag, n=P.n)
+    fr = loop_frequency_response(P, ctrl, om)
+    pe = paper_error_maps(P.B, beta0_diag, p, w0, om, A1=P.A1, A0=P.A0)
+    fig = Figure(figsize=(11, 4.4))
+    plotting.error_map_plot(pe, fig=fig, exact_ss=fr)
+    save(fig, "bode_error_maps.png")
+    fig = Figure(figsize=(7, 6))
+    plotting.bode_plot(fr["error_from_reference"], fig=fig)
+    save(fig, "bode_error_from_reference.png")
+    fig = Figure(figsize=(7, 4.5))
+    plotting.sigma_plot([fr["torque_from_noise"]], ax=fig.add_subplot())
+    save(fig, "sigma_torque_from_noise.png")
+    am = actuator_margins(P, ctrl, mu_points=60)
+    fig = Figure(figsize=(11, 4.4))
+    plotting.margins_plot(am, fig=fig)
+    save(fig, "margins.png")
+    return written
+
+
+def _table(d: dict) -> str:
+    def iv(x):
+        return ", ".join(f"({a:.6g}, {b:.6g})" for a, b in x) if x else "none"
+
+    L = [f"MP-ADRC windows: p = {d['p']:g}, omega0 = {d['omega0']:g}, source {d['source']['kind']}"
+         + (f" {d['source']['set']} q = {d['source']['q']}" if d["source"]["kind"] == "wing" else "")]
+    L.append(f"scalar beta0 (times I), exact continuous loop stable on: {iv(d['beta0_window'])}")
+    if "beta0_window_sampled" in d:
+        L.append(f"  sampled at Ts = {d['Ts']:g} s: {iv(d['beta0_window_sampled'])}")
+    if "per_axis_window" in d:
+        L.append(f"per-axis gain k (beta0_i = k/B_ii) stable on: {iv(d['per_axis_window'])}"
+                 + (f"; sampled: {iv(d['per_axis_window_sampled'])}" if "per_axis_window_sampled" in d else ""))
+    if "evaluation" in d:
+        e = d["evaluation"]
+        L.append(f"beta0 = {e['beta0']}: {'STABLE' if e['stable'] else 'UNSTABLE'}, max Re = {e['max_real_part']:.6g}")
+        if e.get("margins"):
+            m = e["margins"]
+            for i, lp in enumerate(m["loops"]):
+                L.append(f"  actuator {i}: GM {lp['gain_margin_lower']} .. {lp['gain_margin_upper']}, "
+                         f"PM {lp['phase_margin_deg']} deg, disk alpha {lp['disk_alpha']}")
+            L.append(f"  multiloop disk margin alpha = {m['multiloop_disk_alpha']}, gains {m['multiloop_disk_gain']}, "
+                     f"phase {m['multiloop_disk_phase_deg']} deg")
+    if "proposal" in d:
+        L.append("proposal: " + d["proposal"]["reason"])
+    if "figures" in d:
+        L.append("figures: " + ", ".join(d["figures"]))
+    return "\n".join(L)
+
+
+def run(args) -> int:
+    """Run ``mpadrc tune``; returns 0 (bad input raises ValueError -> exit 2)."""
+    plot_dir = _check_plot_dir(args.plot_dir) if args.plot_dir is not None else None
+    inp = _inputs(args)
+    from mpadrc.controllers import mp_adrc
+    from mpadrc.linear import actuator_margins, beta0_window, closed_loop, propose_tuning
+
+    P, p, w0, Ts = inp["plant"], inp["p"], inp["omega0"], inp["Ts"]
+    lo, hi = inp["b_range"]
+    B = np.asarray(P.B)
+    if not (np.all(np.diag(B) > 0) or np.all(np.diag(B) < 0)):
+        raise ValueError("--B must have a diagonal of one sign (a scalar beta0 has one sign)")
+    sign = 1.0 if np.all(np.diag(B) > 0) else -1.0
+    win = beta0_window(P.B, p, w0, A1=P.A1, A0=P.A0, direction=sign * np.ones(P.n), Ts=Ts, b_lo=lo, b_hi=hi)
+    d: dict = {"p": p, "omega0": w0, "Ts": Ts, "source": inp["source"], "sign": sign,
+               "beta0_range": [lo, hi],
+               "beta0_window": [[sign * a, sign * b] for a, b in win.intervals]}
+    if Ts is not None:
+        d["beta0_window_sampled"] = [[sign * a, sign * b] for a, b in win.intervals_sampled]
+    if args.direction == "per-axis":
+        wk = beta0_window(P.B, p, w0, A1=P.A1, A0=P.A0, direction="per-axis", Ts=Ts, b_lo=1e-3, b_hi=1e9)
+        d["per_axis_window"] = [list(x) for x in wk.intervals]
+        if Ts is not None:
+            d["per_axis_window_sampled"] = [list(x) for x in wk.intervals_sampled]
+    beta0_diag = inp["beta0"]
+    if beta0_diag is not None:
+        ctrl = mp_adrc(p, w0, beta0_diag, n=P.n)
+        loop = closed_loop(P, ctrl)
+        ev = {"beta0": beta0_diag.tolist(), "stable": loop.stable, "max_real_part": loop.max_real_part,
+              "poles": [[z.real, z.imag] for z in loop.poles[:6]]}
+        if loop.stable:
+            ev["margins"] = actuator_margins(P, ctrl, mu_points=60).summary()
+        d["evaluation"] = ev
+    if args.propose:
+        pr = propose_tuning(P, Ts, gain_margin=inp["gain_margin"], noise_limit=inp["noise_limit"])
+        d["proposal"] = pr.as_dict()
+    if plot_dir is not None:
+        if beta0_diag is None:
+            if win.intervals:
+                a, b = max(win.intervals, key=lambda x: x[1] / x[0])
+                beta0_diag = sign * math.sqrt(a * b) * np.ones(P.n)
+            else:
+                beta0_diag = sign * math.sqrt(lo * hi) * np.ones(P.n)
+        d["figures"] = _figures(inp, plot_dir, beta0_diag, win)
+        d["figures_beta0"] = np.asarray(beta0_diag).tolist()
+    d = _clean(d)
+    if args.json:
+        print(json.dumps(d, allow_nan=False))
+    else:
+        print(_table(d))
+    return 0

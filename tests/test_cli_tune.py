@@ -1,0 +1,79 @@
+"""``mpadrc tune``: JSON keys, windows against the library, exit codes, figures."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from mpadrc.cli import main
+from mpadrc.linear import siso_window
+
+
+def _json(capsys, argv):
+    assert main(argv) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_json_window_matches_closed_form(capsys):
+    d = _json(capsys, ["tune", "--B", "[[1000]]", "--p", "80", "--omega0", "3e4", "--json"])
+    lo, hi = siso_window(80.0, 3e4)
+    assert len(d["beta0_window"]) == 1
+    assert d["beta0_window"][0] == pytest.approx([lo / 1000.0, hi / 1000.0], rel=1e-7)
+    assert "beta0_window_sampled" not in d
+
+
+def test_json_wing_sampled_per_axis_and_margins(capsys):
+    d = _json(capsys, ["tune", "--wing", "sim1", "--q", "0,0,0", "--p", "80", "--omega0", "3e4", "--Ts", "1e-6",
+                       "--direction", "per-axis", "--beta0", "0.15", "--json"])
+    (lo, hi), = d["beta0_window"]
+    assert lo == pytest.approx(0.0301, abs=2e-4) and hi == pytest.approx(0.7543, abs=1e-3)
+    (slo, shi), = d["beta0_window_sampled"]
+    assert shi < hi
+    assert d["per_axis_window"][0][1] == pytest.approx(2.63e4, rel=2e-3)
+    ev = d["evaluation"]
+    assert ev["stable"] and len(ev["margins"]["loops"]) == 3
+
+
+def test_table_output_and_plot_dir(capsys, tmp_path):
+    out = tmp_path / "figs"
+    assert main(["tune", "--B", "[[1000]]", "--p", "80", "--omega0", "3e4", "--beta0-range", "1e-3,100",
+                 "--plot-dir", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "stable on" in text
+    names = {p.name for p in out.iterdir()}
+    assert {"root_locus_beta0.png", "root_locus_omega0.png", "root_locus_p.png", "map_beta0_omega0.png",
+            "map_beta0_p.png", "bode_error_maps.png", "margins.png"} <= names
+
+
+@pytest.mark.parametrize(
+    ("argv", "word"),
+    [
+        (["--B", "[[1,2],[3]]", "--p", "80", "--omega0", "3e4"], "--B"),
+        (["--B", "[[1000]]", "--p", "-1", "--omega0", "3e4"], "--p"),
+        (["--B", "[[1000]]", "--p", "80", "--omega0", "x"], "--omega0"),
+        (["--B", "[[1000]]", "--p", "80", "--omega0", "3e4", "--beta0-range", "5,1"], "--beta0-range"),
+        (["--B", "[[1000]]", "--p", "80", "--omega0", "3e4", "--Ts", "0"], "--Ts"),
+        (["--wing", "sim1", "--p", "80", "--omega0", "3e4"], "--q"),
+        (["--B", "[[1000]]", "--p", "80", "--omega0", "3e4", "--propose"], "--Ts"),
+        (["--B", "[[1000]]", "--p", "80", "--omega0", "3e4", "--A1", "[[1,2],[3,4]]"], "--A1"),
+    ],
+)
+def test_bad_input_exits_2_with_one_line(capsys, argv, word):
+    assert main(["tune", *argv]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and word in err[0]
+
+
+def test_plot_dir_validated_before_computing(capsys, tmp_path):
+    f = tmp_path / "file.txt"
+    f.write_text("x")
+    assert main(["tune", "--B", "[[1000]]", "--p", "80", "--omega0", "3e4", "--plot-dir", str(f)]) == 2
+    assert "--plot-dir" in capsys.readouterr().err
+
+
+def test_propose_json(capsys):
+    d = _json(capsys, ["tune", "--B", "[[1000]]", "--p", "80", "--omega0", "3e4", "--Ts", "1e-5", "--propose",
+                       "--noise-limit", "2000", "--json"])
+    pr = d["proposal"]
+    assert pr["noise_peak"] <= 2000 and pr["decay_rate"] > 0 and pr["criterion"]

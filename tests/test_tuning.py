@@ -1,0 +1,202 @@
+"""Stability windows, maps, root loci and the tuning helper (mpadrc.linear.tuning/maps/rootlocus/proposal)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from mpadrc.controllers import mp_adrc
+from mpadrc.linear import (
+    beta0_window,
+    closed_loop,
+    plant_matrices,
+    propose_tuning,
+    root_locus,
+    sampled_loop,
+    siso_window,
+    stability_map,
+    stability_window,
+    window_sweep,
+)
+from mpadrc.linear.tuning import sampled_margin, scan_intervals
+from mpadrc.linear.wing import wing_linearization, wing_model
+
+
+def _routh_hurwitz_window(p: float, omega0: float) -> tuple[float, float]:
+    """Hand derivation (Liénard-Chipart) of the SISO loop s^3 (s+w0)^3 + k w0^3 (s+p)^2, independent of siso_window.
+
+    With x = s/w0, kappa = k/w0, pi = p/w0 the polynomial is
+    x^6 + 3x^5 + 3x^4 + x^3 + kappa x^2 + 2 pi kappa x + pi^2 kappa; all coefficients positive, so it is Hurwitz
+    iff Delta_3 = 8 - 9 kappa + 6 pi kappa > 0 and Delta_5 = -pi kappa Q(kappa) > 0 with
+    Q = 2 (3 - 2 pi)^2 kappa^2 + (27 pi^3 - 90 pi^2 + 87 pi - 16) kappa + 8 pi.
+    """
+    pi = p / omega0
+    roots = np.sort(np.roots([2 * (3 - 2 * pi) ** 2, 27 * pi**3 - 90 * pi**2 + 87 * pi - 16, 8 * pi]).real)
+    hi = min(roots[1], 8.0 / (9.0 - 6.0 * pi))
+    return roots[0] * omega0, hi * omega0
+
+
+@pytest.mark.parametrize(("p", "omega0", "b"), [(80.0, 3e4, 1000.0), (20.0, 1e3, 3.0), (200.0, 5e3, 50.0)])
+def test_siso_window_edges_equal_routh_hurwitz(p, omega0, b):
+    klo, khi = _routh_hurwitz_window(p, omega0)
+    assert siso_window(p, omega0) == pytest.approx((klo, khi), rel=1e-12)
+    w = beta0_window([[b]], p, omega0, b_lo=1e-4, b_hi=1e6, n_grid=121)
+    assert len(w.intervals) == 1
+    lo, hi = w.intervals[0]
+    assert lo * b == pytest.approx(klo, rel=1e-7)
+    assert hi * b == pytest.approx(khi, rel=1e-7)
+    # the RH conditions really are the boundary: just inside stable, just outside unstable
+    P = plant_matrices([[b]])
+    for k, stable in ((klo * 0.99, False), (klo * 1.01, True), (khi * 0.99, True), (khi * 1.01, False)):
+        assert closed_loop(P, mp_adrc(p, omega0, k / b, n=1)).stable is stable
+
+
+def test_table2_per_axis_window_and_wing_window():
+    lo, hi = siso_window(80.0, 3e4)
+    assert lo == pytest.approx(40.6, abs=0.1) and hi == pytest.approx(2.63e4, rel=2e-3)
+    lin = wing_linearization(wing_model("sim1"), np.zeros(3))
+    w = beta0_window(lin.B, 80.0, 3e4, A1=lin.A1, A0=lin.A0, n_grid=161)
+    ref = stability_window(lin.B, 80.0, 3e4, A1=lin.A1, A0=lin.A0)  # the colleague's scalar window
+    assert len(w.intervals) == len(ref.intervals) == 1
+    assert w.intervals[0] == pytest.approx(ref.intervals[0], rel=1e-8)
+    assert w.intervals[0][0] == pytest.approx(0.030, abs=5e-4) and w.intervals[0][1] == pytest.approx(0.754, abs=1e-3)
+    assert not w.contains(5000.0)
+
+
+def test_scan_finds_every_interval():
+    # f < 0 on (1, 2) and (10, 20): two intervals, found and bisected
+    def f(x):
+        x = np.asarray(x)
+        return np.where(((x > 1) & (x < 2)) | ((x > 10) & (x < 20)), -1.0, 1.0)
+
+    ivs, edges, _, _ = scan_intervals(f, 0.1, 100.0, n_grid=50, rtol=1e-12)
+    assert len(ivs) == 2 and len(edges) == 4
+    assert ivs[0] == pytest.approx((1.0, 2.0), rel=1e-9) and ivs[1] == pytest.approx((10.0, 20.0), rel=1e-9)
+
+
+def test_sampled_window_affine_matrix_equals_direct_and_brackets_edges():
+    P = plant_matrices([[1000.0]])
+    d = np.ones(1)
+    f = sampled_margin([[1000.0]], 80.0, 3e4, d, 1e-5)
+    rng = np.random.default_rng(5)
+    for b in 10.0 ** rng.uniform(-2, 1.5, 4):
+        direct = sampled_loop(P, mp_adrc(80.0, 3e4, b, n=1), 1e-5).spectral_radius - 1.0
+        assert float(f(np.array([b]))[0]) == pytest.approx(direct, abs=1e-11)
+    w = beta0_window([[1000.0]], 80.0, 3e4, Ts=1e-5, n_grid=121)
+    (slo, shi), = w.intervals_sampled
+    for b, stable in ((slo * 0.999, False), (slo * 1.001, True), (shi * 0.999, True), (shi * 1.001, False)):
+        assert sampled_loop(P, mp_adrc(80.0, 3e4, b, n=1), 1e-5).stable is stable
+    # sampling at omega0 Ts = 0.3 shrinks the upper edge
+    assert shi < w.intervals[0][1]
+
+
+def test_per_axis_direction_equals_scaled_matrix():
+    lin = wing_linearization(wing_model("sim1"), np.array([0.1, 0.2, 0.05]))
+    w = beta0_window(lin.B, 80.0, 3e4, A1=lin.A1, A0=lin.A0, direction="per-axis", b_lo=1.0, b_hi=1e6, n_grid=121)
+    assert w.intervals
+    lo, hi = w.intervals[0]
+    P = plant_matrices(lin.B, lin.A1, lin.A0)
+    d = 1.0 / np.diag(lin.B)
+    assert closed_loop(P, mp_adrc(80.0, 3e4, 1.01 * lo * d)).stable
+    assert not closed_loop(P, mp_adrc(80.0, 3e4, 1.01 * hi * d)).stable
+
+
+def test_window_sweep_matches_closed_form_in_omega0_and_p():
+    sw = window_sweep([[1.0]], p=80.0, values=[1e4, 3e4, 1e5], parameter="omega0", n_grid=121, b_lo=1.0, b_hi=1e7)
+    for v, (lo, hi) in zip(sw.values, [w.intervals[0] for w in sw.windows], strict=True):
+        assert (lo, hi) == pytest.approx(siso_window(80.0, v), rel=1e-6)
+    sp = window_sweep([[1.0]], omega0=3e4, values=[10.0, 100.0, 1000.0], parameter="p", n_grid=121, b_lo=1e-1,
+                      b_hi=1e7)
+    for v, w in zip(sp.values, sp.windows, strict=True):
+        assert w.intervals[0] == pytest.approx(siso_window(v, 3e4), rel=1e-6)
+    with pytest.raises(ValueError, match="parameter"):
+        window_sweep([[1.0]], p=1.0, values=[1.0], parameter="beta0")
+
+
+def test_map_agrees_with_pointwise_poles_and_theorem():
+    from mpadrc.linear import theorem1
+
+    lin = wing_linearization(wing_model("sim1"), np.zeros(3))
+    bs = np.geomspace(1e-3, 1e4, 9)
+    ws = np.geomspace(3e3, 3e5, 4)
+    m = stability_map(lin.B, bs, parameter="omega0", values=ws, p=80.0, A1=lin.A1, A0=lin.A0)
+    P = plant_matrices(lin.B, lin.A1, lin.A0)
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        i, j = rng.integers(ws.size), rng.integers(bs.size)
+        loop = closed_loop(P, mp_adrc(80.0, ws[i], bs[j]))
+        assert m.max_real_part[i, j] == pytest.approx(loop.max_real_part, rel=1e-6, abs=1e-6)
+        assert bool(m.theorem_holds[i, j]) is theorem1(lin.B, bs[j], 80.0, ws[i], A1=lin.A1, A0=lin.A0).holds
+    # Table 2's beta0 = 5000 lies in the theorem's region and is unstable at every omega0 here
+    assert m.agreement["theorem_but_unstable"] > 0
+    mp = stability_map(lin.B, bs, parameter="p", values=[20.0, 80.0], omega0=3e4, A1=lin.A1, A0=lin.A0)
+    assert mp.max_real_part.shape == (2, bs.size)
+
+
+def test_root_locus_tracks_and_crossings_match_window():
+    lin = wing_linearization(wing_model("sim1"), np.zeros(3))
+    rl = root_locus(lin.B, "beta0", np.geomspace(1e-2, 10.0, 40), A1=lin.A1, A0=lin.A0)
+    P = plant_matrices(lin.B, lin.A1, lin.A0)
+    # branches are the pointwise poles, reordered
+    for k in (0, len(rl.values) // 2, -1):
+        ev = closed_loop(P, mp_adrc(80.0, 3e4, rl.values[k])).poles
+        assert np.allclose(np.sort_complex(rl.branches[k]), np.sort_complex(ev), rtol=1e-6, atol=1e-6)
+    # continuity: consecutive points of a branch are close relative to their size
+    step = np.abs(np.diff(rl.branches, axis=0)) / (np.abs(rl.branches[1:]) + 1.0)
+    assert np.max(step) < 0.5
+    w = beta0_window(lin.B, 80.0, 3e4, A1=lin.A1, A0=lin.A0, b_lo=1e-2, b_hi=10.0, n_grid=121)
+    into_lhp = [c.value for c in rl.crossings if c.direction < 0]
+    into_rhp = [c.value for c in rl.crossings if c.direction > 0]
+    assert max(into_lhp) == pytest.approx(w.intervals[0][0], rel=1e-6)
+    assert min(into_rhp) == pytest.approx(w.intervals[0][1], rel=1e-6)
+    # the upper crossing happens at the SISO phase crossover near 1.7e4 rad/s
+    assert min(rl.crossings, key=lambda c: abs(c.value - w.intervals[0][1])).omega == pytest.approx(1.72e4, rel=0.01)
+
+
+def test_root_locus_in_omega0_and_p():
+    rl = root_locus([[1000.0]], "omega0", np.geomspace(3e3, 3e5, 30), p=80.0, beta0=10.0)
+    P = plant_matrices([[1000.0]])
+    for c in rl.crossings:
+        assert closed_loop(P, mp_adrc(80.0, c.value * (1 + 1e-5), 10.0, n=1)).stable is (c.direction < 0)
+        assert closed_loop(P, mp_adrc(80.0, c.value * (1 - 1e-5), 10.0, n=1)).stable is (c.direction > 0)
+    assert len(rl.crossings) == 1 and rl.crossings[0].direction < 0  # k = 1e4 > k_+(3e3)
+    # the crossing is where k = 1e4 meets the closed-form upper edge k_+(omega0)
+    assert siso_window(80.0, rl.crossings[0].value)[1] == pytest.approx(1e4, rel=1e-6)
+    rp = root_locus([[1000.0]], "p", np.geomspace(1.0, 3e3, 30), omega0=3e4, beta0=0.3)
+    assert rp.branches.shape[1] == 8
+    with pytest.raises(ValueError, match="beta0"):
+        root_locus([[1.0]], "p", [1.0, 2.0])
+
+
+def test_proposal_meets_its_constraints():
+    wing = wing_model("sim1")
+    from mpadrc.linear import wing_plants
+
+    plants = wing_plants(wing, [[0.0, 0.0, 0.0], [0.2, 0.3, 0.1]])
+    pr = propose_tuning(plants, 1e-5, gain_margin=2.0, noise_limit=2e3, p_values=[20.0, 40.0, 80.0],
+                        omega0_values=[3e3, 1e4, 3e4], n_k=5)
+    assert pr.noise_peak <= 2e3 and pr.reason and pr.criterion
+    for P in plants:
+        for g in (0.5, 1.0, 2.0):
+            c = mp_adrc(pr.p, pr.omega0, g * pr.beta0)
+            loop = closed_loop(P, c)
+            assert loop.stable
+            assert sampled_loop(P, c, 1e-5).stable
+    best = max(c.decay_rate for c in pr.candidates if c.stable_gain_range and c.sampled_stable
+               and c.noise_peak is not None and c.noise_peak <= 2e3)
+    assert pr.decay_rate == pytest.approx(best)
+    assert pr.decay_rate == pytest.approx(
+        -max(closed_loop(P, mp_adrc(pr.p, pr.omega0, pr.beta0)).max_real_part for P in plants), rel=1e-6)
+    with pytest.raises(ValueError, match="gain_margin"):
+        propose_tuning(plants, 1e-5, gain_margin=0.5)
+
+
+def test_validation_errors_name_the_argument():
+    with pytest.raises(ValueError, match="direction"):
+        beta0_window([[1.0]], 80.0, 3e4, direction=[1.0, 2.0])
+    with pytest.raises(ValueError, match="Ts"):
+        beta0_window([[1.0]], 80.0, 3e4, Ts=-1.0)
+    with pytest.raises(ValueError, match="p"):
+        beta0_window([[1.0]], math.nan, 3e4)

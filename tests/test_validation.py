@@ -1,0 +1,63 @@
+"""Nonlinear wing vs linear predictions (mpadrc.sim.validation), quick size."""
+
+from __future__ import annotations
+
+import os
+import warnings
+
+import numpy as np
+import pytest
+
+from mpadrc.sim.validation import fit_sinusoids, prony_poles, validate_sinusoids, validate_stability, validate_step
+
+QUICK = os.environ.get("MPADRC_QUICK") == "1"
+
+
+@pytest.fixture(autouse=True)
+def _quiet():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        yield
+
+
+def test_fit_and_prony_recover_known_signals():
+    t = np.linspace(0.0, 1.0, 4001)
+    w1, w2 = 2 * np.pi * 3.0, 2 * np.pi * 7.0
+    x = np.stack([0.2 + 1.5 * np.cos(w1 * t - 0.4) + 0.1 * np.cos(2 * w1 * t),
+                  0.7 * np.sin(w2 * t)], axis=1)
+    X = fit_sinusoids(t, x, [w1, w2])
+    assert X[0, 0] == pytest.approx(1.5 * np.exp(-0.4j), abs=1e-10)
+    assert X[1, 1] == pytest.approx(-0.7j, abs=1e-10)
+    lam = -20.0 + 100.0j
+    y = np.stack([np.exp(lam.real * t) * np.cos(lam.imag * t), np.exp(-60.0 * t)], axis=1)
+    est = prony_poles(t, y, 0.1, 0.5, order=3, dt=1e-3)
+    assert np.max(est.real) == pytest.approx(-20.0, rel=1e-6)
+
+
+def test_sinusoids_agree_with_sampled_maps_within_5_percent():
+    freqs = (2.0, 5.0, 11.0, 23.0, 47.0) if QUICK else (2.0, 5.0, 11.0, 23.0, 47.0, 97.0)
+    v = validate_sinusoids(frequencies_hz=freqs)
+    assert len(v.points) >= 5
+    assert v.passed, v.max_rel_error
+    assert v.max_rel_error < 0.05
+    # and the error really is a nonzero, frequency-dependent quantity (integral action: grows with frequency)
+    e = [np.linalg.norm(pt.error_lin) for pt in v.points]
+    assert e[-1] > 10 * e[0] > 0
+
+
+def test_step_decay_matches_slowest_pole_within_10_percent():
+    s = validate_step()
+    assert s.passed, (s.decay_sim, s.decay_continuous)
+    assert s.rel_error < 0.10
+    # the slowest pole here is a lightly damped pair, and the fit finds its frequency too
+    fitted = s.poles_fitted[np.argmax(s.poles_fitted.real)]
+    assert abs(fitted.imag) == pytest.approx(abs(s.slowest_pole.imag), rel=0.05)
+    assert s.decay_sampled == pytest.approx(s.decay_continuous, rel=1e-3)
+
+
+def test_unstable_prediction_diverges_and_stable_does_not():
+    st = validate_stability()
+    assert st.predicted_stable == (True, False)
+    assert st.spectral_radius[0] < 1.0 < st.spectral_radius[1]
+    assert st.diverged == (False, True)
+    assert st.passed
