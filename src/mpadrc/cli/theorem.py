@@ -73,6 +73,8 @@ def _clean(x):
 
 
 def _inputs(args) -> dict:
+    if args.variant not in ("derived", "appendix-a"):  # checked with --B too, where it is otherwise unused
+        raise ValueError(f"--variant must be 'derived' or 'appendix-a', got {args.variant!r}")
     p = parse_positive(args.p, "--p")
     omega0 = parse_positive(args.omega0, "--omega0")
     beta0 = parse_json_matrix(args.beta0, "--beta0")
