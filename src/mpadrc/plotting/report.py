@@ -19,7 +19,8 @@ from mpadrc.plotting.linear import gershgorin as _gershgorin
 from mpadrc.plotting.linear import poles as _poles
 
 __all__ = ["FIGURES", "draw", "appendix_difference", "eso_bode_figure", "gershgorin_panels", "poles_panels",
-           "stability_window", "sampled_radius", "approx_vs_exact", "sim_run", "sim_compare"]
+           "stability_window", "sampled_radius", "approx_vs_exact", "sim_run", "sim_compare", "stability_maps",
+           "root_locus", "error_maps", "sigma_maps"]
 
 AXES = ("alpha", "beta", "gamma")
 
@@ -177,6 +178,85 @@ def sim_compare(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
     return fig
 
 
+def stability_maps(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
+    """Sign of the exact loop's rightmost pole over (b, omega0) and (b, p)
+    (:class:`~mpadrc.linear.maps.StabilityMap`), Theorem 1's region hatched, tunings marked."""
+    maps = data["maps"]
+    fig = _fig(fig, (6 * len(maps), 4.6))
+    axs = np.atleast_1d(fig.subplots(1, len(maps)))
+    for ax, (par, sm) in zip(axs, maps.items(), strict=True):
+        mr = np.asarray(sm.max_real_part)
+        ax.pcolormesh(sm.b, sm.values, np.where(mr < 0, 1.0, 0.0), shading="nearest", cmap="RdYlGn", vmin=-0.2,
+                      vmax=1.2, rasterized=True)
+        ax.contourf(sm.b, sm.values, np.asarray(sm.theorem_holds, dtype=float), levels=[0.5, 1.5], colors="none",
+                    hatches=["///"])
+        ax.contour(sm.b, sm.values, np.asarray(sm.theorem_holds, dtype=float), levels=[0.5], colors="k",
+                   linewidths=0.8)
+        for k, (name, (b, w0, p)) in enumerate(data["marks"].items()):
+            y = w0 if par == "omega0" else p
+            ax.plot([b], [y], marker="os^Dv"[k % 5], color="k", mfc="w", ls="none", label=name)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("b (beta0 = b I)")
+        ax.set_ylabel(par + " (rad/s)")
+        ax.set_title(f"green: exact loop stable; hatched: Theorem 1 holds ({'p' if par == 'omega0' else 'omega0'} "
+                     f"= {sm.fixed:g})", fontsize=8)
+        ax.legend(fontsize=7, loc="lower left")
+    return fig
+
+
+def root_locus(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
+    """Tracked branches of a :class:`~mpadrc.linear.rootlocus.RootLocus` on symmetric-log axes."""
+    rl = data["locus"]
+    fig = _fig(fig, (7.5, 5.5))
+    ax = fig.add_subplot()
+    br = np.asarray(rl.branches)
+    c = np.log10(np.asarray(rl.values))
+    for j in range(br.shape[1]):
+        sc = ax.scatter(br[:, j].real, br[:, j].imag, c=c, s=3, cmap="viridis", rasterized=True)
+    fig.colorbar(sc, ax=ax, label=f"log10 {rl.parameter}")
+    for cr in rl.crossings:
+        ax.plot([0.0, 0.0], [cr.omega, -cr.omega], "rx", ms=7)
+    ax.axvline(0.0, color="0.4", lw=0.8)
+    ax.set_xscale("symlog", linthresh=1.0)
+    ax.set_yscale("symlog", linthresh=1.0)
+    ax.set_xlabel("Re (rad/s)")
+    ax.set_ylabel("Im (rad/s)")
+    return fig
+
+
+def error_maps(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
+    """Largest singular value of E/X* (Eq. 58-60) per form, one panel per tuning
+    (:class:`~mpadrc.linear.frequency.FrequencyMap`)."""
+    maps = data["maps"]
+    fig = _fig(fig, (5 * len(maps), 4))
+    axs = np.atleast_1d(fig.subplots(1, len(maps), sharey=True))
+    for ax, (name, forms) in zip(axs, maps.items(), strict=True):
+        for form, fm in forms.items():
+            ax.loglog(fm.omega, fm.sigma[:, 0], lw=2.0 if form == "exact" else 1.0,
+                      ls="-" if form == "exact" else "--", label=fm.label)
+        ax.set_title(name, fontsize=9)
+        ax.set_xlabel("omega (rad/s)")
+        ax.legend(fontsize=6, loc="best")
+    axs[0].set_ylabel("sigma_max(E/X*)")
+    return fig
+
+
+def sigma_maps(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
+    """Largest and smallest singular values of one channel per controller (dashed where the loop is unstable)."""
+    fig = _fig(fig, (8, 4.8))
+    ax = fig.add_subplot()
+    for k, (name, fm) in enumerate(data["maps"].items()):
+        ls = "-" if data["stable"][name] else "--"
+        ax.loglog(fm.omega, fm.sigma[:, 0], ls=ls, color=f"C{k}", lw=1.2, label=name)
+        ax.loglog(fm.omega, fm.sigma[:, -1], ls=ls, color=f"C{k}", lw=0.6, alpha=0.6)
+    ax.set_xlabel("omega (rad/s)")
+    ax.set_ylabel("singular values (N m/rad)")
+    ax.set_title("noise to torque: sigma_max (thick), sigma_min (thin)", fontsize=9)
+    ax.legend(fontsize=7, loc="best")
+    return fig
+
+
 #: Figure kind (``FigureData.kind``) -> drawing function.
 FIGURES: dict[str, Callable[..., Figure]] = {
     "appendix_difference": appendix_difference,
@@ -188,6 +268,10 @@ FIGURES: dict[str, Callable[..., Figure]] = {
     "approx_vs_exact": approx_vs_exact,
     "sim_run": sim_run,
     "sim_compare": sim_compare,
+    "stability_maps": stability_maps,
+    "root_locus": root_locus,
+    "error_maps": error_maps,
+    "sigma_maps": sigma_maps,
 }
 
 
@@ -196,3 +280,37 @@ def draw(kind: str, data: Mapping[str, Any], fig: Figure | None = None) -> Figur
     if kind not in FIGURES:
         raise ValueError(f"unknown figure kind {kind!r}; valid: {', '.join(FIGURES)}")
     return FIGURES[kind](data, fig)
+
+
+def campaign_distributions(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
+    """The campaign's metric distributions (delegates to :func:`mpadrc.plotting.campaign.plot_distributions`)."""
+    from mpadrc.plotting.campaign import plot_distributions
+
+    return plot_distributions(data["result"], fig=fig)
+
+
+FIGURES["campaign_distributions"] = campaign_distributions
+
+
+def validation(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
+    """The three validations of :mod:`mpadrc.sim.validation` side by side (delegates to
+    :func:`mpadrc.plotting.frequency.validation_plot`, ``step_validation_plot``, ``stability_validation_plot``)."""
+    from mpadrc.plotting.frequency import stability_validation_plot, step_validation_plot, validation_plot
+
+    fig = _fig(fig, (15, 4.2))
+    sub = fig.subfigures(1, 2, width_ratios=[2, 2])
+    validation_plot(data["sinusoids"], fig=sub[0])
+    ax_step, ax_stab = sub[1].subplots(1, 2)
+    step_validation_plot(data["step"], ax_step)
+    stability_validation_plot(data["stability"], ax_stab)
+    for ax in ax_step, ax_stab:
+        for line in ax.get_lines():
+            line.set_rasterized(True)
+        leg = ax.get_legend()
+        if leg is not None:
+            for text in leg.get_texts():
+                text.set_fontsize(6)
+    return fig
+
+
+FIGURES["validation"] = validation

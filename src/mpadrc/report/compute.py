@@ -2,14 +2,18 @@
 
 Sections follow the issue's order: 1 plant, 2 ESO, 3 Theorem 1, 4 exact loop, 5 frequency domain, 6
 simulations, 7 linear vs nonlinear, 8 the paper's claims, 9 robustness campaign.  Sections whose library modules
-are not installed (5 and 7 need :mod:`mpadrc.linear.frequency` / :mod:`mpadrc.sim.validation`, 9 needs
-:mod:`mpadrc.campaign`) are left out and listed in ``meta["not_included"]``; nothing is stubbed.
+are not installed (7 needs :mod:`mpadrc.sim.validation`, 9 needs :mod:`mpadrc.campaign`) are left out and
+listed in ``meta["not_included"]``; nothing is stubbed.  With ``[tuning] propose``, the workbench's own tuning
+(:mod:`mpadrc.linear.proposal`) is computed first and analysed and simulated beside the study's entries.
 """
 
 from __future__ import annotations
 
+import concurrent.futures
 import datetime as _dt
 import importlib.util
+import multiprocessing
+import os
 import platform
 import subprocess
 import time
@@ -17,18 +21,34 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+from mpadrc.plants.derivation import appendix_findings
 from mpadrc.report.results import StudyResults
-from mpadrc.report.sections import claims, closed_loop, eso, plant, simulations, theorem
+from mpadrc.report.sections import (
+    campaign,
+    claims,
+    closed_loop,
+    eso,
+    frequency,
+    plant,
+    simulations,
+    theorem,
+    validation,
+)
+from mpadrc.report.sections.common import PROPOSAL, Tuning
 from mpadrc.report.study import Study
 
 __all__ = ["compute_study", "git_commit", "n_stages", "optional_sections"]
 
 #: Optional sections and the modules they need.
 _OPTIONAL: dict[str, tuple[str, ...]] = {
-    "5. Frequency domain": ("mpadrc.linear.frequency", "mpadrc.linear.margins"),
     "7. Linear against nonlinear": ("mpadrc.sim.validation",),
-    "9. Robustness campaign": ("mpadrc.campaign",),
 }
+
+
+def _prefetch_pool() -> concurrent.futures.ProcessPoolExecutor | None:
+    if "fork" not in multiprocessing.get_all_start_methods() or (os.cpu_count() or 1) < 2:
+        return None
+    return concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"))
 
 
 def optional_sections() -> dict[str, bool]:
@@ -50,7 +70,28 @@ def n_stages(study: Study, quick: bool) -> int:
     """How many progress stages :func:`compute_study` reports (for the progress bar's total)."""
     cfg = study.config(quick)
     n_s = len(study.scenarios)
-    return (2 + n_s * len(cfg.get("theorem", "tunings")) + n_s + n_s * len(cfg.get("simulation", "controllers")) + 1)
+    prop = 1 if cfg.get("tuning", "propose") else 0
+    n_t = len(cfg.get("theorem", "tunings")) + prop
+    camp = (1 if cfg.get("campaign", "file") else 0) + (len(cfg.get("validation", "wings"))
+                                                         if cfg.get("validation", "enabled") else 0)
+    return 2 + prop + n_s * n_t + n_s + n_s + n_s * (len(cfg.get("simulation", "controllers")) + prop) + 1 + camp
+
+
+def propose(study: Study, cfg) -> dict[str, Any]:
+    """The workbench's own tuning (:func:`mpadrc.linear.proposal.propose_tuning`) on the design scenario's wing at
+    the hold points ``(0, beta, 0)`` of ``[tuning] points_beta_deg``, sampled at that scenario's Ts."""
+    import numpy as np
+
+    from mpadrc.linear.proposal import propose_tuning, wing_plants
+
+    name = cfg.get("tuning", "design_scenario") or study.scenarios[0].name
+    scen = study.scenario(name)
+    pts = [(0.0, float(np.deg2rad(b)), 0.0) for b in cfg.get("tuning", "points_beta_deg")]
+    prop = propose_tuning(wing_plants(scen.wing(), pts), scen.Ts, gain_margin=cfg.get("tuning", "gain_margin"),
+                          noise_limit=cfg.get("tuning", "noise_limit"))
+    tun = Tuning(PROPOSAL, f"MP-ADRC, workbench proposal (designed on {name}; not the paper's)", float(prop.p),
+                 float(prop.omega0), tuple(float(x) for x in prop.beta0))
+    return {"proposal": prop, "proposal_tuning": tun, "proposal_scenario": name}
 
 
 def compute_study(study: Study, quick: bool = False, progress: Any = None) -> StudyResults:
@@ -77,18 +118,42 @@ def compute_study(study: Study, quick: bool = False, progress: Any = None) -> St
         out[key] = fn(*args)
         timings[key] = time.perf_counter() - t
 
-    if progress is not None:
-        progress.stage("plant: Table 1, derived model, Appendix A (symbolic)")
-    run("plant", plant.compute, study, cfg, progress)
+    ctx: dict[str, Any] = {}
+    pool = _prefetch_pool()
+    if pool is not None:  # the symbolic Appendix A comparison (sympy, seconds) runs beside the numerics
+        ctx["appendix_findings"] = pool.submit(appendix_findings)
+    if cfg.get("tuning", "propose"):
+        if progress is not None:
+            progress.stage("workbench tuning proposal")
+        t = time.perf_counter()
+        ctx.update(propose(study, cfg))
+        timings["proposal"] = time.perf_counter() - t
     if progress is not None:
         progress.stage("ESO: H(s), c0")
-    run("eso", eso.compute, study, cfg, progress)
-    run("theorem", theorem.compute, study, cfg, progress)
-    run("closed_loop", closed_loop.compute, study, cfg, progress)
-    run("simulations", simulations.compute, study, cfg, progress)
+    run("eso", eso.compute, study, cfg, ctx, progress)
+    run("theorem", theorem.compute, study, cfg, ctx, progress)
+    run("closed_loop", closed_loop.compute, study, cfg, ctx, progress)
+    run("frequency", frequency.compute, study, cfg, ctx, progress)
+    run("simulations", simulations.compute, study, cfg, ctx, progress)
+    has_validation = cfg.get("validation", "enabled") and optional_sections()["7. Linear against nonlinear"]
+    if has_validation:
+        run("validation", validation.compute, study, cfg, ctx, progress)
+    if progress is not None:
+        progress.stage("plant: Table 1, derived model, Appendix A (symbolic)")
+    try:
+        run("plant", plant.compute, study, cfg, ctx, progress)
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
     if progress is not None:
         progress.stage("claims")
-    run("claims", claims.compute, study, cfg, out, progress)
+    run("claims", claims.compute, study, cfg, ctx, out, progress)
+    order = ["plant", "eso", "theorem", "closed_loop", "frequency", "simulations"]
+    order += ["validation"] if has_validation else []
+    order += ["claims"]
+    if cfg.get("campaign", "file"):
+        run("campaign", campaign.compute, study, cfg, ctx, progress)
+        order.append("campaign")
     avail = optional_sections()
     meta = {
         "package": "mpadrc",
@@ -107,5 +172,4 @@ def compute_study(study: Study, quick: bool = False, progress: Any = None) -> St
         "scenarios": {s.name: {"source": s.source, "description": s.description, "assumptions": list(s.assumptions)}
                       for s in study.scenarios},
     }
-    order = ("plant", "eso", "theorem", "closed_loop", "simulations", "claims")
     return StudyResults(title=study.title, meta=MappingProxyType(meta), sections=tuple(out[k] for k in order))

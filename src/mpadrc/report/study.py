@@ -18,8 +18,16 @@ Format (every section but ``[study]`` optional; defaults in :data:`DEFAULTS`)::
     [eso]          n_omega, omega_range (relative to omega0, two numbers)
     [theorem]      tunings (mp-adrc entries), envelope_grid ([n_alpha, n_beta, n_gamma]),
                    trajectory_points, box_percent, box_beta_deg, box_random
-    [closed_loop]  window_grid, window_beta_deg, Ts_range, Ts_grid, approx_beta0_range, approx_points
-    [simulation]   duration, controllers (entries of every scenario), plot_points
+    [closed_loop]  window_grid, window_beta_deg, Ts_range, Ts_grid, approx_beta0_range, approx_points,
+                   map_b_range, map_b_points, map_omega0_range, map_p_range, map_points,
+                   rootlocus_range, rootlocus_points
+    [tuning]       propose (the workbench's own proposal, mpadrc.linear.proposal), design_scenario,
+                   points_beta_deg, gain_margin, noise_limit
+    [frequency]    n_omega, omega_range (rad/s), marks_hz, noise_hz, margins, mu_points, margin_points
+    [simulation]   duration (default: each scenario's), controllers (entries of every scenario), plot_points
+    [validation]   enabled, wings (Table 1 sets), frequencies_hz, settle_s, min_window_s, tolerance,
+                   step_fit_window, step_tolerance (mpadrc.sim.validation)
+    [campaign]     file (a campaign study, mpadrc.campaign; "" for none), runs, workers, duration
     [claims]       similar_tracking_ratio, saturation_max, robustness_ratio
     [quick]        sub-tables with the same keys as the sections above, replacing them in quick mode
 """
@@ -43,9 +51,9 @@ _ANALYSIS = Path(__file__).resolve().parents[3] / "analysis"
 #: The paper study, built by ``mpadrc report`` without arguments.
 DEFAULT_STUDY: Path = _ANALYSIS / "paper.toml"
 
-# key -> (kind, default).  Kinds: "str", "strlist", "pos", "frac" (0 < x <= 1), "percent" (0 < x < 100),
-# "ge1" (>= 1), "int>=k", "ints3" (three ints >= 1), "range" (two increasing positives),
-# "deglist" (angles in [-80, 80] deg).
+# key -> (kind, default).  Kinds: "str", "strlist", "bool", "pos", "pos?" (optional pos; omit for none),
+# "poslist", "frac" (0 < x <= 1), "percent" (0 < x < 100), "ge1" (>= 1), "int>=k", "ints3" (three ints >= 1),
+# "range" (two increasing positives), "deglist" (angles in [-80, 80] deg).
 _SPEC: dict[str, dict[str, tuple[str, Any]]] = {
     "study": {
         "title": ("str", "Study"),
@@ -78,11 +86,50 @@ _SPEC: dict[str, dict[str, tuple[str, Any]]] = {
         "Ts_grid": ("int>=4", 121),
         "approx_beta0_range": ("range", [1e-3, 1e5]),
         "approx_points": ("int>=2", 49),
+        "map_b_range": ("range", [1e-3, 1e5]),
+        "map_b_points": ("int>=2", 49),
+        "map_omega0_range": ("range", [1e3, 1e6]),
+        "map_p_range": ("range", [1.0, 1e4]),
+        "map_points": ("int>=2", 31),
+        "rootlocus_range": ("range", [1e-3, 1e4]),
+        "rootlocus_points": ("int>=2", 80),
+    },
+    "tuning": {
+        "propose": ("bool", True),
+        "design_scenario": ("str", ""),
+        "points_beta_deg": ("deglist", [0.0, 30.0, -30.0]),
+        "gain_margin": ("ge1", 2.0),
+        "noise_limit": ("pos?", None),
+    },
+    "frequency": {
+        "n_omega": ("int>=10", 300),
+        "omega_range": ("range", [1e-1, 1e7]),
+        "marks_hz": ("poslist", [4.0, 8.0]),
+        "noise_hz": ("poslist", [100.0, 1000.0, 10000.0]),
+        "margins": ("bool", True),
+        "mu_points": ("int>=10", 200),
+        "margin_points": ("int>=50", 3000),
     },
     "simulation": {
-        "duration": ("pos", 1.0),
+        "duration": ("pos?", None),
         "controllers": ("strlist", ["mp-adrc", "pd-1e-4", "pd-1e-3", "pd-1e-2", "ladrc"]),
         "plot_points": ("int>=50", 600),
+    },
+    "validation": {
+        "enabled": ("bool", True),
+        "wings": ("strlist", ["sim1", "sim2"]),
+        "frequencies_hz": ("poslist", [2.0, 5.0, 11.0, 23.0, 47.0, 97.0]),
+        "settle_s": ("pos", 0.3),
+        "min_window_s": ("pos", 0.2),
+        "tolerance": ("pos", 0.05),
+        "step_fit_window": ("range", [0.1, 0.3]),
+        "step_tolerance": ("pos", 0.10),
+    },
+    "campaign": {
+        "file": ("str", ""),
+        "runs": ("int>=1", 40),
+        "workers": ("int>=0", 2),
+        "duration": ("pos?", None),
     },
     "claims": {
         "similar_tracking_ratio": ("ge1", 2.0),
@@ -118,6 +165,19 @@ def _value(section: str, key: str, value: Any, kind: str) -> Any:
         if not isinstance(value, str):
             raise ValueError(f"{w}: must be a string, got {value!r}")
         return value
+    if kind == "bool":
+        if not isinstance(value, bool):
+            raise ValueError(f"{w}: must be true or false, got {value!r}")
+        return value
+    if kind == "pos?":
+        return None if value is None else _value(section, key, value, "pos")
+    if kind == "poslist":
+        if not isinstance(value, list) or not value:
+            raise ValueError(f"{w}: must be a non-empty list of numbers > 0, got {value!r}")
+        out = tuple(_num(w, v) for v in value)
+        if any(v <= 0 for v in out):
+            raise ValueError(f"{w}: every entry must be > 0, got {value!r}")
+        return out
     if kind == "strlist":
         if not isinstance(value, list) or not value or not all(isinstance(v, str) and v for v in value):
             raise ValueError(f"{w}: must be a non-empty list of strings, got {value!r}")
@@ -235,6 +295,11 @@ class Study:
             for k, v in base[s].items():
                 if v is not None and k not in parsed.get(s, {}):
                     base[s][k] = _value(s, k, v, _SPEC[s][k][0])
+        for name in base["validation"]["wings"]:
+            try:
+                resolve_set_name(name)
+            except ValueError as exc:
+                raise ValueError(f"[validation] wings: {exc}") from None
         for name in base["plant"]["sets"]:
             try:
                 resolve_set_name(name)
@@ -253,6 +318,10 @@ class Study:
         names = [s.name for s in scenarios]
         if len(set(names)) != len(names):
             raise ValueError(f"[study] scenarios: two scenarios share a name: {names}")
+        design = base["tuning"]["design_scenario"]
+        if design and design not in names:
+            raise ValueError(f"[tuning] design_scenario: {design!r} is not a scenario of the study; valid: "
+                             f"{', '.join(names)}")
         for section, key in (("simulation", "controllers"), ("theorem", "tunings")):
             for mode in (base, {**base, **{k: {**base[k], **v} for k, v in quick.items()}}):
                 for entry in mode[section][key]:
@@ -263,10 +332,23 @@ class Study:
                         if key == "tunings" and scen.controllers[entry]["type"] != "mp-adrc":
                             raise ValueError(f"[theorem] tunings: {entry!r} is a {scen.controllers[entry]['type']} "
                                              "entry; Theorem 1 applies to mp-adrc entries")
+        for mode in (base["campaign"], {**base["campaign"], **quick.get("campaign", {})}):
+            if mode["file"]:
+                cpath = Path(mode["file"]) if Path(mode["file"]).is_absolute() else folder / mode["file"]
+                if not cpath.is_file():
+                    raise ValueError(f"[campaign] file: campaign study not found: {mode['file']}")
+                try:
+                    from mpadrc.campaign import load_study as load_campaign_study
+
+                    load_campaign_study(cpath)
+                except ImportError:
+                    raise ValueError("[campaign] file: the campaign package (mpadrc.campaign) is missing") from None
+                except ValueError as exc:
+                    raise ValueError(f"[campaign] file: {mode['file']}: {exc}") from None
         for scen in scenarios:
             for mode_duration in (base["simulation"]["duration"],
                                   quick.get("simulation", {}).get("duration", base["simulation"]["duration"])):
-                if scen.Ts >= mode_duration:
+                if mode_duration is not None and scen.Ts >= mode_duration:
                     raise ValueError(f"[simulation] duration: must exceed the sample time Ts = {scen.Ts} of "
                                      f"scenario {scen.name!r}, got {mode_duration}")
         freeze = lambda d: MappingProxyType({s: MappingProxyType(v) for s, v in d.items()})  # noqa: E731

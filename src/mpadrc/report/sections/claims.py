@@ -9,6 +9,8 @@ MP-ADRC entry of the study; "not evaluated" when the study lacks the runs a crit
 from __future__ import annotations
 
 from mpadrc.report.results import SectionResult, Table, fmt
+from mpadrc.report.sections.common import entry_type
+from mpadrc.report.sections.common import tunings as all_tunings
 
 __all__ = ["compute", "HOLDS", "FAILS", "OTHER", "NOT_EVALUATED"]
 
@@ -19,22 +21,22 @@ def _axes(v) -> str:
     return "(" + ", ".join(fmt(x, 3) for x in v) + ")"
 
 
-def compute(study, cfg, sections: dict, progress=None) -> SectionResult:
+def compute(study, cfg, ctx, sections: dict, progress=None) -> SectionResult:
     th = sections["theorem"].data["summary"]
     cl = sections["closed_loop"].data["summary"]
     sims = sections["simulations"]
     runs = sims.data["runs"]
     scen_names = [s.name for s in study.scenarios]
-    tunings = list(cfg.get("theorem", "tunings"))
+    tunings = [t.entry for t in all_tunings(study.scenarios[0], cfg, ctx)]
     table2 = tunings[0]
     ratio = cfg.get("claims", "similar_tracking_ratio")
     sat_max = cfg.get("claims", "saturation_max")
     rob = cfg.get("claims", "robustness_ratio")
-    sim_entries = list(cfg.get("simulation", "controllers"))
+    sim_entries = list(sims.data["entries"])
     s0 = study.scenarios[0]
-    pds = sorted((e for e in sim_entries if s0.controllers[e]["type"] == "pd"),
+    pds = sorted((e for e in sim_entries if entry_type(s0, e) == "pd"),
                  key=lambda e: float(s0.controllers[e]["tau_d"]))
-    mps = [e for e in sim_entries if s0.controllers[e]["type"] == "mp-adrc"]
+    mps = [e for e in sim_entries if entry_type(s0, e) == "mp-adrc"]
     mp_table2 = table2 if table2 in mps else (mps[0] if mps else None)
     alternatives = [e for e in mps if e != mp_table2]
     link = {k: sections[k].anchor for k in sections}

@@ -21,8 +21,10 @@ from mpadrc.linear import (
     stability_window,
     verdict,
 )
+from mpadrc.linear.maps import stability_map
+from mpadrc.linear.rootlocus import root_locus
 from mpadrc.report.results import FigureData, SectionResult, Table, fmt
-from mpadrc.report.sections.common import beta0_text, hold_model, tuning
+from mpadrc.report.sections.common import beta0_text, hold_model, tunings
 
 __all__ = ["compute"]
 
@@ -33,12 +35,12 @@ def _intervals_text(w) -> str:
     return " U ".join(f"({lo:.4g}, {hi:.4g})" for lo, hi in w.intervals)
 
 
-def compute(study, cfg, progress=None) -> SectionResult:
+def compute(study, cfg, ctx, progress=None) -> SectionResult:
     c0, kappa = cfg.get("study", "c0"), cfg.get("study", "kappa")
-    tunings = cfg.get("theorem", "tunings")
     lo_b, hi_b = cfg.get("closed_loop", "approx_beta0_range")
     Ts_lo, Ts_hi = cfg.get("closed_loop", "Ts_range")
     form_rows, win_rows, ts_rows, agree_rows, figs = [], [], [], [], []
+    map_rows, locus_rows = [], []
     summary: dict = {}
     for scen in study.scenarios:
         if progress is not None:
@@ -46,8 +48,9 @@ def compute(study, cfg, progress=None) -> SectionResult:
         lin = hold_model(scen)
         plant = plant_matrices(lin.B, lin.A1, lin.A0)
         verdicts = {}
-        for entry in tunings:
-            tun = tuning(scen, entry)
+        tuns = tunings(scen, cfg, ctx)
+        for tun in tuns:
+            entry = tun.entry
             v = verdict(lin.B, tun.beta0_value, tun.p, tun.omega0, A1=lin.A1, A0=lin.A0, c0=c0, kappa=kappa,
                         Ts=scen.Ts)
             verdicts[entry] = v
@@ -65,9 +68,9 @@ def compute(study, cfg, progress=None) -> SectionResult:
         figs.append(FigureData(
             f"poles_{scen.name}", "Exact closed-loop poles (state space) beside the roots of det P(s) of Eq. (54)-(57) "
             f"and the exact polynomial, at q0, {scen.name} wing, for each tuning (symmetric-log axes).",
-            "poles_panels", {"verdicts": verdicts, "labels": {e: beta0_text(tuning(scen, e).beta0) for e in verdicts}}))
+            "poles_panels", {"verdicts": verdicts, "labels": {t.entry: beta0_text(t.beta0) for t in tuns}}))
         # stability window in a scalar beta0 along beta (Table 2's p and omega0: the first tuning)
-        t0 = tuning(scen, tunings[0])
+        t0 = tuns[0]
         windows = {}
         for bdeg in cfg.get("closed_loop", "window_beta_deg"):
             q = (0.0, float(np.deg2rad(bdeg)), 0.0)
@@ -81,16 +84,45 @@ def compute(study, cfg, progress=None) -> SectionResult:
         figs.append(FigureData(
             f"window_{scen.name}", f"Rightmost exact pole against a scalar beta0 = b I (p = {t0.p:g}, omega0 = "
             f"{t0.omega0:g}), {scen.name} wing at q = (0, beta, 0); stable where max Re < 0.",
-            "stability_window", {"windows": windows, "marks": {e: tuning(scen, e).beta0 for e in tunings}}))
+            "stability_window", {"windows": windows, "marks": {t.entry: t.beta0 for t in tuns}}))
+        # maps over (beta0, omega0) and (beta0, p), with Theorem 1's region; root locus in beta0
+        bs = np.geomspace(*cfg.get("closed_loop", "map_b_range"), cfg.get("closed_loop", "map_b_points"))
+        npts = cfg.get("closed_loop", "map_points")
+        smaps = {
+            "omega0": stability_map(lin.B, bs, parameter="omega0", p=t0.p, A1=lin.A1, A0=lin.A0, c0=c0, kappa=kappa,
+                                    values=np.geomspace(*cfg.get("closed_loop", "map_omega0_range"), npts)),
+            "p": stability_map(lin.B, bs, parameter="p", omega0=t0.omega0, A1=lin.A1, A0=lin.A0, c0=c0, kappa=kappa,
+                               values=np.geomspace(*cfg.get("closed_loop", "map_p_range"), npts)),
+        }
+        for par, sm in smaps.items():
+            ag = sm.agreement
+            map_rows.append((scen.name, par, f"{sm.fixed:g}", sm.b.size * sm.values.size, ag["theorem_and_stable"],
+                             ag["theorem_but_unstable"], ag["stable_without_theorem"], ag["neither"]))
+        figs.append(FigureData(
+            f"maps_{scen.name}",
+            f"Sign of the exact loop's rightmost pole over (beta0 = b I, omega0) with p = {t0.p:g} "
+            f"and over (b, p) with omega0 = {t0.omega0:g}, {scen.name} wing at q0; hatched: every Theorem 1 condition "
+            "holds; markers: the analysed tunings (scalar part).", "stability_maps",
+            {"maps": smaps, "marks": {t.entry: (float(np.max(t.beta0_value)), t.omega0, t.p) for t in tuns}}))
+        rl = root_locus(lin.B, "beta0", np.geomspace(*cfg.get("closed_loop", "rootlocus_range"),
+                                                     cfg.get("closed_loop", "rootlocus_points")),
+                        p=t0.p, omega0=t0.omega0, A1=lin.A1, A0=lin.A0)
+        for c in rl.crossings:
+            locus_rows.append((scen.name, c.value, c.omega, "into the RHP" if c.direction > 0 else "into the LHP"))
+        figs.append(FigureData(
+            f"root_locus_{scen.name}", f"Root locus of the exact loop in beta0 = b I (p = {t0.p:g}, omega0 = "
+            f"{t0.omega0:g}), {scen.name} wing at q0, tracked branches coloured by log10 b; crosses: axis crossings.",
+            "root_locus", {"locus": rl}))
         # sampled-data limit on Ts
-        cases = {e: tuning(scen, e).beta0_value for e in tunings}
+        cases = {t.entry: t.beta0_value for t in tuns}
         lim0 = windows[cfg.get("closed_loop", "window_beta_deg")[0]]
         if lim0.intervals:
             lo, hi = lim0.intervals[0]
             cases["window centre"] = float(np.sqrt(lo * hi))
         limits = {}
+        gains = {t.entry: (t.p, t.omega0) for t in tuns}
         for name, b0 in cases.items():
-            ctrl = mp_adrc(t0.p, t0.omega0, b0)
+            ctrl = mp_adrc(*gains.get(name, (t0.p, t0.omega0)), b0)
             lim = max_stable_Ts(plant, ctrl, Ts_lo=Ts_lo, Ts_hi=Ts_hi, n_grid=cfg.get("closed_loop", "Ts_grid"))
             limits[name] = lim
             ts_rows.append((scen.name, name, beta0_text(b0 if isinstance(b0, float) else tuple(np.ravel(b0))),
@@ -125,8 +157,9 @@ def compute(study, cfg, progress=None) -> SectionResult:
                     ("scenario", "tuning", "form", "equation", "poles", "stable", "max Re (rad/s) / radius"),
                     tuple(form_rows))
     t_win = Table("closed_loop_window", "Stability window of the exact loop in a scalar beta0 at q = (0, beta, 0) "
-                  f"(p and omega0 of {tunings[0]}).", ("scenario", "beta (deg)", "cond B", "stable beta0",
-                                                       "lower edge", "upper edge", "Table 2 beta0 inside"),
+                  f"(p and omega0 of {cfg.get('theorem', 'tunings')[0]}).",
+                  ("scenario", "beta (deg)", "cond B", "stable beta0", "lower edge", "upper edge",
+                   "Table 2 beta0 inside"),
                   tuple(win_rows))
     t_ts = Table("closed_loop_Ts", f"Largest stable sample time of the sampled loop at q0, scanned on "
                  f"[{Ts_lo:g}, {Ts_hi:g}] s ('-': unstable at every Ts of the range).",
@@ -137,6 +170,13 @@ def compute(study, cfg, progress=None) -> SectionResult:
                     "exact loop, and the range predicted stable.",
                     ("scenario", "form", "fraction stable", "agreement with exact", "stable from", "stable to"),
                     tuple(agree_rows))
+    t_maps = Table("closed_loop_maps", "Maps over (b, omega0) and (b, p), beta0 = b I: how many grid points fall in "
+                   "each combination of 'every Theorem 1 condition holds' and 'the exact loop is stable'.",
+                   ("scenario", "map over", "fixed", "points", "theorem and stable", "theorem but unstable",
+                    "stable without theorem", "neither"), tuple(map_rows))
+    t_locus = Table("closed_loop_root_locus", "Imaginary-axis crossings of the root locus in b (beta0 = b I) at q0: "
+                    "value of b, crossing frequency and direction.", ("scenario", "b", "omega (rad/s)", "direction"),
+                    tuple(locus_rows) or (("-", None, None, "no crossing"),))
     paras = []
     for (sname, entry), v in summary.items():
         if "exact_stable" not in v:
@@ -145,5 +185,6 @@ def compute(study, cfg, progress=None) -> SectionResult:
                      f"loop is {'stable' if v['exact_stable'] else 'unstable'} (max Re = {fmt(v['max_real'])} rad/s), "
                      f"the sampled loop at Ts is {'stable' if v['sampled_stable'] else 'unstable'} "
                      f"(spectral radius {fmt(v['spectral_radius'], 6)}).")
-    return SectionResult(4, "closed_loop", "The exact closed loop", tuple(paras), (t_forms, t_win, t_ts, t_agree),
-                         tuple(figs), data={"summary": summary})
+    tables = (t_forms, t_win, t_ts, t_agree, t_maps, t_locus)
+    return SectionResult(4, "closed_loop", "The exact closed loop", tuple(paras), tables, tuple(figs),
+                         data={"summary": summary})

@@ -9,7 +9,11 @@ import numpy as np
 
 from mpadrc.linear.wing import wing_linearization
 
-__all__ = ["Tuning", "tuning", "hold_model", "trajectory", "point_text", "beta0_text"]
+__all__ = ["Tuning", "tuning", "tunings", "PROPOSAL", "run_entry", "hold_model", "trajectory", "point_text",
+           "beta0_text"]
+
+#: Entry name of the workbench's proposed tuning (mpadrc.linear.proposal), when the study asks for one.
+PROPOSAL = "workbench-proposal"
 
 
 @dataclass(frozen=True)
@@ -39,6 +43,30 @@ def _plain(v):
 def tuning(scen, entry: str) -> Tuning:
     cfg = scen.controller_config(entry)
     return Tuning(entry, str(cfg.get("label", entry)), float(cfg["p"]), float(cfg["omega0"]), _plain(cfg["beta0"]))
+
+
+def tunings(scen, cfg, ctx) -> list[Tuning]:
+    """The MP-ADRC tunings a study analyses: its ``[theorem] tunings`` entries, then the proposal if any."""
+    out = [tuning(scen, e) for e in cfg.get("theorem", "tunings")]
+    if ctx.get("proposal") is not None:
+        out.append(ctx["proposal_tuning"])
+    return out
+
+
+def run_entry(scen, entry: str, ctx, duration: float):
+    """Run a scenario entry, or the proposed tuning (as overrides of the scenario's first mp-adrc entry)."""
+    if entry == PROPOSAL:
+        t = ctx["proposal_tuning"]
+        return scen.run("mp-adrc", duration=duration, p=t.p, omega0=t.omega0, beta0=list(t.beta0))
+    return scen.run(entry, duration=duration)
+
+
+def label(scen, entry: str, ctx) -> str:
+    return ctx["proposal_tuning"].label if entry == PROPOSAL else scen.label(entry)
+
+
+def entry_type(scen, entry: str) -> str:
+    return "mp-adrc" if entry == PROPOSAL else scen.controllers[entry]["type"]
 
 
 def beta0_text(beta0) -> str:

@@ -7,19 +7,19 @@ import numpy as np
 
 from mpadrc.linear import c0_from_omega, eso_frequency_response
 from mpadrc.report.results import FigureData, SectionResult, Table
-from mpadrc.report.sections.common import tuning
+from mpadrc.report.sections.common import tunings
 
 __all__ = ["compute"]
 
 
-def compute(study, cfg, progress=None) -> SectionResult:
-    omegas = sorted({tuning(s, e).omega0 for s in study.scenarios for e in cfg.get("theorem", "tunings")})
+def compute(study, cfg, ctx, progress=None) -> SectionResult:
+    omegas = sorted({t.omega0 for s in study.scenarios for t in tunings(s, cfg, ctx)})
     lo, hi = cfg.get("eso", "omega_range")
     n = cfg.get("eso", "n_omega")
     figs, rows = [], []
     ref_hz = sorted({float(f) for s in study.scenarios
                      for f in np.atleast_1d(getattr(s.reference, "frequency_hz", ()))})
-    ps = sorted({tuning(s, e).p for s in study.scenarios for e in cfg.get("theorem", "tunings")})
+    ps = sorted({t.p for s in study.scenarios for t in tunings(s, cfg, ctx)})
     for w0 in omegas:
         fr = eso_frequency_response(w0, np.geomspace(lo * w0, hi * w0, n))
         figs.append(FigureData(
@@ -34,7 +34,7 @@ def compute(study, cfg, progress=None) -> SectionResult:
     table = Table("eso_c0", "c0 = |H(j omega)| (Eq. 49), the phase of H and |1 - H| at the frequencies that matter.",
                   ("omega0 (rad/s)", "frequency", "omega (rad/s)", "c0 = |H|", "phase H (deg)", "|1 - H|"),
                   tuple(rows), note="c0 = (1 + (omega/omega0)^2)^(-3/2) (mpadrc.linear.c0_from_omega).")
-    first = [r for r in rows if r[1] == "omega0"][0]
+    first = [r for r in rows if r[1] == "omega0"][0]  # the smallest omega0
     paras = (
         "The paper replaces the ESO's transfer H(s) by a constant gain c0 = |H(j omega)| in (0, 1] (Eq. 49-53). "
         "Over the reference band c0 is 1 to within 1e-6; but H has a phase lag that reaches "

@@ -59,7 +59,7 @@ def difference_sizes(set_name: str, n_alpha: int, n_beta: int, gamma: float = 0.
     return out
 
 
-def compute(study, cfg, progress=None) -> SectionResult:
+def compute(study, cfg, ctx, progress=None) -> SectionResult:
     sets = [resolve_set_name(s) for s in cfg.get("plant", "sets")]
     na, nb = cfg.get("plant", "grid_alpha"), cfg.get("plant", "grid_beta")
     t_sets = Table(
@@ -80,7 +80,8 @@ def compute(study, cfg, progress=None) -> SectionResult:
         ("set", "M11", "M22", "M33", "B11", "B22", "B33", "N_beta (N m)", "cond M"), tuple(hold_rows),
         note="At q = 0 both M and B are diagonal; gamma (about the span) is the light axis.",
     )
-    f = appendix_findings()
+    fut = ctx.get("appendix_findings")
+    f = fut.result() if fut is not None else appendix_findings()
     diffs = {s: difference_sizes(s, na, nb) for s in sets}
     first = diffs[sets[0]]
     entry_rows = []

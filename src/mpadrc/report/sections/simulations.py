@@ -9,11 +9,13 @@ the figures, so that every drawn point is saved beside the figure.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from mpadrc.report.results import FigureData, SectionResult, Table, fmt
+from mpadrc.report.sections.common import PROPOSAL, label, run_entry
 
 __all__ = ["compute", "envelope", "SimRun", "PAPER_FIGURES"]
 
@@ -62,22 +64,29 @@ class SimRun:
     tau_hi: np.ndarray
 
 
-def compute(study, cfg, progress=None) -> SectionResult:
-    duration = cfg.get("simulation", "duration")
+def compute(study, cfg, ctx, progress=None) -> SectionResult:
+    duration = cfg.get("simulation", "duration")  # None: each scenario's own
     bins = cfg.get("simulation", "plot_points")
     runs: dict[tuple[str, str], SimRun] = {}
     rows, figs = [], []
+    entries = list(cfg.get("simulation", "controllers")) + ([PROPOSAL] if ctx.get("proposal") is not None else [])
+    warned: dict[str, str] = {}
     for scen in study.scenarios:
-        for entry in cfg.get("simulation", "controllers"):
+        for entry in entries:
+            dur = scen.duration if duration is None else duration
             if progress is not None:
-                progress.stage(f"simulation: {scen.name} {entry} ({duration:g} s)")
-            res = scen.run(entry, duration=duration)
+                progress.stage(f"simulation: {scen.name} {entry} ({dur:g} s, Ts = {scen.Ts:g} s)")
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                res = run_entry(scen, entry, ctx, dur)
+            for w in caught:
+                warned.setdefault(f"{entry}: {w.message}", scen.name)
             s = res.summary()
             t, q_lo, q_hi = envelope(res.t, res.q, bins)
             _, r_lo, r_hi = envelope(res.t, res.q_ref, bins)
             _, e_lo, e_hi = envelope(res.t, res.error, bins)
             _, u_lo, u_hi = envelope(res.t, res.tau, bins)
-            run = SimRun(scen.name, entry, scen.label(entry), s, t, q_lo, q_hi, 0.5 * (r_lo + r_hi), e_lo, e_hi,
+            run = SimRun(scen.name, entry, label(scen, entry, ctx), s, t, q_lo, q_hi, 0.5 * (r_lo + r_hi), e_lo, e_hi,
                          u_lo, u_hi)
             runs[(scen.name, entry)] = run
             m = res.metrics
@@ -102,7 +111,9 @@ def compute(study, cfg, progress=None) -> SectionResult:
     cols += ["saturation fraction", "diverged"]
     sc0 = study.scenarios[0]
     table = Table(
-        "sim_metrics", f"Metrics of every run ({duration:g} s, Ts = {sc0.Ts:g} s): RMS and max tracking error after "
+        "sim_metrics",
+        f"Metrics of every run ({sc0.duration if duration is None else duration:g} s, Ts = {sc0.Ts:g} s): "
+        "RMS and max tracking error after "
         f"the transient, control noise (RMS of the torque above {sc0.noise_cutoff_hz:g} Hz), total variation per "
         "second, fraction of periods with an axis saturated.", tuple(cols), tuple(rows),
         note="Definitions: mpadrc.sim.metrics. Scenario assumptions (reference, wind, noise level, Ts) are listed "
@@ -110,7 +121,7 @@ def compute(study, cfg, progress=None) -> SectionResult:
     paras = []
     for scen in study.scenarios:
         parts = []
-        for entry in cfg.get("simulation", "controllers"):
+        for entry in entries:
             s = runs[(scen.name, entry)].summary
             parts.append(f"{entry}: RMS error {fmt(max(s['rms_error']), 3)} rad (worst axis), saturated "
                          f"{100 * s['saturation_fraction']:.0f} % of the time"
@@ -118,5 +129,7 @@ def compute(study, cfg, progress=None) -> SectionResult:
         paras.append(f"{scen.name} ({scen.description}): " + "; ".join(parts) + ".")
         if scen.assumptions:
             paras.append(f"{scen.name} assumptions: " + "; ".join(scen.assumptions) + ".")
+    for msg in warned:
+        paras.append(f"Engine warning ({msg})")
     return SectionResult(6, "simulations", "Simulations 1 and 2", tuple(paras), (table,), tuple(figs),
-                         data={"runs": runs, "duration": duration})
+                         data={"runs": runs, "duration": duration, "entries": entries})

@@ -14,7 +14,7 @@ import numpy as np
 from mpadrc.linear import CONDITION_IDS, theorem1
 from mpadrc.linear import wing as lw
 from mpadrc.report.results import FigureData, SectionResult, Table, fmt
-from mpadrc.report.sections.common import beta0_text, hold_model, point_text, trajectory, tuning
+from mpadrc.report.sections.common import beta0_text, hold_model, point_text, trajectory, tunings
 
 __all__ = ["compute", "sweeps"]
 
@@ -40,16 +40,16 @@ def sweeps(scen, tun, cfg) -> dict[str, lw.WingSweep]:
     return {"envelope": env, "trajectory": traj, "parameter box": box}
 
 
-def compute(study, cfg, progress=None) -> SectionResult:
+def compute(study, cfg, ctx, progress=None) -> SectionResult:
     kappa, c0 = cfg.get("study", "kappa"), cfg.get("study", "c0")
     cond_rows, sweep_rows, figs, summary = [], [], [], {}
     for scen in study.scenarios:
         lin = hold_model(scen)
         gdata = {}
-        for entry in cfg.get("theorem", "tunings"):
+        for tun in tunings(scen, cfg, ctx):
+            entry = tun.entry
             if progress is not None:
                 progress.stage(f"Theorem 1: {scen.name} {entry}")
-            tun = tuning(scen, entry)
             th = theorem1(lin.B, tun.beta0_value, tun.p, tun.omega0, A1=lin.A1, A0=lin.A0, c0=c0, kappa=kappa)
             for c in th.conditions:
                 margin = (c.lhs - c.rhs) if c.relation == ">" else (c.ratio / kappa - 1.0)
@@ -73,8 +73,8 @@ def compute(study, cfg, progress=None) -> SectionResult:
             f"gershgorin_{scen.name}",
             f"Gershgorin discs (rows, columns) and eigenvalues of c0 B beta0 at the hold point q0 = {list(scen.q0)}, "
             f"{scen.name} wing, c0 = {c0:g}, for each tuning.",
-            "gershgorin_panels", {"results": gdata, "labels": {e: beta0_text(tuning(scen, e).beta0)
-                                                                for e in gdata}}))
+            "gershgorin_panels", {"results": gdata, "labels": {t.entry: beta0_text(t.beta0)
+                                                                for t in tunings(scen, cfg, ctx)}}))
     t_cond = Table(
         "theorem_conditions", "Theorem 1 at the hold point q0: every condition, its two sides and its margin "
         f"(strict conditions: lhs - rhs; '>>': ratio / kappa - 1, kappa = {kappa:g}); >= 0 means it holds.",
@@ -93,5 +93,17 @@ def compute(study, cfg, progress=None) -> SectionResult:
             + ("stable everywhere" if v["stable_everywhere"] else
                f"unstable {'somewhere' if v['stable_somewhere'] else 'everywhere'} "
                f"(worst max Re = {fmt(v['worst_max_real'])} rad/s)") + ".")
-    return SectionResult(3, "theorem", "Theorem 1 for the wing", tuple(paras), (t_cond, t_sweep), tuple(figs),
+    tables = [t_cond, t_sweep]
+    prop = ctx.get("proposal")
+    if prop is not None:
+        d = prop.as_dict()
+        tables.insert(0, Table(
+            "theorem_tunings", "The MP-ADRC tunings analysed: Table 2 as printed, the scenario's other entries, and "
+            "the workbench's proposal (mpadrc.linear.proposal.propose_tuning).",
+            ("tuning", "p (rad/s)", "omega0 (rad/s)", "beta0", "label"),
+            tuple((t.entry, t.p, t.omega0, beta0_text(t.beta0), t.label)
+                  for t in tunings(study.scenarios[0], cfg, ctx))))
+        paras.append(f"Workbench proposal, designed on the {ctx['proposal_scenario']} wing at {d['n_points']} hold "
+                     f"points: {d['reason']} Criterion: {d['criterion']}.")
+    return SectionResult(3, "theorem", "Theorem 1 for the wing", tuple(paras), tuple(tables), tuple(figs),
                          data={"summary": summary})

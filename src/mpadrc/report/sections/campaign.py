@@ -1,0 +1,62 @@
+"""Section 9, a robustness campaign (issue 7, :mod:`mpadrc.campaign`): many runs over wings drawn around a Table 1
+set, with per-run wind and noise seeds, each with its nonlinear metrics and exact linear verdict; the report
+shows the summary per configuration and the campaign's own figures (:mod:`mpadrc.plotting.campaign`)."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+from mpadrc.report.results import FigureData, SectionResult, Table
+
+__all__ = ["compute", "campaign_path"]
+
+_SHOW = ("rms_error_alpha", "rms_error_beta", "rms_error_gamma", "control_noise_gamma", "saturation_fraction")
+
+
+def campaign_path(study, cfg) -> Path:
+    """The campaign study file, relative to the report's study file."""
+    ref = Path(cfg.get("campaign", "file"))
+    return ref if ref.is_absolute() else (Path(study.path).parent / ref)
+
+
+def compute(study, cfg, ctx, progress=None) -> SectionResult:
+    from mpadrc.campaign import load_study as load_campaign_study
+    from mpadrc.campaign import run_campaign
+
+    if progress is not None:
+        progress.stage("robustness campaign")
+    cst = load_campaign_study(campaign_path(study, cfg))
+    if cfg.get("campaign", "duration") is not None:
+        cst = dataclasses.replace(cst, duration=float(cfg.get("campaign", "duration")))
+    res = run_campaign(cst, workers=cfg.get("campaign", "workers"), runs=cfg.get("campaign", "runs"), progress=False)
+    rows = []
+    for name, g in res.summary.groups.items():
+        med = []
+        for m in _SHOW:
+            ms = g.metrics[m]
+            med += [ms.quantiles[len(ms.quantiles) // 2] if ms.quantiles else None,
+                    ms.quantiles[-1] if ms.quantiles else None]
+        rows.append((name, g.n, g.fraction_stable, g.fraction_sampled_stable, g.fraction_diverged, *med))
+    cols = ["configuration", "runs", "linear stable", "sampled stable", "diverged"]
+    for m in _SHOW:
+        cols += [f"{m} median", f"{m} q{int(round(100 * _q_hi()))}"]
+    d = res.study
+    n_samples = res.runs_total // max(len(res.summary.groups), 1)
+    table = Table("campaign_summary", f"Campaign {res.name!r}: {n_samples} Monte Carlo samples per configuration "
+                  f"({d.get('distribution')} +/- {d.get('percent')} % of {d.get('params_set')}'s span, chord, mass; "
+                  f"{d.get('duration')} s runs, Ts = {d.get('Ts')} s): fractions and the median / upper quantile of "
+                  "the metrics.", tuple(cols), tuple(rows),
+                  note=f"Campaign file: {campaign_path(study, cfg).name}; mpadrc.campaign.run_campaign.")
+    figs = [FigureData("campaign_distributions", "Distributions of the metrics per configuration over the campaign's "
+                       "runs (mpadrc.plotting.campaign.plot_distributions; diverged runs counted under each box).",
+                       "campaign_distributions", {"result": res})]
+    paras = (f"{res.name}: {d.get('description', '')}.",)
+    return SectionResult(9, "campaign", "Robustness campaign", paras, (table,), tuple(figs),
+                         data={"summary": res.summary})
+
+
+def _q_hi() -> float:
+    from mpadrc.campaign import QUANTILES
+
+    return QUANTILES[-1]

@@ -1,0 +1,107 @@
+"""Section 5, the frequency domain: the paper's error map (Eq. 58-60) exact against approximated, the
+singular values of the noise-to-torque map for MP-ADRC, the standard ADRC and the PD at each tau_d, and the
+stability margins at the actuators.
+
+Library: :func:`mpadrc.linear.frequency.paper_error_maps`, :func:`~mpadrc.linear.frequency.loop_frequency_response`
+(state space, batched solves) and :func:`mpadrc.linear.margins.actuator_margins` (loop-at-a-time gain/phase
+margins and the multiloop disk margin, Seiler et al. 2020).  A frequency response of an unstable loop is not a
+steady-state gain: such rows are marked.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mpadrc.controllers import mp_adrc
+from mpadrc.linear import plant_matrices
+from mpadrc.linear.frequency import loop_frequency_response, paper_error_maps
+from mpadrc.linear.margins import actuator_margins, broken_loop, margin_omega
+from mpadrc.report.results import FigureData, SectionResult, Table, fmt
+from mpadrc.report.sections.common import hold_model, tunings
+
+__all__ = ["compute"]
+
+
+def _at(fm, w: float) -> float:
+    return float(np.linalg.svd(fm.at(w), compute_uv=False)[0])
+
+
+def compute(study, cfg, ctx, progress=None) -> SectionResult:
+    lo, hi = cfg.get("frequency", "omega_range")
+    omega = np.geomspace(lo, hi, cfg.get("frequency", "n_omega"))
+    c0 = cfg.get("study", "c0")
+    marks = [float(w) for w in cfg.get("frequency", "marks_hz")]
+    err_rows, noise_rows, margin_rows, figs = [], [], [], []
+    summary: dict = {}
+    for scen in study.scenarios:
+        if progress is not None:
+            progress.stage(f"frequency domain: {scen.name}")
+        lin = hold_model(scen)
+        plant = plant_matrices(lin.B, lin.A1, lin.A0)
+        maps = {}
+        ctrls = {}
+        for tun in tunings(scen, cfg, ctx):
+            pm = paper_error_maps(lin.B, tun.beta0_value, tun.p, tun.omega0, omega, A1=lin.A1, A0=lin.A0, c0=c0)
+            maps[tun.entry] = pm
+            for form, fm in pm.reference.items():
+                err_rows.append((scen.name, tun.entry, form, *[_at(fm, 2 * math.pi * f) for f in marks],
+                                 fm.peak, fm.peak_omega))
+            ctrls[tun.entry] = mp_adrc(tun.p, tun.omega0, tun.beta0_value)
+        for entry in cfg.get("simulation", "controllers"):
+            if scen.controllers[entry]["type"] != "mp-adrc":
+                ctrls[entry] = scen.controller(entry)
+        figs.append(FigureData(
+            f"error_maps_{scen.name}", f"Largest singular value of the error map E/X* (Eq. 58-60) at q0, {scen.name} "
+            "wing: exact (H(s)) against Eq. (58) with P of Eq. (54) and the printed Eq. (60), for each tuning.",
+            "error_maps", {"maps": {k: v.reference for k, v in maps.items()}}))
+        responses = {}
+        for name, ctrl in ctrls.items():
+            fr = loop_frequency_response(plant, ctrl, omega, label=name)
+            responses[name] = fr["torque_from_noise"]
+            tn = fr["torque_from_noise"]
+            noise_rows.append((scen.name, name, fr.stable, tn.peak, tn.peak_omega,
+                               *[_at(tn, 2 * math.pi * f) for f in cfg.get("frequency", "noise_hz")]))
+            summary[(scen.name, name)] = {"stable": fr.stable, "noise_peak": tn.peak}
+            if cfg.get("frequency", "margins"):
+                wm = margin_omega(broken_loop(plant, ctrl).closed(), n_points=cfg.get("frequency", "margin_points"))
+                mg = actuator_margins(plant, ctrl, wm, mu_points=cfg.get("frequency", "mu_points"))
+                s = mg.summary()
+                loops = s["loops"]
+                margin_rows.append((
+                    scen.name, name, mg.stable, min(lp["gain_margin_upper"] for lp in loops),
+                    max(lp["gain_margin_lower"] for lp in loops), min(lp["phase_margin_deg"] for lp in loops),
+                    min(lp["delay_margin_s"] for lp in loops), s["multiloop_disk_alpha"], s["multiloop_disk_gain"][0],
+                    s["multiloop_disk_gain"][1], s["multiloop_disk_phase_deg"]))
+                summary[(scen.name, name)]["disk_alpha"] = s["multiloop_disk_alpha"]
+        figs.append(FigureData(
+            f"noise_to_torque_{scen.name}", f"Singular values of the noise-to-torque map (measurement noise to "
+            f"commanded torque) at q0, {scen.name} wing, for every controller (dashed: the loop is unstable, the "
+            "curve is not a steady-state gain).", "sigma_maps", {"maps": responses,
+                                                                 "stable": {k: summary[(scen.name, k)]["stable"]
+                                                                            for k in responses}}))
+    cols = ["scenario", "tuning", "form"] + [f"sigma_max at {f:g} Hz" for f in marks] + ["peak", "peak omega (rad/s)"]
+    t_err = Table("frequency_error_maps", "The error map E/X* (Eq. 58-60) at q0: largest singular value at the "
+                  "reference frequencies and its peak, exact against the paper's approximations.", tuple(cols),
+                  tuple(err_rows), note=f"c0 = {c0:g} in the approximations; exact = H(s) of Eq. (48).")
+    ncols = (["scenario", "controller", "loop stable", "peak sigma_max (N m/rad)", "at omega (rad/s)"]
+             + [f"sigma_max at {f:g} Hz" for f in cfg.get("frequency", "noise_hz")])
+    t_noise = Table("frequency_noise_to_torque", "Noise-to-torque gain (commanded torque per rad of measurement "
+                    "noise) at q0.", tuple(ncols), tuple(noise_rows))
+    tables = [t_err, t_noise]
+    if margin_rows:
+        tables.append(Table(
+            "frequency_margins", "Stability margins at the actuators at q0 (loop broken at the plant input): worst "
+            "loop-at-a-time gain margins (upper, lower), phase and delay margins, and the multiloop disk margin "
+            "(alpha, its gain range and phase).",
+            ("scenario", "controller", "stable", "GM upper", "GM lower", "PM (deg)", "delay margin (s)",
+             "disk alpha", "disk gain low", "disk gain high", "disk phase (deg)"), tuple(margin_rows),
+            note="Margins of an unstable nominal loop are meaningless (column 'stable')."))
+    paras = []
+    for scen in study.scenarios:
+        parts = [f"{k}: {fmt(v['noise_peak'], 3)}{'' if v['stable'] else ' (unstable loop)'}"
+                 for (sn, k), v in summary.items() if sn == scen.name]
+        paras.append(f"{scen.name}, peak noise-to-torque gain (N m/rad): " + "; ".join(parts) + ".")
+    return SectionResult(5, "frequency", "Frequency domain", tuple(paras), tuple(tables), tuple(figs),
+                         data={"summary": summary})
