@@ -26,7 +26,7 @@ def test_simulate_json_keys_and_values_equal_the_library(capsys):
         assert len(data[key]) == 3
     for key in ("saturation_fraction", "diverged", "steps", "wall_s"):
         assert key in data
-    assert data["steps"] == 2000
+    assert data["steps"] == round(0.002 / load_scenario("sim1").Ts)
     lib = load_scenario("sim1").run("pd-1e-3", duration=0.002)
     np.testing.assert_allclose(data["rms_error"], lib.metrics.rms_error, rtol=0, atol=0)
 
@@ -38,7 +38,7 @@ def test_simulate_writes_outputs(tmp_path, capsys):
     capsys.readouterr()
     res = SimulationResult.load(out)
     assert res.meta["gains"]["beta0"] == [7.4, 7.1, 0.29]
-    assert res.t.size == 1000 and res.meta["controller"] == "mp-adrc"
+    assert res.t.size == round(0.001 / load_scenario("sim1").Ts) and res.meta["controller"] == "mp-adrc"
     assert fig.stat().st_size > 1000
 
 

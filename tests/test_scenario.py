@@ -67,7 +67,7 @@ def test_run_uses_scenario_values_and_overrides():
     s = load_scenario("sim1")
     res = s.run("mp-adrc", duration=2e-4, beta0=0.3)
     assert res.meta["gains"]["beta0"] == 0.3 and res.meta["scenario"] == "sim1"
-    assert res.meta["Ts"] == s.Ts and res.meta["steps"] == 200
+    assert res.meta["Ts"] == s.Ts and res.meta["steps"] == round(2e-4 / s.Ts)
     with pytest.raises(ValueError, match="tau_d does not apply"):
         s.controller("mp-adrc", tau_d=1e-3)
     with pytest.raises(ValueError, match="no controller 'foo'"):
