@@ -18,6 +18,7 @@ matter: the campaign sorts by run index.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
 import re
@@ -92,6 +93,29 @@ class InlineBackend(Backend):
         return "this process"
 
 
+#: BLAS/OpenMP thread pools are pinned to one thread in worker processes: each worker is one run at a
+#: time, and the small dense matrices of a run (expm, eig of ~30 x 30) are ~70x slower when two
+#: workers' BLAS threads compete for two cores (measured: 15.6 ms vs 0.21 ms per 30 x 30 expm).
+#: Dask's nanny does the same for its workers.
+BLAS_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS",
+                    "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
+
+
+@contextlib.contextmanager
+def _single_thread_blas() -> Iterator[None]:
+    saved = {k: os.environ.get(k) for k in BLAS_THREAD_VARS}
+    try:
+        for k in BLAS_THREAD_VARS:
+            os.environ[k] = "1"
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
 def _worker_init() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
@@ -107,10 +131,16 @@ class LocalBackend(Backend):
         self.workers = workers
         method = "forkserver" if sys.platform.startswith("linux") else "spawn"
         ctx = multiprocessing.get_context(method)
-        if method == "forkserver":
-            ctx.set_forkserver_preload(["mpadrc.campaign.execute", "mpadrc.sim.engine", "mpadrc.linear"])
-        self._pool: ProcessPoolExecutor | None = ProcessPoolExecutor(
-            max_workers=workers, mp_context=ctx, initializer=_worker_init)
+        with _single_thread_blas():
+            if method == "forkserver":
+                ctx.set_forkserver_preload(["mpadrc.campaign.execute", "mpadrc.sim.engine", "mpadrc.linear"])
+                from multiprocessing import forkserver
+
+                forkserver.ensure_running()  # started now, with the environment below
+            self._pool: ProcessPoolExecutor | None = ProcessPoolExecutor(
+                max_workers=workers, mp_context=ctx, initializer=_worker_init)
+            if method == "spawn":  # pragma: no cover - not Linux: start the workers inside this block
+                list(self._pool.map(int, range(workers)))
 
     def describe(self) -> str:
         return f"local pool, {self.workers} worker{'s' if self.workers > 1 else ''}"
