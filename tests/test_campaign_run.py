@@ -50,7 +50,9 @@ def test_reference_run_is_complete_ordered_and_sane(reference, quick):
     assert reference.complete and reference.runs_total == quick.total_runs == 9
     assert [r.index for r in reference.records] == list(range(9))
     for r in reference.records:
-        assert r.status == "ok" and r.note == ""
+        assert r.status == "ok"
+        coarse = r.controller_type == "mp-adrc"  # omega0 Ts = 0.03 but the fastest ESO mode is ~10x omega0
+        assert r.note.startswith("coarse sampling: fastest controller mode |lambda| Ts = ") == coarse, r.note
         assert r.linear_stable is True and r.linear_trusted and r.linear_max_real_part < 0
         assert all(math.isfinite(r.metric(c)) for c in METRIC_COLUMNS)
         assert r.steps == 5000

@@ -117,7 +117,13 @@ def _single_thread_blas() -> Iterator[None]:
 
 
 def _worker_init() -> None:
+    import warnings
+
+    from mpadrc.controllers import SampledESOWarning
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # reported in each record's note instead (one line per run on stderr would bury the progress bar)
+    warnings.filterwarnings("ignore", category=SampledESOWarning)
 
 
 class LocalBackend(Backend):
