@@ -2,7 +2,7 @@
 
 Run: ``python benchmarks/bench_campaign.py [--repeats 3] [--runs 30]``.
 
-1. Throughput: ``analysis/campaign-sim1.toml`` (50 ms runs of the full nonlinear loop, Ts = 1 us, plus
+1. Throughput: ``analysis/campaign-sim1.toml`` (20 ms runs of the full nonlinear loop, Ts = 0.2 us, plus
    the exact and sampled linear verdicts) with ``--runs`` samples x 2 controllers, on a warmed-up local
    process pool of 1 and of 2 workers (pool start-up and numba cache loads are excluded: they are paid
    once per campaign, not per run).  Median of ``--repeats``.  Target (issue 7): >= 1.7x from 1 to 2.
@@ -89,14 +89,16 @@ def dask_overhead(n: int, repeats: int) -> tuple[float, float, float]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--runs", type=int, default=30, help="Monte Carlo samples (x 2 controllers) per timing")
+    ap.add_argument("--runs", type=int, default=15, help="Monte Carlo samples (x 2 controllers) per timing")
     ap.add_argument("--dask-runs", type=int, default=150)
     a = ap.parse_args()
     print(f"machine: {platform.machine()}, python {platform.python_version()}, "
           f"{len(os.sched_getaffinity(0))} cores, load average {os.getloadavg()[0]:.1f} at start "
           "(other jobs on the machine lower every figure)")
     r1, r2 = throughput(a.runs, a.repeats)
-    print(f"\nthroughput, campaign-sim1 ({2 * a.runs} runs of 50 ms at Ts = 1 us), median of {a.repeats}")
+    st = load_study(ROOT / "campaign-sim1.toml")
+    print(f"\nthroughput, campaign-sim1 ({2 * a.runs} runs of {st.duration * 1e3:g} ms at Ts = {st.Ts * 1e6:g} us), "
+          f"median of {a.repeats}")
     print(f"{'':22}{'runs/s':>10}{'speed-up':>10}{'target':>10}")
     print(f"{'1 worker (baseline)':22}{r1:10.2f}{1.0:10.2f}{'':>10}")
     print(f"{'2 workers':22}{r2:10.2f}{r2 / r1:10.2f}{'>= 1.70':>10}")
