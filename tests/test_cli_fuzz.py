@@ -38,9 +38,7 @@ NONNEGATIVE = {"--seed", "--noise-std"}
 INPUT_FILES = {"--study", "--scenario"}
 #: Validation gaps found by this test in commands owned by others, reported and not fixed here
 #: (xfail, not strict: remove an entry once it is fixed).
-KNOWN_GAPS = {
-    ("tune", "--variant"): "mpadrc tune checks --variant only with --wing (accepts any name with --B)",
-}
+KNOWN_GAPS: dict[tuple[str, str], str] = {}
 #: Valid values for required options (so that validation past argparse is reached).
 FILL = {"--q": "0,0,0", "--p": "80", "--omega0": "3e4", "--beta0": "5000", "--study": str(QUICK),
         "--B": "[[1352,0,0],[0,1407,0],[0,0,34914]]"}

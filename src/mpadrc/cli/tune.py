@@ -44,7 +44,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     src.add_argument("--B", help="input matrix B as a JSON n x n matrix")
     src.add_argument("--wing", choices=("sim1", "sim2"), help="the wing of Table 1 (needs --q)")
     p.add_argument("--q", help="wing angles alpha,beta,gamma in rad (with --wing)")
-    p.add_argument("--variant", default="derived", help="wing model variant: derived (default) or appendix-a")
+    p.add_argument("--variant", default="derived", choices=("derived", "appendix-a"),
+                   help="wing model variant: derived (default) or appendix-a")
     p.add_argument("--p", required=True, help="filter pole p > 0, rad/s (Eq. 26)")
     p.add_argument("--omega0", required=True, help="ESO bandwidth omega0 > 0, rad/s (Eq. 39)")
     p.add_argument("--A1", help="A1 as a JSON n x n matrix (default: zero, or the wing's)")
