@@ -1,0 +1,221 @@
+"""mpadrc report: a quick build produces every file, heading and non-empty table, its numbers equal the library's,
+bad study files are rejected (naming the key) before any computation, and a failed build leaves nothing behind."""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mpadrc.cli import main
+from mpadrc.report import REPORT_FILES, load_study
+
+HEADINGS = ["1. The plant", "2. The ESO", "3. Theorem 1 for the wing", "4. The exact closed loop",
+            "5. Frequency domain", "6. Simulations 1 and 2", "8. The paper's claims"]
+if importlib.util.find_spec("mpadrc.sim.validation") is not None:
+    HEADINGS.insert(6, "7. Linear against nonlinear")
+if importlib.util.find_spec("mpadrc.campaign") is not None:
+    HEADINGS.append("9. Robustness campaign")
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("rep") / "paper"
+    assert main(["report", "--quick", "--out", str(out), "--no-progress"]) == 0
+    return out
+
+
+def _csv(path: Path) -> list[dict[str, str]]:
+    with path.open(newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def _row(rows, **match) -> dict[str, str]:
+    hits = [r for r in rows if all(r[k] == v for k, v in match.items())]
+    assert len(hits) == 1, (match, len(hits))
+    return hits[0]
+
+
+def test_every_file(report: Path) -> None:
+    for name in REPORT_FILES:
+        assert (report / name).is_file(), name
+    doc = json.loads((report / "report.json").read_text())
+    meta = doc["meta"]
+    assert meta["version"] and meta["date"] and meta["study_file"].endswith("paper.toml") and meta["quick"]
+    assert "git_commit" in meta
+    n_fig = 0
+    for sec in doc["sections"]:
+        for t in sec["tables"]:
+            assert (report / "data" / f"{t['id']}.csv").is_file()
+        for f in sec["figures"]:
+            n_fig += 1
+            for rel in f["files"]:
+                assert (report / rel).stat().st_size > 1000, rel
+            assert {Path(p).suffix for p in f["files"]} == {".png", ".svg"}
+            assert json.loads((report / f["data"]).read_text())["id"] == f["id"]
+    assert n_fig >= 20
+    assert not list(report.parent.glob(".paper.*")), "temporary build folders left behind"
+
+
+def test_headings_in_order_and_tables_not_empty(report: Path) -> None:
+    md = (report / "report.md").read_text()
+    html = (report / "index.html").read_text()
+    heads = [line[3:] for line in md.splitlines() if line.startswith("## ") and line != "## Contents"]
+    assert heads == HEADINGS
+    for h in HEADINGS:
+        assert f">{h.replace(chr(39), '&#x27;')}</h2>" in html
+    for path in (report / "data").glob("*.csv"):
+        rows = _csv(path)
+        assert rows, f"{path.name} is empty"
+    for line_no, line in enumerate(md.splitlines()):
+        if line.startswith("|---"):
+            nxt = md.splitlines()[line_no + 1]
+            assert nxt.startswith("| "), f"a Markdown table without rows at line {line_no}"
+    for name in ("index.html", "report.md"):  # figures are referenced, and exist
+        text = (report / name).read_text()
+        for ref in set(__import__("re").findall(r"figures/[\w.\-]+\.(?:png|svg)", text)):
+            assert (report / ref).is_file(), ref
+
+
+def test_numbers_equal_the_library(report: Path) -> None:
+    from mpadrc import WingModel
+    from mpadrc.linear import stability_window, theorem1, verdict
+    from mpadrc.linear.wing import wing_linearization
+    from mpadrc.sim.scenario import load_scenario
+
+    cfg = load_study().config(quick=True)
+    data = report / "data"
+    wing = WingModel.from_set("gouvea2023-sim1")
+    lin = wing_linearization(wing, np.zeros(3))
+    # plant: B at the hold point
+    row = _row(_csv(data / "plant_hold_point.csv"), set="gouvea2023-sim1")
+    assert float(row["B33"]) == wing.input_matrix(np.zeros(3))[2, 2]
+    # Theorem 1 at q0 and the exact loop, Table 2
+    th = theorem1(lin.B, 5000.0, 80.0, 3e4, A1=lin.A1, A0=lin.A0, c0=cfg.get("study", "c0"))
+    rows = _csv(data / "theorem_conditions.csv")
+    for c in th.conditions:
+        r = _row(rows, scenario="sim1", tuning="mp-adrc", condition=c.id)
+        assert float(r["lhs"]) == c.lhs and (r["holds"] == "True") == c.holds
+    v = verdict(lin.B, 5000.0, 80.0, 3e4, A1=lin.A1, A0=lin.A0, c0=1.0, Ts=1e-6)
+    r = _row(_csv(data / "closed_loop_forms.csv"), scenario="sim1", tuning="mp-adrc", form="state space")
+    assert float(r["max Re (rad/s) / radius"]) == v.exact.max_real_part > 1e5
+    # stability window at q0
+    w = stability_window(lin.B, 80.0, 3e4, A1=lin.A1, A0=lin.A0, n_grid=cfg.get("closed_loop", "window_grid"))
+    r = _row(_csv(data / "closed_loop_window.csv"), scenario="sim1", **{"beta (deg)": "0.0"})
+    assert (float(r["lower edge"]), float(r["upper edge"])) == (w.intervals[0][0], w.intervals[-1][1])
+    # a nonlinear run: metrics equal to a fresh run of the same scenario entry and duration
+    res = load_scenario("sim1").run("pd-1e-3", duration=cfg.get("simulation", "duration"))
+    r = _row(_csv(data / "sim_metrics.csv"), scenario="sim1", controller="pd-1e-3")
+    for i, ax in enumerate(("alpha", "beta", "gamma")):
+        assert float(r[f"RMS error (rad) {ax}"]) == res.metrics.rms_error[i]
+        assert float(r[f"control noise (N m) {ax}"]) == res.metrics.control_noise[i]
+    assert float(r["saturation fraction"]) == res.metrics.saturation_fraction
+    # the figures' numbers: the ESO Bode data are H(j omega) of the library
+    from mpadrc.linear import eso_frequency_response
+
+    fd = json.loads((data / "eso_bode_30000.json").read_text())["data"]["result"]
+    fr = eso_frequency_response(3e4, np.asarray(fd["omega"]))
+    assert np.allclose(fd["H"]["re"], fr.H.real, rtol=1e-5, atol=1e-8)
+
+
+def test_claims_table(report: Path) -> None:
+    rows = _csv(report / "data" / "claims.csv")
+    verdicts = {"holds", "does not hold", "holds only with another tuning", "not evaluated"}
+    assert {r["verdict"] for r in rows} <= verdicts
+    assert {r["id"] for r in rows} >= {"C1", "C2", "C3", "C4", "C5", "C7", "C8"}
+    md = (report / "report.md").read_text()
+    for r in rows:
+        assert r["criterion"] and r["evidence"]
+        assert r["evidence section"].startswith("#") and f"]({r['evidence section']})" in md
+    c2 = _row(rows, id="C2")  # Table 2 meets every condition yet the exact loop is unstable
+    assert c2["verdict"] == "does not hold"
+
+
+BAD = [
+    ("[simulation]\nduratoin = 1.0\n", "[simulation] duratoin: unknown key"),
+    ('[plant]\nsets = ["sim3"]\n', "[plant] sets"),
+    ("[theorem]\nbox_percent = 150.0\n", "[theorem] box_percent"),
+    ("[simulation]\nduration = -1.0\n", "[simulation] duration"),
+    ('[simulation]\ncontrollers = ["mp-adrc", "pid"]\n', "[simulation] controllers"),
+    ("[closed_loop]\nTs_range = [1e-2, 1e-8]\n", "[closed_loop] Ts_range"),
+    ("[quick.eso]\nn_omega = 3\n", "[quick.eso] n_omega"),
+    ("[frequencies]\nn_omega = 30\n", "[frequencies]: unknown section"),
+]
+
+
+@pytest.mark.parametrize(("extra", "message"), BAD)
+def test_bad_study_rejected_before_computing(tmp_path, monkeypatch, capsys, extra, message) -> None:
+    import mpadrc.report.build as build
+
+    def boom(*a, **k):  # pragma: no cover - must not be reached
+        raise AssertionError("computation started")
+
+    monkeypatch.setattr(build, "compute_study", boom)
+    study = tmp_path / "bad.toml"
+    study.write_text('[study]\nscenarios = ["sim1", "sim2"]\n' + extra)
+    assert main(["report", "--study", str(study), "--out", str(tmp_path / "o"), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "o").exists()
+
+
+def test_cli_rejects_bad_paths(tmp_path, capsys) -> None:
+    assert main(["report", "--study", str(tmp_path / "missing.toml")]) == 2
+    assert "--study" in capsys.readouterr().err
+    assert main(["report", "--quick", "--out", str(tmp_path / "no" / "such" / "dir")]) == 2
+    assert "--out" in capsys.readouterr().err
+    busy = tmp_path / "busy"
+    busy.mkdir()
+    (busy / "precious.txt").write_text("keep me")
+    assert main(["report", "--quick", "--out", str(busy)]) == 2
+    assert "refusing" in capsys.readouterr().err
+    assert (busy / "precious.txt").read_text() == "keep me"
+
+
+def test_failed_build_leaves_nothing(tmp_path, monkeypatch) -> None:
+    import mpadrc.report.build as build
+    from mpadrc.report.results import SectionResult, StudyResults, Table
+
+    tiny = StudyResults("t", {"study_text": "", "version": "x", "date": "d", "study_file": "s", "quick": True,
+                              "compute_s": 0.0, "machine": "m", "python": "3"},
+                        (SectionResult(1, "plant", "The plant", ("p",), (Table("t", "c", ("a",), ((1.0,),)),), ()),))
+    monkeypatch.setattr(build, "compute_study", lambda *a, **k: tiny)
+    original = build.write_report
+
+    def broken(results, folder, progress=None):
+        Path(folder).mkdir(parents=True)
+        (Path(folder) / "half.md").write_text("half")
+        raise RuntimeError("disk full")
+
+    monkeypatch.setattr(build, "write_report", broken)
+    out = tmp_path / "rep"
+    with pytest.raises(RuntimeError):
+        build.build_report(None, out, quick=True, progress=False)
+    assert not out.exists() and not list(tmp_path.iterdir())
+    # a previous report survives a failed rebuild
+    monkeypatch.setattr(build, "write_report", original)
+    build.build_report(None, out, quick=True, progress=False)
+    assert (out / "report.md").is_file()
+    monkeypatch.setattr(build, "write_report", broken)
+    with pytest.raises(RuntimeError):
+        build.build_report(None, out, quick=True, progress=False)
+    assert (out / "report.md").is_file() and sorted(p.name for p in tmp_path.iterdir()) == ["rep"]
+
+
+def test_study_validation_messages() -> None:
+    from mpadrc.report.study import Study
+
+    with pytest.raises(ValueError, match=r"\[study\] scenarios: required"):
+        Study.from_dict({"study": {"title": "x"}})
+    with pytest.raises(ValueError, match=r"\[theorem\] tunings: 'pd-1e-4' is a pd entry"):
+        Study.from_dict({"study": {"scenarios": ["sim1"]}, "theorem": {"tunings": ["pd-1e-4"]}})
+    with pytest.raises(ValueError, match=r"\[claims\] saturation_max: must be in \(0, 1\]"):
+        Study.from_dict({"study": {"scenarios": ["sim1"]}, "claims": {"saturation_max": 2.0}})
+    st = Study.from_dict({"study": {"scenarios": ["sim1"]}, "quick": {"simulation": {"duration": 0.05}}})
+    assert st.config(quick=True).get("simulation", "duration") == 0.05
+    assert math.isclose(st.config().get("simulation", "duration"), 1.0)
