@@ -36,7 +36,7 @@ def appendix_difference(data: Mapping[str, Any], fig: Figure | None = None) -> F
     a, b = np.degrees(data["alpha"]), np.degrees(data["beta"])
     for ax, key, title in zip(axs, ("rel_m11", "rel_m22", "rel_B"),
                               ("|dm11| / m11", "|dm22| / m22", "||dB||_2 / ||B||_2"), strict=True):
-        im = ax.pcolormesh(b, a, np.asarray(data[key]), shading="nearest", cmap="viridis")
+        im = ax.pcolormesh(b, a, np.asarray(data[key]), shading="nearest", cmap="viridis", rasterized=True)
         fig.colorbar(im, ax=ax)
         ax.set_title(title)
         ax.set_xlabel("beta (deg)")
@@ -226,15 +226,15 @@ def root_locus(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
 
 
 def error_maps(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
-    """Largest singular value of E/X* (Eq. 58-60) per form, one panel per tuning
-    (:class:`~mpadrc.linear.frequency.FrequencyMap`)."""
+    """Largest singular value of E/X* (Eq. 58-60) per form, one panel per tuning (``label``, ``omega``, ``sigma``
+    of each :class:`~mpadrc.linear.frequency.FrequencyMap`)."""
     maps = data["maps"]
     fig = _fig(fig, (5 * len(maps), 4))
     axs = np.atleast_1d(fig.subplots(1, len(maps), sharey=True))
     for ax, (name, forms) in zip(axs, maps.items(), strict=True):
         for form, fm in forms.items():
-            ax.loglog(fm.omega, fm.sigma[:, 0], lw=2.0 if form == "exact" else 1.0,
-                      ls="-" if form == "exact" else "--", label=fm.label)
+            ax.loglog(fm["omega"], np.asarray(fm["sigma"])[:, 0], lw=2.0 if form == "exact" else 1.0,
+                      ls="-" if form == "exact" else "--", label=fm["label"])
         ax.set_title(name, fontsize=9)
         ax.set_xlabel("omega (rad/s)")
         ax.legend(fontsize=6, loc="best")
@@ -248,8 +248,9 @@ def sigma_maps(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
     ax = fig.add_subplot()
     for k, (name, fm) in enumerate(data["maps"].items()):
         ls = "-" if data["stable"][name] else "--"
-        ax.loglog(fm.omega, fm.sigma[:, 0], ls=ls, color=f"C{k}", lw=1.2, label=name)
-        ax.loglog(fm.omega, fm.sigma[:, -1], ls=ls, color=f"C{k}", lw=0.6, alpha=0.6)
+        sig = np.asarray(fm["sigma"])
+        ax.loglog(fm["omega"], sig[:, 0], ls=ls, color=f"C{k}", lw=1.2, label=name)
+        ax.loglog(fm["omega"], sig[:, -1], ls=ls, color=f"C{k}", lw=0.6, alpha=0.6)
     ax.set_xlabel("omega (rad/s)")
     ax.set_ylabel("singular values (N m/rad)")
     ax.set_title("noise to torque: sigma_max (thick), sigma_min (thin)", fontsize=9)

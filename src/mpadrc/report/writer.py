@@ -34,7 +34,7 @@ REPORT_FILES: tuple[str, ...] = ("index.html", "report.md", "report.json", "stud
 
 PNG_DPI = 72
 #: significant digits of the numbers saved behind figures (tables keep full precision)
-FIGURE_DIGITS = 7
+FIGURE_DIGITS = 6
 
 
 def to_jsonable(obj: Any, digits: int | None = None) -> Any:

@@ -24,6 +24,11 @@ from mpadrc.report.sections.common import hold_model, tunings
 __all__ = ["compute"]
 
 
+def _drawn(fm) -> dict:
+    """What the figures draw of a FrequencyMap: its label, frequencies and singular values (not the responses)."""
+    return {"label": fm.label, "omega": fm.omega, "sigma": fm.sigma}
+
+
 def _at(fm, w: float) -> float:
     return float(np.linalg.svd(fm.at(w), compute_uv=False)[0])
 
@@ -55,11 +60,11 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         figs.append(FigureData(
             f"error_maps_{scen.name}", f"Largest singular value of the error map E/X* (Eq. 58-60) at q0, {scen.name} "
             "wing: exact (H(s)) against Eq. (58) with P of Eq. (54) and the printed Eq. (60), for each tuning.",
-            "error_maps", {"maps": {k: v.reference for k, v in maps.items()}}))
+            "error_maps", {"maps": {k: {f: _drawn(fm) for f, fm in v.reference.items()} for k, v in maps.items()}}))
         responses = {}
         for name, ctrl in ctrls.items():
             fr = loop_frequency_response(plant, ctrl, omega, label=name)
-            responses[name] = fr["torque_from_noise"]
+            responses[name] = _drawn(fr["torque_from_noise"])
             tn = fr["torque_from_noise"]
             noise_rows.append((scen.name, name, fr.stable, tn.peak, tn.peak_omega,
                                *[_at(tn, 2 * math.pi * f) for f in cfg.get("frequency", "noise_hz")]))

@@ -88,8 +88,9 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
     paras = []
     for (sname, entry), v in summary.items():
         paras.append(
-            f"{sname}, {entry}: Theorem 1 {'holds' if v['theorem_holds_everywhere'] else 'fails somewhere'} on all "
-            f"{v['n_points']} points; the exact loop is "
+            f"{sname}, {entry}: Theorem 1 "
+            + ("holds at all" if v["theorem_holds_everywhere"] else "fails at some")
+            + f" of the {v['n_points']} points; the exact loop is "
             + ("stable everywhere" if v["stable_everywhere"] else
                f"unstable {'somewhere' if v['stable_somewhere'] else 'everywhere'} "
                f"(worst max Re = {fmt(v['worst_max_real'])} rad/s)") + ".")
