@@ -6,7 +6,6 @@ from __future__ import annotations
 import csv
 import importlib.util
 import json
-import math
 from pathlib import Path
 
 import numpy as np
@@ -120,14 +119,14 @@ def test_numbers_equal_the_library(report: Path) -> None:
 
     fd = json.loads((data / "eso_bode_30000.json").read_text())["data"]["result"]
     fr = eso_frequency_response(3e4, np.asarray(fd["omega"]))
-    assert np.allclose(fd["H"]["re"], fr.H.real, rtol=1e-5, atol=1e-8)
+    assert np.allclose(fd["H"]["re"], fr.H.real, rtol=1e-4, atol=1e-5)  # saved at 6 digits, as drawn
 
 
 def test_claims_table(report: Path) -> None:
     rows = _csv(report / "data" / "claims.csv")
     verdicts = {"holds", "does not hold", "holds only with another tuning", "not evaluated"}
     assert {r["verdict"] for r in rows} <= verdicts
-    assert {r["id"] for r in rows} >= {"C1", "C2", "C3", "C4", "C5", "C7", "C8"}
+    assert {r["id"] for r in rows} >= {"C1", "C2", "C3", "C4", "C5", "C6", "C7", "C8", "C9", "C10"}
     md = (report / "report.md").read_text()
     for r in rows:
         assert r["criterion"] and r["evidence"]
@@ -218,4 +217,4 @@ def test_study_validation_messages() -> None:
         Study.from_dict({"study": {"scenarios": ["sim1"]}, "claims": {"saturation_max": 2.0}})
     st = Study.from_dict({"study": {"scenarios": ["sim1"]}, "quick": {"simulation": {"duration": 0.05}}})
     assert st.config(quick=True).get("simulation", "duration") == 0.05
-    assert math.isclose(st.config().get("simulation", "duration"), 1.0)
+    assert st.config().get("simulation", "duration") is None  # default: each scenario's own duration

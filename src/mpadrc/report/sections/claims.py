@@ -109,40 +109,47 @@ def compute(study, cfg, ctx, sections: dict, progress=None) -> SectionResult:
     add("C4", "The Table 2 MP-ADRC gains control the wing (Simulations 1 and 2)", "Table 2; Sec. 7", crit4, ev,
         verdict, "simulations")
 
-    # C5: similar tracking, less noisy control than PD (tau_d = 1e-4) -- and C6 at 1e-3
-    def compare(mp, pd):
+    # C5/C6: similar tracking and less noisy control than the PD at the smallest tau_d; C7: at the next tau_d
+    def compare(mp, pd, what):
         good, why = True, []
         for s in scen_names:
             a, b = runs[(s, mp)].summary, runs[(s, pd)].summary
-            similar = all(x <= ratio * y for x, y in zip(a["rms_error"], b["rms_error"], strict=True))
-            quieter = all(x < y for x, y in zip(a["control_noise"], b["control_noise"], strict=True))
-            good &= similar and quieter and not a["diverged"]
-            why.append(f"{s}: RMS error {_axes(a['rms_error'])} vs {_axes(b['rms_error'])} rad, control noise "
-                       f"{_axes(a['control_noise'])} vs {_axes(b['control_noise'])} N m")
+            if what == "tracking":
+                ok_s = all(x <= ratio * y for x, y in zip(a["rms_error"], b["rms_error"], strict=True))
+                why.append(f"{s}: RMS error {_axes(a['rms_error'])} vs {_axes(b['rms_error'])} rad")
+            else:
+                ok_s = all(x < y for x, y in zip(a["control_noise"], b["control_noise"], strict=True))
+                why.append(f"{s}: control noise {_axes(a['control_noise'])} vs {_axes(b['control_noise'])} N m")
+            good &= ok_s and not a["diverged"]
         return good, "; ".join(why)
 
-    for cid, pd, claim, src in (
-        ("C5", pds[0] if pds else None, "MP-ADRC tracks like the PD with the smallest tau_d, with a less noisy "
-         "control signal", "Sec. 7.1 (Figs. 11-16), Sec. 8"),
-        ("C6", pds[1] if len(pds) > 1 else None, "With the next tau_d the PD's control is less noisy but still "
-         "noisier than MP-ADRC's, and MP-ADRC still tracks as well", "Sec. 7.2 (last paragraphs)"),
+    pd_first = pds[0] if pds else None
+    pd_next = pds[1] if len(pds) > 1 else None
+    for cid, pd, what, claim, src in (
+        ("C5", pd_first, "tracking", "MP-ADRC tracks like the PD with the smallest tau_d",
+         "Sec. 7.1 (Figs. 11-14), Sec. 8"),
+        ("C6", pd_first, "noise", "MP-ADRC's control signal is less noisy than the PD's with the smallest tau_d",
+         "Sec. 7.1 (Figs. 15-16), Sec. 8"),
+        ("C7", pd_next, "noise", "With the next tau_d the PD's control is still noisier than MP-ADRC's",
+         "Sec. 7.2 (last paragraphs)"),
     ):
-        crit = (f"on every wing and every axis: RMS error of MP-ADRC <= {ratio:g} x the PD's, control noise of "
-                f"MP-ADRC < the PD's, MP-ADRC run not diverged (PD: {pd})")
+        crit = (f"on every wing and every axis: RMS error of MP-ADRC <= {ratio:g} x the PD's" if what == "tracking"
+                else "on every wing and every axis: control noise of MP-ADRC < the PD's")
+        crit += f", MP-ADRC run not diverged (PD: {pd})"
         if pd is None or mp_table2 is None:
             add(cid, claim, src, crit, "the study has no such runs", NOT_EVALUATED, "simulations")
             continue
-        ok, ev = compare(mp_table2, pd)
+        ok, ev = compare(mp_table2, pd, what)
         verdict = HOLDS if ok else FAILS
         if not ok:
             for alt in alternatives:
-                ok_alt, ev_alt = compare(alt, pd)
+                ok_alt, ev_alt = compare(alt, pd, what)
                 ev += f" | {alt}: {ev_alt}"
                 if ok_alt:
                     verdict = OTHER
         add(cid, claim, src, crit, ev, verdict, "simulations")
 
-    # C7: PD degrades as tau_d grows
+    # C8: PD degrades as tau_d grows
     if len(pds) >= 2:
         ok, why = True, []
         for s in scen_names:
@@ -150,12 +157,12 @@ def compute(study, cfg, ctx, sections: dict, progress=None) -> SectionResult:
             mono = all(all(b > a for a, b in zip(e1, e2, strict=True)) for e1, e2 in zip(errs, errs[1:], strict=False))
             ok &= mono
             why.append(f"{s}: worst-axis RMS error " + " -> ".join(fmt(max(e), 3) for e in errs) + " rad")
-        add("C7", "The PD's tracking degrades as tau_d grows", "Sec. 7.1 (Figs. 17-20), Sec. 8",
+        add("C8", "The PD's tracking degrades as tau_d grows", "Sec. 7.1 (Figs. 17-20), Sec. 8",
             "on every wing the RMS error of every axis increases strictly along tau_d = "
             + ", ".join(f"{s0.controllers[p]['tau_d']:g}" for p in pds), "; ".join(why), HOLDS if ok else FAILS,
             "simulations")
 
-    # C8: robustness to the Table 1 change
+    # C9, C10: robustness to the Table 1 change
     if len(scen_names) >= 2:
         s1, s2 = scen_names[0], scen_names[1]
 
@@ -177,11 +184,11 @@ def compute(study, cfg, ctx, sections: dict, progress=None) -> SectionResult:
                     ev += f" | {ev_alt}"
                     if ok_alt:
                         verdict = OTHER
-            add("C8", "MP-ADRC is robust to the Table 1 parameter change", "Sec. 7.2, Sec. 8", crit, ev, verdict,
+            add("C9", "MP-ADRC is robust to the Table 1 parameter change", "Sec. 7.2, Sec. 8", crit, ev, verdict,
                 "simulations")
         if pds:
             ok, ev = robust(pds[0])
-            add("C9", f"The PD ({pds[0]}) is robust to the Table 1 parameter change", "Sec. 7.2, Sec. 8", crit, ev,
+            add("C10", f"The PD ({pds[0]}) is robust to the Table 1 parameter change", "Sec. 7.2, Sec. 8", crit, ev,
                 HOLDS if ok else FAILS, "simulations")
     table = Table("claims", "The paper's claims, the criterion applied, the computed evidence and the verdict.",
                   ("id", "claim", "paper", "criterion", "evidence", "verdict", "evidence section"), tuple(rows),
