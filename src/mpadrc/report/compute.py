@@ -66,6 +66,22 @@ def git_commit(path: str | Path | None = None) -> str | None:
     return out.stdout.strip() or None if out.returncode == 0 else None
 
 
+def display_path(path: str | Path) -> str:
+    """``path`` relative to the top of its git checkout when it lies in one (machine-independent), else absolute."""
+    p = Path(path).resolve()
+    try:
+        out = subprocess.run(["git", "rev-parse", "--show-toplevel"], cwd=p.parent, capture_output=True,
+                             text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return str(p)
+    if out.returncode != 0 or not out.stdout.strip():
+        return str(p)
+    try:
+        return str(p.relative_to(Path(out.stdout.strip()).resolve()))
+    except ValueError:
+        return str(p)
+
+
 def n_stages(study: Study, quick: bool) -> int:
     """How many progress stages :func:`compute_study` reports (for the progress bar's total)."""
     cfg = study.config(quick)
@@ -159,7 +175,7 @@ def compute_study(study: Study, quick: bool = False, progress: Any = None) -> St
         "package": "mpadrc",
         "version": __version__,
         "git_commit": git_commit(study.path),
-        "study_file": study.path,
+        "study_file": display_path(study.path),
         "study_text": study.text,
         "quick": quick,
         "config": cfg.as_dict(),
