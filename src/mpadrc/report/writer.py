@@ -93,6 +93,38 @@ def _html_cell(v: Any, anchors: Mapping[str, str]) -> str:
     return html.escape(fmt(v))
 
 
+#: Keys of figure data that measure the machine, not the result (kept in report.json's meta instead).
+_TIMING_KEYS = frozenset({"wall_s", "compile_s"})
+
+
+def _checkout_root(folder: Path) -> str | None:
+    """The git checkout that holds the report folder, as a path prefix (None outside one)."""
+    import subprocess
+
+    try:
+        out = subprocess.run(["git", "rev-parse", "--show-toplevel"], cwd=folder, capture_output=True,
+                             text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    top = out.stdout.strip()
+    return str(Path(top).resolve()) + os.sep if out.returncode == 0 and top else None
+
+
+def _reproducible(obj: Any, root: str | None) -> Any:
+    """Figure data without wall-clock timings and with checkout paths made relative.
+
+    So that rebuilding the committed report on another machine changes a data file only when a
+    result changed.
+    """
+    if isinstance(obj, dict):
+        return {k: _reproducible(v, root) for k, v in obj.items() if k not in _TIMING_KEYS}
+    if isinstance(obj, list):
+        return [_reproducible(v, root) for v in obj]
+    if root and isinstance(obj, str) and obj.startswith(root):
+        return obj[len(root):]
+    return obj
+
+
 def _front(results: StudyResults) -> list[tuple[str, str]]:
     m = results.meta
     rows = [("package", f"mpadrc {m['version']}"), ("git commit", m.get("git_commit") or "none (not a git checkout)"),
@@ -224,12 +256,14 @@ def write_report(results: StudyResults, folder: str | Path, progress: Any = None
     workers = min(2, os.cpu_count() or 1) if workers is None else max(1, int(workers))
     figs = [f for s in results.sections for f in s.figures]
     figure_files = _figures(figs, folder, progress, workers)
+    root = _checkout_root(folder)
     for s in results.sections:
         for t in s.tables:
             _csv(t, folder / "data" / f"{t.id}.csv")
         for f in s.figures:
             (folder / "data" / f"{f.id}.json").write_text(json.dumps(
-                {"id": f.id, "caption": f.caption, "kind": f.kind, "data": to_jsonable(f.saved_data(), FIGURE_DIGITS)},
+                {"id": f.id, "caption": f.caption, "kind": f.kind,
+                 "data": _reproducible(to_jsonable(f.saved_data(), FIGURE_DIGITS), root)},
                 allow_nan=False, separators=(",", ":")))
     meta = {k: v for k, v in results.meta.items() if k != "study_text"}
     doc = {"title": results.title, "meta": to_jsonable(meta),
