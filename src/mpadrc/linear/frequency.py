@@ -37,13 +37,11 @@ H(s) B beta0 (s+p)^2`` -- a second, independent route to the state-space map
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
-from mpadrc.controllers import LinearController, SampledESOWarning
+from mpadrc.controllers import LinearController
 from mpadrc.linear._checks import as_beta0, as_input_matrix, as_matrix, frozen, positive
 from mpadrc.linear.closed_loop import (
     PlantMatrices,
@@ -52,6 +50,7 @@ from mpadrc.linear.closed_loop import (
     closed_loop,
     frequency_response,
 )
+from mpadrc.linear.sampled import sampled_pieces
 
 __all__ = [
     "CHANNELS",
@@ -244,16 +243,8 @@ def loop_frequency_response(
 def _sampled_loop_io(plant: PlantMatrices, ctrl: LinearController, Ts: float):
     """Discrete loop ``x[k+1] = Ad x + Bd v``, outputs ``[y; u] = C x + D v``, ``v = [r, rd, rdd, w]``."""
     n = plant.n
-    Ap, Bp, _, Cp = _plant_blocks(plant)
-    ns = Ap.shape[0]
-    M = np.zeros((ns + n, ns + n))
-    M[:ns, :ns] = Ap * Ts
-    M[:ns, ns:] = Bp * Ts
-    E = scipy.linalg.expm(M)
-    Phi, Gam = E[:ns, :ns], E[:ns, ns:]
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", SampledESOWarning)
-        d = ctrl.discretize(Ts, "zoh", warn=False)
+    Phi, Gam, Cp, d = sampled_pieces(plant, ctrl, Ts)
+    ns = Phi.shape[0]
     Y, R, RD, RDD, UA = (ctrl.input_slice(b) for b in ("y", "r", "r_dot", "r_ddot", "u_applied"))
     Cu = ctrl.C[:n]
     Du = ctrl.D[:n]

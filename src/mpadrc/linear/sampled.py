@@ -47,7 +47,13 @@ class SampledLoop:
         return bool(self.spectral_radius < 1.0)
 
 
-def _discrete_matrix(plant: PlantMatrices, ctrl: LinearController, Ts: float) -> np.ndarray:
+def sampled_pieces(plant: PlantMatrices, ctrl: LinearController, Ts: float):
+    """The two halves of the sampled-data loop at ``Ts``.
+
+    Returns ``(Phi, Gam, Cp, d)``: the plant of Eq. (21) discretized exactly with the torque held
+    (``expm`` of ``[[A_p, B_p], [0, 0]] Ts``), its output matrix, and the controller's ZOH
+    discretization ``d`` (its coarse-sampling warning silenced: callers report stability instead).
+    """
     n = plant.n
     Ap, Bp, _, Cp = _plant_blocks(plant)
     ns = Ap.shape[0]
@@ -55,10 +61,15 @@ def _discrete_matrix(plant: PlantMatrices, ctrl: LinearController, Ts: float) ->
     M[:ns, :ns] = Ap * Ts
     M[:ns, ns:] = Bp * Ts
     E = scipy.linalg.expm(M)
-    Phi, Gam = E[:ns, :ns], E[:ns, ns:]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", SampledESOWarning)
         d = ctrl.discretize(Ts, "zoh", warn=False)
+    return E[:ns, :ns], E[:ns, ns:], Cp, d
+
+
+def _discrete_matrix(plant: PlantMatrices, ctrl: LinearController, Ts: float) -> np.ndarray:
+    n = plant.n
+    Phi, Gam, Cp, d = sampled_pieces(plant, ctrl, Ts)
     Y, UA = ctrl.input_slice("y"), ctrl.input_slice("u_applied")
     Cu = ctrl.C[:n]
     Du_y = ctrl.D[:n, Y]
