@@ -78,6 +78,7 @@ import numpy as np
 from numba import njit
 
 from mpadrc.params import AeroParams, WingParams
+from mpadrc.plants._checks import vec3 as _vec3
 
 __all__ = [
     "aero_kernel_params",
@@ -409,18 +410,6 @@ def aero_kernel_params(wing: WingParams, aero: AeroParams | None = None) -> np.n
         ],
         dtype=np.float64,
     )
-
-
-def _vec3(name: str, value) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real array of shape (3,), got {value!r}") from None
-    if arr.shape != (3,):
-        raise ValueError(f"{name} must have shape (3,), got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
-    return np.ascontiguousarray(arr)
 
 
 def aero_torque(

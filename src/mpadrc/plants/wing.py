@@ -35,6 +35,7 @@ import numpy as np
 
 from mpadrc.params import AeroParams, WingParams, get_parameter_set
 from mpadrc.plants import _wing_generated as gen
+from mpadrc.plants._checks import vec3 as _vec3
 from mpadrc.plants.aero import aero_kernel_params, aero_torque_kernel, span_quadrature
 from mpadrc.plants.generic import Linearization
 from mpadrc.plants.kernels import (
@@ -61,18 +62,6 @@ _FUNCS = {
                    gen.coriolis_vector_appendix, gen.gravity_appendix,
                    gen.potential_appendix, gen.kinetic_appendix),
 }
-
-
-def _vec3(name: str, value) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real array of shape (3,), got {value!r}") from None
-    if arr.shape != (3,):
-        raise ValueError(f"{name} must have shape (3,), got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
-    return np.ascontiguousarray(arr)
 
 
 @dataclass(frozen=True)
