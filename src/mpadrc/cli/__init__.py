@@ -3,7 +3,7 @@
 Every subcommand lives in its own module of this package and exposes
 ``add_parser(subparsers)`` and ``run(args) -> int``.  Bad input never shows a
 traceback: :class:`ValueError` (and file errors) raised by the library at its
-boundary become one line on stderr and exit code 2.
+boundary become one line on stderr and exit code 2 (so do arithmetic overflows from absurd magnitudes).
 """
 
 from __future__ import annotations
@@ -54,7 +54,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         return int(args._run(args) or 0)
-    except (ValueError, CliError, OSError) as exc:
+    except (ValueError, CliError, OSError, ArithmeticError) as exc:
         msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         print(f"mpadrc {args.command}: error: {msg}", file=sys.stderr)
         return 2

@@ -76,9 +76,12 @@ class MPADRCGains:
 
     @classmethod
     def create(cls, p: float, omega0: float, beta0, n: int = 3) -> MPADRCGains:
+        w0 = check_positive(omega0, "omega0")
+        if w0 > 1e100:  # the gains of Eq. (40)-(42) contain omega0^3
+            raise ValueError(f"omega0 must be <= 1e100 rad/s (its cube is an ESO gain), got {omega0!r}")
         return cls(
             p=check_positive(p, "p"),
-            omega0=check_positive(omega0, "omega0"),
+            omega0=w0,
             beta0=as_gain_matrix(beta0, n, "beta0"),
         )
 

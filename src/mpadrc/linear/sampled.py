@@ -47,6 +47,21 @@ class SampledLoop:
         return bool(self.spectral_radius < 1.0)
 
 
+#: Smallest |lambda_fastest| Ts at which the sampled loop's spectral radius is trusted.  Below it every
+#: eigenvalue of the ZOH loop matrix crowds at 1 and the triple ESO root's eigenvalue error (~ eps^(1/3)
+#: of the cluster's spread) exceeds the distance to the unit circle: measured on the SISO MP-ADRC loop, the
+#: radius is right to 1 % down to omega0 Ts = 3e-8 and wrong in sign at 3e-9.  Two decades of margin.
+RESOLVABLE_LAMBDA_TS = 1e-7
+
+
+def check_resolvable(Ts: float, fastest: float) -> None:
+    """ValueError if ``Ts`` is too short for the sampled loop's spectral radius to mean anything."""
+    if fastest > 0.0 and fastest * Ts < RESOLVABLE_LAMBDA_TS:
+        raise ValueError(f"Ts = {Ts:g} s is too small to decide sampled stability: the fastest controller mode "
+                         f"|lambda| = {fastest:.4g} rad/s gives |lambda| Ts = {fastest * Ts:.2g} < "
+                         f"{RESOLVABLE_LAMBDA_TS:g}, where the loop matrix's eigenvalues are not resolved from 1")
+
+
 def sampled_pieces(plant: PlantMatrices, ctrl: LinearController, Ts: float):
     """The two halves of the sampled-data loop at ``Ts``.
 
@@ -93,10 +108,11 @@ def sampled_loop(plant: PlantMatrices, ctrl: LinearController, Ts: float) -> Sam
     Ts = positive(Ts, "Ts")
     if ctrl.n != plant.n:
         raise ValueError(f"ctrl has {ctrl.n} axes but the plant has {plant.n}")
+    check_resolvable(Ts, float(np.max(np.abs(np.linalg.eigvals(ctrl.A)))) if ctrl.n_states else 0.0)
     A = _discrete_matrix(plant, ctrl, Ts)
     ev = np.linalg.eigvals(A)
-    return SampledLoop(Ts=Ts, A=frozen(A), eigenvalues=frozen(ev, complex),
-                       spectral_radius=float(np.max(np.abs(ev))))
+    rho = float(np.max(np.abs(ev)))
+    return SampledLoop(Ts=Ts, A=frozen(A), eigenvalues=frozen(ev, complex), spectral_radius=rho)
 
 
 @dataclass(frozen=True, eq=False)

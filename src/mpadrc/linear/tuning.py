@@ -58,7 +58,7 @@ from mpadrc.controllers import mp_adrc
 from mpadrc.linear._checks import as_input_matrix, as_matrix, frozen, positive
 from mpadrc.linear.batch import closed_loop_batch
 from mpadrc.linear.closed_loop import plant_matrices
-from mpadrc.linear.sampled import _discrete_matrix
+from mpadrc.linear.sampled import _discrete_matrix, check_resolvable
 
 __all__ = [
     "Beta0Window",
@@ -262,6 +262,7 @@ def beta0_window(
     ivs_s, rho = None, None
     if Ts is not None:
         Ts = positive(Ts, "Ts")
+        check_resolvable(Ts, omega0)
         fs = sampled_margin(Bm, p, omega0, d, Ts, A1=A1m, A0=A0m)
         ivs_s, _, _, r = scan_intervals(fs, b_lo, b_hi, n_grid=n_grid, rtol=rtol)
         rho = frozen(r + 1.0)
