@@ -84,7 +84,8 @@ def c0_from_omega(omega: float, omega0: float) -> float:
     r = w / w0
     c0 = float((1.0 + r * r) ** -1.5)  # r * r (not r ** 2) saturates to inf instead of raising
     if c0 <= 0.0:
-        raise ValueError(f"omega = {omega!r} is so far above omega0 = {omega0!r} that c0 = |H(j omega)| underflows to 0")
+        raise ValueError(f"omega = {omega!r} is so far above omega0 = {omega0!r} that c0 = |H(j omega)| "
+                         "underflows to 0")
     return c0
 
 
