@@ -42,7 +42,7 @@ def test_simulate_writes_outputs(tmp_path, capsys):
     assert fig.stat().st_size > 1000
 
 
-def test_diverged_run_exits_zero_with_flag(capsys):
+def test_table2_gains_saturate_without_divergence_exit_zero(capsys):
     data = run_json(capsys, ["simulate", "--params", "sim1", "--controller", "mp-adrc", "--beta0", "5000",
                              "--duration", "0.01", "--noise-std", "0", "--json"])
     # Table 2's beta0 is exactly unstable but the +/-30 N m clamp keeps the state bounded:

@@ -231,3 +231,48 @@ def test_result_roundtrip_and_conversions(tmp_path):
 def test_bad_arguments_raise(kwargs, match):
     with pytest.raises(ValueError, match=match):
         simulate(generic_plant(), mp_adrc(20.0, 3000.0, 0.05), **kwargs)
+
+
+@pytest.mark.parametrize("variant", ["derived", "appendix-a"])
+def test_pd_feedforward_is_the_computed_torque_of_eq76(variant):
+    """With zero feedback gains the PD's command is M(q_d) q_d'' + C(q_d, q_d') q_d' + N(q_d) (Eq. 76)."""
+    wing = mpadrc.WingModel.from_set("gouvea2023-sim1", variant=variant)
+    ref = ref_flap()
+    res = simulate(wing, augmented_pd(0.0, 0.0, 1e-3), ref, Ts=1e-5, duration=0.05, actuator=NOSAT,
+                   record_every=500)
+    sig = ref.evaluate(res.t)
+    want = np.array([wing.inertia(r) @ a + wing.coriolis(r, v) @ v + wing.gravity(r)
+                     for r, v, a in zip(sig.r, sig.r_dot, sig.r_ddot, strict=True)])
+    assert np.max(np.abs(want)) > 1e-3
+    np.testing.assert_allclose(res.signals["tau_cmd"], want, rtol=1e-10, atol=1e-12)
+
+
+def test_continuous_loop_clamps_like_the_sampled_loop():
+    """Saturated run: the continuous reference applies the same anti-windup clamp (integrator within +/- tau_max)."""
+    wing = wing_noaero()
+    ctrl = mp_adrc(20.0, 3000.0, 0.05)
+    run = simulate_continuous(wing, ctrl, ConstantReference((0.5, 0.0, 0.0)), h=2e-5, duration=0.02,
+                              actuator=Actuator(0.01), record_every=10)
+    tau = run.xc[:, list(ctrl.clamp_states)]
+    assert np.max(np.abs(tau)) == pytest.approx(0.01)  # reached the limit and stayed on it
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(Ts=1.0, duration=1e-3), "shorter than one period"),
+        (dict(Ts=1e-9, duration=10.0), "more than 1e\\+09"),
+        (dict(Ts=1e-5, q_bound=float("nan")), "q_bound"),
+        (dict(Ts=1e-5, qd_bound=-1.0), "qd_bound"),
+    ],
+)
+def test_run_length_and_bounds_are_checked_before_anything(kwargs, match, recwarn):
+    with pytest.raises(ValueError, match=match):
+        simulate(generic_plant(), mp_adrc(20.0, 3000.0, 0.05), **kwargs)
+    assert not [w for w in recwarn if "SampledESO" in type(w.message).__name__]
+
+
+def test_generic_plant_must_have_three_axes():
+    plant = mpadrc.GenericPlant(A1=np.zeros((2, 2)), A0=np.zeros((2, 2)), B=np.eye(2))
+    with pytest.raises(ValueError, match="3-axis"):
+        simulate(plant, augmented_pd(1.0, 0.1, 1e-3, n=2), Ts=1e-4, duration=0.01)

@@ -301,7 +301,7 @@ def _closed_loop_rhs(
 def run_continuous(
     n_steps, h, q, qd, xc, kind, prm, gl_x, gl_w, variant, A1, A0, Bp, Gv, Bp_inv,
     wind_kind, wind_params, ref_kind, ref_params,
-    a_ptr, a_idx, a_val, o_ptr, o_idx, o_val, tau_max, use_ff, record_every,
+    a_ptr, a_idx, a_val, o_ptr, o_idx, o_val, tau_max, use_ff, clamp, record_every,
     rec_t, rec_q, rec_qd, rec_xc,
 ):
     """Classical RK4 on the continuous closed loop ``[q, qd, x_c]`` with step ``h``."""
@@ -347,5 +347,8 @@ def run_continuous(
             q[i] += h / 6.0 * (dq[0, i] + 2.0 * dq[1, i] + 2.0 * dq[2, i] + dq[3, i])
             qd[i] += h / 6.0 * (dqd[0, i] + 2.0 * dqd[1, i] + 2.0 * dqd[2, i] + dqd[3, i])
         for i in range(ns):
-            xc[i] += h / 6.0 * (dxc[0, i] + 2.0 * dxc[1, i] + 2.0 * dxc[2, i] + dxc[3, i])
+            x = xc[i] + h / 6.0 * (dxc[0, i] + 2.0 * dxc[1, i] + 2.0 * dxc[2, i] + dxc[3, i])
+            if clamp[i]:
+                x = min(max(x, -tau_max), tau_max)
+            xc[i] = x
     return m

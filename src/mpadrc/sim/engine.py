@@ -51,6 +51,8 @@ __all__ = ["simulate", "simulate_continuous", "ContinuousRun", "DEFAULT_RECORD_S
 #: 3 axes, an MP-ADRC run records ~50 floats a sample: 200_000 samples is
 #: ~80 MB, so a 10^6-step run stays well under 200 MB.
 DEFAULT_RECORD_SAMPLES = 200_000
+#: Longest run accepted (controller periods), the same limit as campaign study files.
+MAX_PERIODS = 10**9
 _CHUNK = 1 << 16
 
 
@@ -82,6 +84,9 @@ def _plant_args(plant: Any) -> _PlantArgs:
                           f"wing {plant.params.name} ({plant.variant})")
     if isinstance(plant, GenericPlant):
         n = plant.n
+        if n != 3:
+            raise ValueError(f"the compiled engine runs 3-axis plants (references, noise and wind are 3-vectors); "
+                             f"plant.n is {n}: use the linear analysis (mpadrc.linear) for other n")
         if plant.B.shape != (n, n):
             raise ValueError(f"plant.B must be square ({n}x{n}) for the engine, got {plant.B.shape}")
         if plant._g_const is None:
@@ -172,6 +177,15 @@ def simulate(
     if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
         raise ValueError(f"substeps must be an int >= 1, got {substeps!r}")
     actuator = Actuator() if actuator is None else actuator
+    n_steps = int(round(duration / Ts))
+    if n_steps < 1:
+        raise ValueError(f"duration {duration} is shorter than one period Ts={Ts}")
+    if n_steps > MAX_PERIODS:
+        raise ValueError(f"duration/Ts = {duration:g}/{Ts:g} is {n_steps:.3g} periods, more than {MAX_PERIODS:.0e}")
+    q_bound = check_positive(q_bound, "q_bound")
+    qd_bound = check_positive(qd_bound, "qd_bound")
+    if method not in ("zoh", "euler"):
+        raise ValueError(f"method must be 'zoh' or 'euler', got {method!r}")
     if isinstance(controller, DiscreteController):
         if not math.isclose(controller.Ts, Ts, rel_tol=1e-12):
             raise ValueError(f"controller was discretized at Ts={controller.Ts}, not Ts={Ts}")
@@ -183,9 +197,6 @@ def simulate(
     ctrl = dctrl.continuous
     if ctrl.n != n:
         raise ValueError(f"controller has {ctrl.n} axes, plant has {n}")
-    n_steps = int(round(duration / Ts))
-    if n_steps < 1:
-        raise ValueError(f"duration {duration} is shorter than one period Ts={Ts}")
     reference = ConstantReference((0.0,) * n) if reference is None else reference
     wind = NoWind() if wind is None else wind
     ref_kind, ref_params = reference.kernel_spec(t_end=duration + Ts, dt=Ts)
@@ -336,7 +347,8 @@ def simulate_continuous(
 
     The controller is its continuous realization (no sampling, no noise);
     the torque ``sat(C x_c + D w + feed-forward)`` is evaluated at every RK4
-    stage.  Used to validate the engine against ``scipy.integrate.solve_ivp``
+    stage, and the anti-windup clamp of ``controller.clamp_states`` is
+    applied after every step, as in the sampled loop.  Used to validate the engine against ``scipy.integrate.solve_ivp``
     and to show RK4's fourth-order convergence.
     """
     pa = _plant_args(plant)
@@ -353,6 +365,8 @@ def simulate_continuous(
     wind_kind, wind_params = wind.kernel_spec()
     a_ptr, a_idx, a_val = _loop.csr(np.hstack([controller.A, controller.B]))
     o_ptr, o_idx, o_val = _loop.csr(np.hstack([controller.C, controller.D]))
+    clamp = np.zeros(controller.n_states, dtype=np.bool_)
+    clamp[list(controller.clamp_states)] = True
     q = _initial(q0, n, "q0")
     qd = _initial(qd0, n, "qd0")
     xc = np.zeros(controller.n_states)
@@ -365,6 +379,6 @@ def simulate_continuous(
         n_steps, h, q, qd, xc, pa.kind, pa.prm, pa.gl_x, pa.gl_w, pa.variant,
         pa.A1, pa.A0, pa.B, pa.G, pa.B_inv, wind_kind, wind_params, ref_kind, ref_params,
         a_ptr, a_idx, a_val, o_ptr, o_idx, o_val, float(actuator.tau_max),
-        controller.feedforward == "computed-torque", int(record_every), rec_t, rec_q, rec_qd, rec_xc,
+        controller.feedforward == "computed-torque", clamp, int(record_every), rec_t, rec_q, rec_qd, rec_xc,
     )
     return ContinuousRun(t=rec_t[:m], q=rec_q[:m], qd=rec_qd[:m], xc=rec_xc[:m])
