@@ -276,3 +276,13 @@ def test_generic_plant_must_have_three_axes():
     plant = mpadrc.GenericPlant(A1=np.zeros((2, 2)), A0=np.zeros((2, 2)), B=np.eye(2))
     with pytest.raises(ValueError, match="3-axis"):
         simulate(plant, augmented_pd(1.0, 0.1, 1e-3, n=2), Ts=1e-4, duration=0.01)
+
+
+def test_undefined_metrics_say_why():
+    res = simulate(generic_plant(), mp_adrc(20.0, 3000.0, 0.05), Ts=1e-6, duration=1.4e-6, actuator=NOSAT,
+                   transient_s=1.0e-6)
+    assert all(np.isnan(res.metrics.rms_error))
+    notes = res.summary()["notes"]
+    assert any(n.startswith("rms_error") for n in notes) and any(n.startswith("control_noise") for n in notes)
+    full = simulate(generic_plant(), mp_adrc(20.0, 3000.0, 0.05), Ts=1e-5, duration=0.05, actuator=NOSAT)
+    assert "notes" not in full.summary() and full.undefined_metrics() == []

@@ -212,7 +212,25 @@ class SimulationResult:
         for key in ("steps", "wall_s", "compile_s", "controller", "Ts", "duration", "seed", "scenario"):
             if key in self.meta:
                 out[key] = self.meta[key]
+        notes = self.undefined_metrics()
+        if notes:
+            out["notes"] = notes
         return _jsonable(out)
+
+    def undefined_metrics(self) -> list[str]:
+        """Why each undefined (NaN) metric is undefined, one sentence each (empty when all are defined)."""
+        m = self.metrics
+        n_win = int(np.count_nonzero(self.t >= m.transient_s - 1e-12))
+        notes = []
+        if any(math.isnan(v) for v in m.rms_error):
+            notes.append(f"rms_error, max_abs_error: no recorded sample at t >= transient_s = {m.transient_s:g} s")
+        if any(math.isnan(v) for v in m.control_noise):
+            fs = 1.0 / float(np.median(np.diff(self.t))) if self.t.size > 1 else 0.0
+            notes.append(f"control_noise: needs >= 16 recorded samples after the transient at a rate above "
+                         f"2 x {m.noise_cutoff_hz:g} Hz; got {n_win} samples at {fs:.3g} Hz")
+        if any(math.isnan(v) for v in m.total_variation_per_s):
+            notes.append("total_variation_per_s: the run ended before the transient did")
+        return notes
 
     def plot(self, **kwargs: Any) -> Any:
         """Draw the run (delegates to :func:`mpadrc.plotting.sim.plot_result`)."""
