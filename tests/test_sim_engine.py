@@ -286,3 +286,15 @@ def test_undefined_metrics_say_why():
     assert any(n.startswith("rms_error") for n in notes) and any(n.startswith("control_noise") for n in notes)
     full = simulate(generic_plant(), mp_adrc(20.0, 3000.0, 0.05), Ts=1e-5, duration=0.05, actuator=NOSAT)
     assert "notes" not in full.summary() and full.undefined_metrics() == []
+
+
+def test_linear_plant_feedforward_tracks_exactly_with_known_g():
+    """On Eq. (21) with a constant G, the computed torque B^-1 (r'' + A1 r' + A0 r - G) alone holds x = r:
+    started on a constant reference, the PD with zero feedback gains keeps the error at round-off (without
+    the -G term the plant drifts away at once)."""
+    base = generic_plant()
+    plant = mpadrc.GenericPlant(A1=base.A1, A0=base.A0, B=base.B, G=[3.0, -2.0, 1.0])
+    ref = ConstantReference((0.1, -0.05, 0.02))
+    res = simulate(plant, augmented_pd(0.0, 0.0, 1e-3), ref, Ts=1e-5, duration=0.05, actuator=NOSAT,
+                   q0=[0.1, -0.05, 0.02])
+    assert np.max(np.abs(res.error)) < 1e-12

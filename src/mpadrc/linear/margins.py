@@ -271,14 +271,16 @@ def siso_margins(A, B, C, D=None, omega=None, *, sign: float = 1.0) -> SisoMargi
             phi = math.degrees(np.angle(l1(x))) + 180.0
             phi = (phi + 180.0) % 360.0 - 180.0
             gcs.append(x)
-            phis.append((abs(phi), x))
+            phis.append((abs(phi), x, phi))
     up = [(g, x) for g, x in kgains if g > 1.0]
     lo = [(g, x) for g, x in kgains if g < 1.0]
     gmu, wu = min(up) if up else (math.inf, math.nan)
     gml, wl = max(lo) if lo else (0.0, math.nan)
     if phis:
-        pm, wp = min(phis)
-        dm = math.radians(pm) / wp
+        pm, wp, _ = min(phis)
+        # a delay tau lags the phase by omega tau: the loop first reaches -1 at the crossover where
+        # (signed phase margin mod 2 pi) / omega is least, not necessarily at the smallest |phase margin|
+        dm = min((math.radians(ph) % (2.0 * math.pi)) / x for _, x, ph in phis)
     else:
         pm, wp, dm = math.inf, math.nan, math.inf
     Sm = np.abs(1.0 / (1.0 + lw) - 0.5)

@@ -81,10 +81,11 @@ def _accel(kind, q, qd, tau, wind, prm, gl_x, gl_w, variant, A1, A0, Bp, Gv, out
 
 
 @njit(cache=True)
-def feedforward(kind, r, rd, rdd, prm, variant, A1, A0, Bp_inv, out):
+def feedforward(kind, r, rd, rdd, prm, variant, A1, A0, Gv, Bp_inv, out):
     """Computed torque of Eq. (76): ``M(q_d) q_d'' + C(q_d, q_d') q_d' + N(q_d)``.
 
-    For the linear plant of Eq. (21): ``B^-1 (q_d'' + A1 q_d' + A0 q_d)``.
+    For the linear plant of Eq. (21), its analogue: ``B^-1 (q_d'' + A1 q_d' + A0 q_d - G)`` (the known
+    constant ``G`` plays the part of the gravity vector N).
     """
     if kind == PLANT_WING:
         if variant == 0:
@@ -101,7 +102,7 @@ def feedforward(kind, r, rd, rdd, prm, variant, A1, A0, Bp_inv, out):
         for i in range(n):
             acc = 0.0
             for j in range(n):
-                inner = rdd[j]
+                inner = rdd[j] - Gv[j]
                 for l in range(n):
                     inner += A1[j, l] * rd[l] + A0[j, l] * r[l]
                 acc += Bp_inv[i, j] * inner
@@ -154,7 +155,7 @@ def run_sampled(
             v[ns + 3 * n + i] = rdd[i]
             v[ns + 4 * n + i] = 0.0
         if use_ff:
-            feedforward(kind, r, rd, rdd, prm, variant, A1, A0, Bp_inv, ff)
+            feedforward(kind, r, rd, rdd, prm, variant, A1, A0, Gv, Bp_inv, ff)
         sat = False
         for i in range(n):
             c = _csr_row(o_ptr, o_idx, o_val, i, v)
@@ -282,7 +283,7 @@ def _closed_loop_rhs(
         v[ns + 3 * n + i] = rdd[i]
         v[ns + 4 * n + i] = 0.0
     if use_ff:
-        feedforward(kind, r, rd, rdd, prm, variant, A1, A0, Bp_inv, ff)
+        feedforward(kind, r, rd, rdd, prm, variant, A1, A0, Gv, Bp_inv, ff)
     for i in range(n):
         c = _csr_row(o_ptr, o_idx, o_val, i, v)
         if use_ff:
