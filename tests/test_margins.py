@@ -10,7 +10,7 @@ import pytest
 
 from mpadrc.controllers import augmented_pd, mp_adrc
 from mpadrc.linear import BrokenLoop, actuator_margins, broken_loop, closed_loop, loop_margins, plant_matrices
-from mpadrc.linear.margins import disk_margin_from_alpha, siso_margins
+from mpadrc.linear.margins import disk_margin_from_alpha, multiloop_disk_margin, siso_margins
 from mpadrc.linear.wing import wing_linearization, wing_model
 
 
@@ -93,6 +93,14 @@ def test_mp_adrc_margins_on_the_wing(wing_plant, k):
                 gains[i] = g * (1 + sign * 1e-3)
                 assert np.max(np.linalg.eigvals(bl.closed(gains)).real) > 0
     assert m.multiloop.unstructured.alpha <= m.multiloop.structured.alpha + 1e-12
+    # loop_margins clamps the multiloop margin to the loop-at-a-time ones, so check mu itself, unclamped:
+    w = m.multiloop.omega
+    raw = multiloop_disk_margin(bl.L(w), w, mu_points=60, L_fn=bl.L)
+    assert raw.structured.alpha <= min(lp.disk.alpha for lp in m.loops) * (1 + 1e-3)
+    # and the guarantee the margin makes: every simultaneous gain change inside the disk's range is stable
+    s = raw.structured
+    for corner in np.array(np.meshgrid(*[[s.gain_low * 1.01, s.gain_high * 0.99]] * 3)).T.reshape(-1, 3):
+        assert np.max(np.linalg.eigvals(bl.closed(corner)).real) < 0, corner
 
 
 def test_pd_margins_and_summary(wing_plant):
