@@ -75,15 +75,9 @@ def _scenario(ctx: RunContext) -> Any:
 
 
 def _overrides(scen: Any, spec: RunSpec) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for key, value in spec.gains:
-        if key == "beta0_scale":
-            out["beta0"] = (np.asarray(scen.controllers[spec.controller]["beta0"], dtype=float) * value).tolist()
-        elif isinstance(value, tuple):
-            out[key] = list(value)
-        else:
-            out[key] = value
-    return out
+    from mpadrc.campaign.study import gain_overrides
+
+    return gain_overrides(scen, spec.controller, spec.gains)
 
 
 def _linear(wing: Any, ctrl: Any, q0: Any, Ts: float) -> dict[str, Any]:

@@ -178,6 +178,19 @@ def _plain(value: Any) -> Any:
     return value
 
 
+def gain_overrides(scenario: Any, entry: str, point: Sequence[tuple[str, Any]]) -> dict[str, Any]:
+    """Gain overrides for :meth:`Scenario.run` at a grid point: ``beta0_scale`` multiplies the entry's beta0."""
+    out: dict[str, Any] = {}
+    for key, value in point:
+        if key == "beta0_scale":
+            out["beta0"] = (np.asarray(scenario.controllers[entry]["beta0"], dtype=float) * value).tolist()
+        elif isinstance(value, tuple):
+            out[key] = list(value)
+        else:
+            out[key] = value
+    return out
+
+
 @dataclass(frozen=True, eq=False)
 class Study:
     """A validated campaign study (see the module docstring for the file format).
@@ -378,16 +391,7 @@ class Study:
 
     def overrides(self, entry: str, point: Sequence[tuple[str, Any]]) -> dict[str, Any]:
         """Gain overrides for :meth:`Scenario.run` at a grid point (``beta0_scale`` resolved)."""
-        out: dict[str, Any] = {}
-        for key, value in point:
-            if key == "beta0_scale":
-                base = np.asarray(self.scenario.controllers[entry]["beta0"], dtype=float)
-                out["beta0"] = (base * value).tolist()
-            elif isinstance(value, tuple):
-                out[key] = list(value)
-            else:
-                out[key] = value
-        return out
+        return gain_overrides(self.scenario, entry, point)
 
     @property
     def configurations_per_sample(self) -> int:
