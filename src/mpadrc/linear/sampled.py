@@ -28,6 +28,7 @@ import scipy.linalg
 
 from mpadrc.controllers import LinearController, SampledESOWarning
 from mpadrc.linear._checks import frozen, positive
+from mpadrc.linear._scan import scan_intervals
 from mpadrc.linear.closed_loop import PlantMatrices, _plant_blocks
 
 __all__ = ["SampledLoop", "sampled_loop", "SampledLimit", "max_stable_Ts"]
@@ -152,43 +153,20 @@ def max_stable_Ts(
     n_grid: int = 121,
     rtol: float = 1e-6,
 ) -> SampledLimit:
-    """Scan ``Ts`` on a log grid over ``[Ts_lo, Ts_hi]`` and bisect every stability transition."""
+    """Scan ``Ts`` on a log grid over ``[Ts_lo, Ts_hi]`` and bisect every stability transition (``scan_intervals``)."""
     lo, hi = positive(Ts_lo, "Ts_lo"), positive(Ts_hi, "Ts_hi")
     if hi <= lo:
         raise ValueError(f"Ts_hi must exceed Ts_lo, got {Ts_lo!r}, {Ts_hi!r}")
     if int(n_grid) < 2:
         raise ValueError(f"n_grid must be >= 2, got {n_grid!r}")
     rtol = positive(rtol, "rtol")
-    grid = np.geomspace(lo, hi, int(n_grid))
 
-    def rho(T: float) -> float:
-        return float(np.max(np.abs(np.linalg.eigvals(_discrete_matrix(plant, ctrl, T)))))
+    def margin(Ts: np.ndarray) -> np.ndarray:
+        return np.array([np.max(np.abs(np.linalg.eigvals(_discrete_matrix(plant, ctrl, T)))) for T in Ts]) - 1.0
 
-    radius = np.array([rho(T) for T in grid])
-    stable = radius < 1.0
-    transitions: list[tuple[float, bool]] = []
-    for k in range(len(grid) - 1):
-        if stable[k] != stable[k + 1]:
-            a, b = grid[k], grid[k + 1]
-            sa = stable[k]
-            while b / a - 1.0 > rtol:
-                m = np.sqrt(a * b)
-                if (rho(m) < 1.0) == sa:
-                    a = m
-                else:
-                    b = m
-            transitions.append((float(np.sqrt(a * b)), bool(not sa)))
-    intervals: list[tuple[float, float]] = []
-    start = lo if stable[0] else None
-    for T, up in transitions:
-        if up:
-            start = T
-        elif start is not None:
-            intervals.append((start, T))
-            start = None
-    if start is not None:
-        intervals.append((start, hi))
-    if not stable[0]:
+    intervals, transitions, grid, m = scan_intervals(margin, lo, hi, n_grid=n_grid, rtol=rtol)
+    radius = m + 1.0
+    if not m[0] < 0.0:
         Ts_max = None
     else:
         Ts_max = next((T for T, up in transitions if not up), hi)

@@ -49,13 +49,13 @@ tests compare it with the scan to 1e-8.)
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from mpadrc.controllers import mp_adrc
 from mpadrc.linear._checks import as_input_matrix, as_matrix, frozen, positive
+from mpadrc.linear._scan import scan_intervals
 from mpadrc.linear.batch import closed_loop_batch
 from mpadrc.linear.closed_loop import plant_matrices
 from mpadrc.linear.sampled import _discrete_matrix, check_resolvable
@@ -93,49 +93,6 @@ def beta0_direction(B, direction=None) -> np.ndarray:
     if d.shape != (n,) or not np.all(np.isfinite(d)) or np.any(d == 0.0):
         raise ValueError(f"direction must be {n} finite nonzero numbers, got {direction!r}")
     return d
-
-
-def scan_intervals(
-    f: Callable[[np.ndarray], np.ndarray], lo: float, hi: float, *, n_grid: int = 241, rtol: float = 1e-10
-) -> tuple[tuple[tuple[float, float], ...], tuple[tuple[float, bool], ...], np.ndarray, np.ndarray]:
-    """Intervals of ``x`` in ``[lo, hi]`` (log grid) where ``f(x) < 0``.
-
-    ``f`` maps an array of x to an array of margins (stable iff < 0).  Every
-    sign change between grid points is bisected (geometrically) to relative
-    width ``rtol``.  Returns ``(intervals, edges, grid, values)``; ``edges``
-    are ``(x, stable_above)``.
-    """
-    lo, hi = positive(lo, "lo"), positive(hi, "hi")
-    if hi <= lo:
-        raise ValueError(f"the range must have hi > lo, got {lo!r}, {hi!r}")
-    if int(n_grid) < 2:
-        raise ValueError(f"n_grid must be >= 2, got {n_grid!r}")
-    rtol = positive(rtol, "rtol")
-    grid = np.geomspace(lo, hi, int(n_grid))
-    vals = np.asarray(f(grid), dtype=float)
-    st = vals < 0.0
-    edges: list[tuple[float, bool]] = []
-    for k in range(grid.size - 1):
-        if st[k] != st[k + 1]:
-            a, b = grid[k], grid[k + 1]
-            while b / a - 1.0 > rtol:
-                m = math.sqrt(a * b)
-                if (float(np.asarray(f(np.array([m])))[0]) < 0.0) == st[k]:
-                    a = m
-                else:
-                    b = m
-            edges.append((math.sqrt(a * b), bool(not st[k])))
-    intervals: list[tuple[float, float]] = []
-    start = lo if st[0] else None
-    for x, up in edges:
-        if up:
-            start = x
-        elif start is not None:
-            intervals.append((start, x))
-            start = None
-    if start is not None:
-        intervals.append((start, hi))
-    return tuple(intervals), tuple(edges), grid, vals
 
 
 @dataclass(frozen=True, eq=False)

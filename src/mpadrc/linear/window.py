@@ -21,6 +21,7 @@ import numpy as np
 
 from mpadrc.controllers import mp_adrc
 from mpadrc.linear._checks import as_input_matrix, as_matrix, frozen, positive
+from mpadrc.linear._scan import scan_intervals
 from mpadrc.linear.batch import closed_loop_batch
 
 __all__ = ["StabilityWindow", "stability_window"]
@@ -70,34 +71,12 @@ def stability_window(
     if int(n_grid) < 2:
         raise ValueError(f"n_grid must be >= 2, got {n_grid!r}")
     ctrl = mp_adrc(p, omega0, 1.0, n=n)
-    grid = np.geomspace(lo, hi, int(n_grid))
 
     def mrp(bs: np.ndarray) -> np.ndarray:
         stack = (sign * bs)[:, None, None] * Bm[None]
         return closed_loop_batch(stack, ctrl, A1=A1m, A0=A0m)[0]
 
-    mr = mrp(grid)
-    st = mr < 0.0
-    edges: list[tuple[float, bool]] = []
-    for k in range(len(grid) - 1):
-        if st[k] != st[k + 1]:
-            a, b = grid[k], grid[k + 1]
-            while b / a - 1.0 > rtol:
-                m = np.sqrt(a * b)
-                if (mrp(np.array([m]))[0] < 0.0) == st[k]:
-                    a = m
-                else:
-                    b = m
-            edges.append((float(np.sqrt(a * b)), bool(not st[k])))
-    intervals: list[tuple[float, float]] = []
-    start = lo if st[0] else None
-    for b, up in edges:
-        if up:
-            start = b
-        elif start is not None:
-            intervals.append((sign * start, sign * b))
-            start = None
-    if start is not None:
-        intervals.append((sign * start, sign * hi))
+    ivs, _, grid, mr = scan_intervals(mrp, lo, hi, n_grid=n_grid, rtol=rtol)
+    intervals = [(sign * a, sign * b) for a, b in ivs]
     return StabilityWindow(sign=float(sign), intervals=tuple(intervals), grid=frozen(sign * grid),
                            max_real_part=frozen(mr))
