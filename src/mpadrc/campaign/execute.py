@@ -106,18 +106,6 @@ def _linear(wing: Any, ctrl: Any, q0: Any, Ts: float) -> dict[str, Any]:
             "sampled_stable": bool(samp.stable), "sampled_spectral_radius": float(samp.spectral_radius), "_why": why}
 
 
-def _coarse_sampling(ctrl: Any, Ts: float, method: str) -> str:
-    """The condition of :class:`~mpadrc.controllers.SampledESOWarning`, as a note (deterministic, no warning)."""
-    if ctrl.A.size == 0:
-        return ""
-    fastest = float(np.max(np.abs(np.linalg.eigvals(ctrl.A))))
-    limit = 0.1 if method == "zoh" else 1.0
-    if fastest * Ts <= limit:
-        return ""
-    return (f"coarse sampling: fastest controller mode |lambda| Ts = {fastest * Ts:.3g} > {limit} ({method}); "
-            f"the sampled observer is inaccurate")
-
-
 def run_one(ctx: RunContext, spec: RunSpec) -> RunRecord:
     """Run one campaign case: the nonlinear simulation and the exact linear verdict.
 
@@ -174,7 +162,7 @@ def _run(ctx: RunContext, spec: RunSpec, base: dict[str, Any]) -> RunRecord:
     ctrl = scen.controller(spec.controller, **overrides)
     lin = _linear(wing, ctrl, scen.q0, ctx.Ts)
     why_linear = lin.pop("_why")
-    coarse = _coarse_sampling(ctrl, ctx.Ts, scen.method)
+    coarse = ctrl.coarse_sampling(ctx.Ts, scen.method)
     values: dict[str, Any] = {name: tuple(float(x) for x in getattr(m, name)) for name in AXIS_METRICS}
     values["saturation_fraction"] = float(m.saturation_fraction)
     divergence = ""

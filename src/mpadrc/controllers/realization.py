@@ -194,6 +194,23 @@ class LinearController:
         """Convert realization states (last axis) to physical units."""
         return np.asarray(x) * self.state_scale
 
+    def coarse_sampling(self, Ts: float, method: str = "zoh") -> str:
+        """Why sampling at ``Ts`` makes the sampled observer inaccurate, or ``""`` when it does not.
+
+        The rule of :class:`SampledESOWarning`: the fastest controller mode ``|lambda|`` with
+        ``|lambda| Ts > 0.1`` for ZOH, ``> 1`` for forward Euler (whose triple observer pole leaves the
+        unit disc at ``omega0 Ts = 2``).
+        """
+        if self.n_states == 0:
+            return ""
+        fastest = float(np.max(np.abs(np.linalg.eigvals(self.A))))
+        limit = 0.1 if method == "zoh" else 1.0
+        if fastest * Ts <= limit:
+            return ""
+        return (f"{self.name}: fastest controller mode |lambda| = {fastest:.4g} rad/s with "
+                f"Ts = {Ts:.4g} s gives |lambda| Ts = {fastest * Ts:.3g} > {limit} "
+                f"({method}); the sampled observer is inaccurate")
+
     def discretize(self, Ts: float, method: str = "zoh", *, warn: bool = True) -> DiscreteController:
         """Sample the controller at period ``Ts``.
 
@@ -219,16 +236,9 @@ class LinearController:
         else:
             Ad = np.eye(ns) + Ts * self.A
             Bd = Ts * self.B
-        fastest = float(np.max(np.abs(np.linalg.eigvals(self.A)))) if ns else 0.0
-        limit = 0.1 if method == "zoh" else 1.0
-        if warn and fastest * Ts > limit:
-            warnings.warn(
-                f"{self.name}: fastest controller mode |lambda| = {fastest:.4g} rad/s with "
-                f"Ts = {Ts:.4g} s gives |lambda| Ts = {fastest * Ts:.3g} > {limit} "
-                f"({method}); the sampled observer is inaccurate",
-                SampledESOWarning,
-                stacklevel=2,
-            )
+        message = self.coarse_sampling(Ts, method) if warn else ""
+        if message:
+            warnings.warn(message, SampledESOWarning, stacklevel=2)
         return DiscreteController(
             continuous=self,
             Ts=Ts,
