@@ -51,7 +51,7 @@ def test_reference_run_is_complete_ordered_and_sane(reference, quick):
     assert [r.index for r in reference.records] == list(range(9))
     for r in reference.records:
         assert r.status == "ok"
-        assert r.note == "" or r.note.startswith("coarse sampling: fastest controller mode |lambda| Ts = "), r.note
+        assert r.note == "" or r.note.startswith("coarse sampling: ") and "fastest controller mode" in r.note, r.note
         assert r.linear_stable is True and r.linear_trusted and r.linear_max_real_part < 0
         assert all(math.isfinite(r.metric(c)) for c in METRIC_COLUMNS)
         assert r.steps == round(quick.duration / quick.Ts)

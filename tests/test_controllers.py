@@ -227,3 +227,13 @@ def test_realization_arrays_are_read_only():
     ctrl = mp_adrc(80.0, 3e4, 5000.0)
     with pytest.raises(ValueError):
         ctrl.A[0, 0] = 1.0
+
+
+def test_coarse_sampling_message_is_the_warning_rule():
+    ctrl = mp_adrc(80.0, 3e4, 5000.0)
+    assert ctrl.coarse_sampling(1e-6) == ""            # omega0 Ts = 0.03 <= 0.1
+    assert "0.3 > 0.1 (zoh)" in ctrl.coarse_sampling(1e-5)
+    assert ctrl.coarse_sampling(1e-5, "euler") == ""   # Euler's limit is 1
+    with pytest.warns(SampledESOWarning) as rec:
+        ctrl.discretize(1e-5)
+    assert str(rec[0].message) == ctrl.coarse_sampling(1e-5)

@@ -163,6 +163,7 @@ def _run(ctx: RunContext, spec: RunSpec, base: dict[str, Any]) -> RunRecord:
     lin = _linear(wing, ctrl, scen.q0, ctx.Ts)
     why_linear = lin.pop("_why")
     coarse = ctrl.coarse_sampling(ctx.Ts, scen.method)
+    coarse = f"coarse sampling: {coarse}" if coarse else ""
     values: dict[str, Any] = {name: tuple(float(x) for x in getattr(m, name)) for name in AXIS_METRICS}
     values["saturation_fraction"] = float(m.saturation_fraction)
     divergence = ""
