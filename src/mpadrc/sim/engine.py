@@ -3,7 +3,7 @@
 :func:`simulate` runs any :class:`~mpadrc.controllers.LinearController`
 (MP-ADRC, standard ADRC, augmented PD) on the wing (:class:`~mpadrc.WingModel`,
 with aerodynamics, wind and measurement noise) or on the generic plant of
-Eq. (21) (:class:`~mpadrc.GenericPlant`):
+Eq. (21) with three axes (:class:`~mpadrc.GenericPlant`; references, noise and wind are 3-vectors):
 
 * every period ``Ts`` the angles are measured once, ``y[k] = q(kTs) + w[k]``;
   the controller's exact-ZOH (or forward-Euler) discretization computes the
