@@ -30,7 +30,7 @@ os.environ.setdefault("MKL_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from mpadrc.controllers import mp_adrc  # noqa: E402
-from mpadrc.linear import closed_loop, plant_matrices, theorem1, theorem1_batch  # noqa: E402
+from mpadrc.linear import as_linearization, closed_loop, theorem1, theorem1_batch  # noqa: E402
 from mpadrc.linear.wing import wing_model  # noqa: E402
 
 P, W0, BETA0 = 80.0, 3e4, 5000.0
@@ -50,7 +50,7 @@ def envelope_B() -> np.ndarray:
 
 def naive(B: np.ndarray) -> np.ndarray:
     n = 3
-    base = closed_loop(plant_matrices(np.eye(n)), mp_adrc(P, W0, BETA0))
+    base = closed_loop(as_linearization(np.eye(n)), mp_adrc(P, W0, BETA0))
     A = np.array(base.A)
     Cu = base.C[n:2 * n, 2 * n:]
     out = np.empty(B.shape[0])
@@ -67,8 +67,8 @@ def api(B: np.ndarray) -> np.ndarray:
     out = np.empty(B.shape[0])
     ctrl = mp_adrc(P, W0, BETA0)
     for i in range(B.shape[0]):
-        theorem1(B[i], BETA0, P, W0)
-        out[i] = closed_loop(plant_matrices(B[i]), ctrl).max_real_part
+        theorem1(B[i], P, W0, BETA0)
+        out[i] = closed_loop(as_linearization(B[i]), ctrl).max_real_part
     return out
 
 
@@ -84,8 +84,8 @@ def median_time(fn, *args) -> tuple[float, object]:
 def main() -> None:
     B = envelope_B()
     N = B.shape[0]
-    theorem1_batch(B[:10], BETA0, P, W0)  # warm up
-    t_batch, res = median_time(lambda b: theorem1_batch(b, BETA0, P, W0), B)
+    theorem1_batch(B[:10], P, W0, BETA0)  # warm up
+    t_batch, res = median_time(lambda b: theorem1_batch(b, P, W0, BETA0), B)
     t_naive, mr = median_time(naive, B)
     t_api, mr_api = median_time(api, B[:N_API])
     t_api_N = t_api * N / N_API

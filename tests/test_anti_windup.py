@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from mpadrc.controllers import Actuator, SampledESOWarning, mp_adrc
-from mpadrc.linear.closed_loop import plant_matrices
+from mpadrc.linear.closed_loop import as_linearization
 from mpadrc.linear.sampled import sampled_loop
 from mpadrc.sim.engine import simulate
 from mpadrc.sim.references import ConstantReference
@@ -40,10 +40,10 @@ def test_fold_is_exact(method):
 
 def test_linear_analysis_unchanged():
     """Where u_applied = u (no saturation) the rule does nothing: the sampled loop is the clamp form's."""
-    P = plant_matrices(np.diag([1352.0, 1407.0, 34914.0]))
+    P = as_linearization(np.diag([1352.0, 1407.0, 34914.0]))
     for Ts in (1e-6, 1e-4, 1e-3):
-        a = sampled_loop(P, mp_adrc(30.0, 400.0, [0.3, 0.3, 0.012]), Ts)
-        b = sampled_loop(P, mp_adrc(30.0, 400.0, [0.3, 0.3, 0.012], anti_windup="clamp"), Ts)
+        a = sampled_loop(P, mp_adrc(30.0, 400.0, [0.3, 0.3, 0.012]), Ts=Ts)
+        b = sampled_loop(P, mp_adrc(30.0, 400.0, [0.3, 0.3, 0.012], anti_windup="clamp"), Ts=Ts)
         assert abs(a.spectral_radius - b.spectral_radius) < 1e-12
 
 

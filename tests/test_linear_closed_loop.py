@@ -26,13 +26,14 @@ import pytest
 
 from mpadrc.controllers import augmented_pd, ladrc, mp_adrc
 from mpadrc.linear import (
+    as_linearization,
     closed_loop,
     closed_loop_interconnect,
     frequency_response,
     matrix_polynomial,
-    plant_matrices,
     stability_window,
 )
+from mpadrc.plants.protocol import Linearization
 
 P_, W0 = 80.0, 3e4
 
@@ -64,7 +65,7 @@ def match(a: np.ndarray, b: np.ndarray, tol: float) -> None:
 @pytest.mark.parametrize("k", [1.0, 300.0, 2e4, 7e6])
 def test_siso_poles_are_roots_of_hand_polynomial(k):
     b = 1400.0
-    loop = closed_loop(plant_matrices([[b]]), mp_adrc(P_, W0, k / b, n=1))
+    loop = closed_loop(as_linearization([[b]]), mp_adrc(P_, W0, k / b, n=1))
     assert loop.n_states == 8
     want = siso_roots(k, P_, W0)
     # six roots of the hand polynomial, to relative 1e-7 of their size ...
@@ -86,7 +87,7 @@ def test_siso_stability_window_is_routh_hurwitz():
     assert len(w.intervals) == 1
     np.testing.assert_allclose(np.array(w.intervals[0]) * b, [lo, hi], rtol=1e-6)
     for k, stable in ((lo * 0.99, False), (lo * 1.01, True), (hi * 0.99, True), (hi * 1.01, False)):
-        assert closed_loop(plant_matrices([[b]]), mp_adrc(P_, W0, k / b, n=1)).stable is stable
+        assert closed_loop(as_linearization([[b]]), mp_adrc(P_, W0, k / b, n=1)).stable is stable
 
 
 def test_mimo_exact_poles_are_exact_polynomial_roots_plus_filter_modes():
@@ -95,9 +96,9 @@ def test_mimo_exact_poles_are_exact_polynomial_roots_plus_filter_modes():
     A1 = np.array([[3.0, 0.5, 0.0], [0.1, 2.0, 0.0], [0.0, 0.3, 1.0]])
     A0 = np.array([[0.0, 5.0, -50.0], [1.0, 10.0, 0.0], [-52.0, 0.0, 3.0]])
     beta0 = np.diag([8.0, 7.0, 5.0])
-    loop = closed_loop(plant_matrices(B, A1, A0), mp_adrc(P_, W0, beta0))
+    loop = closed_loop(as_linearization(B, A1=A1, A0=A0), mp_adrc(P_, W0, beta0))
     assert loop.n_states == 24
-    poly = matrix_polynomial("exact", B, beta0, P_, A1=A1, A0=A0, omega0=W0)
+    poly = matrix_polynomial(B, P_, W0, beta0, form="exact", A1=A1, A0=A0)
     rest = list(loop.poles)
     for z in poly.roots:
         j = int(np.argmin(np.abs(np.array(rest) - z)))
@@ -121,7 +122,7 @@ PLANT = dict(
 
 @pytest.mark.parametrize("name", list(CONTROLLERS))
 def test_interconnect_and_direct_assembly_agree(name):
-    plant = plant_matrices(**PLANT)
+    plant = Linearization.from_matrices(**PLANT)
     ctrl = CONTROLLERS[name]()
     direct = closed_loop(plant, ctrl)
     ic = closed_loop_interconnect(plant, ctrl)
@@ -136,7 +137,7 @@ def test_interconnect_and_direct_assembly_agree(name):
 
 
 def test_scaled_and_unscaled_controller_give_the_same_loop():
-    plant = plant_matrices(**PLANT)
+    plant = Linearization.from_matrices(**PLANT)
     ctrl = mp_adrc(P_, W0, np.diag([8.0, 7.0, 5.0]))
     phys = ctrl.ss(physical=True)
     raw = dataclasses.replace(ctrl, A=np.array(phys.A), B=np.array(phys.B), C=np.array(phys.C),
@@ -152,8 +153,8 @@ def test_scaled_and_unscaled_controller_give_the_same_loop():
 
 def test_closed_loop_rejects_mismatched_controller():
     with pytest.raises(ValueError, match="axes"):
-        closed_loop(plant_matrices(np.eye(2)), mp_adrc(P_, W0, 1.0, n=3))
+        closed_loop(as_linearization(np.eye(2)), mp_adrc(P_, W0, 1.0, n=3))
     with pytest.raises(ValueError, match="A1 must be 2x2"):
-        plant_matrices(np.eye(2), A1=np.eye(3))
+        as_linearization(np.eye(2), A1=np.eye(3))
     with pytest.raises(ValueError, match="nonsingular"):
-        plant_matrices(np.zeros((3, 3)))
+        as_linearization(np.zeros((3, 3)))

@@ -50,12 +50,12 @@ def test_beta0_helper_passes_its_own_check(family, seed):
     signs = rng.choice([-1.0, 1.0], n)
     B = dominant(rng, n, signs)
     margin, c0 = 1e4, 0.9
-    res = diagonal_beta0(B, margin, c0=c0, family=family)
+    res = diagonal_beta0(B, margin=margin, c0=c0, family=family)
     assert res.feasible, res.reason
     beta0 = res.beta0
     assert np.count_nonzero(beta0 - np.diag(np.diag(beta0))) == 0
     np.testing.assert_array_equal(np.sign(np.diag(beta0)), signs)  # Assumption 3 signs
-    g = gershgorin_c0Bbeta0(B, beta0, c0)
+    g = gershgorin_c0Bbeta0(B, beta0, c0=c0)
     got = g.row_margin if family == "rows" else g.col_margin
     assert got >= margin * (1 - 1e-9)
     assert res.achieved_margin == pytest.approx(got)
@@ -65,25 +65,25 @@ def test_beta0_helper_passes_its_own_check(family, seed):
 def test_row_lp_uses_generalized_dominance():
     """Not row-dominant as given, but D-scaling makes it so: the LP finds it; columns cannot."""
     B = np.array([[1.0, 3.0], [0.1, 1.0]])  # row 0 not dominant; comparison matrix det = 1 - 0.3 > 0
-    rows = diagonal_beta0(B, 1.0, family="rows")
+    rows = diagonal_beta0(B, margin=1.0, family="rows")
     assert rows.feasible
     assert gershgorin(B @ rows.beta0).row_margin >= 1.0 - 1e-9
-    cols = diagonal_beta0(B, 1.0, family="columns")
+    cols = diagonal_beta0(B, margin=1.0, family="columns")
     assert not cols.feasible and "column(s) [1]" in cols.reason
 
 
 def test_infeasible_cases_say_why():
     B = np.array([[1.0, 2.0], [2.0, 1.0]])  # comparison matrix singular-indefinite
-    r = diagonal_beta0(B, 1.0, family="rows")
+    r = diagonal_beta0(B, margin=1.0, family="rows")
     assert not r.feasible and r.beta0 is None and "generalized" in r.reason
-    z = diagonal_beta0(np.array([[0.0, 1.0], [1.0, 1.0]]), 1.0)
+    z = diagonal_beta0(np.array([[0.0, 1.0], [1.0, 1.0]]), margin=1.0)
     assert not z.feasible and "zero diagonal" in z.reason
 
 
 def test_beta0_helper_validates():
     with pytest.raises(ValueError, match="margin"):
-        diagonal_beta0(np.eye(2), -1.0)
+        diagonal_beta0(np.eye(2), margin=-1.0)
     with pytest.raises(ValueError, match="family"):
-        diagonal_beta0(np.eye(2), 1.0, family="diag")
+        diagonal_beta0(np.eye(2), margin=1.0, family="diag")
     with pytest.raises(ValueError, match="B must be nonsingular"):
-        diagonal_beta0(np.ones((2, 2)), 1.0)
+        diagonal_beta0(np.ones((2, 2)), margin=1.0)

@@ -14,7 +14,7 @@ from mpadrc.linear import eso_frequency_response, verdict  # noqa: E402
 
 
 def test_plots_return_artists_on_given_axes():
-    v = verdict(np.array([[1400.0, 10.0], [20.0, 1300.0]]), 5000.0, 80.0, 3e4)
+    v = verdict(np.array([[1400.0, 10.0], [20.0, 1300.0]]), 80.0, 3e4, 5000.0)
     fig = Figure()
     ax = fig.add_subplot()
     art = plotting.gershgorin(v.theorem, ax)

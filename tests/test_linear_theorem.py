@@ -13,7 +13,7 @@ A1 = np.diag([2.0, 1.0, 0.5])
 
 
 def test_condition_values_closed_form():
-    r = theorem1(B, 3.0, 80.0, 3e4, A1=A1, A0=A0, c0=0.5)
+    r = theorem1(B, 80.0, 3e4, 3.0, A1=A1, A0=A0, c0=0.5)
     s = 0.5 * 3.0 * 1000.0  # sigma_m(c0 B beta0) for diagonal B
     got = {c.id: c for c in r.conditions}
     assert got["lambda_lhp"].lhs == 80.0 and got["lambda_lhp"].holds
@@ -31,20 +31,20 @@ def test_much_greater_threshold_is_kappa():
     """sigma_m(c0 B beta0) / p = kappa exactly holds; just below does not."""
     p, kappa = 80.0, 10.0
     beta0 = kappa * p / 1000.0
-    assert theorem1(B, beta0, p, 3e4, kappa=kappa).condition("sigma_c0Bbeta0_Lambda").holds
-    r = theorem1(B, beta0 * (1 - 1e-9), p, 3e4, kappa=kappa)
+    assert theorem1(B, p, 3e4, beta0, kappa=kappa).condition("sigma_c0Bbeta0_Lambda").holds
+    r = theorem1(B, p, 3e4, beta0 * (1 - 1e-9), kappa=kappa)
     assert not r.condition("sigma_c0Bbeta0_Lambda").holds
     assert not r.holds
 
 
 def test_wrong_sign_fails_the_lhp_condition():
-    r = theorem1(-B, 3.0, 80.0, 3e4)
+    r = theorem1(-B, 80.0, 3e4, 3.0)
     assert not r.condition("c0Bbeta0_lhp").holds and not r.holds
     assert not r.gershgorin.in_open_rhp
 
 
 def test_bounds_given_and_M1_reading():
-    r = theorem1(B, 3.0, 80.0, 3e4, A1=A1, A0=A0, M0=1e9, M1=5.0, Mb=10.0)
+    r = theorem1(B, 80.0, 3e4, 3.0, A1=A1, A0=A0, M0=1e9, M1=5.0, Mb=10.0)
     assert r.condition("sigma_Lambda1c0Bbeta0_M0").rhs == 1e9
     assert not r.condition("sigma_Lambda1c0Bbeta0_M0").holds
     assert r.condition("sigma_c0Bbeta0_M1").rhs == 5.0
@@ -53,13 +53,13 @@ def test_bounds_given_and_M1_reading():
 
 
 def test_c0_default_given_and_from_omega():
-    assert theorem1(B, 1.0, 80.0, 3e4).c0 == 1.0
-    assert theorem1(B, 1.0, 80.0, 3e4, omega=3e4).c0 == pytest.approx(c0_from_omega(3e4, 3e4))
-    assert theorem1(B, 1.0, 80.0, 3e4, c0=0.3).c0 == 0.3
+    assert theorem1(B, 80.0, 3e4, 1.0).c0 == 1.0
+    assert theorem1(B, 80.0, 3e4, 1.0, omega=3e4).c0 == pytest.approx(c0_from_omega(3e4, 3e4))
+    assert theorem1(B, 80.0, 3e4, 1.0, c0=0.3).c0 == 0.3
     with pytest.raises(ValueError, match="either c0 or omega"):
-        theorem1(B, 1.0, 80.0, 3e4, c0=0.3, omega=1.0)
+        theorem1(B, 80.0, 3e4, 1.0, c0=0.3, omega=1.0)
     with pytest.raises(ValueError, match=r"c0 must be in \(0, 1\]"):
-        theorem1(B, 1.0, 80.0, 3e4, c0=2.0)
+        theorem1(B, 80.0, 3e4, 1.0, c0=2.0)
 
 
 @pytest.mark.parametrize(
@@ -79,4 +79,4 @@ def test_bad_input_names_the_argument(kwargs, match):
     args = dict(B=B, beta0=1.0, p=80.0, omega0=3e4)
     args.update(kwargs)
     with pytest.raises(ValueError, match=match):
-        theorem1(args.pop("B"), args.pop("beta0"), args.pop("p"), args.pop("omega0"), **args)
+        theorem1(args.pop("B"), args.pop("p"), args.pop("omega0"), args.pop("beta0"), **args)

@@ -6,7 +6,7 @@ import numpy as np
 
 import mpadrc
 from mpadrc.controllers import mp_adrc
-from mpadrc.linear import closed_loop, plant_matrices, theorem1
+from mpadrc.linear import as_linearization, closed_loop, theorem1
 from mpadrc.linear.wing import sweep_trajectory, wing_linearization
 from mpadrc.sim.references import default_flapping
 
@@ -22,9 +22,9 @@ def test_trajectory_sweep_matches_pointwise_exact_loops():
     holds = []
     for i in range(t.size):
         lin = wing_linearization(wing, sig.r[i], sig.r_dot[i], sig.r_ddot[i])
-        loop = closed_loop(plant_matrices(lin.B, lin.A1, lin.A0), mp_adrc(80.0, 3e5, beta0))
+        loop = closed_loop(as_linearization(lin.B, A1=lin.A1, A0=lin.A0), mp_adrc(80.0, 3e5, beta0))
         max_re.append(loop.max_real_part)
-        holds.append(theorem1(lin.B, beta0, 80.0, 3e5, A1=lin.A1, A0=lin.A0).holds)
+        holds.append(theorem1(lin.B, 80.0, 3e5, beta0, A1=lin.A1, A0=lin.A0).holds)
     # the rate-dependent terms (Coriolis, computed torque) make A1 nonzero along the trajectory
     assert np.max(np.abs(wing_linearization(wing, sig.r[2], sig.r_dot[2], sig.r_ddot[2]).A1)) > 0.0
     worst = sweep.worst["exact_stability"]

@@ -39,7 +39,7 @@ def test_table2_exact_loop_is_unstable_although_theorem1_holds(name):
     lin = wing_linearization(wing_model(name), np.zeros(3))
     b = np.diag(lin.B)
     assert np.count_nonzero(lin.B - np.diag(b)) == 0 and np.all(lin.A1 == 0)
-    v = verdict(lin.B, BETA0, P_, W0, A1=lin.A1, A0=lin.A0)
+    v = verdict(lin.B, P_, W0, BETA0, A1=lin.A1, A0=lin.A0)
     assert v.theorem_holds
     assert not v.exact.stable
     want = siso_roots(b.max() * BETA0)
@@ -58,7 +58,7 @@ def test_table2_exact_loop_is_unstable_although_theorem1_holds(name):
 def test_table2_sim1_pinned_numbers():
     """Sim 1 at q = 0: rightmost poles 1.6305e5 +/- 1.8503e5 j rad/s; window beta0 in (0.03007, 0.7543)."""
     lin = wing_linearization(wing_model("sim1"), np.zeros(3))
-    v = verdict(lin.B, BETA0, P_, W0, A1=lin.A1, A0=lin.A0, Ts=1e-5)
+    v = verdict(lin.B, P_, W0, BETA0, A1=lin.A1, A0=lin.A0, Ts=1e-5)
     z = v.exact.poles[0]
     assert z.real == pytest.approx(1.63045e5, rel=1e-4) and abs(z.imag) == pytest.approx(1.85032e5, rel=1e-4)
     assert not v.sampled.stable

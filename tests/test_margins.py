@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from mpadrc.controllers import augmented_pd, mp_adrc
-from mpadrc.linear import BrokenLoop, actuator_margins, broken_loop, closed_loop, loop_margins, plant_matrices
+from mpadrc.linear import BrokenLoop, actuator_margins, as_linearization, broken_loop, closed_loop, loop_margins
 from mpadrc.linear.margins import disk_margin_from_alpha, multiloop_disk_margin, siso_margins
 from mpadrc.linear.wing import wing_linearization, wing_model
 
@@ -68,7 +68,7 @@ def test_spinning_satellite_multiloop_much_smaller_than_loop_at_a_time():
 @pytest.fixture(scope="module")
 def wing_plant():
     lin = wing_linearization(wing_model("sim1"), np.array([0.1, 0.2, 0.05]))
-    return lin, plant_matrices(lin.B, lin.A1, lin.A0)
+    return lin, as_linearization(lin.B, A1=lin.A1, A0=lin.A0)
 
 
 @pytest.mark.parametrize("k", [300.0, 1e4])

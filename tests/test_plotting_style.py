@@ -27,9 +27,9 @@ B = np.array([[1200.0, 150.0, -80.0], [90.0, 1500.0, 60.0], [-40.0, 70.0, 30000.
 def test_no_ax_draws_on_pyplots_current_figure() -> None:
     plt.close("all")
     fig = plt.figure()
-    p = plotting.gershgorin_plot(theorem1(B, 5000.0, 80.0, 3e4))
+    p = plotting.gershgorin_plot(theorem1(B, 80.0, 3e4, 5000.0))
     assert p.figure is fig and p.axes[0] in fig.axes and p["rows"][0].axes is p.axes[0]
-    p2 = plotting.poles_plot(verdict(B, 5000.0, 80.0, 3e4))  # same current axes, as plt.plot would
+    p2 = plotting.poles_plot(verdict(B, 80.0, 3e4, 5000.0))  # same current axes, as plt.plot would
     assert p2.figure is fig
     plt.close("all")
 
@@ -45,7 +45,7 @@ def test_gershgorin_discs_visible_when_one_eigenvalue_dominates() -> None:
     fig = Figure(figsize=(5, 4))
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
-    p = plotting.gershgorin_plot(theorem1(B, 5000.0, 80.0, 3e4), ax)
+    p = plotting.gershgorin_plot(theorem1(B, 80.0, 3e4, 5000.0), ax)
     assert p["scale"] == "symlog"
     fig.canvas.draw()
     points = {(float(m.get_xdata()[0]), float(m.get_ydata()[0])) for m in p["points"]}

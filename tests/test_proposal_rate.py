@@ -10,7 +10,7 @@ import pytest
 
 from mpadrc.cli import main
 from mpadrc.controllers import Actuator, SampledESOWarning, mp_adrc
-from mpadrc.linear.closed_loop import plant_matrices
+from mpadrc.linear.closed_loop import as_linearization
 from mpadrc.linear.proposal import (
     LAMBDA_TS_MAX,
     box_points,
@@ -29,14 +29,14 @@ def test_proposal_is_valid_at_its_rate(Ts, unstable_mode):
 
     ``unstable_mode``: the wing's hold point A0 at q = 0 (an unstable 16 rad/s gravity mode), else a double
     integrator."""
-    P = plant_matrices(B_WING0, A0=np.diag([-257.0, 257.0, 0.0]) if unstable_mode else None)
-    pr = propose_at_rate(P, Ts)
+    P = as_linearization(B_WING0, A0=np.diag([-257.0, 257.0, 0.0]) if unstable_mode else None)
+    pr = propose_at_rate(P, Ts=Ts)
     assert pr.stable and pr.omega0 * pr.Ts <= LAMBDA_TS_MAX
     ctrl = pr.controller()
     lam = np.max(np.abs(np.linalg.eigvals(ctrl.A))) * Ts
     assert lam <= LAMBDA_TS_MAX + 1e-12 and lam == pytest.approx(pr.lambda_Ts)
     for g in (1 / pr.gain_margin, 1.0, pr.gain_margin):
-        rho = sampled_loop(P, mp_adrc(pr.p, pr.omega0, g * pr.beta0), Ts).spectral_radius
+        rho = sampled_loop(P, mp_adrc(pr.p, pr.omega0, g * pr.beta0), Ts=Ts).spectral_radius
         assert rho < 1.0
         if g == 1.0:
             assert rho == pytest.approx(pr.radius_nominal, rel=1e-9)
@@ -45,23 +45,23 @@ def test_proposal_is_valid_at_its_rate(Ts, unstable_mode):
 
 def test_no_proposal_when_the_rate_cannot_stabilize():
     """At Ts = 10 ms, omega0 <= 50 rad/s cannot hold the 16 rad/s unstable mode with gain margin 2: a clear error."""
-    P = plant_matrices(B_WING0, A0=np.diag([-257.0, 257.0, 0.0]))
+    P = as_linearization(B_WING0, A0=np.diag([-257.0, 257.0, 0.0]))
     with pytest.raises(ValueError, match="no MP-ADRC proposal at Ts = 0.01 s: none of .* is stable"):
-        propose_at_rate(P, 1e-2)
+        propose_at_rate(P, Ts=1e-2)
 
 
 def test_proposal_decay_scales_with_rate():
     """Sampling ten times faster buys (about) ten times the decay rate on a double integrator (time scaling)."""
-    P = plant_matrices(B_WING0)
-    a, b = propose_at_rate(P, 1e-3), propose_at_rate(P, 1e-4)
+    P = as_linearization(B_WING0)
+    a, b = propose_at_rate(P, Ts=1e-3), propose_at_rate(P, Ts=1e-4)
     assert b.decay_rate / a.decay_rate == pytest.approx(10.0, rel=1e-6)
 
 
 def test_noise_gain_matches_frequency_integral():
     """Lyapunov H2 against (1/2pi) int |H(e^jt)|^2 dt on a dense grid (a differential test)."""
-    P = plant_matrices([[1000.0]])
+    P = as_linearization([[1000.0]])
     Ts = 1e-3
-    ctrl = propose_at_rate(P, Ts).controller()
+    ctrl = propose_at_rate(P, Ts=Ts).controller()
     M = _discrete_matrix(P, ctrl, Ts)
     assert np.max(np.abs(np.linalg.eigvals(M))) < 0.995
     Phi, Gam, Cp, d = sampled_pieces(P, ctrl, Ts)
@@ -72,24 +72,24 @@ def test_noise_gain_matches_frequency_integral():
     th = np.linspace(0, 2 * np.pi, 40001)[:-1]
     I = np.eye(M.shape[0])
     vals = np.array([abs((H @ np.linalg.solve(np.exp(1j * t) * I - M, N) + Du)[0, 0]) ** 2 for t in th])
-    assert sampled_noise_gain(P, ctrl, Ts) == pytest.approx(np.sqrt(vals.mean()), rel=1e-6)
+    assert sampled_noise_gain(P, ctrl, Ts=Ts) == pytest.approx(np.sqrt(vals.mean()), rel=1e-6)
 
 
 def test_noise_limit_binds():
-    P = plant_matrices(B_WING0)
-    free = propose_at_rate(P, 1e-4)
-    lim = propose_at_rate(P, 1e-4, noise_limit=0.5 * free.noise_gain)
+    P = as_linearization(B_WING0)
+    free = propose_at_rate(P, Ts=1e-4)
+    lim = propose_at_rate(P, Ts=1e-4, noise_limit=0.5 * free.noise_gain)
     assert lim.noise_gain <= 0.5 * free.noise_gain
     with pytest.raises(ValueError, match="noise limit"):
-        propose_at_rate(P, 1e-4, noise_limit=1e-9)
+        propose_at_rate(P, Ts=1e-4, noise_limit=1e-9)
 
 
 def test_bad_arguments():
-    P = plant_matrices(B_WING0)
+    P = as_linearization(B_WING0)
     with pytest.raises(ValueError, match="lambda_Ts_max must be <= 0.5"):
-        propose_at_rate(P, 1e-3, lambda_Ts_max=0.8)
+        propose_at_rate(P, Ts=1e-3, lambda_Ts_max=0.8)
     with pytest.raises(ValueError, match="Ts"):
-        propose_at_rate(P, -1.0)
+        propose_at_rate(P, Ts=-1.0)
     with pytest.raises(ValueError, match="hi >= lo"):
         box_points([0, 0], [1, -1])
 
@@ -104,7 +104,7 @@ def test_wing_proposal_from_rest_does_not_swing():
     from mpadrc.sim.references import default_flapping
 
     wing = mpadrc.plant("wing")
-    pr = propose_at_rate(plant_points(wing, box_points([-0.1, -0.5, -0.3], [0.1, 0.5, 0.3])), 1e-5)
+    pr = propose_at_rate(plant_points(wing, box_points([-0.1, -0.5, -0.3], [0.1, 0.5, 0.3])), Ts=1e-5)
     ref = default_flapping()
     e0 = np.abs(ref.evaluate(np.array([0.0])).r[0])
     out = {}
@@ -154,7 +154,7 @@ def test_builtin_plants_get_proposals(name, Ts):
 
     plant = mpadrc.plant(name)
     pts = plant_points(plant, working_points(plant, 0.25))
-    pr = propose_at_rate(pts, Ts)
+    pr = propose_at_rate(pts, Ts=Ts)
     assert pr.beta0.shape == (plant.n,) and pr.omega0 * Ts <= LAMBDA_TS_MAX
     for P in pts:
-        assert sampled_loop(P, pr.controller(), Ts).spectral_radius < 1.0
+        assert sampled_loop(P, pr.controller(), Ts=Ts).spectral_radius < 1.0

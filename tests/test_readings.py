@@ -7,7 +7,7 @@ import pytest
 
 from mpadrc.controllers import mp_adrc
 from mpadrc.errors import InputError
-from mpadrc.linear import closed_loop, plant_matrices
+from mpadrc.linear import as_linearization, closed_loop
 from mpadrc.linear.readings import (
     TABLE2,
     Reading,
@@ -28,7 +28,7 @@ def off_rest():
 
 
 def _mr(B, A1, A0, p, w0, beta0):
-    return closed_loop(plant_matrices(B, A1, A0), mp_adrc(p, w0, beta0, n=B.shape[0])).max_real_part
+    return closed_loop(as_linearization(B, A1=A1, A0=A0), mp_adrc(p, w0, beta0, n=B.shape[0])).max_real_part
 
 
 def test_loop_sees_only_B_times_beta0(off_rest):
@@ -49,9 +49,9 @@ def test_time_in_ms_maps_to_si_by_scaling_every_rate(off_rest):
     # the ms-frame loop (p, omega0 in 1/ms, beta0 in kg m^2/ms, A1 in 1/ms, A0 in 1/ms^2) has poles in 1/ms;
     # the SI loop of the reading must have exactly 1e3 times those poles
     _, lin = off_rest
-    ms = closed_loop(plant_matrices(lin.B, lin.A1 * 1e-3, lin.A0 * 1e-6), mp_adrc(80.0, 3e4, 5000.0, n=3))
+    ms = closed_loop(as_linearization(lin.B, A1=lin.A1 * 1e-3, A0=lin.A0 * 1e-6), mp_adrc(80.0, 3e4, 5000.0, n=3))
     r = {x.id: x for x in table2_readings_defs(wing_model("sim1").inertia(np.zeros(3)))}["time-ms"]
-    si = closed_loop(plant_matrices(lin.B, lin.A1, lin.A0), mp_adrc(r.p, r.omega0, r.beta0, n=3))
+    si = closed_loop(as_linearization(lin.B, A1=lin.A1, A0=lin.A0), mp_adrc(r.p, r.omega0, r.beta0, n=3))
     assert si.max_real_part == pytest.approx(1e3 * ms.max_real_part, rel=1e-6)
 
 
@@ -78,7 +78,7 @@ def test_premise_failure_against_the_window():
     lo, hi = siso_window(80.0, 3e4)
     assert hi / 3e4 == pytest.approx(0.878, abs=1e-3)
     M = wing_model("sim1").inertia(np.zeros(3))
-    pf = premise_failure(np.linalg.inv(M), TABLE2.beta0, TABLE2.p, TABLE2.omega0)
+    pf = premise_failure(np.linalg.inv(M), TABLE2.p, TABLE2.omega0, TABLE2.beta0)
     assert pf.k == pytest.approx(np.sort(5000.0 / np.diag(M)), rel=1e-9)     # B is diagonal at rest
     assert pf.factors == pytest.approx(np.array(pf.k) / hi)
     assert 100.0 < pf.factors[0] < 1000.0 and pf.factors[-1] > 1000.0

@@ -132,12 +132,12 @@ def test_numbers_equal_the_library(report: Path) -> None:
     row = _row(_csv(data / "plant_hold_point.csv"), set="gouvea2023-sim1")
     assert float(row["B33"]) == wing.input_matrix(np.zeros(3))[2, 2]
     # Theorem 1 at q0 and the exact loop, Table 2
-    th = theorem1(lin.B, 5000.0, 80.0, 3e4, A1=lin.A1, A0=lin.A0, c0=cfg.get("study", "c0"))
+    th = theorem1(lin.B, 80.0, 3e4, 5000.0, A1=lin.A1, A0=lin.A0, c0=cfg.get("study", "c0"))
     rows = _csv(data / "theorem_conditions.csv")
     for c in th.conditions:
         r = _row(rows, scenario="sim1", tuning="mp-adrc", condition=c.id)
         assert float(r["lhs"]) == c.lhs and (r["holds"] == "True") == c.holds
-    v = verdict(lin.B, 5000.0, 80.0, 3e4, A1=lin.A1, A0=lin.A0, c0=1.0, Ts=1e-6)
+    v = verdict(lin.B, 80.0, 3e4, 5000.0, A1=lin.A1, A0=lin.A0, c0=1.0, Ts=1e-6)
     r = _row(_csv(data / "closed_loop_forms.csv"), scenario="sim1", tuning="mp-adrc", form="state space")
     assert float(r["max Re (rad/s) / radius"]) == v.exact.max_real_part > 1e5
     # stability window at q0

@@ -9,9 +9,9 @@ import pytest
 
 from mpadrc.controllers import mp_adrc
 from mpadrc.linear import (
+    as_linearization,
     beta0_window,
     closed_loop,
-    plant_matrices,
     propose_tuning,
     root_locus,
     sampled_loop,
@@ -48,7 +48,7 @@ def test_siso_window_edges_equal_routh_hurwitz(p, omega0, b):
     assert lo * b == pytest.approx(klo, rel=1e-7)
     assert hi * b == pytest.approx(khi, rel=1e-7)
     # the RH conditions really are the boundary: just inside stable, just outside unstable
-    P = plant_matrices([[b]])
+    P = as_linearization([[b]])
     for k, stable in ((klo * 0.99, False), (klo * 1.01, True), (khi * 0.99, True), (khi * 1.01, False)):
         assert closed_loop(P, mp_adrc(p, omega0, k / b, n=1)).stable is stable
 
@@ -77,17 +77,17 @@ def test_scan_finds_every_interval():
 
 
 def test_sampled_window_affine_matrix_equals_direct_and_brackets_edges():
-    P = plant_matrices([[1000.0]])
+    P = as_linearization([[1000.0]])
     d = np.ones(1)
     f = sampled_margin([[1000.0]], 80.0, 3e4, d, 1e-5)
     rng = np.random.default_rng(5)
     for b in 10.0 ** rng.uniform(-2, 1.5, 4):
-        direct = sampled_loop(P, mp_adrc(80.0, 3e4, b, n=1), 1e-5).spectral_radius - 1.0
+        direct = sampled_loop(P, mp_adrc(80.0, 3e4, b, n=1), Ts=1e-5).spectral_radius - 1.0
         assert float(f(np.array([b]))[0]) == pytest.approx(direct, abs=1e-11)
     w = beta0_window([[1000.0]], 80.0, 3e4, Ts=1e-5, n_grid=121)
     (slo, shi), = w.intervals_sampled
     for b, stable in ((slo * 0.999, False), (slo * 1.001, True), (shi * 0.999, True), (shi * 1.001, False)):
-        assert sampled_loop(P, mp_adrc(80.0, 3e4, b, n=1), 1e-5).stable is stable
+        assert sampled_loop(P, mp_adrc(80.0, 3e4, b, n=1), Ts=1e-5).stable is stable
     # sampling at omega0 Ts = 0.3 shrinks the upper edge
     assert shi < w.intervals[0][1]
 
@@ -97,7 +97,7 @@ def test_per_axis_direction_equals_scaled_matrix():
     w = beta0_window(lin.B, 80.0, 3e4, A1=lin.A1, A0=lin.A0, direction="per-axis", b_lo=1.0, b_hi=1e6, n_grid=121)
     assert w.intervals
     lo, hi = w.intervals[0]
-    P = plant_matrices(lin.B, lin.A1, lin.A0)
+    P = as_linearization(lin.B, A1=lin.A1, A0=lin.A0)
     d = 1.0 / np.diag(lin.B)
     assert closed_loop(P, mp_adrc(80.0, 3e4, 1.01 * lo * d)).stable
     assert not closed_loop(P, mp_adrc(80.0, 3e4, 1.01 * hi * d)).stable
@@ -121,24 +121,24 @@ def test_map_agrees_with_pointwise_poles_and_theorem():
     lin = wing_linearization(wing_model("sim1"), np.zeros(3))
     bs = np.geomspace(1e-3, 1e4, 9)
     ws = np.geomspace(3e3, 3e5, 4)
-    m = stability_map(lin.B, bs, parameter="omega0", values=ws, p=80.0, A1=lin.A1, A0=lin.A0)
-    P = plant_matrices(lin.B, lin.A1, lin.A0)
+    m = stability_map(lin.B, b_values=bs, parameter="omega0", values=ws, p=80.0, A1=lin.A1, A0=lin.A0)
+    P = as_linearization(lin.B, A1=lin.A1, A0=lin.A0)
     rng = np.random.default_rng(3)
     for _ in range(5):
         i, j = rng.integers(ws.size), rng.integers(bs.size)
         loop = closed_loop(P, mp_adrc(80.0, ws[i], bs[j], n=3))
         assert m.max_real_part[i, j] == pytest.approx(loop.max_real_part, rel=1e-6, abs=1e-6)
-        assert bool(m.theorem_holds[i, j]) is theorem1(lin.B, bs[j], 80.0, ws[i], A1=lin.A1, A0=lin.A0).holds
+        assert bool(m.theorem_holds[i, j]) is theorem1(lin.B, 80.0, ws[i], bs[j], A1=lin.A1, A0=lin.A0).holds
     # Table 2's beta0 = 5000 lies in the theorem's region and is unstable at every omega0 here
     assert m.agreement["theorem_but_unstable"] > 0
-    mp = stability_map(lin.B, bs, parameter="p", values=[20.0, 80.0], omega0=3e4, A1=lin.A1, A0=lin.A0)
+    mp = stability_map(lin.B, b_values=bs, parameter="p", values=[20.0, 80.0], omega0=3e4, A1=lin.A1, A0=lin.A0)
     assert mp.max_real_part.shape == (2, bs.size)
 
 
 def test_root_locus_tracks_and_crossings_match_window():
     lin = wing_linearization(wing_model("sim1"), np.zeros(3))
-    rl = root_locus(lin.B, "beta0", np.geomspace(1e-2, 10.0, 40), p=80.0, omega0=3e4, A1=lin.A1, A0=lin.A0)
-    P = plant_matrices(lin.B, lin.A1, lin.A0)
+    rl = root_locus(lin, 80.0, 3e4, parameter="beta0", values=np.geomspace(1e-2, 10.0, 40))
+    P = as_linearization(lin.B, A1=lin.A1, A0=lin.A0)
     # branches are the pointwise poles, reordered
     for k in (0, len(rl.values) // 2, -1):
         ev = closed_loop(P, mp_adrc(80.0, 3e4, rl.values[k], n=3)).poles
@@ -156,18 +156,18 @@ def test_root_locus_tracks_and_crossings_match_window():
 
 
 def test_root_locus_in_omega0_and_p():
-    rl = root_locus([[1000.0]], "omega0", np.geomspace(3e3, 3e5, 30), p=80.0, beta0=10.0)
-    P = plant_matrices([[1000.0]])
+    rl = root_locus([[1000.0]], parameter="omega0", values=np.geomspace(3e3, 3e5, 30), p=80.0, beta0=10.0)
+    P = as_linearization([[1000.0]])
     for c in rl.crossings:
         assert closed_loop(P, mp_adrc(80.0, c.value * (1 + 1e-5), 10.0, n=1)).stable is (c.direction < 0)
         assert closed_loop(P, mp_adrc(80.0, c.value * (1 - 1e-5), 10.0, n=1)).stable is (c.direction > 0)
     assert len(rl.crossings) == 1 and rl.crossings[0].direction < 0  # k = 1e4 > k_+(3e3)
     # the crossing is where k = 1e4 meets the closed-form upper edge k_+(omega0)
     assert siso_window(80.0, rl.crossings[0].value)[1] == pytest.approx(1e4, rel=1e-6)
-    rp = root_locus([[1000.0]], "p", np.geomspace(1.0, 3e3, 30), omega0=3e4, beta0=0.3)
+    rp = root_locus([[1000.0]], parameter="p", values=np.geomspace(1.0, 3e3, 30), omega0=3e4, beta0=0.3)
     assert rp.branches.shape[1] == 8
     with pytest.raises(ValueError, match="beta0"):
-        root_locus([[1.0]], "p", [1.0, 2.0], omega0=3e4)
+        root_locus([[1.0]], parameter="p", values=[1.0, 2.0], omega0=3e4)
 
 
 @pytest.mark.parametrize("kw, match", [
@@ -179,7 +179,7 @@ def test_root_locus_beta0_sweep_needs_p_omega0_and_refuses_beta0(kw, match):
     from mpadrc.errors import InputError
 
     with pytest.raises(InputError, match=match):
-        root_locus([[1000.0]], "beta0", [1.0, 2.0], **kw)
+        root_locus([[1000.0]], parameter="beta0", values=[1.0, 2.0], **kw)
 
 
 @pytest.mark.parametrize("par, kw, match", [
@@ -192,7 +192,7 @@ def test_root_locus_refuses_what_the_sweep_would_ignore(par, kw, match):
     from mpadrc.errors import InputError
 
     with pytest.raises(InputError, match=match):
-        root_locus([[1000.0]], par, [1e3, 2e3], **kw)
+        root_locus([[1000.0]], parameter=par, values=[1e3, 2e3], **kw)
 
 
 def test_proposal_meets_its_constraints():
@@ -200,7 +200,7 @@ def test_proposal_meets_its_constraints():
     from mpadrc.linear import wing_plants
 
     plants = wing_plants(wing, [[0.0, 0.0, 0.0], [0.2, 0.3, 0.1]])
-    pr = propose_tuning(plants, 1e-5, gain_margin=2.0, noise_limit=2e3, p_values=[20.0, 40.0, 80.0],
+    pr = propose_tuning(plants, Ts=1e-5, gain_margin=2.0, noise_limit=2e3, p_values=[20.0, 40.0, 80.0],
                         omega0_values=[3e3, 1e4, 3e4], n_k=5)
     assert pr.noise_peak <= 2e3 and pr.reason and pr.criterion
     for P in plants:
@@ -208,14 +208,14 @@ def test_proposal_meets_its_constraints():
             c = mp_adrc(pr.p, pr.omega0, g * pr.beta0)
             loop = closed_loop(P, c)
             assert loop.stable
-            assert sampled_loop(P, c, 1e-5).stable
+            assert sampled_loop(P, c, Ts=1e-5).stable
     best = max(c.decay_rate for c in pr.candidates if c.stable_gain_range and c.sampled_stable
                and c.noise_peak is not None and c.noise_peak <= 2e3)
     assert pr.decay_rate == pytest.approx(best)
     assert pr.decay_rate == pytest.approx(
         -max(closed_loop(P, mp_adrc(pr.p, pr.omega0, pr.beta0)).max_real_part for P in plants), rel=1e-6)
     with pytest.raises(ValueError, match="gain_margin"):
-        propose_tuning(plants, 1e-5, gain_margin=0.5)
+        propose_tuning(plants, Ts=1e-5, gain_margin=0.5)
 
 
 def test_validation_errors_name_the_argument():

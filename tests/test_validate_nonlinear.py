@@ -28,7 +28,7 @@ RB_TAU = 1000.0
 def _check(name, Ts, tau):
     plant = mpadrc.plant(name)
     Q = working_points(plant, 0.25)
-    pr = propose_at_rate(plant_points(plant, Q), Ts)
+    pr = propose_at_rate(plant_points(plant, Q), Ts=Ts)
     hold, step = default_step(Q.min(axis=0), Q.max(axis=0))
     return pr, validate_nonlinear(plant, pr.controller(), Ts, q_hold=hold, step=step, tau_max=tau,
                                   decay_rate=pr.decay_rate)
@@ -74,7 +74,7 @@ def test_swing_metric_is_the_run_itself():
 
     plant = mpadrc.plant("two-link-arm")
     Q = working_points(plant, 0.25)
-    pr = propose_at_rate(plant_points(plant, Q), 1e-3)
+    pr = propose_at_rate(plant_points(plant, Q), Ts=1e-3)
     v = validate_nonlinear(plant, pr.controller(), 1e-3, q_hold=[0.0, 0.0], step=[0.1, -0.05],
                            tau_max=float("inf"), duration=0.5)
     res = simulate(plant, pr.controller(), ConstantReference((0.1, -0.05)), Ts=1e-3, duration=0.5)

@@ -8,7 +8,7 @@ import pytest
 import sympy as sp
 
 from mpadrc.controllers import mp_adrc
-from mpadrc.linear import closed_loop, plant_matrices
+from mpadrc.linear import as_linearization, closed_loop
 from mpadrc.linear.certificate import (
     ConstantInertia,
     SymbolicInertia,
@@ -77,7 +77,7 @@ def test_interval_arithmetic_primitives():
 def test_table2_counterexample_on_the_envelope(wing_box):
     from mpadrc.plants.wing import WORKING_RANGE
 
-    c = certify(wing_box, 5000.0, 80.0, 3e4, q_lo=WORKING_RANGE.q_lo, q_hi=WORKING_RANGE.q_hi)
+    c = certify(wing_box, 80.0, 3e4, 5000.0, q_lo=WORKING_RANGE.q_lo, q_hi=WORKING_RANGE.q_hi)
     assert not c.certified and c.counterexample and c.centre_max_real_part > 1e5
 
 
@@ -87,7 +87,7 @@ def test_workbench_tuning_counterexample_at_large_beta(wing_box):
     from mpadrc.linear.wing import wing_linearization
     from mpadrc.plants.wing import WORKING_RANGE
 
-    c = certify(wing_box, WB, 80.0, 3e5, q_lo=WORKING_RANGE.q_lo, q_hi=WORKING_RANGE.q_hi)
+    c = certify(wing_box, 80.0, 3e5, WB, q_lo=WORKING_RANGE.q_lo, q_hi=WORKING_RANGE.q_hi)
     assert not c.certified and c.counterexample
     z = 0.5 * (np.array(c.failing.lo) + np.array(c.failing.hi))
     assert abs(z[1]) > np.deg2rad(45)
@@ -97,7 +97,7 @@ def test_workbench_tuning_counterexample_at_large_beta(wing_box):
     base = get_parameter_set("gouvea2023-sim1")
     w = WingModel(base.with_changes(wing_mass_kg=z[3], chord_m=z[4], span_m=z[5]))
     lin = wing_linearization(w, z[:3])
-    loop = closed_loop(plant_matrices(lin.B), mp_adrc(80.0, 3e5, WB, n=3))
+    loop = closed_loop(as_linearization(lin.B), mp_adrc(80.0, 3e5, WB, n=3))
     assert not loop.stable
 
 
@@ -106,7 +106,7 @@ def test_small_range_certified_and_every_proved_point_is_stable():
     (A1 = A0 = 0 part) and eigenvalues in K."""
     enc = wing_inertia_enclosure("sim1")
     lo, hi = np.array([-0.05, -0.05, 0.0]), np.array([0.05, 0.05, 0.0])
-    c = certify(enc, WB, 80.0, 3e5, q_lo=lo, q_hi=hi, max_cells=4000)
+    c = certify(enc, 80.0, 3e5, WB, q_lo=lo, q_hi=hi, max_cells=4000)
     assert c.certified and c.rigorous and c.n_cells >= 1
     rng = np.random.default_rng(9)
     K = stability_region(80.0, 3e5)
@@ -118,7 +118,7 @@ def test_small_range_certified_and_every_proved_point_is_stable():
 
 def test_gershgorin_only_mode_is_the_papers_terms():
     enc = wing_inertia_enclosure("sim1")
-    c = certify(enc, WB, 80.0, 3e5, q_lo=[-0.01, -0.01, 0.0], q_hi=[0.01, 0.01, 0.0], weyl=False, max_cells=500)
+    c = certify(enc, 80.0, 3e5, WB, q_lo=[-0.01, -0.01, 0.0], q_hi=[0.01, 0.01, 0.0], weyl=False, max_cells=500)
     assert c.certified and set(c.proved_by) <= {"rows", "columns", "rows of D^-1 B beta0 D"}
 
 
@@ -130,9 +130,9 @@ def test_protocol_plants():
         lp = mpadrc.LinearPlant(A1=np.zeros((2, 2)), A0=np.zeros((2, 2)), B=B)
         enc = plant_enclosure(lp)
         assert isinstance(enc, ConstantInertia)
-        c = certify(enc, 1.0, 80.0, 3e4, q_lo=[0.0, 0.0], q_hi=[0.0, 0.0])
+        c = certify(enc, 80.0, 3e4, 1.0, q_lo=[0.0, 0.0], q_hi=[0.0, 0.0])
         assert c.certified is ok
-        assert closed_loop(plant_matrices(B), mp_adrc(80.0, 3e4, 1.0, n=2)).stable is ok
+        assert closed_loop(as_linearization(B), mp_adrc(80.0, 3e4, 1.0, n=2)).stable is ok
 
 
 def test_two_link_arm_symbolic():
@@ -149,7 +149,7 @@ def test_two_link_arm_symbolic():
     wr = plant.working_range
     Bq = np.linalg.inv(plant.inertia([0.0, 0.0]))
     beta0 = np.diag(500.0 / np.diag(Bq))  # equalize the diagonal of B beta0 at 500 rad/s
-    c = certify(enc, beta0, 80.0, 3e4, q_lo=wr.q_lo, q_hi=wr.q_hi, scan=9, max_cells=20000)
+    c = certify(enc, 80.0, 3e4, beta0, q_lo=wr.q_lo, q_hi=wr.q_hi, scan=9, max_cells=20000)
     assert c.rigorous
     assert c.certified or c.failing is not None
     if c.certified:
@@ -168,7 +168,7 @@ def test_any_protocol_plant_through_inertia_only():
     Bq = np.linalg.inv(plant.inertia([0.0, 0.0]))
     beta0 = np.diag(500.0 / np.diag(Bq))
     wr = plant.working_range
-    c = certify(enc, beta0, 80.0, 3e4, q_lo=wr.q_lo, q_hi=wr.q_hi, max_cells=2000)
+    c = certify(enc, 80.0, 3e4, beta0, q_lo=wr.q_lo, q_hi=wr.q_hi, max_cells=2000)
     assert c.certified and not c.rigorous and "not rigorous" in c.reason
     # the estimate really bounds sampled variation of M on a cell
     rng = np.random.default_rng(1)
@@ -177,5 +177,5 @@ def test_any_protocol_plant_through_inertia_only():
     for q in lo + (hi - lo) * rng.uniform(size=(50, 2)):
         assert np.all(np.abs(plant.inertia(q) - Mc[0]) <= R[0] + 1e-15)
     # a beta0 far too large for the region: a counterexample, found by either enclosure
-    c2 = certify(enc, beta0 * 1e3, 80.0, 3e4, q_lo=wr.q_lo, q_hi=wr.q_hi)
+    c2 = certify(enc, 80.0, 3e4, beta0 * 1e3, q_lo=wr.q_lo, q_hi=wr.q_hi)
     assert c2.counterexample

@@ -11,14 +11,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mpadrc.controllers import mp_adrc
-from mpadrc.linear import closed_loop, plant_matrices
+from mpadrc.linear import as_linearization, closed_loop
 from mpadrc.linear.theorem import corrected_theorem1, hinf_norm, theorem1
 
 P, W0 = 80.0, 3e4
 
 
 def _exact_stable(B, A1, A0) -> bool:
-    return closed_loop(plant_matrices(B, A1, A0), mp_adrc(P, W0, 1.0, n=B.shape[0])).stable
+    return closed_loop(as_linearization(B, A1=A1, A0=A0), mp_adrc(P, W0, 1.0, n=B.shape[0])).stable
 
 
 def test_hinf_norm_closed_forms():
@@ -56,7 +56,7 @@ def test_corrected_holds_implies_exact_stability(d, off, a1, a0, sgn):
     B, A1, A0 = _case((d, off, a1, a0, sgn))
     if np.linalg.cond(B) > 1e10:
         return
-    r = corrected_theorem1(B, 1.0, P, W0, A1=A1, A0=A0)
+    r = corrected_theorem1(B, P, W0, 1.0, A1=A1, A0=A0)
     if r.holds:
         assert _exact_stable(B, A1, A0)
     if not np.any(A1) and not np.any(A0):
@@ -75,7 +75,7 @@ def test_corrected_condition_is_not_vacuous():
         np.fill_diagonal(B, d)
         A0 = 10 ** rng.uniform(0, 4) * rng.normal(size=(3, 3))
         A1 = 10 ** rng.uniform(-1, 2) * rng.normal(size=(3, 3))
-        r = corrected_theorem1(B, 1.0, P, W0, A1=A1, A0=A0)
+        r = corrected_theorem1(B, P, W0, 1.0, A1=A1, A0=A0)
         if r.holds:
             holds += 1
             assert _exact_stable(B, A1, A0)
@@ -84,14 +84,14 @@ def test_corrected_condition_is_not_vacuous():
 
 def test_table2_counterexample_and_workbench_tuning():
     diagB = np.diag([1352.1, 1406.6, 34913.6])
-    printed = theorem1(diagB, 5000.0, P, W0)
-    corr = corrected_theorem1(diagB, 5000.0, P, W0)
+    printed = theorem1(diagB, P, W0, 5000.0)
+    corr = corrected_theorem1(diagB, P, W0, 5000.0)
     assert printed.holds and not corr.holds and not corr.eigenvalues_in_region
     assert not _exact_stable(diagB, np.zeros((3, 3)), np.zeros((3, 3)))
     (lo, hi), = corr.admissible_eigenvalue_scales
     # Table 2's loop gain is 1/hi = 6600 times too large for the region
     assert 1 / hi == pytest.approx(34913.6 * 5000 / corr.real_window[0][1], rel=1e-6)
-    wb = corrected_theorem1(diagB, [2.42, 2.32, 0.094], P, 3e5)
+    wb = corrected_theorem1(diagB, P, 3e5, [2.42, 2.32, 0.094])
     assert wb.holds and wb.eigenvalue_scale[1] > 50
 
 
@@ -99,6 +99,6 @@ def test_small_gain_is_what_decides_with_large_A():
     """Discs inside K but a large A0: the small-gain condition refuses (and the loop is indeed unstable)."""
     B = np.diag([1000.0, 1200.0])
     A0 = np.array([[-5e5, 0.0], [0.0, -5e5]])  # a strong negative stiffness
-    r = corrected_theorem1(B, 1.0, P, W0, A0=A0)
+    r = corrected_theorem1(B, P, W0, 1.0, A0=A0)
     assert r.discs_in_region and not r.small_gain_holds and not r.holds
     assert not _exact_stable(B, np.zeros((2, 2)), A0)

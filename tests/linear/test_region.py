@@ -11,7 +11,7 @@ import pytest
 import sympy as sp
 
 from mpadrc.controllers import mp_adrc
-from mpadrc.linear import closed_loop, plant_matrices, sampled_loop
+from mpadrc.linear import as_linearization, closed_loop, sampled_loop
 from mpadrc.linear.closed_loop import closed_controller
 from mpadrc.linear.region import (
     real_window_closed_form,
@@ -135,7 +135,7 @@ def test_membership_against_the_exact_loop_poles():
         T = rng.normal(size=(2, 2)) + 2 * np.eye(2)
         B = T @ np.array([[a, b], [-b, a]]) @ np.linalg.inv(T)
         m = K.membership(a + 1j * b)
-        loop = closed_loop(plant_matrices(B), ctrl)
+        loop = closed_loop(as_linearization(B), ctrl)
         if m.undecided[0] or abs(loop.max_real_part) < 1e-6 * w0:
             continue
         assert bool(m.inside[0]) == loop.stable, (a, b, loop.max_real_part, m.margin[0])
@@ -183,7 +183,7 @@ def test_sampled_region_against_the_sampled_loop(Ts):
         B = rng.normal(size=(2, 2)) * 10 ** rng.uniform(1, 4.5)
         ev = np.linalg.eigvals(B)
         m = Ks.membership(ev)
-        loop = sampled_loop(plant_matrices(B), ctrl, Ts)
+        loop = sampled_loop(as_linearization(B), ctrl, Ts=Ts)
         if np.any(m.undecided) or abs(loop.spectral_radius - 1) < 1e-9:
             continue
         assert bool(np.all(m.inside)) == loop.stable
@@ -199,8 +199,8 @@ def test_sampled_region_against_the_sampled_loop(Ts):
 def loop_window_edge(Ks, hi_s) -> bool:
     """Just inside / just outside the sampled upper edge, the one-axis sampled loop agrees."""
     ctrl = mp_adrc(Ks.p, Ks.omega0, 1.0, n=1)
-    inside = sampled_loop(plant_matrices([[hi_s * (1 - 1e-4)]]), ctrl, Ks.Ts).stable
-    outside = sampled_loop(plant_matrices([[hi_s * (1 + 1e-4)]]), ctrl, Ks.Ts).stable
+    inside = sampled_loop(as_linearization([[hi_s * (1 - 1e-4)]]), ctrl, Ts=Ks.Ts).stable
+    outside = sampled_loop(as_linearization([[hi_s * (1 + 1e-4)]]), ctrl, Ts=Ks.Ts).stable
     return inside and not outside
 
 

@@ -14,7 +14,7 @@ import pytest  # noqa: E402
 
 from mpadrc.controllers import mp_adrc  # noqa: E402
 from mpadrc.errors import InputError  # noqa: E402
-from mpadrc.linear import closed_loop, max_stable_Ts, plant_matrices  # noqa: E402
+from mpadrc.linear import as_linearization, closed_loop, max_stable_Ts  # noqa: E402
 from mpadrc.plotting.interactive import TuningDashboard, step_response  # noqa: E402
 
 pytest.importorskip("ipywidgets")
@@ -54,7 +54,7 @@ def test_beta0_slider_moves_the_poles_as_predicted(ui) -> None:
     box.sliders["beta0"].value = 4.0
     assert dash.values["beta0"] == pytest.approx(4.0, rel=0.05)  # the slider snaps to its log step
     b = dash.values["beta0"]
-    expected = closed_loop(plant_matrices(B, A1, A0), mp_adrc(80.0, 3e4, b * np.eye(2), n=2)).poles
+    expected = closed_loop(as_linearization(B, A1=A1, A0=A0), mp_adrc(80.0, 3e4, b * np.eye(2), n=2)).poles
     drawn = _drawn_poles(dash)
     np.testing.assert_allclose(_sorted(drawn), _sorted(expected), rtol=1e-9, atol=1e-6)
     assert not np.allclose(_sorted(drawn), _sorted(before))
@@ -74,7 +74,7 @@ def test_gershgorin_discs_scale_with_beta0(ui) -> None:
 def test_ts_slider_flips_the_sampled_verdict(ui) -> None:
     dash, box = ui
     box.sliders["beta0"].value = 1.0
-    plant = plant_matrices(B, A1, A0)
+    plant = as_linearization(B, A1=A1, A0=A0)
     ctrl = mp_adrc(dash.values["p"], dash.values["omega0"], dash.values["beta0"] * np.eye(2), n=2)
     ts_max = max_stable_Ts(plant, ctrl).Ts_max
     lo, hi = box.sliders["Ts"].min, box.sliders["Ts"].max

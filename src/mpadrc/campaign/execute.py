@@ -83,12 +83,12 @@ def _overrides(scen: Any, spec: RunSpec) -> dict[str, Any]:
 def _linear(plant: Any, ctrl: Any, q0: Any, Ts: float) -> dict[str, Any]:
     """Exact continuous (and sampled) verdict at the hold point ``(q0, qd = 0)`` of ``plant`` (its
     ``linearize`` with the holding torque); never raises for numerics."""
-    from mpadrc.linear import closed_loop, plant_matrices, sampled_loop
+    from mpadrc.linear import as_linearization, closed_loop, sampled_loop
 
     lin = plant.linearize(np.asarray(q0, dtype=float))
     cond_b = float(np.linalg.cond(lin.B))
     try:
-        loop = closed_loop(plant_matrices(lin.B, lin.A1, lin.A0), ctrl)
+        loop = closed_loop(as_linearization(lin.B, A1=lin.A1, A0=lin.A0), ctrl)
     except ValueError as exc:
         return {"linear_stable": None, "linear_max_real_part": None, "linear_error_bound": None,
                 "linear_eig_condition": None, "B_condition": cond_b, "linear_trusted": False,
@@ -100,7 +100,7 @@ def _linear(plant: Any, ctrl: Any, q0: Any, Ts: float) -> dict[str, Any]:
     trusted = math.isfinite(mre) and math.isfinite(bound) and abs(mre) > bound
     why = "" if trusted else (f"linear verdict undecided: max Re(pole) = {mre:.3g} within its error bound "
                               f"{bound:.3g} (eigenvalue condition {cond:.3g})")
-    samp = sampled_loop(plant_matrices(lin.B, lin.A1, lin.A0), ctrl, Ts)
+    samp = sampled_loop(as_linearization(lin.B, A1=lin.A1, A0=lin.A0), ctrl, Ts=Ts)
     return {"linear_stable": bool(loop.stable), "linear_max_real_part": mre, "linear_error_bound": bound,
             "linear_eig_condition": cond, "B_condition": cond_b, "linear_trusted": trusted,
             "sampled_stable": bool(samp.stable), "sampled_spectral_radius": float(samp.spectral_radius), "_why": why}

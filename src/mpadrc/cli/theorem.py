@@ -113,7 +113,7 @@ def _inputs(args) -> dict:
         if M is not None and (M.ndim != 2 or M.shape != (n, n)):
             raise InputError(f"{name} must be a {n}x{n} JSON matrix (the size of B), got shape {M.shape}")
     return dict(
-        B=B, beta0=beta0, p=p, omega0=omega0, A1=A1, A0=A0,
+        plant=B, beta0=beta0, p=p, omega0=omega0, A1=A1, A0=A0,
         omega=parse_float(args.omega, "--omega") if args.omega is not None else None,
         c0=parse_positive(args.c0, "--c0") if args.c0 is not None else None,
         kappa=parse_positive(args.kappa, "--kappa"),
@@ -241,7 +241,7 @@ def run(args) -> int:
     d["source"] = source
     d["agree"] = v.agree
     t = v.theorem
-    d["corrected"] = corrected_theorem1(t.B, t.beta0, t.p, t.omega0, A1=t.A1, A0=t.A0, c0=inp["c0"],
+    d["corrected"] = corrected_theorem1(t.B, t.p, t.omega0, t.beta0, A1=t.A1, A0=t.A0, c0=inp["c0"],
                                         Ts=inp["Ts"]).as_dict()
     if args.window:
         B = v.theorem.B

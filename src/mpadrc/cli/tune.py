@@ -164,10 +164,10 @@ def _inputs(args) -> dict:
     for name, M in (("--A1", A1), ("--A0", A0)):
         if M is not None and (M.ndim != 2 or M.shape != (n, n)):
             raise InputError(f"{name} must be a {n}x{n} JSON matrix (the size of B), got shape {M.shape}")
-    from mpadrc.linear import plant_matrices
+    from mpadrc.linear import as_linearization
 
     try:
-        plant = plant_matrices(B, A1, A0)
+        plant = as_linearization(B, A1=A1, A0=A0)
     except ValueError as exc:
         raise InputError(f"--B: {exc}") from None
     Ts = parse_positive(args.Ts, "--Ts") if args.Ts is not None else None
@@ -228,22 +228,22 @@ def _figures(inp: dict, out: Path, beta0_diag, window, prog=None) -> list[str]:
                           ("omega0", np.geomspace(w0 / 100, w0 * 100, 60), {"p": p, "beta0": beta0_diag}),
                           ("p", np.geomspace(p / 100, min(p * 100, w0), 60), {"omega0": w0, "beta0": beta0_diag})):
         stage(f"figure: root locus over {par}")
-        rl = root_locus(P.B, par, vals, A1=P.A1, A0=P.A0, max_refine=1, **kw)
+        rl = root_locus(P.B, parameter=par, values=vals, A1=P.A1, A0=P.A0, max_refine=1, **kw)
         fig = Figure(figsize=(7, 6))
         plotting.root_locus_plot(rl, ax=fig.add_subplot())
         save(fig, f"root_locus_{par}.png")
     for par, vals, kw in (("omega0", np.geomspace(w0 / 100, w0 * 100, 30), {"p": p}),
                           ("p", np.geomspace(p / 100, min(p * 100, w0), 30), {"omega0": w0})):
         stage(f"figure: stability map beta0 x {par}")
-        m = stability_map(P.B, np.geomspace(lo, hi, 50), parameter=par, values=vals, A1=P.A1, A0=P.A0, **kw)
+        m = stability_map(P.B, b_values=np.geomspace(lo, hi, 50), parameter=par, values=vals, A1=P.A1, A0=P.A0, **kw)
         fig = Figure(figsize=(7, 5))
         plotting.stability_map_plot(m, ax=fig.add_subplot())
         save(fig, f"map_beta0_{par}.png")
     stage("figures: Bode, error maps, sigma")
     om = np.geomspace(1e-1, 1e7, 400)
     ctrl = mp_adrc(p, w0, beta0_diag, n=P.n)
-    fr = loop_frequency_response(P, ctrl, om)
-    pe = paper_error_maps(P.B, beta0_diag, p, w0, om, A1=P.A1, A0=P.A0)
+    fr = loop_frequency_response(P, ctrl, omega=om)
+    pe = paper_error_maps(P.B, p, w0, beta0_diag, omega=om, A1=P.A1, A0=P.A0)
     fig = Figure(figsize=(11, 4.4))
     plotting.error_map_plot(pe, fig=fig, exact_ss=fr)
     save(fig, "bode_error_maps.png")
@@ -346,9 +346,9 @@ def _rate_proposal(args, prog=None) -> dict:
         B = B.reshape(1, 1) if B.ndim == 0 else B
         if B.ndim != 2 or B.shape[0] != B.shape[1] or B.size == 0:
             raise InputError(f"--B must be a square JSON matrix, got shape {B.shape}")
-        from mpadrc.linear import plant_matrices
+        from mpadrc.linear import as_linearization
 
-        plants = (plant_matrices(B),)
+        plants = (as_linearization(B),)
         source: dict = {"kind": "matrix", "points": 1}
     else:
         import mpadrc
@@ -388,7 +388,7 @@ def _rate_proposal(args, prog=None) -> dict:
         step = None if step_text is None else _per_axis(step_text, "--step", n)
     if prog is not None:
         prog.stage(f"proposal at {len(plants)} working point(s)")
-    pr = propose_at_rate(plants, Ts, gain_margin=gm, noise_limit=nl)
+    pr = propose_at_rate(plants, Ts=Ts, gain_margin=gm, noise_limit=nl)
     d = pr.as_dict()
     if args.B is None:
         if prog is not None:
@@ -541,7 +541,7 @@ def run(args) -> int:
         d["evaluation"] = ev
     if args.propose:
         prog.stage("proposal")
-        pr = propose_tuning(P, Ts, gain_margin=inp["gain_margin"], noise_limit=inp["noise_limit"])
+        pr = propose_tuning(P, Ts=Ts, gain_margin=inp["gain_margin"], noise_limit=inp["noise_limit"])
         d["proposal"] = pr.as_dict()
     if plot_dir is not None:
         if beta0_diag is None:

@@ -173,7 +173,7 @@ def design_space(
         ``{name: (p, omega0, beta0)}`` fixed designs to evaluate (sampled radius, float32) at every rate.
     progress : callable(str), optional
     """
-    from mpadrc.linear.closed_loop import plant_matrices
+    from mpadrc.linear.closed_loop import as_linearization
     from mpadrc.linear.sampled import sampled_loop
     from mpadrc.sim.engine import simulate
 
@@ -184,7 +184,7 @@ def design_space(
     Q = box_points(lo, hi)
     plants = plant_points(plant, Q)
     lin0 = plant.linearize(np.zeros(plant.n))  # the plant held at q = 0 (for the plant: wing_linearization's)
-    P0 = plant_matrices(lin0.B, lin0.A1, lin0.A0)
+    P0 = as_linearization(lin0.B, A1=lin0.A1, A0=lin0.A0)
     e0 = tuple(float(x) for x in np.abs(reference.evaluate(np.array([0.0])).r[0]))
     points, infeasible, fixed_pts = [], [], []
     act = Actuator(tau_max)
@@ -192,7 +192,7 @@ def design_space(
         if progress:
             progress(f"Ts = {Ts:g} s: proposals")
         try:
-            props = propose_front(plants, Ts, noise_fractions=noise_fractions, gain_margin=gain_margin)
+            props = propose_front(plants, Ts=Ts, noise_fractions=noise_fractions, gain_margin=gain_margin)
         except InputError as exc:
             infeasible.append((Ts, str(exc)))
             props = ()
@@ -217,7 +217,7 @@ def design_space(
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", SampledESOWarning)
                 try:
-                    rho = sampled_loop(P0, ctrl, Ts).spectral_radius
+                    rho = sampled_loop(P0, ctrl, Ts=Ts).spectral_radius
                 except InputError:
                     continue
                 qd, qf = quantization_shift(P0, ctrl, Ts, "direct"), quantization_shift(P0, ctrl, Ts, "delta")

@@ -194,16 +194,19 @@ def quantization_shift(plant, ctrl: LinearController, Ts: float, form: str = "de
 
     Parameters
     ----------
-    plant : PlantMatrices
-        The linear plant of Eq. (21) (exactly discretized, in double: the plant is not on the chip).
+    plant : Plant, Linearization or (n, n) B
+        The linear plant of Eq. (21) (:func:`mpadrc.linear.as_linearization`; exactly discretized, in
+        double: the plant is not on the chip).
     ctrl : LinearController
     Ts : float
     form : {"delta", "direct"}
     """
+    from mpadrc.linear.plant import as_linearization
     from mpadrc.linear.sampled import sampled_pieces
 
     if form not in ("delta", "direct"):
         raise InputError(f"form must be 'delta' or 'direct', got {form!r}")
+    plant = as_linearization(plant)
     n = plant.n
     Phi, Gam, Cp, _ = sampled_pieces(plant, ctrl, Ts)
     df = delta_form(ctrl, Ts)

@@ -1,5 +1,8 @@
 """Exact linear analysis of MP-ADRC beside the paper's Theorem 1 (paper Sec. 5.2-5.3, Eq. 44-60).
 
+* :mod:`~mpadrc.linear.plant` — :func:`as_linearization`, the one coercion of every analysis
+  function's first argument (a Plant, a :class:`~mpadrc.plants.protocol.Linearization` or a B
+  matrix); the controller or the tuning ``p, omega0[, beta0]`` comes second, the rest by keyword.
 * :mod:`~mpadrc.linear.eso` — H(s) (Eq. 48), its error transfer (Eq. 47), c0 (Eq. 49).
 * :mod:`~mpadrc.linear.polynomial` — P(s) (Eq. 54), its approximations (55)-(57) and the
   exact degree-6 polynomial; roots by block-companion linearization.
@@ -36,11 +39,9 @@ from mpadrc.linear.certificate import (
 )
 from mpadrc.linear.closed_loop import (
     ClosedLoop,
-    PlantMatrices,
     closed_loop,
     closed_loop_interconnect,
     frequency_response,
-    plant_matrices,
     plant_ss,
 )
 from mpadrc.linear.eso import (
@@ -79,6 +80,7 @@ from mpadrc.linear.margins import (
     loop_margins,
     siso_margins,
 )
+from mpadrc.linear.plant import as_linearization
 from mpadrc.linear.polynomial import FORMS, MatrixPolynomial, closed_loop_polynomials, matrix_polynomial
 from mpadrc.linear.proposal import TuningProposal, propose_tuning, wing_plants
 from mpadrc.linear.region import (
@@ -149,7 +151,6 @@ __all__ = [
     "MatrixPolynomial",
     "MultiloopDiskMargin",
     "PaperErrorMaps",
-    "PlantMatrices",
     "RootLocus",
     "SampledLimit",
     "SampledLoop",
@@ -161,6 +162,7 @@ __all__ = [
     "Verdict",
     "WindowSweep",
     "actuator_margins",
+    "as_linearization",
     "beta0_window",
     "broken_loop",
     "c0_from_omega",
@@ -182,7 +184,6 @@ __all__ = [
     "matrix_polynomial",
     "max_stable_Ts",
     "paper_error_maps",
-    "plant_matrices",
     "plant_ss",
     "propose_tuning",
     "resolve_c0",

@@ -16,6 +16,7 @@ import scipy.linalg
 
 from mpadrc.controllers.realization import as_gain_matrix
 from mpadrc.errors import InputError
+from mpadrc.plants.protocol import COND_LIMIT, input_matrix, square_matrix
 
 __all__ = [
     "as_matrix",
@@ -29,8 +30,8 @@ __all__ = [
     "complex_pairs",
 ]
 
-#: B is called singular when its condition number exceeds this.
-COND_LIMIT = 1e12
+#: B is called singular when its condition number exceeds this (:data:`mpadrc.plants.protocol.COND_LIMIT`).
+COND_LIMIT = COND_LIMIT
 
 
 def frozen(value: Any, dtype: type = float) -> np.ndarray:
@@ -62,28 +63,10 @@ def nonnegative(value: Any, name: str) -> float:
     return x
 
 
-def as_matrix(value: Any, name: str, n: int | None = None) -> np.ndarray:
-    """A finite square float matrix (n x n when ``n`` is given)."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a square matrix of numbers") from None
-    if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
-        raise InputError(f"{name} must be a non-empty square matrix, got shape {arr.shape}")
-    if n is not None and arr.shape[0] != n:
-        raise InputError(f"{name} must be {n}x{n} (the size of B), got {arr.shape[0]}x{arr.shape[1]}")
-    if not np.all(np.isfinite(arr)):
-        raise InputError(f"{name} must be finite")
-    return frozen(arr)
-
-
-def as_input_matrix(value: Any, name: str = "B") -> np.ndarray:
-    """The plant input matrix B of Eq. (21): square, finite and nonsingular (Assumption 3)."""
-    B = as_matrix(value, name)
-    cond = np.linalg.cond(B)
-    if not np.isfinite(cond) or cond > COND_LIMIT:
-        raise InputError(f"{name} must be nonsingular (Assumption 3); condition number {cond:.3g}")
-    return B
+#: A finite square float matrix (n x n when ``n`` is given); the plants' validator.
+as_matrix = square_matrix
+#: The plant input matrix B of Eq. (21): square, finite, nonsingular (Assumption 3).
+as_input_matrix = input_matrix
 
 
 def as_beta0(value: Any, n: int, name: str = "beta0") -> np.ndarray:

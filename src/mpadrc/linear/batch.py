@@ -23,7 +23,7 @@ import numpy as np
 from mpadrc.controllers import LinearController, mp_adrc
 from mpadrc.errors import InputError
 from mpadrc.linear._checks import as_beta0, frozen, positive
-from mpadrc.linear.closed_loop import closed_loop, plant_matrices
+from mpadrc.linear.closed_loop import closed_loop
 from mpadrc.linear.theorem import DEFAULT_KAPPA
 
 __all__ = ["CONDITION_IDS", "BatchResult", "theorem1_batch", "closed_loop_batch", "as_stack"]
@@ -94,14 +94,18 @@ class BatchResult:
 def closed_loop_batch(
     B, ctrl: LinearController, *, A1=None, A0=None, keep_poles: bool = False
 ) -> tuple[np.ndarray, np.ndarray | None]:
-    """Exact closed-loop poles for a stack of plants: ``(max_real_part (N,), poles (N, ns) or None)``."""
+    """Exact closed-loop poles for a stack of plants: ``(max_real_part (N,), poles (N, ns) or None)``.
+
+    ``B`` is a stack ``(N, n, n)`` (not one plant, so not :func:`mpadrc.linear.as_linearization`);
+    the controller second, as everywhere.
+    """
     Bs = as_stack(B, "B")
     N, n = Bs.shape[0], Bs.shape[1]
     A1s = np.zeros((N, n, n)) if A1 is None else as_stack(A1, "A1", N, n)
     A0s = np.zeros((N, n, n)) if A0 is None else as_stack(A0, "A0", N, n)
     if ctrl.n != n:
         raise InputError(f"ctrl has {ctrl.n} axes but B is {n}x{n}")
-    base = closed_loop(plant_matrices(np.eye(n)), ctrl)
+    base = closed_loop(np.eye(n), ctrl)
     A = np.broadcast_to(base.A, (N, *base.A.shape)).copy()
     Cu = base.C[n:2 * n, 2 * n:]
     Du_y_Cp = base.C[n:2 * n, :n]  # = Du_y (Cp picks X)
@@ -115,9 +119,9 @@ def closed_loop_batch(
 
 def theorem1_batch(
     B,
-    beta0,
     p: float,
     omega0: float,
+    beta0,
     *,
     A1=None,
     A0=None,
@@ -133,8 +137,11 @@ def theorem1_batch(
     Parameters
     ----------
     B : (N, n, n)
-        Stack of input matrices.  (Nonsingularity is not checked per matrix
-        here; a singular B shows as a zero ``sigma_m``.)
+        Stack of input matrices (the plants first, as everywhere).
+        (Nonsingularity is not checked per matrix here; a singular B shows as
+        a zero ``sigma_m``.)
+    p, omega0 : float
+        Filter pole (Eq. 26) and ESO bandwidth (Eq. 39).
     beta0 : scalar, list or (n, n)
         One tuning for all.
     A1, A0 : (N, n, n) or (n, n), optional

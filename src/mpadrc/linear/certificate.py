@@ -507,21 +507,23 @@ def _weyl_inside(window, Mc: np.ndarray, R: np.ndarray, dg: np.ndarray) -> bool:
     return any(a < lo and hi < b for a, b in window)
 
 
-def certify(enclosure, beta0, p: float, omega0: float, *, q_lo, q_hi, initial=None, max_cells: int = 20000,
+def certify(plant, p: float, omega0: float, beta0, *, q_lo=None, q_hi=None, initial=None, max_cells: int = 20000,
             max_depth: int = 40, scan: int = 0, weyl: bool = True) -> Certificate:
     """Prove the discs of ``B(z) beta0`` inside K(p, omega0) for every z in ``[q_lo, q_hi] x`` the enclosure's
     parameter box (see the module docstring).
 
     Parameters
     ----------
-    enclosure : SymbolicInertia, ConstantInertia or SampledLipschitzInertia
-        How M varies over a cell (:func:`plant_enclosure` picks one for a plant).
-    beta0 : scalar, list of n, or (n, n)
-        Output gain of Eq. (27).
+    plant : Plant, or SymbolicInertia, ConstantInertia or SampledLipschitzInertia
+        A plant of the protocol (its enclosure is :func:`plant_enclosure`, its
+        range ``working_range`` unless ``q_lo``/``q_hi`` are given), or the
+        enclosure itself: how M varies over a cell.
     p, omega0 : float
         MP-ADRC gains, rad/s.
+    beta0 : scalar, list of n, or (n, n)
+        Output gain of Eq. (27).
     q_lo, q_hi : array (n,)
-        The range of q (a plant's ``working_range``).
+        The range of q (default: a plant's ``working_range``; required with an enclosure).
     initial : sequence of int, optional
         Initial cells per coordinate (default 1 each; coordinates M does not depend on are never split).
     max_cells : int
@@ -538,6 +540,15 @@ def certify(enclosure, beta0, p: float, omega0: float, *, q_lo, q_hi, initial=No
         says whether the exact loop is unstable somewhere else on the range.
     """
     t0 = time.perf_counter()
+    if callable(getattr(plant, "linearize", None)):
+        enclosure = plant_enclosure(plant)
+        wr = plant.working_range
+        q_lo = wr.q_lo if q_lo is None else q_lo
+        q_hi = wr.q_hi if q_hi is None else q_hi
+    else:
+        enclosure = plant
+        if q_lo is None or q_hi is None:
+            raise InputError("q_lo and q_hi are required with an enclosure (a plant gives its working_range)")
     p, omega0 = positive(p, "p"), positive(omega0, "omega0")
     qlo, qhi = np.asarray(q_lo, float).ravel(), np.asarray(q_hi, float).ravel()
     lo0 = np.concatenate([qlo, np.asarray(enclosure.box_lo, float)])
@@ -590,9 +601,9 @@ def certify(enclosure, beta0, p: float, omega0: float, *, q_lo, q_hi, initial=No
                 failing = CertificateCell(_floats(clo), _floats(chi), math.nan, False,
                                           "eigenvalues of B beta0 at the cell's centre outside K")
                 from mpadrc.controllers import mp_adrc
-                from mpadrc.linear.closed_loop import closed_loop, plant_matrices
+                from mpadrc.linear.closed_loop import closed_loop
 
-                loop = closed_loop(plant_matrices(Bc), mp_adrc(p, omega0, b0, n=n))
+                loop = closed_loop(Bc, mp_adrc(p, omega0, b0, n=n))
                 cmr = loop.max_real_part
                 counter = not loop.stable
                 reason = ("counterexample: eigenvalues of B beta0 outside K at the cell's centre, where the exact "
@@ -610,9 +621,9 @@ def certify(enclosure, beta0, p: float, omega0: float, *, q_lo, q_hi, initial=No
                                           "the Gershgorin discs of B beta0 at the cell's centre leave K "
                                           "(eigenvalues inside)")
                 from mpadrc.controllers import mp_adrc
-                from mpadrc.linear.closed_loop import closed_loop, plant_matrices
+                from mpadrc.linear.closed_loop import closed_loop
 
-                loop = closed_loop(plant_matrices(Bc), mp_adrc(p, omega0, b0, n=n))
+                loop = closed_loop(Bc, mp_adrc(p, omega0, b0, n=n))
                 cmr, counter = loop.max_real_part, not loop.stable
                 reason = ("the disc test itself fails at the cell's centre (Gershgorin is too conservative for the "
                           "coupling there); its eigenvalues are in K and the exact loop there is "
@@ -637,9 +648,9 @@ def certify(enclosure, beta0, p: float, omega0: float, *, q_lo, q_hi, initial=No
             if depth >= max_depth or n_done >= max_cells:
                 failing = CertificateCell(_floats(clo), _floats(chi), dB, False, why)
                 from mpadrc.controllers import mp_adrc
-                from mpadrc.linear.closed_loop import closed_loop, plant_matrices
+                from mpadrc.linear.closed_loop import closed_loop
 
-                loop = closed_loop(plant_matrices(Bc), mp_adrc(p, omega0, b0, n=n))
+                loop = closed_loop(Bc, mp_adrc(p, omega0, b0, n=n))
                 cmr, counter = loop.max_real_part, not loop.stable
                 reason = (f"refinement limit reached ({'depth' if depth >= max_depth else 'cells'}): {why}; "
                           f"the exact loop at its centre is {'UNSTABLE' if counter else 'stable'}")

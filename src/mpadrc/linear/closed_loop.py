@@ -33,11 +33,11 @@ import numpy as np
 
 from mpadrc.controllers import LinearController
 from mpadrc.errors import InputError
-from mpadrc.linear._checks import EigenCheck, as_input_matrix, as_matrix, checked_eigvals, frozen
+from mpadrc.linear._checks import EigenCheck, checked_eigvals, frozen
+from mpadrc.linear.plant import as_linearization
 
 __all__ = [
-    "PlantMatrices",
-    "plant_matrices",
+    "as_linearization",
     "plant_ss",
     "closed_controller",
     "ClosedLoop",
@@ -47,49 +47,15 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True, eq=False)
-class PlantMatrices:
-    """The linear plant of Eq. (21): ``A1, A0, B`` (n x n each)."""
+def plant_ss(plant, name: str = "plant", *, q=None, A1=None, A0=None) -> control.StateSpace:
+    """The plant of Eq. (21) as a named StateSpace: inputs ``tau[i], g[i]``, outputs ``y[i]``.
 
-    A1: np.ndarray
-    A0: np.ndarray
-    B: np.ndarray
-
-    @property
-    def n(self) -> int:
-        return self.B.shape[0]
-
-
-def plant_matrices(B, A1=None, A0=None) -> PlantMatrices:
-    """Validate ``B`` (square, finite, nonsingular) and ``A1``, ``A0`` (default zero)."""
-    Bm = as_input_matrix(B)
-    n = Bm.shape[0]
-    A1m = frozen(np.zeros((n, n))) if A1 is None else as_matrix(A1, "A1", n)
-    A0m = frozen(np.zeros((n, n))) if A0 is None else as_matrix(A0, "A0", n)
-    return PlantMatrices(A1=A1m, A0=A0m, B=Bm)
-
-
-def _plant_blocks(P: PlantMatrices) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    n = P.n
-    I, Z = np.eye(n), np.zeros((n, n))
-    Ap = np.block([[Z, I], [-P.A0, -P.A1]])
-    Bp = np.vstack([Z, P.B])
-    Bg = np.vstack([Z, I])
-    Cp = np.hstack([I, Z])
-    return Ap, Bp, Bg, Cp
-
-
-def plant_ss(plant: PlantMatrices, name: str = "plant") -> control.StateSpace:
-    """The plant of Eq. (21) as a named StateSpace: inputs ``tau[i], g[i]``, outputs ``y[i]``."""
-    n = plant.n
-    Ap, Bp, Bg, Cp = _plant_blocks(plant)
-    return control.ss(
-        Ap, np.hstack([Bp, Bg]), Cp, np.zeros((n, 2 * n)),
-        inputs=[f"tau[{i}]" for i in range(n)] + [f"g[{i}]" for i in range(n)],
-        outputs=[f"y[{i}]" for i in range(n)],
-        states=[f"x[{i}]" for i in range(n)] + [f"x_dot[{i}]" for i in range(n)],
-        name=name,
-    )
+    ``plant`` as in :func:`as_linearization`; the matrices are
+    :meth:`Linearization.ss(labels="indexed", disturbance=True)
+    <mpadrc.plants.protocol.Linearization.ss>`.
+    """
+    lin = as_linearization(plant, q=q, A1=A1, A0=A0)
+    return lin.ss(labels="indexed", disturbance=True, name=name)
 
 
 def closed_controller(ctrl: LinearController) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -179,13 +145,20 @@ def _names(n: int, blocks: tuple[str, ...]) -> tuple[str, ...]:
     return tuple(f"{b}[{i}]" for b in blocks for i in range(n))
 
 
-def closed_loop(plant: PlantMatrices, ctrl: LinearController) -> ClosedLoop:
+def _checked_ctrl(ctrl, n: int) -> None:
+    if not isinstance(ctrl, LinearController):
+        raise InputError(f"ctrl must be a LinearController, got {type(ctrl).__name__}")
+    if ctrl.n != n:
+        raise InputError(f"ctrl has {ctrl.n} axes but the plant has {n}")
+
+
+def closed_loop(plant, ctrl: LinearController, *, q=None, A1=None, A0=None) -> ClosedLoop:
     """Assemble the exact closed loop directly (plant Eq. 21, controller realization).
 
     Parameters
     ----------
-    plant : PlantMatrices
-        From :func:`plant_matrices`.
+    plant : Plant, Linearization or array_like B
+        See :func:`as_linearization` (``q``, ``A1``, ``A0`` likewise).
     ctrl : LinearController
         ``mp_adrc(...)``, ``ladrc(...)`` or ``augmented_pd(...)`` with
         ``ctrl.n == plant.n``.
@@ -193,16 +166,14 @@ def closed_loop(plant: PlantMatrices, ctrl: LinearController) -> ClosedLoop:
     Examples
     --------
     >>> from mpadrc.controllers import mp_adrc
-    >>> loop = closed_loop(plant_matrices([[1000.0]]), mp_adrc(80.0, 3e4, 1.0, n=1))
+    >>> loop = closed_loop([[1000.0]], mp_adrc(80.0, 3e4, 1.0, n=1))
     >>> loop.n_states, loop.stable
     (8, True)
     """
-    if not isinstance(ctrl, LinearController):
-        raise InputError(f"ctrl must be a LinearController, got {type(ctrl).__name__}")
-    n = plant.n
-    if ctrl.n != n:
-        raise InputError(f"ctrl has {ctrl.n} axes but the plant has {n}")
-    Ap, Bp, Bg, Cp = _plant_blocks(plant)
+    lin = as_linearization(plant, q=q, A1=A1, A0=A0)
+    n = lin.n
+    _checked_ctrl(ctrl, n)
+    Ap, Bp, Bg, Cp = lin.blocks()
     Ac, Bc, Cc, Dc = closed_controller(ctrl)
     Y = slice(0, n)
     REF = slice(n, 4 * n)
@@ -229,18 +200,19 @@ def closed_loop(plant: PlantMatrices, ctrl: LinearController) -> ClosedLoop:
     )
 
 
-def closed_loop_interconnect(plant: PlantMatrices, ctrl: LinearController) -> control.StateSpace:
+def closed_loop_interconnect(plant, ctrl: LinearController, *, q=None, A1=None, A0=None) -> control.StateSpace:
     """The same loop wired by ``control.interconnect`` from named blocks (a differential check).
 
     Blocks: ``plant`` (inputs ``tau[i], g[i]``, output ``y[i]``) and ``ctrl``
     (the controller's own named realization).  Connections:
     ``plant.tau = ctrl.u``, ``ctrl.u_applied = ctrl.u``, ``ctrl.y = plant.y``.
-    Inputs ``r, r_dot, r_ddot, g``; outputs ``y, u``.
+    Inputs ``r, r_dot, r_ddot, g``; outputs ``y, u``.  ``plant`` as in
+    :func:`as_linearization`.
     """
-    n = plant.n
-    if ctrl.n != n:
-        raise InputError(f"ctrl has {ctrl.n} axes but the plant has {n}")
-    P = plant_ss(plant, "plant")
+    lin = as_linearization(plant, q=q, A1=A1, A0=A0)
+    n = lin.n
+    _checked_ctrl(ctrl, n)
+    P = plant_ss(lin, "plant")
     K = ctrl.ss()
     K = control.ss(K.A, K.B, K.C, K.D, inputs=K.input_labels, outputs=K.output_labels,
                    states=K.state_labels, name="ctrl")

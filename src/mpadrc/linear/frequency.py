@@ -43,14 +43,13 @@ import numpy as np
 
 from mpadrc.controllers import LinearController
 from mpadrc.errors import InputError
-from mpadrc.linear._checks import as_beta0, as_input_matrix, as_matrix, frozen, positive
+from mpadrc.linear._checks import as_beta0, frozen, positive
 from mpadrc.linear.closed_loop import (
-    PlantMatrices,
-    _plant_blocks,
     closed_controller,
     closed_loop,
     frequency_response,
 )
+from mpadrc.linear.plant import as_linearization
 from mpadrc.linear.sampled import sampled_pieces
 
 __all__ = [
@@ -133,17 +132,18 @@ class LoopStateSpace:
     controller: str
 
 
-def loop_state_space(plant: PlantMatrices, ctrl: LinearController) -> LoopStateSpace:
+def loop_state_space(plant, ctrl: LinearController, *, q=None, A1=None, A0=None) -> LoopStateSpace:
     """The exact continuous loop of :func:`closed_loop` with a noise input block.
 
     Inputs (blocks of n): ``r, r_dot, r_ddot, g, w``; outputs ``y, u``.  The
     noise ``w`` enters wherever the measured ``y`` enters the controller
     (``y_meas = X + w``): state columns ``[Bp Du_y ; Bc_y]`` and the
-    feed-through ``Du_y`` into ``u``.
+    feed-through ``Du_y`` into ``u``.  ``plant`` as in :func:`mpadrc.linear.as_linearization`.
     """
+    plant = as_linearization(plant, q=q, A1=A1, A0=A0)
     loop = closed_loop(plant, ctrl)
     n = plant.n
-    _, Bp, _, _ = _plant_blocks(plant)
+    _, Bp, _, _ = plant.blocks()
     _, Bc, _, Dc = closed_controller(ctrl)
     Y = slice(0, n)
     Du_y = Dc[:n, Y]
@@ -208,14 +208,14 @@ _UNITS = {
 
 
 def loop_frequency_response(
-    plant: PlantMatrices, ctrl: LinearController, omega=None, *, label: str | None = None
+    plant, ctrl: LinearController, *, omega=None, label: str | None = None, q=None, A1=None, A0=None
 ) -> LoopFrequencyResponse:
     """Every channel map of the exact continuous loop, by batched solves.
 
     Parameters
     ----------
-    plant : PlantMatrices
-        From :func:`mpadrc.linear.plant_matrices`.
+    plant : Plant, Linearization or (n, n) B
+        See :func:`mpadrc.linear.as_linearization` (``q``, ``A1``, ``A0`` likewise).
     ctrl : LinearController
         ``mp_adrc``, ``ladrc`` or ``augmented_pd`` (the PD's computed-torque
         feed-forward is left out, as in :func:`closed_loop`: it would cancel
@@ -226,13 +226,12 @@ def loop_frequency_response(
     Examples
     --------
     >>> from mpadrc.controllers import mp_adrc
-    >>> from mpadrc.linear import plant_matrices
-    >>> fr = loop_frequency_response(plant_matrices([[1000.0]]), mp_adrc(80.0, 3e4, 1.0, n=1), [1.0])
+    >>> fr = loop_frequency_response([[1000.0]], mp_adrc(80.0, 3e4, 1.0, n=1), omega=[1.0])
     >>> bool(abs(fr["error_from_reference"].response[0, 0, 0]) < 0.01)
     True
     """
     w = _omega(omega)
-    ls = loop_state_space(plant, ctrl)
+    ls = loop_state_space(plant, ctrl, q=q, A1=A1, A0=A0)
     H = frequency_response(ls.A, ls.B, ls.C, ls.D, w)
     blocks = _channel_blocks(H, 1j * w, ls.n)
     lab = label or ctrl.name
@@ -241,7 +240,7 @@ def loop_frequency_response(
     return LoopFrequencyResponse(controller=ctrl.name, label=lab, omega=frozen(w), maps=maps, stable=stable)
 
 
-def _sampled_loop_io(plant: PlantMatrices, ctrl: LinearController, Ts: float):
+def _sampled_loop_io(plant, ctrl: LinearController, Ts: float):
     """Discrete loop ``x[k+1] = Ad x + Bd v``, outputs ``[y; u] = C x + D v``, ``v = [r, rd, rdd, w]``."""
     n = plant.n
     Phi, Gam, Cp, d = sampled_pieces(plant, ctrl, Ts)
@@ -267,7 +266,7 @@ def _sampled_loop_io(plant: PlantMatrices, ctrl: LinearController, Ts: float):
 
 
 def sampled_frequency_response(
-    plant: PlantMatrices, ctrl: LinearController, Ts: float, omega=None, *, label: str | None = None
+    plant, ctrl: LinearController, *, Ts: float, omega=None, label: str | None = None, q=None, A1=None, A0=None
 ) -> LoopFrequencyResponse:
     """The maps of the sampled-data loop at the sampling instants (ZOH controller and torque).
 
@@ -278,8 +277,10 @@ def sampled_frequency_response(
     what :func:`mpadrc.sim.simulate` on the linear plant reproduces exactly,
     and the honest linear prediction for a sampled run.  ``omega`` must stay
     below the Nyquist frequency ``pi / Ts``.  ``error_from_disturbance`` is
-    not defined here (G is not sampled) and is left out.
+    not defined here (G is not sampled) and is left out.  ``plant`` as in
+    :func:`mpadrc.linear.as_linearization`.
     """
+    plant = as_linearization(plant, q=q, A1=A1, A0=A0)
     Ts = positive(Ts, "Ts")
     w = _omega(omega)
     if np.any(w >= np.pi / Ts):
@@ -321,7 +322,7 @@ class PaperErrorMaps:
 
 
 def paper_error_maps(
-    B, beta0, p: float, omega0: float, omega=None, *, A1=None, A0=None, c0: float = 1.0
+    plant, p: float, omega0: float, beta0, *, omega=None, q=None, A1=None, A0=None, c0: float = 1.0
 ) -> PaperErrorMaps:
     """E from X* and from G per Eq. (58)-(60): exact (H(s)) and the paper's approximations.
 
@@ -334,15 +335,16 @@ def paper_error_maps(
     * ``"eq54"``: Eq. (58) with P(s) of Eq. (54) and constant c0.
     * ``"eq60"``: the printed Eq. (60): ``E/X* = (sI + K)^-1 K - I``,
       ``E/G = P_57(s)^-1 s`` with ``P_57 = (sI + K)(sI + pI)^2`` (Eq. 57).
+
+    ``plant`` as in :func:`mpadrc.linear.as_linearization`.
     """
-    Bm = as_input_matrix(B)
-    n = Bm.shape[0]
+    lin = as_linearization(plant, q=q, A1=A1, A0=A0)
+    Bm, A1m, A0m = lin.B, lin.A1, lin.A0
+    n = lin.n
     b0 = as_beta0(beta0, n)
     p = positive(p, "p")
     omega0 = positive(omega0, "omega0")
     c0 = positive(c0, "c0")
-    A1m = np.zeros((n, n)) if A1 is None else as_matrix(A1, "A1", n)
-    A0m = np.zeros((n, n)) if A0 is None else as_matrix(A0, "A0", n)
     w = _omega(omega)
     s = (1j * w)[:, None, None]
     eye = np.eye(n)[None]

@@ -31,7 +31,8 @@ import numpy as np
 import scipy.optimize
 
 from mpadrc.errors import InputError
-from mpadrc.linear._checks import as_beta0, as_input_matrix, as_matrix, frozen, positive
+from mpadrc.linear._checks import as_beta0, as_matrix, frozen, positive
+from mpadrc.linear.plant import as_linearization
 
 __all__ = ["GershgorinResult", "gershgorin", "gershgorin_c0Bbeta0", "Beta0Design", "diagonal_beta0"]
 
@@ -105,9 +106,12 @@ def gershgorin(M) -> GershgorinResult:
     )
 
 
-def gershgorin_c0Bbeta0(B, beta0, c0: float = 1.0) -> GershgorinResult:
-    """Gershgorin discs of ``c0 B beta0`` (the matrix of Theorem 1 and Eq. 57)."""
-    Bm = as_input_matrix(B)
+def gershgorin_c0Bbeta0(plant, beta0, *, c0: float = 1.0, q=None) -> GershgorinResult:
+    """Gershgorin discs of ``c0 B beta0`` (the matrix of Theorem 1 and Eq. 57).
+
+    ``plant`` as in :func:`mpadrc.linear.as_linearization` (only its ``B`` enters).
+    """
+    Bm = as_linearization(plant, q=q).B
     b0 = as_beta0(beta0, Bm.shape[0])
     return gershgorin(positive(c0, "c0") * Bm @ b0)
 
@@ -130,14 +134,15 @@ class Beta0Design:
     reason: str
 
 
-def diagonal_beta0(B, margin: float, *, c0: float = 1.0, family: str = "rows") -> Beta0Design:
+def diagonal_beta0(plant, *, margin: float, c0: float = 1.0, family: str = "rows", q=None) -> Beta0Design:
     """Pick ``beta0 = diag(d)``, ``sign(d_i) = sign(B_ii)`` (Assumption 3), so the discs of
     ``c0 B beta0`` clear the imaginary axis by ``margin`` (rad/s), with the smallest gains.
 
     Parameters
     ----------
-    B : (n, n)
-        Plant input matrix (nonsingular).
+    plant : Plant, Linearization or (n, n) B
+        The plant (:func:`mpadrc.linear.as_linearization`); only its input
+        matrix ``B`` (nonsingular) enters.
     margin : float
         Required ``min_i (centre_i - radius_i)``, > 0.
     c0 : float
@@ -146,7 +151,7 @@ def diagonal_beta0(B, margin: float, *, c0: float = 1.0, family: str = "rows") -
         Disc family; rows use an LP (``scipy.optimize.linprog``), columns a
         closed form.
     """
-    Bm = as_input_matrix(B)
+    Bm = as_linearization(plant, q=q).B
     margin = positive(margin, "margin")
     c0 = positive(c0, "c0")
     if family not in ("rows", "columns"):

@@ -30,8 +30,9 @@ from mpadrc.errors import InputError
 from mpadrc.linear._checks import frozen, positive
 from mpadrc.linear.batch import closed_loop_batch, theorem1_batch
 from mpadrc.linear.eso import c0_from_omega
+from mpadrc.linear.plant import as_linearization
 from mpadrc.linear.theorem import DEFAULT_KAPPA
-from mpadrc.linear.tuning import _plant, beta0_direction
+from mpadrc.linear.tuning import beta0_direction
 
 __all__ = ["StabilityMap", "stability_map"]
 
@@ -84,13 +85,14 @@ class StabilityMap:
 
 
 def stability_map(
-    B,
-    b_values,
-    *,
-    parameter: str,
-    values,
+    plant,
     p: float | None = None,
     omega0: float | None = None,
+    *,
+    b_values,
+    parameter: str,
+    values,
+    q=None,
     A1=None,
     A0=None,
     direction=None,
@@ -102,8 +104,12 @@ def stability_map(
 
     Parameters
     ----------
-    B, A1, A0
-        Plant of Eq. (21).
+    plant : Plant, Linearization or (n, n) B
+        Plant of Eq. (21) (:func:`mpadrc.linear.as_linearization`; ``q``,
+        ``A1``, ``A0`` likewise).
+    p, omega0 : float
+        The tuning: the one held fixed (``p`` when ``parameter="omega0"``,
+        ``omega0`` when ``parameter="p"``).
     b_values : array
         Scales of beta0 (``beta0 = b diag(direction)``), > 0.
     parameter : {"omega0", "p"}
@@ -114,7 +120,8 @@ def stability_map(
         c0 directly, or the frequency at which ``c0 = |H(j omega_c0)|``
         (Eq. 49); default c0 = 1 (docs/theorem1.md).
     """
-    Bm, A1m, A0m, n = _plant(B, A1, A0)
+    lin = as_linearization(plant, q=q, A1=A1, A0=A0)
+    Bm, A1m, A0m, n = lin.B, lin.A1, lin.A0, lin.n
     if parameter not in ("omega0", "p"):
         raise InputError(f"parameter must be 'omega0' or 'p', got {parameter!r}")
     if c0 is not None and omega_c0 is not None:
@@ -140,7 +147,7 @@ def stability_map(
         cc = positive(c0, "c0") if c0 is not None else (
             c0_from_omega(omega_c0, ww) if omega_c0 is not None else 1.0)
         c0s[i] = cc
-        r = theorem1_batch(stack, d, pp, ww, A1=A1m, A0=A0m, c0=cc, kappa=kappa, exact=False)
+        r = theorem1_batch(stack, pp, ww, d, A1=A1m, A0=A0m, c0=cc, kappa=kappa, exact=False)
         th[i] = r.theorem_holds
         for k, h in r.holds.items():
             holds.setdefault(k, np.zeros((vs.size, bs.size), dtype=bool))[i] = h

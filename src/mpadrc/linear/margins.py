@@ -68,7 +68,8 @@ import scipy.optimize
 from mpadrc.controllers import LinearController
 from mpadrc.errors import InputError
 from mpadrc.linear._checks import frozen
-from mpadrc.linear.closed_loop import PlantMatrices, _plant_blocks, closed_controller
+from mpadrc.linear.closed_loop import _checked_ctrl, closed_controller
+from mpadrc.linear.plant import as_linearization
 
 __all__ = [
     "BrokenLoop",
@@ -120,17 +121,18 @@ def _L(A, B, C, w) -> np.ndarray:
     return -(C[None] @ X)
 
 
-def broken_loop(plant: PlantMatrices, ctrl: LinearController) -> BrokenLoop:
+def broken_loop(plant, ctrl: LinearController, *, q=None, A1=None, A0=None) -> BrokenLoop:
     """Break the exact loop of :func:`mpadrc.linear.closed_loop` at the plant input.
 
     States ``[X, X', x_c]``; ``A = [[Ap, 0], [Bc_y Cp, Ac]]``, ``B = [Bp; 0]``,
     ``C = [Du_y Cp, Cu]`` (controller with ``u_applied = u``).  ``closed()``
-    reproduces :attr:`ClosedLoop.A` exactly.
+    reproduces :attr:`ClosedLoop.A` exactly.  ``plant`` as in
+    :func:`mpadrc.linear.as_linearization`.
     """
-    n = plant.n
-    if ctrl.n != n:
-        raise InputError(f"ctrl has {ctrl.n} axes but the plant has {n}")
-    Ap, Bp, _, Cp = _plant_blocks(plant)
+    lin = as_linearization(plant, q=q, A1=A1, A0=A0)
+    n = lin.n
+    _checked_ctrl(ctrl, n)
+    Ap, Bp, _, Cp = lin.blocks()
     Ac, Bc, Cc, Dc = closed_controller(ctrl)
     nc = Ac.shape[0]
     Y = slice(0, n)
@@ -573,16 +575,17 @@ def loop_margins(loop: BrokenLoop, omega=None, *, mu_points: int = 200) -> Actua
                            controller=loop.name)
 
 
-def actuator_margins(plant: PlantMatrices, ctrl: LinearController, omega=None, *,
-                     mu_points: int = 200) -> ActuatorMargins:
+def actuator_margins(plant, ctrl: LinearController, *, omega=None, mu_points: int = 200,
+                     q=None, A1=None, A0=None) -> ActuatorMargins:
     """Loop-at-a-time and multiloop disk margins of the exact loop at the plant input.
+
+    ``plant`` as in :func:`mpadrc.linear.as_linearization`.
 
     Examples
     --------
     >>> from mpadrc.controllers import mp_adrc
-    >>> from mpadrc.linear import plant_matrices
-    >>> m = actuator_margins(plant_matrices([[1000.0]]), mp_adrc(80.0, 3e4, 0.3, n=1))
+    >>> m = actuator_margins([[1000.0]], mp_adrc(80.0, 3e4, 0.3, n=1))
     >>> m.stable, m.loops[0].gain_margin_upper > 1.0
     (True, True)
     """
-    return loop_margins(broken_loop(plant, ctrl), omega, mu_points=mu_points)
+    return loop_margins(broken_loop(plant, ctrl, q=q, A1=A1, A0=A0), omega, mu_points=mu_points)

@@ -38,12 +38,11 @@ import numpy as np
 from mpadrc.errors import InputError
 from mpadrc.linear._checks import (
     as_beta0,
-    as_input_matrix,
-    as_matrix,
     checked_eigvals,
     frozen,
     positive,
 )
+from mpadrc.linear.plant import as_linearization
 
 __all__ = ["FORMS", "MatrixPolynomial", "matrix_polynomial", "closed_loop_polynomials", "polynomial_roots"]
 
@@ -138,42 +137,42 @@ def polynomial_roots(coefficients: list[np.ndarray]) -> tuple[np.ndarray, np.nda
 
 
 def matrix_polynomial(
-    form: str,
-    B,
-    beta0,
+    plant,
     p: float,
+    omega0: float | None,
+    beta0,
     *,
+    form: str,
+    q=None,
     A1=None,
     A0=None,
     c0: float = 1.0,
-    omega0: float | None = None,
 ) -> MatrixPolynomial:
     """Build one form of P(s) (Eq. 54-57 or the exact one) and its roots.
 
     Parameters
     ----------
-    form : {"eq54", "eq55", "eq56", "eq57", "exact"}
-    B : (n, n) array
-        Plant input matrix of Eq. (21).
-    beta0 : scalar, length-n list (diagonal) or (n, n)
+    plant : Plant, Linearization or (n, n) B
+        The plant of Eq. (21) (:func:`mpadrc.linear.as_linearization`; ``q``,
+        ``A1``, ``A0`` likewise).
     p : float
         Filter pole (Eq. 26), > 0.
-    A1, A0 : (n, n), optional
-        Plant matrices of Eq. (21) (default zero).
+    omega0 : float or None
+        ESO bandwidth; required for ``"exact"`` (the approximations (54)-(57)
+        do not depend on it: None is accepted for them).
+    beta0 : scalar, length-n list (diagonal) or (n, n)
+    form : {"eq54", "eq55", "eq56", "eq57", "exact"}
     c0 : float
         The ESO gain of Eq. (49) (ignored by ``"exact"``), in (0, 1].
-    omega0 : float, optional
-        ESO bandwidth; required for ``"exact"``.
     """
     if form not in FORMS:
         raise InputError(f"form must be one of {FORMS}, got {form!r}")
-    Bm = as_input_matrix(B)
-    n = Bm.shape[0]
+    lin = as_linearization(plant, q=q, A1=A1, A0=A0)
+    Bm, A1m, A0m = lin.B, lin.A1, lin.A0
+    n = lin.n
     b0 = as_beta0(beta0, n)
     p = positive(p, "p")
     c0 = positive(c0, "c0")
-    A1m = np.zeros((n, n)) if A1 is None else as_matrix(A1, "A1", n)
-    A0m = np.zeros((n, n)) if A0 is None else as_matrix(A0, "A0", n)
     I = np.eye(n)
     K = c0 * Bm @ b0
     if form == "eq54":
@@ -210,9 +209,8 @@ def matrix_polynomial(
 
 
 def closed_loop_polynomials(
-    B, beta0, p: float, omega0: float, *, A1=None, A0=None, c0: float = 1.0
+    plant, p: float, omega0: float, beta0, *, q=None, A1=None, A0=None, c0: float = 1.0
 ) -> dict[str, MatrixPolynomial]:
-    """Every form of :data:`FORMS`, keyed by form name."""
-    return {
-        f: matrix_polynomial(f, B, beta0, p, A1=A1, A0=A0, c0=c0, omega0=omega0) for f in FORMS
-    }
+    """Every form of :data:`FORMS`, keyed by form name (arguments of :func:`matrix_polynomial`)."""
+    lin = as_linearization(plant, q=q, A1=A1, A0=A0)
+    return {f: matrix_polynomial(lin, p, omega0, beta0, form=f, c0=c0) for f in FORMS}

@@ -38,10 +38,11 @@ from mpadrc.controllers import mp_adrc
 from mpadrc.errors import InputError
 from mpadrc.linear._checks import frozen, positive
 from mpadrc.linear.batch import closed_loop_batch
-from mpadrc.linear.closed_loop import PlantMatrices, plant_matrices
 from mpadrc.linear.frequency import loop_frequency_response
+from mpadrc.linear.plant import as_linearization
 from mpadrc.linear.sampled import _discrete_matrix
 from mpadrc.linear.tuning import siso_window
+from mpadrc.plants.protocol import Linearization
 
 __all__ = [
     "CRITERION", "LAMBDA_TS_MAX", "RATE_CRITERION", "RateProposal", "TuningCandidate", "TuningProposal",
@@ -119,7 +120,7 @@ class TuningProposal:
         }
 
 
-def wing_plants(wing, points) -> tuple[PlantMatrices, ...]:
+def wing_plants(wing, points) -> tuple[Linearization, ...]:
     """The wing's local Eq. (21) models at hold points ``q`` (rows of ``points``)."""
     from mpadrc.linear.wing import wing_linearization
 
@@ -128,8 +129,7 @@ def wing_plants(wing, points) -> tuple[PlantMatrices, ...]:
         raise InputError(f"points must be rows of 3 angles (alpha, beta, gamma), got shape {pts.shape}")
     out = []
     for q in pts:
-        lin = wing_linearization(wing, q)
-        out.append(plant_matrices(lin.B, lin.A1, lin.A0))
+        out.append(as_linearization(wing_linearization(wing, q)))
     return tuple(out)
 
 
@@ -155,18 +155,23 @@ def _sampled_radii(pl, p: float, w0: float, d: np.ndarray, fac: np.ndarray, Ts: 
     return rad
 
 
-def _as_plants(plants) -> tuple[PlantMatrices, ...]:
-    if isinstance(plants, PlantMatrices):
-        return (plants,)
-    if isinstance(plants, Sequence) and plants and all(isinstance(x, PlantMatrices) for x in plants):
-        return tuple(plants)
-    raise InputError("plants must be a PlantMatrices or a non-empty sequence of them")
+def _one_plant(x) -> bool:
+    return isinstance(x, Linearization) or callable(getattr(x, "linearize", None))
+
+
+def _as_plants(plant) -> tuple[Linearization, ...]:
+    """One plant (:func:`mpadrc.linear.as_linearization`) or a non-empty sequence of Plants/Linearizations."""
+    if isinstance(plant, Sequence) and not isinstance(plant, str) and all(_one_plant(x) for x in plant):
+        if not plant:
+            raise InputError("plant must be a plant, a Linearization, a B matrix or a non-empty sequence of them")
+        return tuple(as_linearization(x) for x in plant)
+    return (as_linearization(plant),)
 
 
 def propose_tuning(
-    plants,
-    Ts: float,
+    plant,
     *,
+    Ts: float,
     gain_margin: float = 2.0,
     noise_limit: float | None = None,
     p_values=None,
@@ -179,9 +184,10 @@ def propose_tuning(
 
     Parameters
     ----------
-    plants : PlantMatrices or sequence of them
+    plant : plant, Linearization, B, or a sequence of plants/Linearizations
         Operating points (e.g. :func:`wing_plants` over an envelope or along
-        a reference trajectory); ``plants[nominal]`` sets ``diag(1/B_ii)``.
+        a reference trajectory); the point ``nominal`` sets ``diag(1/B_ii)``.
+        One plant as in :func:`mpadrc.linear.as_linearization`.
     Ts : float
         Controller sample period, s.
     gain_margin : float
@@ -194,7 +200,7 @@ def propose_tuning(
     n_k : int
         Loop gains per (p, omega0).
     """
-    pl = _as_plants(plants)
+    pl = _as_plants(plant)
     Ts = positive(Ts, "Ts")
     gm = positive(gain_margin, "gain_margin")
     if gm < 1.0:
@@ -253,7 +259,7 @@ def propose_tuning(
     rejected_noise = 0
     for i in feasible:
         c = cands[i]
-        fr = loop_frequency_response(pl[int(nominal)], mp_adrc(c.p, c.omega0, c.k * d, n=n), om)
+        fr = loop_frequency_response(pl[int(nominal)], mp_adrc(c.p, c.omega0, c.k * d, n=n), omega=om)
         peak = fr["torque_from_noise"].peak
         cands[i] = TuningCandidate(**{**c.__dict__, "noise_peak": float(peak)})
         if noise_limit is None or peak <= noise_limit:
@@ -327,13 +333,9 @@ def working_points(plant, fraction: float = 1.0) -> np.ndarray:
     return box_points(mid - half, mid + half)
 
 
-def plant_points(plant, points) -> tuple[PlantMatrices, ...]:
+def plant_points(plant, points) -> tuple[Linearization, ...]:
     """The local Eq. (21) models of any plant (``plant.linearize``, hold points) at the rows of ``points``."""
-    out = []
-    for q in np.atleast_2d(np.asarray(points, dtype=float)):
-        lin = plant.linearize(q)
-        out.append(plant_matrices(lin.B, lin.A1, lin.A0))
-    return tuple(out)
+    return tuple(as_linearization(plant, q=q) for q in np.atleast_2d(np.asarray(points, dtype=float)))
 
 
 @dataclass(frozen=True, eq=False)
@@ -403,7 +405,7 @@ class RateProposal:
         }
 
 
-def sampled_noise_gain(plant: PlantMatrices, ctrl, Ts: float) -> float:
+def sampled_noise_gain(plant, ctrl, *, Ts: float) -> float:
     """Rms torque (worst axis, N m) per rad rms of white sensor noise, one sample per period, exact.
 
     The sampled loop of :mod:`mpadrc.linear.sampled` driven by ``y[k] = X(kTs) + w[k]``, ``w`` white with unit
@@ -414,6 +416,7 @@ def sampled_noise_gain(plant: PlantMatrices, ctrl, Ts: float) -> float:
 
     from mpadrc.linear.sampled import sampled_pieces
 
+    plant = as_linearization(plant)
     n = plant.n
     Phi, Gam, Cp, d = sampled_pieces(plant, ctrl, Ts)
     M = _discrete_matrix(plant, ctrl, Ts)
@@ -428,9 +431,9 @@ def sampled_noise_gain(plant: PlantMatrices, ctrl, Ts: float) -> float:
 
 
 def propose_at_rate(
-    plants,
-    Ts: float,
+    plant,
     *,
+    Ts: float,
     gain_margin: float = 2.0,
     noise_limit: float | None = None,
     lambda_Ts_max: float = LAMBDA_TS_MAX,
@@ -448,7 +451,7 @@ def propose_at_rate(
 
     Parameters
     ----------
-    plants : PlantMatrices or sequence of them
+    plant : plant, Linearization, B, or a sequence of plants/Linearizations
         The working points (:func:`plant_points` of :func:`working_points`).
     Ts : float
         Sample period, s.
@@ -465,11 +468,11 @@ def propose_at_rate(
     """
     if noise_limit is not None:
         noise_limit = positive(noise_limit, "noise_limit")
-    ctx = _rate_scan(plants, Ts, gain_margin, lambda_Ts_max, nominal, omega0_Ts_values, p_ratios, n_k)
+    ctx = _rate_scan(plant, Ts, gain_margin, lambda_Ts_max, nominal, omega0_Ts_values, p_ratios, n_k)
     return _select(*ctx, noise_limit)
 
 
-def propose_front(plants, Ts: float, noise_fractions=(0.3, 0.1), **kwargs) -> tuple[RateProposal, ...]:
+def propose_front(plant, *, Ts: float, noise_fractions=(0.3, 0.1), **kwargs) -> tuple[RateProposal, ...]:
     """The unconstrained proposal at ``Ts`` and those with ``noise_limit = f * its noise gain`` (one scan).
 
     The tracking/noise trade-off at one rate (the design-space study's Pareto front); a fraction that admits
@@ -483,7 +486,7 @@ def propose_front(plants, Ts: float, noise_fractions=(0.3, 0.1), **kwargs) -> tu
                     omega0_Ts_values=(0.4, 0.25, 0.15, 0.1, 0.06, 0.03, 0.015),
                     p_ratios=(0.3, 0.1, 0.03, 0.01, 0.003), n_k=7)
     defaults.update(kwargs)
-    ctx = _rate_scan(plants, Ts, *(defaults[k] for k in keys))
+    ctx = _rate_scan(plant, Ts, *(defaults[k] for k in keys))
     first = _select(*ctx, None)
     out = [first]
     for f in noise_fractions:
@@ -546,7 +549,7 @@ def _select(rows, pl, nominal, d, Ts, gm, lts, noise_limit) -> RateProposal:
     chosen, noise, rejected = None, math.nan, 0
     Pn = pl[nominal]
     for r in feasible:
-        ng = sampled_noise_gain(Pn, mp_adrc(r[1], r[2], r[3] * d, n=n), Ts)
+        ng = sampled_noise_gain(Pn, mp_adrc(r[1], r[2], r[3] * d, n=n), Ts=Ts)
         if noise_limit is None or ng <= noise_limit:
             chosen, noise = r, ng
             break

@@ -39,7 +39,9 @@ import numpy as np
 
 from mpadrc.errors import InputError
 from mpadrc.linear import wing as lw
+from mpadrc.linear.plant import as_linearization
 from mpadrc.linear.tuning import siso_window
+from mpadrc.plants.protocol import state_matrix
 
 __all__ = [
     "Table2",
@@ -203,7 +205,7 @@ class ReadingResult:
         return f"{st}; text: {self.reading.text_consistent}"
 
 
-def pd_modes(B, Kp, Kv) -> tuple[np.ndarray, np.ndarray]:
+def pd_modes(plant, Kp, Kv, *, q=None) -> tuple[np.ndarray, np.ndarray]:
     """Natural frequencies and damping ratios of the PD loop ``q'' = B (-K_v q' - K_p q)`` at a hold point.
 
     Eq. (76) without its derivative filter, gravity or aerodynamics.  When ``B K_v = c B K_p`` (every reading
@@ -213,8 +215,8 @@ def pd_modes(B, Kp, Kv) -> tuple[np.ndarray, np.ndarray]:
 
     Parameters
     ----------
-    B : (n, n) array
-        ``M(q)^-1``.
+    plant : Plant, Linearization or (n, n) B
+        The plant (:func:`mpadrc.linear.as_linearization`); only ``B = M(q)^-1`` enters.
     Kp, Kv : scalar or (n, n)
         Gains (a scalar means times I).
 
@@ -223,7 +225,7 @@ def pd_modes(B, Kp, Kv) -> tuple[np.ndarray, np.ndarray]:
     omega_n, zeta : ndarray
         Ascending in ``omega_n``.
     """
-    B = np.asarray(B, dtype=float)
+    B = as_linearization(plant, q=q).B
     n = B.shape[0]
     Kpm = np.asarray(Kp, dtype=float) * (np.eye(n) if np.ndim(Kp) == 0 else 1.0)
     Kvm = np.asarray(Kv, dtype=float) * (np.eye(n) if np.ndim(Kv) == 0 else 1.0)
@@ -233,7 +235,7 @@ def pd_modes(B, Kp, Kv) -> tuple[np.ndarray, np.ndarray]:
         lam = np.sort(np.linalg.eigvals(G).real)
         wn = np.sqrt(np.maximum(lam, 0.0))
         return wn, c * wn / 2.0
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-G, -H]])
+    A = state_matrix(H, G)  # [[0, I], [-B Kp, -B Kv]]
     ev = np.linalg.eigvals(A)
     wn = np.abs(ev)
     order = np.argsort(wn)
@@ -429,17 +431,19 @@ class PremiseFailure:
     factors: tuple[float, ...]
 
 
-def premise_failure(B, beta0, p: float, omega0: float, c0: float = 1.0) -> PremiseFailure:
+def premise_failure(plant, p: float, omega0: float, beta0, *, c0: float = 1.0, q=None) -> PremiseFailure:
     """``|lambda_i(c0 B beta0)| / k_+(p, omega0)``: the factor by which the loop gain exceeds what the unstated
     premise "omega0 chosen conveniently" (Sec. 5.3) must allow, ``k < k_+ ~ 0.878 omega0`` for ``p << omega0``.
 
     Parameters
     ----------
-    B : (n, n) array
+    plant : Plant, Linearization or (n, n) B
+        :func:`mpadrc.linear.as_linearization`; only ``B`` enters.
+    p, omega0 : float
     beta0 : scalar or (n, n)
-    p, omega0, c0 : float
+    c0 : float
     """
-    B = np.asarray(B, dtype=float)
+    B = as_linearization(plant, q=q).B
     b0 = np.asarray(beta0, dtype=float)
     K = c0 * B @ (b0 * np.eye(B.shape[0]) if b0.ndim == 0 else b0)
     k = np.sort(np.abs(np.linalg.eigvals(K)))

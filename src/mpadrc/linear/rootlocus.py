@@ -32,8 +32,9 @@ import scipy.optimize
 from mpadrc.controllers import mp_adrc
 from mpadrc.errors import InputError
 from mpadrc.linear._checks import frozen, positive
-from mpadrc.linear.closed_loop import closed_loop, plant_matrices
-from mpadrc.linear.tuning import _plant, beta0_direction
+from mpadrc.linear.closed_loop import closed_loop
+from mpadrc.linear.plant import as_linearization
+from mpadrc.linear.tuning import beta0_direction
 
 __all__ = ["PARAMETERS", "Crossing", "RootLocus", "root_locus", "track_branches"]
 
@@ -100,14 +101,15 @@ def track_branches(eigs: list[np.ndarray]) -> np.ndarray:
 
 
 def root_locus(
-    B,
-    parameter: str,
-    values,
-    *,
+    plant,
     p: float | None = None,
     omega0: float | None = None,
     beta0=None,
+    *,
+    parameter: str,
+    values,
     direction=None,
+    q=None,
     A1=None,
     A0=None,
     max_step: float = 0.2,
@@ -118,8 +120,9 @@ def root_locus(
 
     Parameters
     ----------
-    B, A1, A0
-        Plant of Eq. (21).
+    plant : Plant, Linearization or (n, n) B
+        Plant of Eq. (21) (:func:`mpadrc.linear.as_linearization`; ``q``,
+        ``A1``, ``A0`` likewise).
     parameter : {"beta0", "omega0", "p"}
         ``"beta0"``: ``values`` are scales b of ``beta0 = b diag(direction)``.
     values : array of float > 0
@@ -137,7 +140,8 @@ def root_locus(
     InputError
         A held parameter missing, or an argument that the sweep would ignore (named in the message).
     """
-    Bm, A1m, A0m, n = _plant(B, A1, A0)
+    P = as_linearization(plant, q=q, A1=A1, A0=A0)
+    Bm, n = P.B, P.n
     if parameter not in PARAMETERS:
         raise InputError(f"parameter must be one of {PARAMETERS}, got {parameter!r}")
     vals = np.sort(np.asarray(values, dtype=float).ravel())
@@ -157,7 +161,6 @@ def root_locus(
                          "(give the fixed beta0)")
     p = positive(p, "p") if p is not None else None
     omega0 = positive(omega0, "omega0") if omega0 is not None else None
-    P = plant_matrices(Bm, A1m, A0m)
     if parameter == "beta0":
         d = beta0_direction(Bm, direction)
         fixed = {"p": p, "omega0": omega0, "direction": d.tolist()}

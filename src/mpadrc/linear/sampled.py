@@ -30,7 +30,8 @@ from mpadrc.controllers import LinearController, SampledESOWarning
 from mpadrc.errors import InputError
 from mpadrc.linear._checks import frozen, positive
 from mpadrc.linear._scan import scan_intervals
-from mpadrc.linear.closed_loop import PlantMatrices, _plant_blocks
+from mpadrc.linear.plant import as_linearization
+from mpadrc.plants.protocol import Linearization
 
 __all__ = ["SampledLoop", "sampled_loop", "SampledLimit", "max_stable_Ts"]
 
@@ -64,15 +65,17 @@ def check_resolvable(Ts: float, fastest: float) -> None:
                          f"{RESOLVABLE_LAMBDA_TS:g}, where the loop matrix's eigenvalues are not resolved from 1")
 
 
-def sampled_pieces(plant: PlantMatrices, ctrl: LinearController, Ts: float):
+def sampled_pieces(plant, ctrl: LinearController, Ts: float):
     """The two halves of the sampled-data loop at ``Ts``.
 
     Returns ``(Phi, Gam, Cp, d)``: the plant of Eq. (21) discretized exactly with the torque held
     (``expm`` of ``[[A_p, B_p], [0, 0]] Ts``), its output matrix, and the controller's ZOH
     discretization ``d`` (its coarse-sampling warning silenced: callers report stability instead).
+    ``plant`` as in :func:`mpadrc.linear.as_linearization`.
     """
-    n = plant.n
-    Ap, Bp, _, Cp = _plant_blocks(plant)
+    lin = as_linearization(plant)
+    n = lin.n
+    Ap, Bp, _, Cp = lin.blocks()
     ns = Ap.shape[0]
     M = np.zeros((ns + n, ns + n))
     M[:ns, :ns] = Ap * Ts
@@ -84,7 +87,7 @@ def sampled_pieces(plant: PlantMatrices, ctrl: LinearController, Ts: float):
     return E[:ns, :ns], E[:ns, ns:], Cp, d
 
 
-def _discrete_matrix(plant: PlantMatrices, ctrl: LinearController, Ts: float) -> np.ndarray:
+def _discrete_matrix(plant: Linearization, ctrl: LinearController, Ts: float) -> np.ndarray:
     n = plant.n
     Phi, Gam, Cp, d = sampled_pieces(plant, ctrl, Ts)
     Y, UA = ctrl.input_slice("y"), ctrl.input_slice("u_applied")
@@ -97,16 +100,19 @@ def _discrete_matrix(plant: PlantMatrices, ctrl: LinearController, Ts: float) ->
     ])
 
 
-def sampled_loop(plant: PlantMatrices, ctrl: LinearController, Ts: float) -> SampledLoop:
+def sampled_loop(plant, ctrl: LinearController, *, Ts: float, q=None, A1=None, A0=None) -> SampledLoop:
     """The sampled-data loop at ``Ts`` (s) and its spectral radius.
+
+    ``plant`` as in :func:`mpadrc.linear.as_linearization` (``q``, ``A1``,
+    ``A0`` likewise).
 
     Examples
     --------
     >>> from mpadrc.controllers import mp_adrc
-    >>> from mpadrc.linear.closed_loop import plant_matrices
-    >>> sampled_loop(plant_matrices([[1000.0]]), mp_adrc(80.0, 3e4, 1.0, n=1), 1e-6).stable
+    >>> sampled_loop([[1000.0]], mp_adrc(80.0, 3e4, 1.0, n=1), Ts=1e-6).stable
     True
     """
+    plant = as_linearization(plant, q=q, A1=A1, A0=A0)
     Ts = positive(Ts, "Ts")
     if ctrl.n != plant.n:
         raise InputError(f"ctrl has {ctrl.n} axes but the plant has {plant.n}")
@@ -146,15 +152,22 @@ class SampledLimit:
 
 
 def max_stable_Ts(
-    plant: PlantMatrices,
+    plant,
     ctrl: LinearController,
     *,
+    q=None,
+    A1=None,
+    A0=None,
     Ts_lo: float = 1e-8,
     Ts_hi: float = 1e-2,
     n_grid: int = 121,
     rtol: float = 1e-6,
 ) -> SampledLimit:
-    """Scan ``Ts`` on a log grid over ``[Ts_lo, Ts_hi]`` and bisect every stability transition (``scan_intervals``)."""
+    """Scan ``Ts`` on a log grid over ``[Ts_lo, Ts_hi]`` and bisect every stability transition (``scan_intervals``).
+
+    ``plant`` as in :func:`mpadrc.linear.as_linearization`.
+    """
+    plant = as_linearization(plant, q=q, A1=A1, A0=A0)
     lo, hi = positive(Ts_lo, "Ts_lo"), positive(Ts_hi, "Ts_hi")
     if hi <= lo:
         raise InputError(f"Ts_hi must exceed Ts_lo, got {Ts_lo!r}, {Ts_hi!r}")

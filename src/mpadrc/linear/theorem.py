@@ -32,9 +32,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from mpadrc.errors import InputError
-from mpadrc.linear._checks import as_beta0, as_input_matrix, as_matrix, frozen, nonnegative, positive
+from mpadrc.linear._checks import as_beta0, frozen, nonnegative, positive
 from mpadrc.linear.eso import DEFAULT_C0, c0_from_omega
 from mpadrc.linear.gershgorin import GershgorinResult, gershgorin
+from mpadrc.linear.plant import as_linearization
 
 __all__ = [
     "DEFAULT_KAPPA", "Condition", "Theorem1Result", "theorem1", "resolve_c0",
@@ -136,14 +137,11 @@ class Theorem1Result:
         raise InputError(f"unknown condition id {cid!r}")
 
 
-def _validated(B, beta0, p, omega0, A1, A0):
+def _validated(plant, p, omega0, beta0, q, A1, A0):
     """``(B, beta0, p, omega0, A1, A0)`` checked (the arguments shared by :func:`theorem1` and
-    :func:`corrected_theorem1`)."""
-    Bm = as_input_matrix(B)
-    n = Bm.shape[0]
-    A1m = frozen(np.zeros((n, n))) if A1 is None else as_matrix(A1, "A1", n)
-    A0m = frozen(np.zeros((n, n))) if A0 is None else as_matrix(A0, "A0", n)
-    return Bm, as_beta0(beta0, n), positive(p, "p"), positive(omega0, "omega0"), A1m, A0m
+    :func:`corrected_theorem1`); ``plant`` as in :func:`mpadrc.linear.as_linearization`."""
+    lin = as_linearization(plant, q=q, A1=A1, A0=A0)
+    return lin.B, as_beta0(beta0, lin.n), positive(p, "p"), positive(omega0, "omega0"), lin.A1, lin.A0
 
 
 def resolve_c0(omega0: float, *, c0: float | None = None, omega: float | None = None) -> tuple[float, str]:
@@ -161,11 +159,12 @@ def resolve_c0(omega0: float, *, c0: float | None = None, omega: float | None = 
 
 
 def theorem1(
-    B,
-    beta0,
+    plant,
     p: float,
     omega0: float,
+    beta0,
     *,
+    q=None,
     A1=None,
     A0=None,
     c0: float | None = None,
@@ -179,14 +178,13 @@ def theorem1(
 
     Parameters
     ----------
-    B : (n, n)
-        Input matrix of Eq. (21) (square, finite, nonsingular).
-    beta0 : scalar, list of n, or (n, n)
-        Output gain of Eq. (27) (scalar means ``beta0 I``).
+    plant : Plant, Linearization or (n, n) B
+        The plant of Eq. (21) (:func:`mpadrc.linear.as_linearization`; ``q``,
+        ``A1``, ``A0`` likewise); B square, finite, nonsingular.
     p, omega0 : float
         Filter pole (Eq. 26) and ESO bandwidth (Eq. 39), > 0.
-    A1, A0 : (n, n), optional
-        Plant matrices of Eq. (21); default zero.
+    beta0 : scalar, list of n, or (n, n)
+        Output gain of Eq. (27) (scalar means ``beta0 I``).
     c0, omega : float, optional
         c0 directly, or the frequency at which c0 = |H(j omega)|
         (Eq. 49); neither: c0 = H(0) = 1 (:data:`mpadrc.linear.eso.DEFAULT_C0`).
@@ -197,11 +195,11 @@ def theorem1(
 
     Examples
     --------
-    >>> r = theorem1([[1000.0]], 5000.0, 80.0, 3e4)
+    >>> r = theorem1([[1000.0]], 80.0, 3e4, 5000.0)
     >>> r.holds
     True
     """
-    Bm, b0, p, omega0, A1m, A0m = _validated(B, beta0, p, omega0, A1, A0)
+    Bm, b0, p, omega0, A1m, A0m = _validated(plant, p, omega0, beta0, q, A1, A0)
     kappa = positive(kappa, "kappa")
     c0v, c0_source = resolve_c0(omega0, c0=c0, omega=omega)
     sA1 = float(np.linalg.norm(A1m, 2))
@@ -433,21 +431,22 @@ def _disc_tests(region, g) -> tuple[bool, bool, tuple[float, float] | None]:
     return rows, cols, scale
 
 
-def nominal_disturbance_gain(B, beta0, p: float, omega0: float, A1=None, A0=None) -> tuple[float, float, float]:
+def nominal_disturbance_gain(plant, p: float, omega0: float, beta0, *, q=None, A1=None, A0=None
+                             ) -> tuple[float, float, float]:
     """``(||T||_inf lower, upper, ||[A0 A1] T||_inf upper)`` for the nominal loop (A1 = A0 = 0) of MP-ADRC.
 
     T: from the disturbance acceleration ``g`` (Eq. 21's G input) to the plant states ``[x, x']``, computed
-    in state space from :func:`mpadrc.linear.closed_loop` (no transfer functions).
+    in state space from :func:`mpadrc.linear.closed_loop` (no transfer functions).  ``plant`` as in
+    :func:`mpadrc.linear.as_linearization`; its ``A1``, ``A0`` enter only ``[A0 A1]``.
     """
     from mpadrc.controllers import mp_adrc
-    from mpadrc.linear.closed_loop import closed_loop, plant_matrices
+    from mpadrc.linear.closed_loop import closed_loop
 
-    Bm = as_input_matrix(B)
-    n = Bm.shape[0]
+    lin = as_linearization(plant, q=q, A1=A1, A0=A0)
+    Bm, A1m, A0m = lin.B, lin.A1, lin.A0
+    n = lin.n
     b0 = as_beta0(beta0, n)
-    A1m = np.zeros((n, n)) if A1 is None else as_matrix(A1, "A1", n)
-    A0m = np.zeros((n, n)) if A0 is None else as_matrix(A0, "A0", n)
-    loop = closed_loop(plant_matrices(Bm), mp_adrc(p, omega0, b0, n=n))
+    loop = closed_loop(Bm, mp_adrc(p, omega0, b0, n=n))
     if not loop.stable:
         raise InputError("the nominal loop (A1 = A0 = 0) is unstable: the small-gain bound does not apply")
     ns = loop.A.shape[0]
@@ -462,20 +461,19 @@ def nominal_disturbance_gain(B, beta0, p: float, omega0: float, A1=None, A0=None
     return lo, up, upE
 
 
-def corrected_theorem1(B, beta0, p: float, omega0: float, *, A1=None, A0=None, c0: float | None = None,
-                       Ts: float | None = None) -> CorrectedTheorem1Result:
+def corrected_theorem1(plant, p: float, omega0: float, beta0, *, q=None, A1=None, A0=None,
+                       c0: float | None = None, Ts: float | None = None) -> CorrectedTheorem1Result:
     """The corrected Theorem 1 (see :class:`CorrectedTheorem1Result`).
 
     Parameters
     ----------
-    B : (n, n)
-        Input matrix of Eq. (21).
-    beta0 : scalar, list of n, or (n, n)
-        Output gain of Eq. (27).
+    plant : Plant, Linearization or (n, n) B
+        The plant of Eq. (21) (:func:`mpadrc.linear.as_linearization`; ``q``,
+        ``A1``, ``A0`` likewise).
     p, omega0 : float
         Filter pole (Eq. 26) and ESO bandwidth (Eq. 39), rad/s.
-    A1, A0 : (n, n), optional
-        Plant matrices of Eq. (21) (default zero).
+    beta0 : scalar, list of n, or (n, n)
+        Output gain of Eq. (27).
     c0 : float, optional
         Accepted for symmetry with :func:`theorem1`; it does not enter the exact loop (a c0 other than 1 is
         noted in ``c0_note``).
@@ -484,14 +482,14 @@ def corrected_theorem1(B, beta0, p: float, omega0: float, *, A1=None, A0=None, c
 
     Examples
     --------
-    >>> corrected_theorem1([[1000.0]], 5000.0, 80.0, 3e4).holds
+    >>> corrected_theorem1([[1000.0]], 80.0, 3e4, 5000.0).holds
     False
-    >>> corrected_theorem1([[1000.0]], 5.0, 80.0, 3e4).holds
+    >>> corrected_theorem1([[1000.0]], 80.0, 3e4, 5.0).holds
     True
     """
     from mpadrc.linear.region import stability_region
 
-    Bm, b0, p, omega0, A1m, A0m = _validated(B, beta0, p, omega0, A1, A0)
+    Bm, b0, p, omega0, A1m, A0m = _validated(plant, p, omega0, beta0, q, A1, A0)
     note = "c0 does not enter the exact loop (its ESO gain is H(s), H(0) = 1)"
     if c0 is not None and float(c0) != 1.0:
         note += f"; the given c0 = {float(c0):g} is not used by the corrected test"
@@ -507,7 +505,7 @@ def corrected_theorem1(B, beta0, p: float, omega0: float, *, A1=None, A0=None, c
     gT = gTu = gETu = None
     if ev_in:
         try:
-            gT, gTu, gETu = nominal_disturbance_gain(Bm, b0, p, omega0, A1m, A0m)
+            gT, gTu, gETu = nominal_disturbance_gain(Bm, p, omega0, b0, A1=A1m, A0=A0m)
         except InputError:
             # the region says stable but the 8n-state loop's poles are not resolved as stable: a
             # conditioning-limited case (a pole within rounding of the axis); the small gain is not established

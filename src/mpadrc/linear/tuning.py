@@ -58,7 +58,7 @@ from mpadrc.errors import InputError
 from mpadrc.linear._checks import as_input_matrix, as_matrix, frozen, positive
 from mpadrc.linear._scan import scan_intervals
 from mpadrc.linear.batch import closed_loop_batch
-from mpadrc.linear.closed_loop import plant_matrices
+from mpadrc.linear.closed_loop import as_linearization
 from mpadrc.linear.sampled import _discrete_matrix, check_resolvable
 
 __all__ = [
@@ -162,7 +162,7 @@ def sampled_margin(B, p: float, omega0: float, direction: np.ndarray, Ts: float,
     Uses the exact affine dependence of the loop matrix on b (module docstring).
     """
     Bm, A1m, A0m, n = _plant(B, A1, A0)
-    P = plant_matrices(Bm, A1m, A0m)
+    P = as_linearization(Bm, A1=A1m, A0=A0m)
     d = np.asarray(direction, dtype=float)
     M0 = _discrete_matrix(P, mp_adrc(p, omega0, 0.0 * d, n=n), Ts)
     M1 = _discrete_matrix(P, mp_adrc(p, omega0, d, n=n), Ts) - M0

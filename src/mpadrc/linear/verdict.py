@@ -15,7 +15,8 @@ import numpy as np
 
 from mpadrc.controllers import mp_adrc
 from mpadrc.linear._checks import complex_pairs
-from mpadrc.linear.closed_loop import ClosedLoop, closed_loop, plant_matrices
+from mpadrc.linear.closed_loop import ClosedLoop, closed_loop
+from mpadrc.linear.plant import as_linearization
 from mpadrc.linear.polynomial import MatrixPolynomial, closed_loop_polynomials
 from mpadrc.linear.sampled import SampledLoop, sampled_loop
 from mpadrc.linear.theorem import DEFAULT_KAPPA, Theorem1Result, theorem1
@@ -96,11 +97,12 @@ class Verdict:
 
 
 def verdict(
-    B,
-    beta0,
+    plant,
     p: float,
     omega0: float,
+    beta0,
     *,
+    q=None,
     A1=None,
     A0=None,
     c0: float | None = None,
@@ -116,15 +118,15 @@ def verdict(
 
     Examples
     --------
-    >>> v = verdict([[1400.0]], 5000.0, 80.0, 3e4)
+    >>> v = verdict([[1400.0]], 80.0, 3e4, 5000.0)
     >>> v.theorem_holds, v.exact.stable
     (True, False)
     """
-    th = theorem1(B, beta0, p, omega0, A1=A1, A0=A0, c0=c0, omega=omega, kappa=kappa, M0=M0, M1=M1, Mb=Mb)
-    plant = plant_matrices(th.B, th.A1, th.A0)
-    n = plant.n
+    lin = as_linearization(plant, q=q, A1=A1, A0=A0)
+    th = theorem1(lin, p, omega0, beta0, c0=c0, omega=omega, kappa=kappa, M0=M0, M1=M1, Mb=Mb)
+    n = lin.n
     ctrl = mp_adrc(th.p, th.omega0, th.beta0, n=n)
-    exact = closed_loop(plant, ctrl)
-    polys = closed_loop_polynomials(th.B, th.beta0, th.p, th.omega0, A1=th.A1, A0=th.A0, c0=th.c0)
-    samp = sampled_loop(plant, ctrl, Ts) if Ts is not None else None
+    exact = closed_loop(lin, ctrl)
+    polys = closed_loop_polynomials(lin, th.p, th.omega0, th.beta0, c0=th.c0)
+    samp = sampled_loop(lin, ctrl, Ts=Ts) if Ts is not None else None
     return Verdict(theorem=th, exact=exact, polynomials=polys, sampled=samp)

@@ -158,7 +158,7 @@ def sweep_points(
     kappa: float = DEFAULT_KAPPA,
 ) -> WingSweep:
     """Evaluate stacks of local models (already computed) and find the worst cases."""
-    batch = theorem1_batch(B, beta0, p, omega0, A1=A1, A0=A0, c0=c0, kappa=kappa)
+    batch = theorem1_batch(B, p, omega0, beta0, A1=A1, A0=A0, c0=c0, kappa=kappa)
     pts = frozen(np.atleast_2d(points))
     return WingSweep(points=pts, point_names=tuple(point_names), batch=batch, worst=_worst(pts, batch))
 

@@ -47,7 +47,10 @@ __all__ = [
     "STATUS_OK",
     "STATUS_SINGULAR_INERTIA",
     "WorkingRange",
+    "COND_LIMIT",
     "default_axis_names",
+    "input_matrix",
+    "square_matrix",
     "state_matrix",
 ]
 
@@ -61,6 +64,37 @@ def _frozen(a: Any) -> np.ndarray:
     a = np.array(a, dtype=np.float64, copy=True)
     a.setflags(write=False)
     return a
+
+
+#: B is called singular when its condition number exceeds this.
+COND_LIMIT = 1e12
+
+
+def square_matrix(value: Any, name: str, n: int | None = None) -> np.ndarray:
+    """A read-only finite square float matrix (n x n when ``n`` is given), or InputError naming ``name``."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a square matrix of numbers") from None
+    if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
+        raise InputError(f"{name} must be a non-empty square matrix, got shape {arr.shape}")
+    if n is not None and arr.shape[0] != n:
+        raise InputError(f"{name} must be {n}x{n} (the size of B), got {arr.shape[0]}x{arr.shape[1]}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} must be finite")
+    return _frozen(arr)
+
+
+def input_matrix(value: Any, name: str = "B") -> np.ndarray:
+    """The plant input matrix B of Eq. (21): square, finite and nonsingular (paper Assumption 3).
+
+    Nonsingular means a condition number at most :data:`COND_LIMIT`.
+    """
+    B = square_matrix(value, name)
+    cond = np.linalg.cond(B)
+    if not np.isfinite(cond) or cond > COND_LIMIT:
+        raise InputError(f"{name} must be nonsingular (Assumption 3); condition number {cond:.3g}")
+    return B
 
 
 def default_axis_names(n: int) -> tuple[str, ...]:
@@ -156,28 +190,94 @@ class Linearization:
         """Number of degrees of freedom."""
         return self.A1.shape[0]
 
+    @classmethod
+    def from_matrices(cls, B, A1=None, A0=None, axis_names=None) -> Linearization:
+        """The Eq. (21) model given by its matrices, at the origin with ``G = 0``.
+
+        ``B`` must be square, finite and nonsingular (Assumption 3;
+        :func:`input_matrix`); ``A1``, ``A0`` default to zero.  The operating
+        point is ``x0 = xd0 = tau0 = xdd0 = 0`` (an equilibrium), ``method``
+        is ``"matrices"``.
+
+        Examples
+        --------
+        >>> lin = Linearization.from_matrices([[1000.0]])
+        >>> lin.n, float(lin.A0[0, 0]), lin.axis_names
+        (1, 0.0, ('q0',))
+        """
+        Bm = input_matrix(B, "B")
+        n = Bm.shape[0]
+        A1m = np.zeros((n, n)) if A1 is None else square_matrix(A1, "A1", n)
+        A0m = np.zeros((n, n)) if A0 is None else square_matrix(A0, "A0", n)
+        z = np.zeros(n)
+        return cls(A1=A1m, A0=A0m, B=Bm, G=z, x0=z, xd0=z, tau0=z, xdd0=z, method="matrices",
+                   axis_names=axis_names)
+
     @property
     def A(self) -> np.ndarray:
         """First-order state matrix ``[[0, I], [-A0, -A1]]`` for states ``[x, x']``."""
         return state_matrix(self.A1, self.A0)
 
-    def ss(self) -> control.StateSpace:
-        """``control.StateSpace`` of the deviations about the point.
+    def blocks(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(A, B_tau, B_g, C)`` of the first-order model, states ``[x, x']``:
 
-        States ``[dx, dx']`` (named ``<axis>``, ``<axis>_d``), inputs ``dtau``
-        (``tau_<axis>`` when ``B`` is square, else ``tau0, tau1, ...``),
-        outputs ``dx`` (named after the axes).  Unless ``xdd0 == 0`` the point
-        is not an equilibrium; the drift is in ``G``, not in this model.
+        ``A = [[0, I], [-A0, -A1]]`` (:func:`state_matrix`), ``B_tau = [0; B]``,
+        ``B_g = [0; I]`` (the disturbance ``G`` of Eq. (21) as an input),
+        ``C = [I, 0]``.  The one builder behind :meth:`ss` and every loop of
+        :mod:`mpadrc.linear`.
+        """
+        n, p = self.B.shape
+        Bt = np.vstack([np.zeros((n, p)), self.B])
+        Bg = np.vstack([np.zeros((n, n)), np.eye(n)])
+        C = np.hstack([np.eye(n), np.zeros((n, n))])
+        return self.A, Bt, Bg, C
+
+    def ss(self, *, labels: str = "axes", disturbance: bool = False, name: str | None = None
+           ) -> control.StateSpace:
+        """``control.StateSpace`` of the deviations about the point (matrices from :meth:`blocks`).
+
+        Parameters
+        ----------
+        labels : {"axes", "indexed"}
+            ``"axes"``: states ``<axis>``, ``<axis>_d``, inputs ``tau_<axis>``
+            (``tau0, tau1, ...`` when ``B`` is not square), outputs named after
+            the axes.  ``"indexed"``: the names the loops of
+            :mod:`mpadrc.linear` wire by (``control.interconnect``): states
+            ``x[i]``, ``x_dot[i]``, inputs ``tau[i]`` (and ``g[i]``), outputs
+            ``y[i]``.
+        disturbance : bool
+            Also take the disturbance ``G`` of Eq. (21) as inputs (``g[i]`` or
+            ``g_<axis>``), after the torques.
+        name : str or None
+            The system's name.
+
+        Unless ``xdd0 == 0`` the point is not an equilibrium; the drift is in
+        ``G``, not in this model.
         """
         import control
 
+        if labels not in ("axes", "indexed"):
+            raise InputError(f"labels must be 'axes' or 'indexed', got {labels!r}")
         n, p = self.B.shape
-        ax = list(self.axis_names)
-        Bs = np.vstack([np.zeros((n, p)), self.B])
-        Cs = np.hstack([np.eye(n), np.zeros((n, n))])
-        inputs = ["tau_" + a for a in ax] if p == n else [f"tau{i}" for i in range(p)]
-        return control.ss(self.A, Bs, Cs, np.zeros((n, p)),
-                          states=ax + [a + "_d" for a in ax], inputs=inputs, outputs=ax)
+        A, Bt, Bg, C = self.blocks()
+        if labels == "axes":
+            ax = list(self.axis_names)
+            states = ax + [a + "_d" for a in ax]
+            inputs = ["tau_" + a for a in ax] if p == n else [f"tau{i}" for i in range(p)]
+            g_names = ["g_" + a for a in ax]
+            outputs = ax
+        else:
+            states = [f"x[{i}]" for i in range(n)] + [f"x_dot[{i}]" for i in range(n)]
+            inputs = [f"tau[{i}]" for i in range(p)]
+            g_names = [f"g[{i}]" for i in range(n)]
+            outputs = [f"y[{i}]" for i in range(n)]
+        Bs = Bt
+        if disturbance:
+            Bs = np.hstack([Bt, Bg])
+            inputs = inputs + g_names
+        kw = {} if name is None else {"name": name}
+        return control.ss(A, Bs, C, np.zeros((n, Bs.shape[1])),
+                          states=states, inputs=inputs, outputs=outputs, **kw)
 
     def statespace(self) -> control.StateSpace:
         """Alias of :meth:`ss` (kept for existing callers)."""

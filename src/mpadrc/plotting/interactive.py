@@ -103,9 +103,9 @@ class TuningDashboard:
 
     def __init__(self, B, A1=None, A0=None, *, p: float, omega0: float, beta0: float, Ts: float, direction=None,
                  b_range: tuple[float, float] = (1e-3, 1e4), n_locus: int = 30, n_omega: int = 160) -> None:
-        from mpadrc.linear import plant_matrices
+        from mpadrc.linear import as_linearization
 
-        self.plant = plant_matrices(B, A1, A0)
+        self.plant = as_linearization(B, A1=A1, A0=A0)
         n = self.plant.n
         self.direction = np.ones(n) if direction is None else np.asarray(direction, dtype=float)
         if self.direction.shape != (n,) or not np.all(np.isfinite(self.direction)) or np.any(self.direction <= 0):
@@ -131,10 +131,9 @@ class TuningDashboard:
 
         key = (self.values["p"], self.values["omega0"])
         if key not in self._locus:
-            A1, A0 = self.plant.A1, self.plant.A0
-            self._locus[key] = root_locus(self.plant.B, "beta0", np.geomspace(*self.b_range, self.n_locus),
-                                          p=key[0], omega0=key[1], direction=self.direction, A1=A1, A0=A0,
-                                          max_refine=1)
+            self._locus[key] = root_locus(self.plant, key[0], key[1], parameter="beta0",
+                                          values=np.geomspace(*self.b_range, self.n_locus),
+                                          direction=self.direction, max_refine=1)
         return self._locus[key]
 
     def verdict(self):
@@ -142,8 +141,7 @@ class TuningDashboard:
         from mpadrc.linear import verdict
 
         v = self.values
-        return verdict(self.plant.B, v["beta0"] * np.diag(self.direction), v["p"], v["omega0"], A1=self.plant.A1,
-                       A0=self.plant.A0, Ts=v["Ts"])
+        return verdict(self.plant, v["p"], v["omega0"], v["beta0"] * np.diag(self.direction), Ts=v["Ts"])
 
     # -- draw ----------------------------------------------------------------------------------------------
     def update(self, **values: float) -> Figure:
@@ -169,7 +167,7 @@ class TuningDashboard:
             rl = self.locus()
             ver = self.verdict()
             ctrl = mp_adrc(v["p"], v["omega0"], v["beta0"] * np.diag(self.direction), n=self.plant.n)
-            fr = loop_frequency_response(self.plant, ctrl, np.geomspace(1e-1, 10 * v["omega0"], self.n_omega))
+            fr = loop_frequency_response(self.plant, ctrl, omega=np.geomspace(1e-1, 10 * v["omega0"], self.n_omega))
             loop = closed_loop(self.plant, ctrl)
             ax_rl, ax_g, ax_s, ax_t = self.axes
             for ax in self.axes:

@@ -64,7 +64,7 @@ import numpy as np
 
 from mpadrc.controllers import Actuator, mp_adrc
 from mpadrc.errors import InputError
-from mpadrc.linear.closed_loop import closed_loop, plant_matrices
+from mpadrc.linear.closed_loop import as_linearization, closed_loop
 from mpadrc.linear.frequency import loop_frequency_response, sampled_frequency_response
 from mpadrc.linear.sampled import sampled_loop
 from mpadrc.linear.tuning import beta0_window
@@ -175,7 +175,7 @@ def _plant(plant, q0) -> _Setup:
         w = wing_model(plant).without_aero()
         q0 = np.asarray(q0, dtype=float)
         lin = wing_linearization(w, q0)
-        return _Setup(plant, w, q0, lin, plant_matrices(lin.B, lin.A1, lin.A0), 1.0 / np.diag(lin.B), _ACTUATOR,
+        return _Setup(plant, w, q0, lin, as_linearization(lin.B, A1=lin.A1, A0=lin.A0), 1.0 / np.diag(lin.B), _ACTUATOR,
                       tuple(w.axis_names), True)
     n = int(plant.n)
     q0 = _vector("q0", q0, n)
@@ -185,7 +185,7 @@ def _plant(plant, q0) -> _Setup:
         raise InputError(f"plant: B(q0) must be n x n with a positive diagonal (B = M^-1), got diag {np.diag(B)}")
     names = tuple(getattr(plant, "axis_names", None) or default_axis_names(n))
     return _Setup(str(getattr(plant, "name", type(plant).__name__)), plant, q0, lin,
-                  plant_matrices(lin.B, lin.A1, lin.A0), 1.0 / np.diag(B), None, names, False)
+                  as_linearization(lin.B, A1=lin.A1, A0=lin.A0), 1.0 / np.diag(B), None, names, False)
 
 
 def _setup(plant, q0, k: float, p: float, omega0: float):
@@ -353,8 +353,8 @@ def validate_sinusoids(
     if np.any(amp <= 0):
         raise InputError(f"amplitude_rad must be > 0, got {a['amplitude_rad']!r}")
     om = 2 * np.pi * np.array(freqs)
-    sfr = sampled_frequency_response(s.P, ctrl, Ts, om)
-    cfr = loop_frequency_response(s.P, ctrl, om)
+    sfr = sampled_frequency_response(s.P, ctrl, Ts=Ts, omega=om)
+    cfr = loop_frequency_response(s.P, ctrl, omega=om)
     pts = []
     phases = tuple(_PHASES[j % len(_PHASES)] for j in range(n))
     for g in range(0, len(freqs), n):
@@ -494,7 +494,7 @@ def validate_step(
     loop = closed_loop(s.P, ctrl)
     ev = loop.poles
     slow = ev[int(np.argmax(ev.real))]
-    sl = sampled_loop(s.P, ctrl, Ts)
+    sl = sampled_loop(s.P, ctrl, Ts=Ts)
     rec = max(1, int(round(1e-5 / Ts)))
     res = simulate(s.plant, ctrl, ConstantReference(tuple(q0)), Ts=Ts, duration=t1 * 1.02, actuator=s.actuator,
                    q0=q0 + step, record_every=rec, transient_s=0.0)
@@ -586,7 +586,7 @@ def validate_stability(
     preds, rads, divs, grows, ts, es = [], [], [], [], [], []
     for kk in ks:
         ctrl = mp_adrc(p, omega0, kk * d)
-        sl = sampled_loop(P, ctrl, Ts)
+        sl = sampled_loop(P, ctrl, Ts=Ts)
         rads.append(sl.spectral_radius)
         preds.append(sl.stable)
         rate = abs(math.log(sl.spectral_radius)) / Ts

@@ -128,7 +128,7 @@ def compute(study, cfg, ctx, sections: dict, progress=None) -> SectionResult:
     prem = []
     for scen in study.scenarios:
         lin = hold_model(scen)
-        pf = premise_failure(lin.B, t2.beta0_value, t2.p, t2.omega0, c0=cfg.get("study", "c0"))
+        pf = premise_failure(lin.B, t2.p, t2.omega0, t2.beta0_value, c0=cfg.get("study", "c0"))
         prem.append(f"{scen.name}: |eig(c0 B beta0)| at q0 = {fmt(pf.factors[0], 3)} to {fmt(pf.factors[-1], 3)} "
                     f"x the upper edge k+ = {fmt(pf.upper_edge, 4)} of the stable real window")
     ev += ("; but the premise Theorem 1 leaves implicit (omega0 'chosen conveniently', i.e. every loop gain below "

@@ -14,10 +14,10 @@ import numpy as np
 from mpadrc.controllers import mp_adrc
 from mpadrc.linear import (
     FORMS,
+    as_linearization,
     closed_loop_batch,
     closed_loop_polynomials,
     max_stable_Ts,
-    plant_matrices,
     stability_window,
     verdict,
 )
@@ -46,12 +46,12 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         if progress is not None:
             progress.stage(f"exact loop: {scen.name}")
         lin = hold_model(scen)
-        plant = plant_matrices(lin.B, lin.A1, lin.A0)
+        plant = as_linearization(lin.B, A1=lin.A1, A0=lin.A0)
         verdicts = {}
         tuns = tunings(scen, cfg, ctx)
         for tun in tuns:
             entry = tun.entry
-            v = verdict(lin.B, tun.beta0_value, tun.p, tun.omega0, A1=lin.A1, A0=lin.A0, c0=c0, kappa=kappa,
+            v = verdict(lin.B, tun.p, tun.omega0, tun.beta0_value, A1=lin.A1, A0=lin.A0, c0=c0, kappa=kappa,
                         Ts=scen.Ts)
             verdicts[entry] = v
             for k, m in v.polynomials.items():
@@ -89,9 +89,9 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         bs = np.geomspace(*cfg.get("closed_loop", "map_b_range"), cfg.get("closed_loop", "map_b_points"))
         npts = cfg.get("closed_loop", "map_points")
         smaps = {
-            "omega0": stability_map(lin.B, bs, parameter="omega0", p=t0.p, A1=lin.A1, A0=lin.A0, c0=c0, kappa=kappa,
+            "omega0": stability_map(plant, t0.p, b_values=bs, parameter="omega0", c0=c0, kappa=kappa,
                                     values=np.geomspace(*cfg.get("closed_loop", "map_omega0_range"), npts)),
-            "p": stability_map(lin.B, bs, parameter="p", omega0=t0.omega0, A1=lin.A1, A0=lin.A0, c0=c0, kappa=kappa,
+            "p": stability_map(plant, omega0=t0.omega0, b_values=bs, parameter="p", c0=c0, kappa=kappa,
                                values=np.geomspace(*cfg.get("closed_loop", "map_p_range"), npts)),
         }
         for par, sm in smaps.items():
@@ -104,9 +104,9 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
             f"and over (b, p) with omega0 = {t0.omega0:g}, {scen.name} plant at q0; hatched: every Theorem 1 condition "
             "holds; markers: the analysed tunings (scalar part).", "stability_maps",
             {"maps": smaps, "marks": {t.entry: (float(np.max(t.beta0_value)), t.omega0, t.p) for t in tuns}}))
-        rl = root_locus(lin.B, "beta0", np.geomspace(*cfg.get("closed_loop", "rootlocus_range"),
-                                                     cfg.get("closed_loop", "rootlocus_points")),
-                        p=t0.p, omega0=t0.omega0, A1=lin.A1, A0=lin.A0)
+        rl = root_locus(plant, t0.p, t0.omega0, parameter="beta0",
+                        values=np.geomspace(*cfg.get("closed_loop", "rootlocus_range"),
+                                            cfg.get("closed_loop", "rootlocus_points")))
         for c in rl.crossings:
             locus_rows.append((scen.name, c.value, c.omega, "into the RHP" if c.direction > 0 else "into the LHP"))
         figs.append(FigureData(
@@ -137,7 +137,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         grid = np.geomspace(lo_b, hi_b, cfg.get("closed_loop", "approx_points"))
         mr = {f: np.empty(grid.size) for f in FORMS}
         for i, b in enumerate(grid):
-            for f, m in closed_loop_polynomials(lin.B, b, t0.p, t0.omega0, A1=lin.A1, A0=lin.A0, c0=c0).items():
+            for f, m in closed_loop_polynomials(lin.B, t0.p, t0.omega0, b, A1=lin.A1, A0=lin.A0, c0=c0).items():
                 mr[f][i] = m.max_real_part
         ex, _ = closed_loop_batch(grid[:, None, None] * lin.B[None], mp_adrc(t0.p, t0.omega0, 1.0, n=scen.n),
                                   A1=lin.A1, A0=lin.A0)

@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from mpadrc.controllers import mp_adrc
-from mpadrc.linear import plant_matrices
+from mpadrc.linear import as_linearization
 from mpadrc.linear.frequency import loop_frequency_response, paper_error_maps
 from mpadrc.linear.margins import actuator_margins, broken_loop, margin_omega
 from mpadrc.report.results import FigureData, SectionResult, Table, fmt
@@ -44,11 +44,11 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         if progress is not None:
             progress.stage(f"frequency domain: {scen.name}")
         lin = hold_model(scen)
-        plant = plant_matrices(lin.B, lin.A1, lin.A0)
+        plant = as_linearization(lin.B, A1=lin.A1, A0=lin.A0)
         maps = {}
         ctrls = {}
         for tun in tunings(scen, cfg, ctx):
-            pm = paper_error_maps(lin.B, tun.beta0_value, tun.p, tun.omega0, omega, A1=lin.A1, A0=lin.A0, c0=c0)
+            pm = paper_error_maps(lin.B, tun.p, tun.omega0, tun.beta0_value, omega=omega, A1=lin.A1, A0=lin.A0, c0=c0)
             maps[tun.entry] = pm
             for form, fm in pm.reference.items():
                 err_rows.append((scen.name, tun.entry, form, *[_at(fm, 2 * math.pi * f) for f in marks],
@@ -70,7 +70,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
             "error_maps", {"maps": {k: {f: _drawn(fm) for f, fm in v.reference.items()} for k, v in maps.items()}}))
         responses = {}
         for name, ctrl in ctrls.items():
-            fr = loop_frequency_response(plant, ctrl, omega, label=name)
+            fr = loop_frequency_response(plant, ctrl, omega=omega, label=name)
             responses[name] = _drawn(fr["torque_from_noise"])
             tn = fr["torque_from_noise"]
             noise_rows.append((scen.name, name, fr.stable, tn.peak, tn.peak_omega,
@@ -78,7 +78,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
             summary[(scen.name, name)] = {"stable": fr.stable, "noise_peak": tn.peak}
             if cfg.get("frequency", "margins"):
                 wm = margin_omega(broken_loop(plant, ctrl).closed(), n_points=cfg.get("frequency", "margin_points"))
-                mg = actuator_margins(plant, ctrl, wm, mu_points=cfg.get("frequency", "mu_points"))
+                mg = actuator_margins(plant, ctrl, omega=wm, mu_points=cfg.get("frequency", "mu_points"))
                 s = mg.summary()
                 loops = s["loops"]
                 margin_rows.append((

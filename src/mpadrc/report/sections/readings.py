@@ -90,7 +90,7 @@ def readings_paragraphs(results: tuple[ReadingResult, ...], study, cfg) -> tuple
     design = cfg.get("tuning", "design_scenario") or study.scenarios[0].name
     lin = hold_model(study.scenario(design))
     printed = next(r for r in results if r.reading.id == "printed")
-    pf = premise_failure(lin.B, printed.reading.beta0, printed.reading.p, printed.reading.omega0,
+    pf = premise_failure(lin.B, printed.reading.p, printed.reading.omega0, printed.reading.beta0,
                          c0=cfg.get("study", "c0"))
     paras = [
         f"Table 2 as printed puts the loop gains c0 B beta0 of the {design} wing at rest at "

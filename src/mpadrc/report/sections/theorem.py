@@ -67,7 +67,7 @@ def _certificate(scen, tun, cfg):
     else:  # any other plant: the best enclosure the protocol gives (flagged when it is not rigorous)
         enc = plant_enclosure(plant)
     wr = plant.working_range
-    return certify(enc, tun.beta0_value, tun.p, tun.omega0, q_lo=wr.q_lo, q_hi=wr.q_hi,
+    return certify(enc, tun.p, tun.omega0, tun.beta0_value, q_lo=wr.q_lo, q_hi=wr.q_hi,
                    max_cells=CERTIFICATE_CELLS) if enc is not None else None
 
 
@@ -97,8 +97,8 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
             entry = tun.entry
             if progress is not None:
                 progress.stage(f"Theorem 1: {scen.name} {entry}")
-            th = theorem1(lin.B, tun.beta0_value, tun.p, tun.omega0, A1=lin.A1, A0=lin.A0, c0=c0, kappa=kappa)
-            cr = corrected_theorem1(lin.B, tun.beta0_value, tun.p, tun.omega0, A1=lin.A1, A0=lin.A0)
+            th = theorem1(lin.B, tun.p, tun.omega0, tun.beta0_value, A1=lin.A1, A0=lin.A0, c0=c0, kappa=kappa)
+            cr = corrected_theorem1(lin.B, tun.p, tun.omega0, tun.beta0_value, A1=lin.A1, A0=lin.A0)
             (wlo, whi), *_ = cr.real_window or ((float("nan"), float("nan")),)
             esc = cr.eigenvalue_scale
             adm = cr.admissible_eigenvalue_scales

@@ -1,0 +1,63 @@
+"""The one coercion of an analysis function's plant argument (docs/architecture.md).
+
+Every analysis function of :mod:`mpadrc.linear` takes the plant first: a
+:class:`~mpadrc.plants.protocol.Plant` (linearized at rest, or at ``q=``), a
+:class:`~mpadrc.plants.protocol.Linearization` (the one plant-matrix type, the
+model of Eq. (21)), or a matrix ``B`` with ``A1=``, ``A0=`` keywords, and
+reaches its matrices through :func:`as_linearization`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mpadrc.errors import InputError
+from mpadrc.plants.protocol import Linearization, input_matrix
+
+__all__ = ["as_linearization"]
+
+
+def as_linearization(plant, *, q=None, A1=None, A0=None) -> Linearization:
+    """The one coercion of every analysis function's first argument to the Eq. (21) model.
+
+    Parameters
+    ----------
+    plant : Plant, Linearization or array_like (n, n)
+        * a :class:`~mpadrc.plants.protocol.Plant`: ``plant.linearize(q)``
+          (at rest, holding torque), ``q`` defaulting to ``zeros(n)``;
+        * a :class:`~mpadrc.plants.protocol.Linearization`: as it is;
+        * a matrix ``B``: :meth:`Linearization.from_matrices(B, A1, A0)
+          <mpadrc.plants.protocol.Linearization.from_matrices>` (at the
+          origin, ``G = 0``; ``A1``, ``A0`` default to zero).
+    q : array_like (n,), optional
+        Where to linearize a Plant (only with a Plant).
+    A1, A0 : array_like (n, n), optional
+        Only with a matrix ``B``.
+
+    Returns
+    -------
+    Linearization
+        With a square, finite, nonsingular ``B`` (Assumption 3).
+
+    Examples
+    --------
+    >>> lin = as_linearization([[2.0, 0.0], [0.0, 4.0]], A0=[[1.0, 0.0], [0.0, 1.0]])
+    >>> lin.n, float(lin.A0[1, 1])
+    (2, 1.0)
+    """
+    if isinstance(plant, Linearization) or callable(getattr(plant, "linearize", None)):
+        if A1 is not None or A0 is not None:
+            raise InputError("A1 and A0 are given only with a matrix B, not with a plant or a Linearization")
+        if isinstance(plant, Linearization):
+            if q is not None:
+                raise InputError("q is given only with a Plant (a Linearization has its own point)")
+            lin = plant
+        else:
+            lin = plant.linearize(np.zeros(plant.n) if q is None else q)
+            if not isinstance(lin, Linearization):
+                raise InputError(f"plant.linearize must return a Linearization, got {type(lin).__name__}")
+        input_matrix(lin.B, "the plant's B")
+        return lin
+    if q is not None:
+        raise InputError("q is given only with a Plant, not with a matrix B")
+    return Linearization.from_matrices(plant, A1=A1, A0=A0)
