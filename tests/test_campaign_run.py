@@ -211,7 +211,7 @@ def test_ill_conditioned_and_failing_runs_are_statuses(monkeypatch, quick):
     def singular(*a, **k):
         raise ValueError("B must be nonsingular (Assumption 3); condition number 1e+13")
 
-    monkeypatch.setattr(mpadrc.linear, "plant_matrices", singular)
+    monkeypatch.setattr(mpadrc.linear, "as_linearization", singular)
     res = run_campaign(quick, workers=0, runs=1)
     for r in res.records:
         assert r.status == "ill-conditioned" and r.linear_stable is None

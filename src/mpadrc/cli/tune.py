@@ -228,14 +228,14 @@ def _figures(inp: dict, out: Path, beta0_diag, window, prog=None) -> list[str]:
                           ("omega0", np.geomspace(w0 / 100, w0 * 100, 60), {"p": p, "beta0": beta0_diag}),
                           ("p", np.geomspace(p / 100, min(p * 100, w0), 60), {"omega0": w0, "beta0": beta0_diag})):
         stage(f"figure: root locus over {par}")
-        rl = root_locus(P.B, parameter=par, values=vals, A1=P.A1, A0=P.A0, max_refine=1, **kw)
+        rl = root_locus(P, parameter=par, values=vals, max_refine=1, **kw)
         fig = Figure(figsize=(7, 6))
         plotting.root_locus_plot(rl, ax=fig.add_subplot())
         save(fig, f"root_locus_{par}.png")
     for par, vals, kw in (("omega0", np.geomspace(w0 / 100, w0 * 100, 30), {"p": p}),
                           ("p", np.geomspace(p / 100, min(p * 100, w0), 30), {"omega0": w0})):
         stage(f"figure: stability map beta0 x {par}")
-        m = stability_map(P.B, b_values=np.geomspace(lo, hi, 50), parameter=par, values=vals, A1=P.A1, A0=P.A0, **kw)
+        m = stability_map(P, b_values=np.geomspace(lo, hi, 50), parameter=par, values=vals, **kw)
         fig = Figure(figsize=(7, 5))
         plotting.stability_map_plot(m, ax=fig.add_subplot())
         save(fig, f"map_beta0_{par}.png")
@@ -243,7 +243,7 @@ def _figures(inp: dict, out: Path, beta0_diag, window, prog=None) -> list[str]:
     om = np.geomspace(1e-1, 1e7, 400)
     ctrl = mp_adrc(p, w0, beta0_diag, n=P.n)
     fr = loop_frequency_response(P, ctrl, omega=om)
-    pe = paper_error_maps(P.B, p, w0, beta0_diag, omega=om, A1=P.A1, A0=P.A0)
+    pe = paper_error_maps(P, p, w0, beta0_diag, omega=om)
     fig = Figure(figsize=(11, 4.4))
     plotting.error_map_plot(pe, fig=fig, exact_ss=fr)
     save(fig, "bode_error_maps.png")
