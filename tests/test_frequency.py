@@ -23,7 +23,7 @@ Q0 = np.array([0.1, 0.2, 0.05])
 @pytest.fixture(scope="module")
 def wing_plant():
     lin = wing_linearization(wing_model("sim1"), Q0)
-    return lin, as_linearization(lin.B, A1=lin.A1, A0=lin.A0)
+    return lin, as_linearization(lin)
 
 
 def test_state_space_equals_exact_polynomial_eq58(wing_plant):

@@ -22,7 +22,7 @@ def test_trajectory_sweep_matches_pointwise_exact_loops():
     holds = []
     for i in range(t.size):
         lin = wing_linearization(wing, sig.r[i], sig.r_dot[i], sig.r_ddot[i])
-        loop = closed_loop(as_linearization(lin.B, A1=lin.A1, A0=lin.A0), mp_adrc(80.0, 3e5, beta0))
+        loop = closed_loop(as_linearization(lin), mp_adrc(80.0, 3e5, beta0))
         max_re.append(loop.max_real_part)
         holds.append(theorem1(lin.B, 80.0, 3e5, beta0, A1=lin.A1, A0=lin.A0).holds)
     # the rate-dependent terms (Coriolis, computed torque) make A1 nonzero along the trajectory

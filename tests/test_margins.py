@@ -68,7 +68,7 @@ def test_spinning_satellite_multiloop_much_smaller_than_loop_at_a_time():
 @pytest.fixture(scope="module")
 def wing_plant():
     lin = wing_linearization(wing_model("sim1"), np.array([0.1, 0.2, 0.05]))
-    return lin, as_linearization(lin.B, A1=lin.A1, A0=lin.A0)
+    return lin, as_linearization(lin)
 
 
 @pytest.mark.parametrize("k", [300.0, 1e4])

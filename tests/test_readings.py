@@ -51,7 +51,7 @@ def test_time_in_ms_maps_to_si_by_scaling_every_rate(off_rest):
     _, lin = off_rest
     ms = closed_loop(as_linearization(lin.B, A1=lin.A1 * 1e-3, A0=lin.A0 * 1e-6), mp_adrc(80.0, 3e4, 5000.0, n=3))
     r = {x.id: x for x in table2_readings_defs(wing_model("sim1").inertia(np.zeros(3)))}["time-ms"]
-    si = closed_loop(as_linearization(lin.B, A1=lin.A1, A0=lin.A0), mp_adrc(r.p, r.omega0, r.beta0, n=3))
+    si = closed_loop(as_linearization(lin), mp_adrc(r.p, r.omega0, r.beta0, n=3))
     assert si.max_real_part == pytest.approx(1e3 * ms.max_real_part, rel=1e-6)
 
 

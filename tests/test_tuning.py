@@ -97,7 +97,7 @@ def test_per_axis_direction_equals_scaled_matrix():
     w = beta0_window(lin.B, 80.0, 3e4, A1=lin.A1, A0=lin.A0, direction="per-axis", b_lo=1.0, b_hi=1e6, n_grid=121)
     assert w.intervals
     lo, hi = w.intervals[0]
-    P = as_linearization(lin.B, A1=lin.A1, A0=lin.A0)
+    P = as_linearization(lin)
     d = 1.0 / np.diag(lin.B)
     assert closed_loop(P, mp_adrc(80.0, 3e4, 1.01 * lo * d)).stable
     assert not closed_loop(P, mp_adrc(80.0, 3e4, 1.01 * hi * d)).stable
@@ -122,7 +122,7 @@ def test_map_agrees_with_pointwise_poles_and_theorem():
     bs = np.geomspace(1e-3, 1e4, 9)
     ws = np.geomspace(3e3, 3e5, 4)
     m = stability_map(lin.B, b_values=bs, parameter="omega0", values=ws, p=80.0, A1=lin.A1, A0=lin.A0)
-    P = as_linearization(lin.B, A1=lin.A1, A0=lin.A0)
+    P = as_linearization(lin)
     rng = np.random.default_rng(3)
     for _ in range(5):
         i, j = rng.integers(ws.size), rng.integers(bs.size)
@@ -138,7 +138,7 @@ def test_map_agrees_with_pointwise_poles_and_theorem():
 def test_root_locus_tracks_and_crossings_match_window():
     lin = wing_linearization(wing_model("sim1"), np.zeros(3))
     rl = root_locus(lin, 80.0, 3e4, parameter="beta0", values=np.geomspace(1e-2, 10.0, 40))
-    P = as_linearization(lin.B, A1=lin.A1, A0=lin.A0)
+    P = as_linearization(lin)
     # branches are the pointwise poles, reordered
     for k in (0, len(rl.values) // 2, -1):
         ev = closed_loop(P, mp_adrc(80.0, 3e4, rl.values[k], n=3)).poles

@@ -88,7 +88,7 @@ def _linear(plant: Any, ctrl: Any, q0: Any, Ts: float) -> dict[str, Any]:
     lin = plant.linearize(np.asarray(q0, dtype=float))
     cond_b = float(np.linalg.cond(lin.B))
     try:
-        loop = closed_loop(as_linearization(lin.B, A1=lin.A1, A0=lin.A0), ctrl)
+        loop = closed_loop(as_linearization(lin), ctrl)
     except ValueError as exc:
         return {"linear_stable": None, "linear_max_real_part": None, "linear_error_bound": None,
                 "linear_eig_condition": None, "B_condition": cond_b, "linear_trusted": False,
@@ -100,7 +100,7 @@ def _linear(plant: Any, ctrl: Any, q0: Any, Ts: float) -> dict[str, Any]:
     trusted = math.isfinite(mre) and math.isfinite(bound) and abs(mre) > bound
     why = "" if trusted else (f"linear verdict undecided: max Re(pole) = {mre:.3g} within its error bound "
                               f"{bound:.3g} (eigenvalue condition {cond:.3g})")
-    samp = sampled_loop(as_linearization(lin.B, A1=lin.A1, A0=lin.A0), ctrl, Ts=Ts)
+    samp = sampled_loop(as_linearization(lin), ctrl, Ts=Ts)
     return {"linear_stable": bool(loop.stable), "linear_max_real_part": mre, "linear_error_bound": bound,
             "linear_eig_condition": cond, "B_condition": cond_b, "linear_trusted": trusted,
             "sampled_stable": bool(samp.stable), "sampled_spectral_radius": float(samp.spectral_radius), "_why": why}

@@ -184,7 +184,7 @@ def design_space(
     Q = box_points(lo, hi)
     plants = plant_points(plant, Q)
     lin0 = plant.linearize(np.zeros(plant.n))  # the plant held at q = 0 (for the plant: wing_linearization's)
-    P0 = as_linearization(lin0.B, A1=lin0.A1, A0=lin0.A0)
+    P0 = as_linearization(lin0)
     e0 = tuple(float(x) for x in np.abs(reference.evaluate(np.array([0.0])).r[0]))
     points, infeasible, fixed_pts = [], [], []
     act = Actuator(tau_max)

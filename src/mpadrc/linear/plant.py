@@ -55,7 +55,8 @@ def as_linearization(plant, *, q=None, A1=None, A0=None) -> Linearization:
         else:
             lin = plant.linearize(np.zeros(plant.n) if q is None else q)
             if not isinstance(lin, Linearization):
-                raise InputError(f"plant.linearize must return a Linearization, got {type(lin).__name__}")
+                # a plant breaking the protocol is a bug in that plant, not bad input
+                raise TypeError(f"plant.linearize must return a Linearization, got {type(lin).__name__}")
         input_matrix(lin.B, "the plant's B")
         return lin
     if q is not None:

@@ -120,7 +120,7 @@ def propose(study: Study, cfg) -> dict[str, Any]:
     name = cfg.get("tuning", "design_scenario") or study.scenarios[0].name
     scen = study.scenario(name)
     models = [hold_model(scen, q) for q in hold_points(scen, np.deg2rad(cfg.get("tuning", "points_beta_deg")))]
-    prop = propose_tuning([as_linearization(m.B, A1=m.A1, A0=m.A0) for m in models], Ts=scen.Ts,
+    prop = propose_tuning([as_linearization(m) for m in models], Ts=scen.Ts,
                           gain_margin=cfg.get("tuning", "gain_margin"), noise_limit=cfg.get("tuning", "noise_limit"))
     tun = Tuning(PROPOSAL, f"MP-ADRC, workbench proposal (designed on {name}; not the paper's)", float(prop.p),
                  float(prop.omega0), tuple(float(x) for x in prop.beta0))

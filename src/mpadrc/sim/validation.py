@@ -175,7 +175,7 @@ def _plant(plant, q0) -> _Setup:
         w = wing_model(plant).without_aero()
         q0 = np.asarray(q0, dtype=float)
         lin = wing_linearization(w, q0)
-        return _Setup(plant, w, q0, lin, as_linearization(lin.B, A1=lin.A1, A0=lin.A0), 1.0 / np.diag(lin.B), _ACTUATOR,
+        return _Setup(plant, w, q0, lin, as_linearization(lin), 1.0 / np.diag(lin.B), _ACTUATOR,
                       tuple(w.axis_names), True)
     n = int(plant.n)
     q0 = _vector("q0", q0, n)
@@ -185,7 +185,7 @@ def _plant(plant, q0) -> _Setup:
         raise InputError(f"plant: B(q0) must be n x n with a positive diagonal (B = M^-1), got diag {np.diag(B)}")
     names = tuple(getattr(plant, "axis_names", None) or default_axis_names(n))
     return _Setup(str(getattr(plant, "name", type(plant).__name__)), plant, q0, lin,
-                  as_linearization(lin.B, A1=lin.A1, A0=lin.A0), 1.0 / np.diag(B), None, names, False)
+                  as_linearization(lin), 1.0 / np.diag(B), None, names, False)
 
 
 def _setup(plant, q0, k: float, p: float, omega0: float):

@@ -46,7 +46,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         if progress is not None:
             progress.stage(f"exact loop: {scen.name}")
         lin = hold_model(scen)
-        plant = as_linearization(lin.B, A1=lin.A1, A0=lin.A0)
+        plant = as_linearization(lin)
         verdicts = {}
         tuns = tunings(scen, cfg, ctx)
         for tun in tuns:

@@ -44,7 +44,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         if progress is not None:
             progress.stage(f"frequency domain: {scen.name}")
         lin = hold_model(scen)
-        plant = as_linearization(lin.B, A1=lin.A1, A0=lin.A0)
+        plant = as_linearization(lin)
         maps = {}
         ctrls = {}
         for tun in tunings(scen, cfg, ctx):
