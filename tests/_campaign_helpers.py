@@ -20,8 +20,8 @@ def quick_dict() -> dict:
 
 def study(**campaign):
     """The quick study with ``[campaign]`` keys replaced."""
-    from mpadrc.campaign import Study
+    from mpadrc.campaign import CampaignStudy
 
     d = quick_dict()
     d["campaign"].update(campaign)
-    return Study.from_dict(d, base_dir=ANALYSIS)
+    return CampaignStudy.from_dict(d, base_dir=ANALYSIS)

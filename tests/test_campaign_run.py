@@ -20,7 +20,7 @@ from mpadrc.campaign import (
     InlineBackend,
     LocalBackend,
     ProgressBar,
-    Study,
+    CampaignStudy,
     WorkerLost,
     load_campaign,
     run_campaign,
@@ -174,7 +174,7 @@ def test_csv_holds_every_value_exactly(reference, tmp_path):
     assert rows[0]["gain_beta0_scale"] == "0.5" and rows[2]["gain_beta0_scale"] == ""
 
 
-def _nosat_study(tmp_path) -> Study:
+def _nosat_study(tmp_path) -> CampaignStudy:
     src = (ANALYSIS / "sim1.toml").read_text().replace("tau_max = 30.0", "tau_max = 1.0e6")
     (tmp_path / "nosat.toml").write_text(src)
     d = quick_dict()
@@ -183,7 +183,7 @@ def _nosat_study(tmp_path) -> Study:
     d["campaign"].update(scenario=str(tmp_path / "nosat.toml"), controllers=["mp-adrc", "pd-1e-4"], runs=1,
                          Ts=1e-6, duration=0.005)
     del d["grid"]
-    return Study.from_dict(d)
+    return CampaignStudy.from_dict(d)
 
 
 def test_divergence_is_reported_with_its_time_never_as_a_silent_nan(tmp_path):

@@ -1,4 +1,4 @@
-"""Study files: the bundled ones load; every kind of bad value is rejected naming its key, before any run."""
+"""Campaign study files: the bundled ones load; every kind of bad value is rejected naming its key, before any run."""
 
 from __future__ import annotations
 
@@ -10,12 +10,12 @@ from _campaign_helpers import ANALYSIS, quick_dict
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from mpadrc.campaign import Study, draw_sample, load_study, plan_runs
+from mpadrc.campaign import CampaignStudy, draw_sample, load_campaign_study, plan_runs
 
 
 def _reject(d, *needles):
     with pytest.raises(ValueError) as exc:
-        Study.from_dict(d, base_dir=ANALYSIS)
+        CampaignStudy.from_dict(d, base_dir=ANALYSIS)
     msg = str(exc.value)
     for n in needles:
         assert n in msg, msg
@@ -24,10 +24,10 @@ def _reject(d, *needles):
 
 
 def test_bundled_studies_load():
-    q = load_study("quick")
+    q = load_campaign_study("quick")
     assert q.controllers == ("mp-adrc-workbench", "pd-1e-4")
     assert q.total_runs == 3 * 3
-    s = load_study(ANALYSIS / "campaign-sim1.toml")
+    s = load_campaign_study(ANALYSIS / "campaign-sim1.toml")
     assert s.percent == 10.0 and s.distribution == "box" and 200 <= s.total_runs <= 500
     assert s.duration < s.scenario.duration  # short runs
 
@@ -135,15 +135,15 @@ def test_per_run_seeds_need_a_seeded_profile(tmp_path):
 
 def test_files_missing_not_toml_and_bad_scenario(tmp_path):
     with pytest.raises(ValueError, match="study file not found"):
-        load_study(tmp_path / "nope.toml")
+        load_campaign_study(tmp_path / "nope.toml")
     bad = tmp_path / "bad.toml"
     bad.write_text("[campaign\nruns = 1")
     with pytest.raises(ValueError, match="not valid TOML"):
-        load_study(bad)
+        load_campaign_study(bad)
     binary = tmp_path / "bin.toml"
     binary.write_bytes(b"\xff\xfe\x00\x01")
     with pytest.raises(ValueError):
-        load_study(binary)
+        load_campaign_study(binary)
     scen = tmp_path / "scen.toml"
     scen.write_text("[scenario]\nduration = -1\n")
     d = quick_dict()
@@ -154,20 +154,20 @@ def test_files_missing_not_toml_and_bad_scenario(tmp_path):
 def test_gains_that_cannot_build_a_controller_fail_at_load():
     d = quick_dict()
     d["grid"]["mp-adrc"] = {"beta0": [[1.0, 2.0, 3.0]], "p": [1e-300]}
-    Study.from_dict(d, base_dir=ANALYSIS)  # tiny but positive: fine
+    CampaignStudy.from_dict(d, base_dir=ANALYSIS)  # tiny but positive: fine
     d["campaign"]["controllers"] = ["ladrc"]
     d["grid"] = {"ladrc": {"omega_c": [60.0], "omega0": [3e4]}}
-    Study.from_dict(d, base_dir=ANALYSIS)
+    CampaignStudy.from_dict(d, base_dir=ANALYSIS)
 
 
 def test_seeds_per_sample_do_not_depend_on_the_number_of_samples():
     d = quick_dict()
-    s3 = Study.from_dict(d, base_dir=ANALYSIS)
+    s3 = CampaignStudy.from_dict(d, base_dir=ANALYSIS)
     s9 = s3.with_runs(9)
     assert plan_runs(s9)[: s3.total_runs] == plan_runs(s3)
     assert s3.fingerprint() == s9.fingerprint()
     d["campaign"]["seed"] = 8
-    assert Study.from_dict(d, base_dir=ANALYSIS).fingerprint() != s3.fingerprint()
+    assert CampaignStudy.from_dict(d, base_dir=ANALYSIS).fingerprint() != s3.fingerprint()
     # the i-th sample is SeedSequence(seed).spawn(...)[i]
     child = np.random.SeedSequence(s3.seed).spawn(3)[2]
     rng = np.random.default_rng(child)
@@ -179,11 +179,11 @@ def test_seeds_per_sample_do_not_depend_on_the_number_of_samples():
 def test_box_and_normal_draws_stay_in_their_bounds():
     d = quick_dict()
     d["campaign"]["runs"] = 200
-    s = Study.from_dict(d, base_dir=ANALYSIS)
+    s = CampaignStudy.from_dict(d, base_dir=ANALYSIS)
     spans = np.array([draw_sample(s, i).span_m for i in range(200)])
     assert np.all(np.abs(spans / 0.279 - 1) <= 0.1 + 1e-15)
     d["parameters"] = {"distribution": "normal", "std_percent": 5.0, "vary": ["wing_mass"]}
-    s = Study.from_dict(d, base_dir=ANALYSIS)
+    s = CampaignStudy.from_dict(d, base_dir=ANALYSIS)
     masses = np.array([draw_sample(s, i).wing_mass_kg for i in range(200)])
     assert np.all(np.abs(masses / 0.0274 - 1) <= 0.15 + 1e-12)
     assert 0.03 < np.std(masses / 0.0274) < 0.07

@@ -46,12 +46,12 @@ def test_figure_draws():
 @pytest.mark.slow
 def test_section_quick(monkeypatch):
     """The report section on the paper study's first scenario, two rates: a proposal at 1 us meets 1 mrad."""
-    from mpadrc.report import load_study
+    from mpadrc.report import load_report_study
     from mpadrc.report.sections import design_space as sec
 
     monkeypatch.setitem(sec.SETTINGS, "quick", {"Ts": (1e-6, 1e-4), "duration": 0.3, "transient_s": 0.15,
                                                 "noise_fractions": ()})
-    study = load_study("analysis/paper.toml")
+    study = load_report_study("analysis/paper.toml")
     res = sec.compute(study, study.config(True), {}, None, quick=True)
     need = res.data["rate_needed"]
     assert need["Ts_grid"] == 1e-6

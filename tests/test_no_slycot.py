@@ -49,7 +49,7 @@ SCRIPT = textwrap.dedent(r'''
     import control
     import mpadrc.linear as lin
     from mpadrc.controllers import mp_adrc
-    from mpadrc.campaign import context_for, load_study, plan_runs, run_one
+    from mpadrc.campaign import context_for, load_campaign_study, plan_runs, run_one
     from mpadrc.sim.scenario import load_scenario
 
     if mode == "finder":
@@ -75,7 +75,7 @@ SCRIPT = textwrap.dedent(r'''
     scen = load_scenario("sim1")
     res = scen.run("mp-adrc-workbench", duration=2e-3)
     add(res.q, res.tau)
-    study = load_study("quick")
+    study = load_campaign_study("quick")
     rec = run_one(context_for(study), plan_runs(study)[0])
     h.update(json.dumps(rec.as_dict(), sort_keys=True).encode())
     print(json.dumps({"digest": h.hexdigest(), "status": rec.status, "probe": attempts["probe"],

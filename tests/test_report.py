@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from mpadrc.cli import main
-from mpadrc.report import REPORT_FILES, load_study
+from mpadrc.report import REPORT_FILES, load_report_study
 
 HEADINGS = ["1. The plant", "2. The ESO", "3. Theorem 1 for the wing", "4. The exact closed loop",
             "5. Frequency domain", "6. Simulations 1 and 2", "8. The paper's claims"]
@@ -124,7 +124,7 @@ def test_numbers_equal_the_library(report: Path) -> None:
     from mpadrc.linear.wing import wing_linearization
     from mpadrc.sim.scenario import load_scenario
 
-    cfg = load_study().config(quick=True)
+    cfg = load_report_study().config(quick=True)
     data = report / "data"
     wing = WingModel.from_set("gouvea2023-sim1")
     lin = wing_linearization(wing, np.zeros(3))
@@ -255,14 +255,14 @@ def test_failed_build_leaves_nothing(tmp_path, monkeypatch) -> None:
 
 
 def test_study_validation_messages() -> None:
-    from mpadrc.report.study import Study
+    from mpadrc.report.study import ReportStudy
 
     with pytest.raises(ValueError, match=r"\[study\] scenarios: required"):
-        Study.from_dict({"study": {"title": "x"}})
+        ReportStudy.from_dict({"study": {"title": "x"}})
     with pytest.raises(ValueError, match=r"\[theorem\] tunings: 'pd-1e-4' is a pd entry"):
-        Study.from_dict({"study": {"scenarios": ["sim1"]}, "theorem": {"tunings": ["pd-1e-4"]}})
+        ReportStudy.from_dict({"study": {"scenarios": ["sim1"]}, "theorem": {"tunings": ["pd-1e-4"]}})
     with pytest.raises(ValueError, match=r"\[claims\] saturation_max: must be in \(0, 1\]"):
-        Study.from_dict({"study": {"scenarios": ["sim1"]}, "claims": {"saturation_max": 2.0}})
-    st = Study.from_dict({"study": {"scenarios": ["sim1"]}, "quick": {"simulation": {"duration": 0.05}}})
+        ReportStudy.from_dict({"study": {"scenarios": ["sim1"]}, "claims": {"saturation_max": 2.0}})
+    st = ReportStudy.from_dict({"study": {"scenarios": ["sim1"]}, "quick": {"simulation": {"duration": 0.05}}})
     assert st.config(quick=True).get("simulation", "duration") == 0.05
     assert st.config().get("simulation", "duration") is None  # default: each scenario's own duration

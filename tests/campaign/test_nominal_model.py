@@ -11,7 +11,7 @@ import tomllib
 import numpy as np
 import pytest
 
-from mpadrc.campaign import Study, load_study, plan_runs
+from mpadrc.campaign import CampaignStudy, load_campaign_study, plan_runs
 from mpadrc.campaign.execute import context_for, run_one, sampled_plant
 from mpadrc.config import analysis_dir
 from mpadrc.errors import ConfigError
@@ -24,7 +24,7 @@ def _quick() -> dict:
 def test_pd_on_a_sampled_wing_uses_the_nominal_model():
     d = _quick()
     d["campaign"].update(runs=1, duration=4.0e-5)
-    study = Study.from_dict(d, base_dir=analysis_dir())
+    study = CampaignStudy.from_dict(d, base_dir=analysis_dir())
     spec = next(s for s in plan_runs(study) if s.controller == "pd-1e-4")
     assert not math.isnan(spec.span_m)
     rec = run_one(context_for(study), spec)
@@ -50,7 +50,7 @@ def test_pd_on_a_sampled_wing_uses_the_nominal_model():
 
 
 def test_arm_campaign_samples_seeds_only_and_names_its_axes():
-    study = load_study("two-link-arm-campaign")
+    study = load_campaign_study("two-link-arm-campaign")
     assert study.nominal_parameters() is None
     specs = plan_runs(study.with_runs(2))
     assert all(math.isnan(s.span_m) for s in specs)
@@ -60,13 +60,13 @@ def test_arm_campaign_samples_seeds_only_and_names_its_axes():
     bad["parameters"] = {"distribution": "box", "percent": 10.0}
     with pytest.raises(ConfigError, match=r"^\[parameters\] distribution: the plant 'two-link-arm kelly2005-pelican' "
                                           r"has no span, chord, wing_mass"):
-        Study.from_dict(bad, base_dir=analysis_dir())
+        CampaignStudy.from_dict(bad, base_dir=analysis_dir())
     bad = copy.deepcopy(d)
     bad["grid"]["mp-adrc"] = {"beta0": [[1.0, 2.0, 3.0]]}
     with pytest.raises(ConfigError, match=r"^\[grid.mp-adrc\] beta0\[0\]: a beta0 list must have 2 entries"):
-        Study.from_dict(bad, base_dir=analysis_dir())
+        CampaignStudy.from_dict(bad, base_dir=analysis_dir())
     d["campaign"].update(runs=1, duration=2.0e-3)
-    short = Study.from_dict(d, base_dir=analysis_dir())
+    short = CampaignStudy.from_dict(d, base_dir=analysis_dir())
     rec = run_one(context_for(short), plan_runs(short)[0])
     assert rec.axes == ("shoulder", "elbow") and len(rec.rms_error) == 2
     assert set(rec.row()) >= {"rms_error_shoulder", "rms_error_elbow"}

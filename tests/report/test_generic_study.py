@@ -16,8 +16,8 @@ import pytest
 import mpadrc
 from mpadrc.config import analysis_dir
 from mpadrc.errors import ConfigError
-from mpadrc.report import build_report, load_study
-from mpadrc.report.study import Study, default_out
+from mpadrc.report import build_report, load_report_study
+from mpadrc.report.study import ReportStudy, default_out
 
 
 @pytest.fixture(scope="module")
@@ -90,8 +90,8 @@ def test_linear_against_nonlinear_is_the_arms(arm_report: Path) -> None:
 
 
 def test_default_output_folder_is_named_after_the_study() -> None:
-    assert default_out(load_study()) == Path("reports") / "paper"
-    assert default_out(load_study("two-link-arm")) == Path("reports") / "two-link-arm"
+    assert default_out(load_report_study()) == Path("reports") / "paper"
+    assert default_out(load_report_study("two-link-arm")) == Path("reports") / "two-link-arm"
 
 
 def _arm_study() -> dict:
@@ -114,14 +114,14 @@ def test_bad_generic_study_values_name_the_key(edit, match) -> None:
     d = copy.deepcopy(_arm_study())
     edit(d)
     with pytest.raises(ConfigError, match=match):
-        Study.from_dict(d, source=str(analysis_dir() / "two-link-arm.toml"))
+        ReportStudy.from_dict(d, source=str(analysis_dir() / "two-link-arm.toml"))
 
 
 def test_plant_override_reaches_the_scenarios_and_the_campaign() -> None:
-    st = load_study("two-link-arm", params="kelly2005-pelican")
+    st = load_report_study("two-link-arm", params="kelly2005-pelican")
     assert st.scenarios[0].params_name == "kelly2005-pelican"
     with pytest.raises(ConfigError, match=r"params: unknown two-link-arm parameter set 'nope'"):
-        load_study("two-link-arm", params="nope")
+        load_report_study("two-link-arm", params="nope")
 
 
 def test_generic_sweeps_equal_the_wing_sweeps_to_the_bit() -> None:
@@ -143,5 +143,5 @@ def test_generic_sweeps_equal_the_wing_sweeps_to_the_bit() -> None:
 
 
 def test_plant_override_of_the_paper_study_is_refused() -> None:
-    with pytest.raises(ConfigError, match=r"^--plant: the paper study"):
-        load_study("paper", plant="two-link-arm")
+    with pytest.raises(ConfigError, match=r"^plant: the paper study"):
+        load_report_study("paper", plant="two-link-arm")

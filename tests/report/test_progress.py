@@ -34,10 +34,10 @@ def test_quick_report_bar_never_rescales(tmp_path):
     """A real quick build: within each phase the total is constant and the count never passes it."""
     from mpadrc.report import build_report
     from mpadrc.report.compute import n_stages
-    from mpadrc.report.study import load_study
+    from mpadrc.report.study import load_report_study
 
     out = io.StringIO()
-    study = load_study("two-link-arm")
+    study = load_report_study("two-link-arm")
     prog = Progress(n_stages(study, True), out)
     build_report(study, tmp_path / "rep", quick=True, progress=prog)
     lines = _lines(out)

@@ -30,9 +30,9 @@ from mpadrc.campaign.execute import RunContext, context_for, run_one
 from mpadrc.campaign.plan import RunSpec, Sample, draw_sample, plan_runs
 from mpadrc.campaign.progress import ProgressBar
 from mpadrc.campaign.records import AXES, METRIC_COLUMNS, STATUSES, RunRecord
-from mpadrc.campaign.runner import CampaignResult, check_out_dir, load_campaign, run_campaign
+from mpadrc.campaign.runner import CampaignResult, load_campaign, run_campaign
 from mpadrc.campaign.store import pyarrow_available, read_journal
-from mpadrc.campaign.study import GRID_KEYS, Study, load_study, study_path
+from mpadrc.campaign.study import GRID_KEYS, CampaignStudy, load_campaign_study, study_path
 from mpadrc.campaign.summary import QUANTILES, CampaignSummary, GroupSummary, MetricSummary, summarize
 
 __all__ = [
@@ -54,15 +54,14 @@ __all__ = [
     "RunSpec",
     "STATUSES",
     "Sample",
-    "Study",
+    "CampaignStudy",
     "WorkerLost",
-    "check_out_dir",
     "check_scheduler_address",
     "context_for",
     "default_workers",
     "draw_sample",
     "load_campaign",
-    "load_study",
+    "load_campaign_study",
     "plan_runs",
     "pyarrow_available",
     "read_journal",

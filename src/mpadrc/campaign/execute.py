@@ -54,7 +54,7 @@ class RunContext:
 
 
 def context_for(study: Any) -> RunContext:
-    """The :class:`RunContext` of a :class:`~mpadrc.campaign.study.Study`."""
+    """The :class:`RunContext` of a :class:`~mpadrc.campaign.study.CampaignStudy`."""
     d = study.as_dict()
     return RunContext(
         key=study.fingerprint(), scenario_json=json.dumps(d["scenario_data"], sort_keys=True),

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from mpadrc.campaign.study import VARY_NAMES, Study
+from mpadrc.campaign.study import VARY_NAMES, CampaignStudy
 
 __all__ = ["RunSpec", "Sample", "draw_sample", "plan_runs", "SEED_HIGH"]
 
@@ -87,7 +87,7 @@ def configuration_label(controller: str, gains: tuple[tuple[str, Any], ...]) -> 
     return " ".join(parts)
 
 
-def draw_sample(study: Study, sample: int) -> Sample:
+def draw_sample(study: CampaignStudy, sample: int) -> Sample:
     """The wing and seeds of Monte Carlo sample ``sample`` (deterministic; see the module docstring)."""
     rng = np.random.default_rng(np.random.SeedSequence(study.seed, spawn_key=(int(sample),)))
     u = rng.uniform(-1.0, 1.0, 3)
@@ -118,13 +118,13 @@ def draw_sample(study: Study, sample: int) -> Sample:
     )
 
 
-def plan_runs(study: Study) -> tuple[RunSpec, ...]:
+def plan_runs(study: CampaignStudy) -> tuple[RunSpec, ...]:
     """Every run of the study, in campaign order (``spec.index == position``).
 
     Examples
     --------
-    >>> from mpadrc.campaign import load_study
-    >>> specs = plan_runs(load_study("quick"))
+    >>> from mpadrc.campaign import load_campaign_study
+    >>> specs = plan_runs(load_campaign_study("quick"))
     >>> [s.index for s in specs] == list(range(len(specs)))
     True
     """

@@ -8,7 +8,6 @@ campaign was interrupted and resumed.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,11 +28,11 @@ from mpadrc.campaign.store import (
     write_json,
     write_tables,
 )
-from mpadrc.campaign.study import Study, load_study
+from mpadrc.campaign.study import CampaignStudy, load_campaign_study
 from mpadrc.campaign.summary import CampaignSummary, summarize
 from mpadrc.errors import InputError
 
-__all__ = ["CampaignResult", "run_campaign", "load_campaign", "check_out_dir"]
+__all__ = ["CampaignResult", "run_campaign", "load_campaign"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -44,7 +43,7 @@ class CampaignResult:
     ----------
     name : str
     study : dict
-        The normalized study (:meth:`Study.as_dict`).
+        The normalized study (:meth:`CampaignStudy.as_dict`).
     records : tuple of RunRecord
         Finished runs sorted by index (all of them when :attr:`complete`).
     runs_total : int
@@ -106,37 +105,6 @@ class CampaignResult:
         }
 
 
-def check_out_dir(out: str | Path, resume: bool, name: str = "--out", parents: bool = False) -> Path:
-    """Validate an output folder before any computation.
-
-    It may exist (a folder) or not (its parent must exist and be writable;
-    with ``parents``, the nearest existing ancestor, the missing ones being
-    created with the folder); an existing journal needs ``resume``.
-    """
-    path = Path(out)
-    if parents and not path.exists():
-        top = path
-        while not top.parent.exists() and top.parent != top:
-            top = top.parent
-        check_out_dir(top, resume, name)
-        return path
-    if path.exists():
-        if not path.is_dir():
-            raise InputError(f"{name}: not a folder: {path}")
-        if not os.access(path, os.W_OK | os.X_OK):
-            raise InputError(f"{name}: folder is not writable: {path}")
-        if (path / JOURNAL).exists() and not resume:
-            raise InputError(f"{name}: {path} already holds a campaign journal; pass --resume to continue it "
-                             f"or choose another folder")
-    else:
-        parent = path.parent if str(path.parent) else Path(".")
-        if not parent.is_dir():
-            raise InputError(f"{name}: parent folder does not exist: {parent}")
-        if not os.access(parent, os.W_OK | os.X_OK):
-            raise InputError(f"{name}: parent folder is not writable: {parent}")
-    return path
-
-
 def _backend(workers: int | None, scheduler: Any) -> Backend:
     if scheduler is not None:
         if workers is not None:
@@ -154,7 +122,7 @@ def _write(out: Path, result: CampaignResult) -> tuple[Path, ...]:
 
 
 def run_campaign(
-    study: Study | str | Path,
+    study: CampaignStudy | str | Path,
     *,
     workers: int | None = None,
     scheduler: Any = None,
@@ -169,8 +137,8 @@ def run_campaign(
 
     Parameters
     ----------
-    study : Study or str or Path
-        A study, or a study file for :func:`load_study`.
+    study : CampaignStudy or str or Path
+        A study, or a study file for :func:`load_campaign_study`.
     workers : int, optional
         Local process pool size (default all cores); ``0`` runs in this process.
     scheduler : str or distributed.Client, optional
@@ -210,8 +178,8 @@ def run_campaign(
     >>> res.complete, len(res.records) == res.runs_total
     (True, True)
     """
-    if not isinstance(study, Study):
-        study = load_study(study)
+    if not isinstance(study, CampaignStudy):
+        study = load_campaign_study(study)
     if runs is not None:
         study = study.with_runs(runs)
     if max_new_runs is not None and (isinstance(max_new_runs, bool) or not isinstance(max_new_runs, int)
@@ -227,7 +195,7 @@ def run_campaign(
     existing: list[RunRecord] = []
     out_path = None
     if out is not None:
-        out_path = check_out_dir(out, resume)
+        out_path = check_out_dir(out, journal=JOURNAL, resume=resume, name="out")
         journal = Journal(out_path, ctx.key, study_dict)
         existing = [r for r in journal.existing() if r.index < total]
     done = {r.index for r in existing}

@@ -99,7 +99,7 @@ class Journal:
     folder : Path
         The output folder (created by :meth:`open`).
     fingerprint : str
-        The study's :meth:`~mpadrc.campaign.study.Study.fingerprint`.
+        The study's :meth:`~mpadrc.campaign.study.CampaignStudy.fingerprint`.
     study : dict
         The normalized study (stored in the header).
     """

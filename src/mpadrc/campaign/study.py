@@ -47,8 +47,8 @@ from mpadrc.config import bundled_file, file_errors, read_toml, resolve_relative
 from mpadrc.errors import InputError
 
 __all__ = [
-    "Study",
-    "load_study",
+    "CampaignStudy",
+    "load_campaign_study",
     "study_path",
     "GRID_KEYS",
     "VARY_NAMES",
@@ -202,7 +202,7 @@ def gain_overrides(scenario: Any, entry: str, point: Sequence[tuple[str, Any]]) 
 
 
 @dataclass(frozen=True, eq=False)
-class Study:
+class CampaignStudy:
     """A validated campaign study (see the module docstring for the file format).
 
     Attributes
@@ -259,7 +259,7 @@ class Study:
     @classmethod
     @file_errors
     def from_dict(cls, data: Mapping[str, Any], source: str = "", base_dir: Path | None = None, *,
-                  plant: Any = None, params: str | None = None) -> Study:
+                  plant: Any = None, params: str | None = None) -> CampaignStudy:
         """Validate a parsed study document (raises ConfigError naming the key).
 
         ``plant``, ``params``: replace the scenario's plant and/or parameter set
@@ -419,7 +419,7 @@ class Study:
     def total_runs(self) -> int:
         return self.runs * self.configurations_per_sample
 
-    def with_runs(self, runs: int) -> Study:
+    def with_runs(self, runs: int) -> CampaignStudy:
         """The same study with another number of Monte Carlo samples (seeds of sample i unchanged)."""
         from dataclasses import replace
 
@@ -466,15 +466,15 @@ class Study:
         return hashlib.sha256(text.encode()).hexdigest()
 
 
-def load_study(name_or_path: str | Path, *, plant: Any = None, params: str | None = None) -> Study:
+def load_campaign_study(name_or_path: str | Path, *, plant: Any = None, params: str | None = None) -> CampaignStudy:
     """Load and validate a study file (a bundled name such as ``quick`` or ``sim1``, or a path).
 
     Examples
     --------
-    >>> study = load_study("quick")
+    >>> study = load_campaign_study("quick")
     >>> study.total_runs == study.runs * study.configurations_per_sample
     True
     """
     path = study_path(name_or_path)
     data, _ = read_toml(path)
-    return Study.from_dict(data, source=str(path), base_dir=path.parent, plant=plant, params=params)
+    return CampaignStudy.from_dict(data, source=str(path), base_dir=path.parent, plant=plant, params=params)

@@ -11,6 +11,8 @@ import argparse
 import signal
 import sys
 
+from mpadrc.errors import InputError
+
 __all__ = ["add_parser", "run"]
 
 
@@ -34,16 +36,27 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from mpadrc.report import build_report, check_out_dir, load_study
+    from mpadrc.config import check_out_dir
+    from mpadrc.report import build_report, load_report_study
+    from mpadrc.report.build import REPORT_MARKER
     from mpadrc.report.study import default_out
 
-    study = load_study(args.study, plant=args.plant, params=args.params)  # every key validated before computing
+    try:
+        study = load_report_study(args.study, plant=args.plant, params=args.params)  # every key validated first
+    except InputError as exc:  # the library names its arguments; the command names its flags
+        msg = str(exc)
+        if msg.startswith("study file not found"):
+            raise InputError(f"--study: {msg}") from None
+        for arg in ("plant", "params"):
+            if msg.startswith(f"{arg}: "):
+                raise InputError(f"--{msg}") from None
+        raise
     if args.out:
-        out = check_out_dir(args.out)
+        out = check_out_dir(args.out, replaces=REPORT_MARKER, name="--out")
     else:
         out = default_out(study)
         out.parent.mkdir(exist_ok=True)  # ./reports: the default's parent is made, a given --out's never
-        out = check_out_dir(out)
+        out = check_out_dir(out, replaces=REPORT_MARKER, name="--out")
     from mpadrc._procs import exit_code, stop_children, stop_signals
 
     with stop_signals():

@@ -117,7 +117,9 @@ def _resume_command(args, out: Path) -> str:
 def run(args) -> int:
     """Run ``mpadrc sweep``; bad input raises InputError (exit 2 in the frame)."""
     from mpadrc._procs import stop_children, stop_signals
-    from mpadrc.campaign import WorkerLost, check_out_dir, check_scheduler_address, load_study, run_campaign
+    from mpadrc.campaign import WorkerLost, check_scheduler_address, load_campaign_study, run_campaign
+    from mpadrc.campaign.store import JOURNAL
+    from mpadrc.config import check_out_dir
     from mpadrc.campaign.study import MAX_RUNS
 
     workers = _int(args.workers, "--workers", 1, 1024)
@@ -125,13 +127,14 @@ def run(args) -> int:
     scheduler = check_scheduler_address(args.scheduler) if args.scheduler is not None else None
     if scheduler is not None and workers is not None:
         raise InputError("--workers does not apply with --scheduler (the cluster has its own workers)")
-    study = load_study(args.study, plant=args.plant, params=args.params)
+    study = load_campaign_study(args.study, plant=args.plant, params=args.params)
     if runs is not None:
         study = study.with_runs(runs)
     if args.out is not None:
-        out = check_out_dir(args.out, args.resume)
+        out = check_out_dir(args.out, journal=JOURNAL, resume=args.resume, name="--out", resume_name="--resume")
     else:
-        out = check_out_dir(DEFAULT_ROOT / study.name, args.resume, parents=True)
+        out = check_out_dir(DEFAULT_ROOT / study.name, journal=JOURNAL, resume=args.resume, parents=True, name="--out",
+                            resume_name="--resume")
     backend = None
     res = None
     with stop_signals() as received:

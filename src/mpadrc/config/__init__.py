@@ -8,6 +8,7 @@ checkout, ``analysis/`` at the top is a link to that folder.
 
 from __future__ import annotations
 
+import os
 import tomllib
 from importlib import resources
 from pathlib import Path
@@ -15,7 +16,8 @@ from typing import Any
 
 from mpadrc.errors import ConfigError, InputError
 
-__all__ = ["read_toml", "analysis_dir", "bundled_file", "bundled_names", "resolve_relative", "file_errors"]
+__all__ = ["read_toml", "analysis_dir", "bundled_file", "bundled_names", "resolve_relative", "file_errors",
+           "check_out_dir"]
 
 
 def file_errors(fn):
@@ -92,3 +94,53 @@ def read_toml(path: Path) -> tuple[dict[str, Any], str]:
         return tomllib.loads(text), text
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path.name}: not valid TOML: {exc}") from None
+
+
+def check_out_dir(out_dir: str | Path, *, replaces: str | None = None, journal: str | None = None,
+                  resume: bool = False, parents: bool = False, name: str = "out_dir",
+                  resume_name: str = "resume=True") -> Path:
+    """Validate an output folder before any computation (the report's and the campaign's: one set of rules).
+
+    ``out_dir`` is an existing folder, or does not exist and its parent is a writable folder (with ``parents``:
+    its nearest existing ancestor; the caller creates the missing ones).
+
+    Parameters
+    ----------
+    out_dir : str or Path
+    replaces : str, optional
+        The marker file of an output written wholesale (the report's ``report.json``): the folder is replaced,
+        so its parent must be writable, and an existing non-empty folder without that file is refused.
+    journal : str, optional
+        The journal file of a resumable output (the campaign's): an existing journal needs ``resume``.
+    resume : bool
+    parents : bool
+    name, resume_name : str
+        How messages name the folder and the resume switch: the library's argument names by default; a command
+        passes its flags (``"--out"``, ``"--resume"``).
+
+    Returns
+    -------
+    Path
+        ``out_dir`` as a Path.
+    """
+    path = Path(out_dir)
+    if parents and not path.exists():
+        top = path
+        while not top.parent.exists() and top.parent != top:
+            top = top.parent
+        check_out_dir(top, replaces=replaces, journal=journal, resume=resume, name=name, resume_name=resume_name)
+        return path
+    if path.exists() and not path.is_dir():
+        raise InputError(f"{name}: {path} exists and is not a folder")
+    if replaces is not None and path.is_dir() and any(path.iterdir()) and not (path / replaces).is_file():
+        raise InputError(f"{name}: {path} is a non-empty folder that holds no {replaces}; refusing to replace it")
+    if journal is not None and (path / journal).exists() and not resume:
+        raise InputError(f"{name}: {path} already holds a campaign journal; pass {resume_name} to continue it "
+                         "or choose another folder")
+    folder = path if path.is_dir() and replaces is None else (path.resolve().parent if replaces is not None
+                                                               else (path.parent if str(path.parent) else Path(".")))
+    if not folder.is_dir():
+        raise InputError(f"{name}: parent folder does not exist: {folder}")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise InputError(f"{name}: folder is not writable: {folder}")
+    return path

@@ -8,7 +8,6 @@ longer alive, and a previous report caught mid-swap is put back first."""
 
 from __future__ import annotations
 
-import os
 import shutil
 import time
 from dataclasses import dataclass
@@ -16,18 +15,19 @@ from pathlib import Path
 from typing import Any
 
 from mpadrc._procs import remove_stale, temp_name
-from mpadrc.errors import InputError
+from mpadrc.config import check_out_dir
 from mpadrc.report.compute import compute_study, n_stages
 from mpadrc.report.progress import Progress
 from mpadrc.report.results import StudyResults
-from mpadrc.report.study import Study, load_study
+from mpadrc.report.study import ReportStudy, load_report_study
 from mpadrc.report.writer import write_report
 
-__all__ = ["BuildResult", "build_report", "check_out_dir", "DEFAULT_OUT"]
+__all__ = ["BuildResult", "build_report", "DEFAULT_OUT", "REPORT_MARKER"]
 
 #: Where ``mpadrc report`` writes without ``--out`` (relative to the working directory).
 DEFAULT_OUT = Path("reports") / "paper"
-_MARKER = "report.json"
+#: The file that marks a folder as a report (a folder holding it may be replaced by a new build).
+REPORT_MARKER = "report.json"
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,36 +40,17 @@ class BuildResult:
     write_s: float
 
 
-def check_out_dir(out: str | Path) -> Path:
-    """Validate an output folder before any computation.
-
-    Its parent must be an existing writable folder; ``out`` itself must not exist, be empty, or hold a previous
-    report (a ``report.json``), since it is replaced wholesale.
-    """
-    path = Path(out)
-    parent = path.resolve().parent
-    if path.exists() and not path.is_dir():
-        raise InputError(f"--out: {out} exists and is not a folder")
-    if path.is_dir() and any(path.iterdir()) and not (path / _MARKER).is_file():
-        raise InputError(f"--out: {out} is a non-empty folder that holds no report; refusing to replace it")
-    if not parent.is_dir():
-        raise InputError(f"--out: parent folder does not exist: {parent}")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise InputError(f"--out: folder is not writable: {parent}")
-    return path
-
-
-def build_report(study: str | Path | Study | None = None, out: str | Path | None = None, *, quick: bool = False,
+def build_report(study: str | Path | ReportStudy | None = None, out: str | Path | None = None, *, quick: bool = False,
                  progress: bool | Any = True) -> BuildResult:
     """Build a report: ``study`` (a path, or None for the paper study) into ``out`` (default ``reports/paper``).
 
     Raises ValueError (naming the key or argument) before computing anything when the study file or the output
     folder is invalid.
     """
-    st = study if isinstance(study, Study) else load_study(study)
+    st = study if isinstance(study, ReportStudy) else load_report_study(study)
     target = Path(DEFAULT_OUT if out is None else out)
     remove_stale(target.resolve())  # what a killed build left (a swapped-out previous report is put back)
-    folder = check_out_dir(target)
+    folder = check_out_dir(target, replaces=REPORT_MARKER, name="out")
     if progress is True:
         prog = Progress(n_stages(st, quick))
     elif progress is False or progress is None:

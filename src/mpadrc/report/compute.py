@@ -41,7 +41,7 @@ from mpadrc.report.sections import (
     validation,
 )
 from mpadrc.report.sections.common import PROPOSAL, Tuning
-from mpadrc.report.study import Study
+from mpadrc.report.study import ReportStudy
 
 __all__ = ["compute_study", "git_commit", "n_stages", "optional_sections"]
 
@@ -91,7 +91,7 @@ def display_path(path: str | Path) -> str:
         return str(p)
 
 
-def n_stages(study: Study, quick: bool) -> int:
+def n_stages(study: ReportStudy, quick: bool) -> int:
     """How many progress stages :func:`compute_study` reports (for the progress bar's total)."""
     cfg = study.config(quick)
     n_s = len(study.scenarios)
@@ -107,7 +107,7 @@ def n_stages(study: Study, quick: bool) -> int:
             + 1 + camp + n_read + n_design)
 
 
-def propose(study: Study, cfg) -> dict[str, Any]:
+def propose(study: ReportStudy, cfg) -> dict[str, Any]:
     """The workbench's own tuning (:func:`mpadrc.linear.proposal.propose_tuning`) on the design scenario's plant at
     the hold points ``q0`` with its second axis at each angle of ``[tuning] points_beta_deg`` (the wing: ``(0, beta,
     0)``), sampled at that scenario's Ts."""
@@ -127,13 +127,13 @@ def propose(study: Study, cfg) -> dict[str, Any]:
     return {"proposal": prop, "proposal_tuning": tun, "proposal_scenario": name}
 
 
-def compute_study(study: Study, quick: bool = False, progress: Any = None) -> StudyResults:
+def compute_study(study: ReportStudy, quick: bool = False, progress: Any = None) -> StudyResults:
     """Compute every section of ``study`` (with ``[quick]`` applied when ``quick``).
 
     Parameters
     ----------
-    study : Study
-        A validated study (:func:`mpadrc.report.load_study`).
+    study : ReportStudy
+        A validated study (:func:`mpadrc.report.load_report_study`).
     quick : bool
         Use the ``[quick]`` sizes (tests, CI).
     progress : Progress, optional

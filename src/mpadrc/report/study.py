@@ -1,4 +1,4 @@
-"""Study files (TOML): what a report computes, validated strictly before any computation.
+"""Report study files (TOML): what a report computes, validated strictly before any computation.
 
 A study names the scenarios (``sim1.toml``, ``sim2.toml``... relative to the study file, or bundled names),
 the controller entries to simulate, the tunings to analyse and the sizes of
@@ -51,7 +51,7 @@ from mpadrc.errors import InputError
 from mpadrc.params import resolve_set_name
 from mpadrc.sim.scenario import Scenario, load_scenario, scenario_path
 
-__all__ = ["DEFAULTS", "Study", "StudyConfig", "load_study", "study_path", "DEFAULT_STUDY", "default_out"]
+__all__ = ["DEFAULTS", "ReportStudy", "StudyConfig", "load_report_study", "study_path", "DEFAULT_STUDY", "default_out"]
 
 #: The paper study, built by ``mpadrc report`` without arguments (package data).
 DEFAULT_STUDY: Path = analysis_dir() / "paper.toml"
@@ -271,7 +271,7 @@ class StudyConfig:
 
 
 @dataclass(frozen=True, eq=False)
-class Study:
+class ReportStudy:
     """A validated study file: its settings, the quick overrides and the loaded scenarios."""
 
     path: str
@@ -299,7 +299,7 @@ class Study:
     @classmethod
     @file_errors
     def from_dict(cls, data: Mapping[str, Any], source: str = "", text: str = "", *, plant: Any = None,
-                  params: str | None = None) -> Study:
+                  params: str | None = None) -> ReportStudy:
         """Validate a parsed study document (ConfigError naming the key); loads and validates its scenarios.
 
         ``plant``, ``params``: replace every scenario's plant and/or parameter set (``mpadrc report --plant``,
@@ -333,7 +333,7 @@ class Study:
             except ValueError as exc:
                 raise InputError(f"[plant] sets: {exc}") from None
         if base["study"]["paper"] and plant is not None:
-            raise InputError("--plant: the paper study (paper = true) judges the paper's wing; give a study of "
+            raise InputError("plant: the paper study (paper = true) judges the paper's wing; give a study of "
                              "your own with --study (e.g. a copy of the bundled two-link-arm.toml)")
         folder = Path(source).parent if source else Path(".")
         scenarios = []
@@ -370,7 +370,7 @@ class Study:
                 if not cpath.is_file():
                     raise InputError(f"[campaign] file: campaign study not found: {mode['file']}")
                 try:
-                    from mpadrc.campaign import load_study as load_campaign_study
+                    from mpadrc.campaign import load_campaign_study
 
                     load_campaign_study(cpath, plant=plant, params=params)
                 except ImportError:
@@ -432,11 +432,11 @@ def study_path(name_or_path: str | Path | None) -> Path:
         return bundled
     path = Path(name_or_path)
     if not path.is_file():
-        raise InputError(f"--study: study file not found: {name_or_path}")
+        raise InputError(f"study file not found: {name_or_path}")
     return path
 
 
-def default_out(study: Study) -> Path:
+def default_out(study: ReportStudy) -> Path:
     """Where ``mpadrc report`` writes without ``--out``: ``reports/NAME`` under the current directory, NAME the
     study file's stem (the paper study: ``reports/paper``; ``two-link-arm.toml``: ``reports/two-link-arm``).
 
@@ -447,8 +447,8 @@ def default_out(study: Study) -> Path:
     return Path("reports") / (stem or "paper")
 
 
-def load_study(name_or_path: str | Path | None = None, *, plant: Any = None, params: str | None = None) -> Study:
+def load_report_study(name_or_path: str | Path | None = None, *, plant: Any = None, params: str | None = None) -> ReportStudy:
     """Load and validate a study file (default: the paper study, bundled as ``paper``)."""
     path = study_path(name_or_path)
     data, text = read_toml(path)
-    return Study.from_dict(data, source=str(path), text=text, plant=plant, params=params)
+    return ReportStudy.from_dict(data, source=str(path), text=text, plant=plant, params=params)

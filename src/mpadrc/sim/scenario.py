@@ -638,7 +638,7 @@ def with_plant(data: Mapping[str, Any], plant: str | Mapping[str, Any] | None = 
             out.pop("aero", None)  # [aero] belongs to the wing
     if params is not None:
         if table.get("kind") == "linear":
-            raise InputError("--params: a linear plant given by matrices has no parameter sets")
+            raise InputError("params: a linear plant given by matrices has no parameter sets")
         table["params"] = params
     sc.pop("params", None)
     sc.pop("variant", None)

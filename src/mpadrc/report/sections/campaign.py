@@ -27,7 +27,7 @@ def campaign_path(study, cfg) -> Path:
 
 
 def compute(study, cfg, ctx, progress=None) -> SectionResult:
-    from mpadrc.campaign import load_study as load_campaign_study
+    from mpadrc.campaign import load_campaign_study
     from mpadrc.campaign import run_campaign
 
     if progress is not None:

@@ -37,7 +37,7 @@ def compute_readings(study, cfg) -> tuple[ReadingResult, ...]:
 
     Parameters
     ----------
-    study : Study
+    study : ReportStudy
     cfg : the study's configuration (``study.config(quick)``)
     """
     na, nb, ng = cfg.get("theorem", "envelope_grid")
