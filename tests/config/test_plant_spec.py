@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import re
 import tomllib
 
 import numpy as np
@@ -172,7 +173,7 @@ def test_bad_plant_tables_name_the_key(table, match):
 BAD_ARM_SCENARIO = [
     (lambda d: d["scenario"].update(q0=[0.0, 0.0, 0.0]), r"^\[scenario\] q0: must have 2 entries"),
     (lambda d: d["actuator"].update(tau_max=[1.0, 2.0, 3.0]), r"^\[actuator\] tau_max: must have 2 entries"),
-    (lambda d: d["actuator"].update(tau_max=[1.0, -2.0]), r"^\[actuator\] tau_max: entries must be > 0"),
+    (lambda d: d["actuator"].update(tau_max=[1.0, -2.0]), r"^\[actuator\] tau_max\[1\]: must be finite and > 0"),
     (lambda d: d["actuator"].pop("tau_max"), r"^\[actuator\] tau_max: required"),
     (lambda d: d["noise"].update(std_rad=[1e-5, 1e-5, 1e-5]), r"^\[noise\] std_rad: must have 2 entries"),
     (lambda d: d["reference"].update(amplitude_rad=[0.1]), r"^\[reference\] amplitude_rad: must have 2 entries"),
@@ -236,6 +237,6 @@ def test_generated_hold_points_name_the_key(key, value):
     try:
         s = Scenario.from_dict(data)
     except ConfigError as exc:
-        assert _one_line(exc).startswith(f"[scenario] {key}:"), str(exc)
+        assert re.match(rf"\[scenario\] {key}(\[\d+\])*: ", _one_line(exc)), str(exc)  # the key or its entry
         return
     assert len(getattr(s, key)) == 2 and all(np.isfinite(getattr(s, key)))

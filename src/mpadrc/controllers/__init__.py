@@ -4,6 +4,8 @@
 * :func:`ladrc` — standard MIMO linear ADRC with nominal B, Eq. (11)-(15).
 * :func:`augmented_pd` — augmented PD with computed torque, Eq. (76)-(77).
 * :class:`Actuator` — saturation; :data:`ANTI_WINDUP_RULES`.
+* :func:`controller_types`, :func:`controller_type` — the registry of controller types
+  (:mod:`mpadrc.controllers.registry`): factory, file keys, grid keys and flags of each.
 """
 
 from mpadrc.controllers.actuator import ANTI_WINDUP_RULES, Actuator
@@ -16,6 +18,14 @@ from mpadrc.controllers.mp_adrc import (
     observer_matrix,
 )
 from mpadrc.controllers.pd import PDGains, augmented_pd
+from mpadrc.controllers.registry import (
+    BuildSetting,
+    ControllerType,
+    controller_type,
+    controller_types,
+    register_controller_type,
+    unregister_controller_type,
+)
 from mpadrc.controllers.realization import (
     INPUT_BLOCKS,
     DiscreteController,
@@ -27,6 +37,8 @@ from mpadrc.controllers.realization import (
 __all__ = [
     "ANTI_WINDUP_RULES",
     "Actuator",
+    "BuildSetting",
+    "ControllerType",
     "DiscreteController",
     "INPUT_BLOCKS",
     "LADRCGains",
@@ -36,9 +48,13 @@ __all__ = [
     "SampledESOWarning",
     "as_gain_matrix",
     "augmented_pd",
+    "controller_type",
+    "controller_types",
     "eso_gains",
     "expanded_observer_polynomial",
     "ladrc",
     "mp_adrc",
     "observer_matrix",
+    "register_controller_type",
+    "unregister_controller_type",
 ]

@@ -41,7 +41,6 @@ Format (all sections but ``[scenario]`` optional)::
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -51,27 +50,18 @@ from typing import Any
 import numpy as np
 
 from mpadrc.config import bundled_file, file_errors, read_toml
+from mpadrc.config import schema as sc_
 from mpadrc.config.plant_spec import PlantSpec, parse_plant
-from mpadrc.controllers import Actuator, LinearController, augmented_pd, ladrc, mp_adrc
+from mpadrc.controllers import Actuator, LinearController
 from mpadrc.controllers.actuator import ANTI_WINDUP_RULES
+from mpadrc.controllers.registry import BuildSetting, controller_type, controller_types
 from mpadrc.errors import InputError
 from mpadrc.params import AeroParams, resolve_set_name
 from mpadrc.sim import references as refs
 from mpadrc.sim import signals as sig
 
-__all__ = ["Scenario", "load_scenario", "scenario_path", "CONTROLLER_TYPES"]
+__all__ = ["Scenario", "load_scenario", "scenario_path", "scenario_schema"]
 
-CONTROLLER_TYPES = ("mp-adrc", "ladrc", "pd")
-
-_SCENARIO_KEYS = {
-    "name": str, "description": str, "params": str, "variant": str, "duration": "pos",
-    "Ts": "pos", "substeps": int, "method": str, "transient_s": "nonneg",
-    "noise_cutoff_hz": "pos", "q0": "vec", "qd0": "vec", "assumptions": "strlist",
-}
-_AERO_KEYS = {"air_density_kg_m3": "pos", "normal_force_coefficient": "pos", "span_points": int,
-              "enabled": bool}
-_ACTUATOR_KEYS = {"tau_max": "vecpos", "anti_windup": str}
-_NOISE_KEYS = {"std_rad": "vecb", "seed": int}
 _WIND_CLASSES = {
     "none": sig.NoWind,
     "constant": sig.ConstantWind,
@@ -79,12 +69,59 @@ _WIND_CLASSES = {
     "gusty": sig.GustyWind,
     "turbulent": sig.TurbulentWind,
 }
-_CONTROLLER_KEYS = {
-    "mp-adrc": {"type", "label", "p", "omega0", "beta0", "form"},
-    "ladrc": {"type", "label", "omega0", "omega_c", "K1", "K2", "B_hat", "nominal_params"},
-    "pd": {"type", "label", "Kp", "Kv", "tau_d", "feedforward", "feedforward_params"},
-}
-_POSITIVE_GAINS = {"p", "omega0", "omega_c", "tau_d"}
+_REFERENCE_KINDS = {"default-flapping": ("frequency_hz",), "sinusoid": refs.SinusoidReference,
+                    "constant": refs.ConstantReference}
+
+
+def _class_table(cls: Any, doc: str) -> sc_.Table:
+    """The keys of a signal class (its constructor checks the values)."""
+    names = cls if isinstance(cls, tuple) else tuple(f.name for f in fields(cls) if f.init)
+    return sc_.Table({k: sc_.anything(doc=doc) for k in names})
+
+
+def _reference_node(default: str) -> sc_.OneOf:
+    return sc_.OneOf("kind", {k: _class_table(c, "mpadrc.sim.references") for k, c in _REFERENCE_KINDS.items()},
+                     default=default, doc="numbers broadcast, lists have n entries")
+
+
+def _controller_node() -> sc_.TableOf:
+    """``[controllers.NAME]``: one table per entry, its keys those of its type (the controller registry)."""
+    variants = {}
+    for name in controller_types():
+        entry = controller_type(name)
+        variants[name] = sc_.Table({"label": sc_.string(doc="the entry's label in tables and figures"),
+                                    **entry.gains}, doc=entry.doc)
+    return sc_.TableOf(each=sc_.OneOf("type", variants, default=lambda n: n if n in variants else None))
+
+
+def scenario_schema() -> sc_.Schema:
+    """The keys of a scenario file (``[plant]``: :mod:`mpadrc.config.plant_spec`); built from the controller
+    registry at each call, so a registered controller type is a valid ``type`` at once."""
+    number_or_vector = sc_.list_of(sc_.number(), scalar=False)
+    return sc_.Schema({
+        "scenario": sc_.Table({
+            "name": sc_.string(doc="default: the file's stem"), "description": sc_.string(""),
+            "params": sc_.string(doc="the wing's set, for files without [plant]"),
+            "variant": sc_.string(doc="the wing's variant, for files without [plant]"),
+            "duration": sc_.positive(0.5, doc="s"), "Ts": sc_.positive(1e-6, doc="controller period, s"),
+            "substeps": sc_.integer(1, low=1, doc="RK4 steps per period"),
+            "method": sc_.string("zoh", choices=("zoh", "euler")),
+            "transient_s": sc_.number(low=0.0, doc="s"), "noise_cutoff_hz": sc_.positive(100.0),
+            "q0": number_or_vector, "qd0": number_or_vector,
+            "assumptions": sc_.list_of(sc_.string(), nonempty=False),
+        }),
+        "aero": sc_.Table({"air_density_kg_m3": sc_.positive(), "normal_force_coefficient": sc_.positive(),
+                           "span_points": sc_.integer(low=1), "enabled": sc_.boolean()},
+                          doc="plants with aerodynamics: the wing"),
+        "actuator": sc_.Table({
+            "tau_max": sc_.list_of(sc_.positive(), scalar=True, doc="a number or an n-vector"),
+            "anti_windup": sc_.string("back-calculation", choices=ANTI_WINDUP_RULES)}),
+        "reference": _reference_node("default-flapping"),
+        "wind": sc_.OneOf("kind", {k: _class_table(c, "mpadrc.sim.signals") for k, c in _WIND_CLASSES.items()},
+                          default="none", doc="plants with a wind input only"),
+        "noise": sc_.Table({"std_rad": sc_.list_of(sc_.number(low=0.0), scalar=True), "seed": sc_.integer(0)}),
+        "controllers": _controller_node(),
+    })
 
 
 def scenario_path(name_or_path: str | Path) -> Path:
@@ -100,83 +137,17 @@ def scenario_path(name_or_path: str | Path) -> Path:
     return path
 
 
-def _where(section: str, key: str) -> str:
-    return f"[{section}] {key}"
-
-
-def _check(section: str, key: str, value: Any, kind: Any) -> Any:
-    w = _where(section, key)
-    if kind is str:
-        if not isinstance(value, str):
-            raise InputError(f"{w}: must be a string, got {value!r}")
-        return value
-    if kind is bool:
-        if not isinstance(value, bool):
-            raise InputError(f"{w}: must be true or false, got {value!r}")
-        return value
-    if kind is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise InputError(f"{w}: must be an integer, got {value!r}")
-        return value
-    if kind in ("pos", "nonneg"):
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise InputError(f"{w}: must be a number, got {value!r}")
-        x = float(value)
-        if not math.isfinite(x) or (x <= 0 if kind == "pos" else x < 0):
-            rule = "> 0" if kind == "pos" else ">= 0"
-            raise InputError(f"{w}: must be finite and {rule}, got {value!r}")
-        return x
-    if kind in ("vec", "vecb", "vecpos"):
-        # n-vectors (n: the plant's, checked once the plant is known); vecb/vecpos: a number broadcasts
-        scalar = isinstance(value, (int, float)) and not isinstance(value, bool)
-        if kind != "vec" and scalar:
-            value = [value]
-        if not isinstance(value, list) or not value:
-            raise InputError(f"{w}: must be a {'number or a ' if kind != 'vec' else ''}list of numbers, got {value!r}")
-        out = []
-        for v in value:
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise InputError(f"{w}: entries must be finite numbers, got {value!r}")
-            if kind == "vecb" and v < 0:
-                raise InputError(f"{w}: entries must be >= 0, got {value!r}")
-            if kind == "vecpos" and v <= 0:
-                raise InputError(f"{w}: entries must be > 0, got {value!r}")
-            out.append(float(v))
-        return out[0] if kind != "vec" and scalar else tuple(out)
-    if kind == "strlist":
-        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-            raise InputError(f"{w}: must be a list of strings")
-        return tuple(value)
-    raise AssertionError(kind)  # pragma: no cover
-
-
 def _nvec(section: str, key: str, value: float | tuple[float, ...], n: int) -> tuple[float, ...]:
     """A validated number (broadcast) or vector as an n-vector: its length must be the plant's n."""
     if isinstance(value, float):
         return (value,) * n
     if len(value) != n:
-        raise InputError(f"{_where(section, key)}: must have {n} entries (one per axis of the plant), "
+        raise InputError(f"{sc_.where(section, key)}: must have {n} entries (one per axis of the plant), "
                          f"got {len(value)}")
     return tuple(value)
 
 
-def _section(data: Mapping[str, Any], name: str, spec: Mapping[str, Any]) -> dict[str, Any]:
-    raw = data.get(name, {})
-    if not isinstance(raw, Mapping):
-        raise InputError(f"[{name}] must be a table")
-    out = {}
-    for key, value in raw.items():
-        if key not in spec:
-            raise InputError(f"{_where(name, key)}: unknown key; valid: {', '.join(sorted(spec))}")
-        out[key] = _check(name, key, value, spec[key])
-    return out
-
-
 def _construct(section: str, cls: type, kwargs: Mapping[str, Any]) -> Any:
-    valid = {f.name for f in fields(cls) if f.init}
-    for key in kwargs:
-        if key not in valid:
-            raise InputError(f"{_where(section, key)}: unknown key; valid: {', '.join(sorted(valid | {'kind'}))}")
     conv = {k: (list(v) if isinstance(v, list) else v) for k, v in kwargs.items()}
     try:
         return cls(**conv)
@@ -187,8 +158,8 @@ def _construct(section: str, cls: type, kwargs: Mapping[str, Any]) -> Any:
 def _reference(data: Mapping[str, Any], n: int = 3) -> Any:
     """The reference; without a ``[reference]`` table the wing's default flapping (n = 3) or a constant 0."""
     default = "default-flapping" if n == 3 else "constant"
-    raw = dict(data.get("reference", {"kind": default}))
-    kind = raw.pop("kind", default)
+    raw = _reference_node(default).check(data.get("reference", {}), "reference")
+    kind = raw.pop("kind")
     if kind == "constant" and not raw:
         raw["value_rad"] = [0.0] * n
     for key, value in raw.items():
@@ -199,66 +170,17 @@ def _reference(data: Mapping[str, Any], n: int = 3) -> Any:
         if n != 3:
             raise InputError(f"[reference] kind: default-flapping is the wing's 3-axis profile; this plant has "
                              f"n = {n}: use sinusoid or constant")
-        for key in raw:
-            if key != "frequency_hz":
-                raise InputError(f"[reference] {key}: unknown key for default-flapping; valid: frequency_hz")
         try:
             return refs.default_flapping(**raw)
         except ValueError as exc:
             raise InputError(f"[reference] {exc}") from None
-    classes = {"sinusoid": refs.SinusoidReference, "constant": refs.ConstantReference}
-    if kind not in classes:
-        raise InputError(f"[reference] kind: unknown {kind!r}; valid: default-flapping, sinusoid, constant")
-    return _construct("reference", classes[kind], raw)
+    return _construct("reference", _REFERENCE_KINDS[kind], raw)
 
 
-def _wind(data: Mapping[str, Any]) -> Any:
-    raw = dict(data.get("wind", {"kind": "none"}))
-    kind = raw.pop("kind", "none")
-    if kind not in _WIND_CLASSES:
-        raise InputError(f"[wind] kind: unknown {kind!r}; valid: {', '.join(_WIND_CLASSES)}")
+def _wind(checked: Mapping[str, Any]) -> Any:
+    raw = dict(checked.get("wind", {"kind": "none"}))
+    kind = raw.pop("kind")
     return _construct("wind", _WIND_CLASSES[kind], raw)
-
-
-def _gain(section: str, key: str, value: Any) -> Any:
-    w = _where(section, key)
-    if key in _POSITIVE_GAINS:
-        return _check(section, key, value, "pos")
-    if key in ("label", "type", "form", "nominal_params", "feedforward_params"):
-        return _check(section, key, value, str)
-    if key == "feedforward":
-        return _check(section, key, value, bool)
-    if key == "B_hat" and value == "nominal":
-        return value
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{w}: must be a number, a list or a matrix of numbers") from None
-    if not np.all(np.isfinite(arr)):
-        raise InputError(f"{w}: must be finite")
-    return value
-
-
-def _controllers(data: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
-    raw = data.get("controllers", {})
-    if not isinstance(raw, Mapping):
-        raise InputError("[controllers] must be a table of [controllers.NAME] tables")
-    out: dict[str, dict[str, Any]] = {}
-    for name, entry in raw.items():
-        section = f"controllers.{name}"
-        if not isinstance(entry, Mapping):
-            raise InputError(f"[{section}] must be a table")
-        ctype = entry.get("type", name if name in CONTROLLER_TYPES else None)
-        if ctype not in CONTROLLER_TYPES:
-            raise InputError(f"[{section}] type: must be one of {', '.join(CONTROLLER_TYPES)}, got {ctype!r}")
-        allowed = _CONTROLLER_KEYS[ctype]
-        cfg: dict[str, Any] = {"type": ctype}
-        for key, value in entry.items():
-            if key not in allowed:
-                raise InputError(f"[{section}] {key}: unknown key; valid: {', '.join(sorted(allowed))}")
-            cfg[key] = _gain(section, key, value)
-        out[name] = cfg
-    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -318,14 +240,11 @@ class Scenario:
     @file_errors
     def from_dict(cls, data: Mapping[str, Any], source: str = "") -> Scenario:
         """Validate a parsed TOML document (raises ConfigError naming the key)."""
-        allowed = {"plant", "scenario", "aero", "actuator", "reference", "wind", "noise", "controllers"}
-        for key in data:
-            if key not in allowed:
-                raise InputError(f"[{key}]: unknown section; valid: {', '.join(sorted(allowed))}")
-        sc = _section(data, "scenario", _SCENARIO_KEYS)
-        aero_kw = _section(data, "aero", _AERO_KEYS)
-        act = _section(data, "actuator", _ACTUATOR_KEYS)
-        noise_kw = _section(data, "noise", _NOISE_KEYS)
+        checked = scenario_schema().check(data, extra=("plant", "reference"))
+        sc = checked.get("scenario", {})
+        aero_kw = checked.get("aero", {})
+        act = checked.get("actuator", {})
+        noise_kw = checked.get("noise", {})
         spec = _plant_spec(data, sc, source)
         aero = None
         if "aero" in data:
@@ -345,14 +264,8 @@ class Scenario:
         if variant is None and hasattr(plant, "variant"):
             variant = plant.variant
         method = sc.get("method", "zoh")
-        if method not in ("zoh", "euler"):
-            raise InputError(f"[scenario] method: must be 'zoh' or 'euler', got {method!r}")
         substeps = sc.get("substeps", 1)
-        if substeps < 1:
-            raise InputError(f"[scenario] substeps: must be >= 1, got {substeps}")
         anti_windup = act.get("anti_windup", "back-calculation")
-        if anti_windup not in ANTI_WINDUP_RULES:
-            raise InputError(f"[actuator] anti_windup: must be one of {ANTI_WINDUP_RULES}, got {anti_windup!r}")
         if "tau_max" not in act and not _legacy_wing(data):
             raise InputError("[actuator] tau_max: required (the torque limit, a number or an n-vector; "
                              "there is no default)")
@@ -371,11 +284,11 @@ class Scenario:
         transient = sc.get("transient_s")
         if transient is not None and transient >= duration:
             raise InputError(f"[scenario] transient_s: must be < duration ({transient} >= {duration})")
-        wind = _wind(data)
+        wind = _wind(checked)
         if "wind" in data and not isinstance(wind, sig.NoWind) and _n_wind(plant) == 0:
             raise InputError(f"[wind] kind: the plant {spec.label!r} has no wind input (no aerodynamics); "
                              "use kind = \"none\" or leave [wind] out")
-        ctrls = _controllers(data)
+        ctrls = {name: dict(cfg) for name, cfg in checked.get("controllers", {}).items()}
         for name, cfg in ctrls.items():
             if "feedforward_params" in cfg and spec.kind == "linear":
                 raise InputError(f"[controllers.{name}] feedforward_params: a linear plant given by matrices has "
@@ -437,7 +350,7 @@ class Scenario:
         """The parameter set of the model the PD's computed torque uses (Eq. (76)); None for other controllers
         and for a PD without feed-forward."""
         cfg = self.controller_config(name_or_type)
-        if cfg["type"] != "pd" or not cfg.get("feedforward", True):
+        if "feedforward_params" not in controller_type(cfg["type"]).gains or not cfg.get("feedforward", True):
             return None
         return cfg.get("feedforward_params", self.params_name)
 
@@ -445,7 +358,7 @@ class Scenario:
         """The plant whose computed torque the PD entry uses (issue: the nominal model, not the run's plant);
         None for other controllers."""
         cfg = self.controller_config(name_or_type)
-        if cfg["type"] != "pd" or not cfg.get("feedforward", True):
+        if "feedforward_params" not in controller_type(cfg["type"]).gains or not cfg.get("feedforward", True):
             return None
         where = f"[controllers.{self.entry(name_or_type)}] feedforward_params"
         try:
@@ -460,7 +373,7 @@ class Scenario:
         for name, cfg in self.controllers.items():
             if cfg["type"] == name_or_type:
                 return name
-        valid = ", ".join(list(self.controllers) + list(CONTROLLER_TYPES))
+        valid = ", ".join(list(self.controllers) + list(controller_types()))
         raise InputError(f"scenario {self.name!r} has no controller {name_or_type!r}; valid: {valid}")
 
     def controller_config(self, name_or_type: str, **overrides: Any) -> dict[str, Any]:
@@ -468,10 +381,10 @@ class Scenario:
         try:
             cfg = dict(self.controllers[self.entry(name_or_type)])
         except ValueError:
-            if name_or_type not in CONTROLLER_TYPES:
+            if name_or_type not in controller_types():
                 raise
             cfg = {"type": name_or_type}
-        allowed = _CONTROLLER_KEYS[cfg["type"]]
+        allowed = {"type", "label", *controller_type(cfg["type"]).gains}
         for key, value in overrides.items():
             if value is None:
                 continue
@@ -484,19 +397,11 @@ class Scenario:
         """Build a controller from its entry (``overrides`` replace gains)."""
         cfg = self.controller_config(name_or_type, **overrides)
         t = cfg["type"]
+        q0, qd0 = np.array(self.q0), np.array(self.qd0)
+        setting = BuildSetting(n=self.n, anti_windup=self.anti_windup,
+                               nominal_B=lambda params: self.plant(params).linearize(q0, qd0).B)
         try:
-            if t == "mp-adrc":
-                return mp_adrc(cfg["p"], cfg["omega0"], cfg["beta0"], n=self.n, form=cfg.get("form", "canonical"),
-                               anti_windup=self.anti_windup)
-            if t == "pd":
-                return augmented_pd(cfg["Kp"], cfg["Kv"], cfg["tau_d"], n=self.n,
-                                    feedforward=cfg.get("feedforward", True))
-            B_hat = cfg.get("B_hat", "nominal")
-            if isinstance(B_hat, str):
-                nominal = self.plant(cfg.get("nominal_params"))
-                B_hat = nominal.linearize(np.array(self.q0), np.array(self.qd0)).B
-            return ladrc(B_hat, cfg["omega0"], omega_c=cfg.get("omega_c"), K1=cfg.get("K1"),
-                         K2=cfg.get("K2"), anti_windup=self.anti_windup)
+            return controller_type(t).build(cfg, setting)
         except KeyError as exc:
             raise InputError(f"controller {name_or_type!r} ({t}) is missing {exc.args[0]!r}") from None
 
