@@ -39,7 +39,7 @@ def _set(d, section, key, value):
 
 BAD = [
     # (section, key, value, words the message must contain)
-    ("campaign", "runs", 0, ["[campaign] runs", ">= 1" if False else "between"]),
+    ("campaign", "runs", 0, ["[campaign] runs", "in [1, 1000000]"]),
     ("campaign", "runs", -3, ["[campaign] runs"]),
     ("campaign", "runs", 2.5, ["[campaign] runs", "integer"]),
     ("campaign", "runs", True, ["[campaign] runs", "integer"]),
@@ -60,8 +60,8 @@ BAD = [
     ("campaign", "controllers", ["pd-1e-4", 3], ["[campaign] controllers[1]", "string"]),
     ("campaign", "name", "a/b", ["[campaign] name"]),
     ("campaign", "colour", "red", ["[campaign] colour", "unknown key"]),
-    ("parameters", "percent", 0.0, ["[parameters] percent", "> 0"]),
-    ("parameters", "percent", 100.0, ["[parameters] percent", "< 100"]),
+    ("parameters", "percent", 0.0, ["[parameters] percent", "in (0, 100)"]),
+    ("parameters", "percent", 100.0, ["[parameters] percent", "in (0, 100)"]),
     ("parameters", "percent", math.nan, ["[parameters] percent", "finite"]),
     ("parameters", "std_percent", 5.0, ["[parameters] std_percent", "normal"]),
     ("parameters", "distribution", "cauchy", ["[parameters] distribution", "cauchy"]),
@@ -114,10 +114,10 @@ def test_unknown_and_missing_sections():
     _reject(d, "[extras]", "unknown section")
     d = quick_dict()
     del d["campaign"]
-    _reject(d, "[campaign]", "missing")
+    _reject(d, "[campaign]", "required section")
     d = quick_dict()
     del d["campaign"]["controllers"]
-    _reject(d, "[campaign] controllers", "missing")
+    _reject(d, "[campaign] controllers", "required")
     d = quick_dict()
     d["parameters"] = 3
     _reject(d, "[parameters]", "table")

@@ -32,7 +32,7 @@ from mpadrc.campaign.progress import ProgressBar
 from mpadrc.campaign.records import AXES, METRIC_COLUMNS, STATUSES, RunRecord
 from mpadrc.campaign.runner import CampaignResult, load_campaign, run_campaign
 from mpadrc.campaign.store import pyarrow_available, read_journal
-from mpadrc.campaign.study import GRID_KEYS, CampaignStudy, load_campaign_study, study_path
+from mpadrc.campaign.study import CampaignStudy, grid_keys, load_campaign_study, study_path
 from mpadrc.campaign.summary import QUANTILES, CampaignSummary, GroupSummary, MetricSummary, summarize
 
 __all__ = [
@@ -41,7 +41,6 @@ __all__ = [
     "CampaignResult",
     "CampaignSummary",
     "DaskBackend",
-    "GRID_KEYS",
     "GroupSummary",
     "InlineBackend",
     "LocalBackend",
@@ -61,6 +60,7 @@ __all__ = [
     "default_workers",
     "draw_sample",
     "load_campaign",
+    "grid_keys",
     "load_campaign_study",
     "plan_runs",
     "pyarrow_available",

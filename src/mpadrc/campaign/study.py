@@ -44,24 +44,21 @@ from typing import Any
 import numpy as np
 
 from mpadrc.config import bundled_file, file_errors, read_toml, resolve_relative
+from mpadrc.config import schema as sc_
+from mpadrc.controllers.registry import controller_type, controller_types
 from mpadrc.errors import InputError
 
 __all__ = [
     "CampaignStudy",
     "load_campaign_study",
     "study_path",
-    "GRID_KEYS",
+    "grid_keys",
+    "campaign_schema",
     "VARY_NAMES",
     "DISTRIBUTIONS",
     "MAX_RUNS",
 ]
 
-#: Grid keys allowed per controller type.
-GRID_KEYS: dict[str, tuple[str, ...]] = {
-    "mp-adrc": ("beta0", "beta0_scale", "p", "omega0"),
-    "ladrc": ("omega0", "omega_c"),
-    "pd": ("tau_d", "Kp", "Kv"),
-}
 #: ``[parameters] vary`` names and the :class:`~mpadrc.params.WingParams` fields they perturb.
 VARY_NAMES: dict[str, str] = {"span": "span_m", "chord": "chord_m", "wing_mass": "wing_mass_kg"}
 DISTRIBUTIONS = ("box", "normal", "nominal")
@@ -70,10 +67,41 @@ SEED_MODES = ("per-run", "scenario")
 MAX_RUNS = 1_000_000
 _MAX_GRID = 10_000
 
-_CAMPAIGN_KEYS = ("name", "description", "scenario", "controllers", "runs", "seed", "duration", "Ts")
-_PARAMETER_KEYS = ("set", "distribution", "percent", "std_percent", "vary")
-_SEED_KEYS = ("wind", "noise")
-_SECTIONS = ("campaign", "parameters", "seeds", "grid")
+
+
+def grid_keys(controller: str) -> tuple[str, ...]:
+    """The keys a campaign may sweep for a controller type (``[grid.TYPE]``; the controller registry), in the
+    order of the grid points."""
+    return tuple(controller_type(controller).grid_keys)
+
+
+def campaign_schema() -> sc_.Schema:
+    """The keys of a campaign study file (built from the controller registry at each call: ``[grid.TYPE]``)."""
+    grid = {}
+    for name in controller_types():
+        keys = controller_type(name).grid_keys
+        grid[name] = sc_.Table({k: sc_.list_of(f, distinct=True, doc=f.doc) for k, f in keys.items()})
+    return sc_.Schema({
+        "campaign": sc_.Table({
+            "name": sc_.string(doc="default: the file's stem"), "description": sc_.string(""),
+            "scenario": sc_.string(required=True, doc="a bundled name or a file relative to the study"),
+            "controllers": sc_.list_of(sc_.string(), required=True, doc="[controllers.NAME] entries or types"),
+            "runs": sc_.integer(100, low=1, high=MAX_RUNS, doc="Monte Carlo samples"),
+            "seed": sc_.integer(0, low=0, high=2**63 - 1),
+            "duration": sc_.positive(doc="s; default the scenario's"),
+            "Ts": sc_.positive(doc="s; default the scenario's"),
+        }, required=True, doc="needs at least scenario and controllers"),
+        "parameters": sc_.Table({
+            "set": sc_.string(doc="the plant's parameter set; default the scenario's"),
+            "distribution": sc_.string("box", choices=DISTRIBUTIONS),
+            "percent": sc_.positive(10.0, high=100.0, high_open=True, doc="box half-width, %"),
+            "std_percent": sc_.positive(5.0, high=100.0 / 3.0, doc="normal std, %; draws truncated at 3 std"),
+            "vary": sc_.list_of(sc_.string(choices=tuple(VARY_NAMES)), list(VARY_NAMES), distinct=True),
+        }),
+        "seeds": sc_.Table({"wind": sc_.string("per-run", choices=SEED_MODES),
+                            "noise": sc_.string("per-run", choices=SEED_MODES)}),
+        "grid": sc_.TableOf(tables=grid, noun="controller type", doc="gain lists per controller type"),
+    })
 
 
 def study_path(name_or_path: str | Path) -> Path:
@@ -89,87 +117,26 @@ def study_path(name_or_path: str | Path) -> Path:
     return path
 
 
-# ----------------------------------------------------------------- checks
-def _w(section: str, key: str) -> str:
-    return f"[{section}] {key}"
-
-
-def _string(section: str, key: str, value: Any) -> str:
-    if not isinstance(value, str):
-        raise InputError(f"{_w(section, key)}: must be a string, got {value!r}")
-    return value
-
-
-def _integer(section: str, key: str, value: Any, low: int, high: int | None = None) -> int:
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise InputError(f"{_w(section, key)}: must be an integer, got {value!r}")
-    if value < low or (high is not None and value > high):
-        rule = f">= {low}" if high is None else f"between {low} and {high}"
-        raise InputError(f"{_w(section, key)}: must be {rule}, got {value}")
-    return value
-
-
-def _positive(section: str, key: str, value: Any, below: float | None = None, le: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InputError(f"{_w(section, key)}: must be a number, got {value!r}")
-    x = float(value)
-    if not math.isfinite(x) or x <= 0.0:
-        raise InputError(f"{_w(section, key)}: must be finite and > 0, got {value!r}")
-    if below is not None and (x > below if le else x >= below):
-        raise InputError(f"{_w(section, key)}: must be {'<=' if le else '<'} {below:g}, got {value!r}")
-    return x
-
-
-def _table(data: Mapping[str, Any], name: str) -> Mapping[str, Any]:
-    raw = data.get(name, {})
-    if not isinstance(raw, Mapping):
-        raise InputError(f"[{name}] must be a table")
-    return raw
-
-
-def _known(section: str, raw: Mapping[str, Any], valid: Sequence[str]) -> None:
-    for key in raw:
-        if key not in valid:
-            raise InputError(f"{_w(section, key)}: unknown key; valid: {', '.join(sorted(valid))}")
-
-
-def _grid_value(section: str, key: str, i: int, value: Any, n: int = 3) -> float | tuple[float, ...]:
-    where = f"{key}[{i}]"
-    if key == "beta0" and isinstance(value, list):
-        if len(value) != n:
-            raise InputError(f"{_w(section, where)}: a beta0 list must have {n} entries (the diagonal; the "
-                             "plant's axes), "
-                             f"got {len(value)}")
-        return tuple(_positive(section, f"{where}[{j}]", v) for j, v in enumerate(value))
-    return _positive(section, where, value)
-
-
-def _grid(data: Mapping[str, Any], types_used: set[str], n: int = 3) -> dict[str, dict[str, tuple[Any, ...]]]:
-    raw = _table(data, "grid")
+def _grid(grid: Mapping[str, Mapping[str, tuple[Any, ...]]], types_used: set[str],
+          n: int = 3) -> dict[str, dict[str, tuple[Any, ...]]]:
+    """The checked ``[grid.TYPE]`` tables against the study: types in use, list values of n entries, sizes."""
     out: dict[str, dict[str, tuple[Any, ...]]] = {}
-    for ctype, entry in raw.items():
+    for ctype, axes in grid.items():
         section = f"grid.{ctype}"
-        if ctype not in GRID_KEYS:
-            raise InputError(f"[{section}]: unknown controller type; valid: {', '.join(GRID_KEYS)}")
-        if not isinstance(entry, Mapping):
-            raise InputError(f"[{section}] must be a table")
         if ctype not in types_used:
             raise InputError(f"[{section}]: no controller of type {ctype} in [campaign] controllers")
-        _known(section, entry, GRID_KEYS[ctype])
-        if "beta0" in entry and "beta0_scale" in entry:
-            raise InputError(f"[{section}] beta0_scale: give beta0 or beta0_scale, not both")
-        axes: dict[str, tuple[Any, ...]] = {}
-        for key, values in entry.items():
-            if not isinstance(values, list) or not values:
-                raise InputError(f"{_w(section, key)}: must be a non-empty list, got {values!r}")
-            vals = tuple(_grid_value(section, key, i, v, n) for i, v in enumerate(values))
-            if len(set(vals)) != len(vals):
-                raise InputError(f"{_w(section, key)}: values must be distinct, got {values!r}")
-            axes[key] = vals
+        for key in axes:
+            if key.endswith("_scale") and key.removesuffix("_scale") in axes:
+                raise InputError(f"[{section}] {key}: give {key.removesuffix('_scale')} or {key}, not both")
+        for key, vals in axes.items():
+            for i, v in enumerate(vals):
+                if isinstance(v, tuple) and len(v) != n:
+                    raise InputError(f"[{section}] {key}[{i}]: a {key} list must have {n} entries (the diagonal; "
+                                     f"the plant's axes), got {len(v)}")
         size = math.prod(len(v) for v in axes.values())
         if size > _MAX_GRID:
             raise InputError(f"[{section}]: {size} grid points; at most {_MAX_GRID}")
-        out[ctype] = axes
+        out[ctype] = dict(axes)
     return out
 
 
@@ -189,11 +156,14 @@ def _plain(value: Any) -> Any:
 
 
 def gain_overrides(scenario: Any, entry: str, point: Sequence[tuple[str, Any]]) -> dict[str, Any]:
-    """Gain overrides for :meth:`Scenario.run` at a grid point: ``beta0_scale`` multiplies the entry's beta0."""
+    """Gain overrides for :meth:`Scenario.run` at a grid point: ``X_scale`` (``beta0_scale``) multiplies the
+    entry's gain ``X``."""
     out: dict[str, Any] = {}
+    gains = scenario.controllers[entry]
     for key, value in point:
-        if key == "beta0_scale":
-            out["beta0"] = (np.asarray(scenario.controllers[entry]["beta0"], dtype=float) * value).tolist()
+        if key.endswith("_scale") and key not in gains and key.removesuffix("_scale") in gains:
+            base = key.removesuffix("_scale")
+            out[base] = (np.asarray(gains[base], dtype=float) * value).tolist()
         elif isinstance(value, tuple):
             out[key] = list(value)
         else:
@@ -269,41 +239,29 @@ class CampaignStudy:
 
         if not isinstance(data, Mapping):
             raise InputError("a study must be a table")
-        for key in data:
-            if key not in _SECTIONS:
-                raise InputError(f"[{key}]: unknown section; valid: {', '.join(_SECTIONS)}")
-        if "campaign" not in data:
-            raise InputError("[campaign]: missing section (needs at least scenario and controllers)")
-        camp = _table(data, "campaign")
-        _known("campaign", camp, _CAMPAIGN_KEYS)
-        for key in ("scenario", "controllers"):
-            if key not in camp:
-                raise InputError(f"[campaign] {key}: missing")
-        name = _string("campaign", "name", camp.get("name", Path(source).stem if source else "campaign"))
+        checked = campaign_schema().check(data)
+        camp = checked["campaign"]
+        name = camp.get("name", Path(source).stem if source else "campaign")
         if not name or any(c in name for c in "/\\\n") or name.startswith("."):
             raise InputError(f"[campaign] name: must be a non-empty name without slashes, got {name!r}")
-        description = _string("campaign", "description", camp.get("description", ""))
-        runs = _integer("campaign", "runs", camp.get("runs", 100), 1, MAX_RUNS)
-        seed = _integer("campaign", "seed", camp.get("seed", 0), 0, 2**63 - 1)
-        scen_text = _string("campaign", "scenario", camp["scenario"])
+        description = camp.get("description", "")
+        runs = camp.get("runs", 100)
+        seed = camp.get("seed", 0)
+        scen_text = camp["scenario"]
         scen_ref = resolve_relative(scen_text, base_dir, "[campaign] scenario")
         try:
             scenario = load_scenario(scen_ref, plant=plant, params=params)
         except ValueError as exc:
             raise InputError(f"[campaign] scenario: {exc}") from None
-        duration = _positive("campaign", "duration", camp.get("duration", scenario.duration))
-        Ts = _positive("campaign", "Ts", camp.get("Ts", scenario.Ts))
+        duration = camp.get("duration", float(scenario.duration))
+        Ts = camp.get("Ts", float(scenario.Ts))
         if Ts >= duration:
             raise InputError(f"[campaign] Ts: must be shorter than duration ({Ts:g} >= {duration:g})")
         if duration / Ts > 1e9:
             raise InputError(f"[campaign] duration: more than 1e9 periods per run ({duration:g} / {Ts:g})")
 
-        ctrls_raw = camp["controllers"]
-        if not isinstance(ctrls_raw, list) or not ctrls_raw:
-            raise InputError(f"[campaign] controllers: must be a non-empty list of names, got {ctrls_raw!r}")
         entries: list[str] = []
-        for i, c in enumerate(ctrls_raw):
-            _string("campaign", f"controllers[{i}]", c)
+        for i, c in enumerate(camp["controllers"]):
             try:
                 entry = scenario.entry(c)
             except ValueError as exc:
@@ -312,18 +270,14 @@ class CampaignStudy:
                 raise InputError(f"[campaign] controllers[{i}]: {c!r} is listed twice")
             entries.append(entry)
 
-        prm = _table(data, "parameters")
-        _known("parameters", prm, _PARAMETER_KEYS)
+        prm = checked.get("parameters", {})
         set_name = prm.get("set", scenario.params_name)
         if "set" in prm:
-            _string("parameters", "set", set_name)
             try:
                 set_name = getattr(scenario.plant(set_name), "params_name", None) or set_name
             except ValueError as exc:
                 raise InputError(f"[parameters] set: {exc}") from None
-        dist = _string("parameters", "distribution", prm.get("distribution", "box"))
-        if dist not in DISTRIBUTIONS:
-            raise InputError(f"[parameters] distribution: unknown {dist!r}; valid: {', '.join(DISTRIBUTIONS)}")
+        dist = prm.get("distribution", "box")
         if dist != "nominal" and _varied(scenario.plant(set_name)) is None:
             raise InputError(f"[parameters] distribution: the plant {scenario.plant_spec.label!r} has no "
                              f"{', '.join(VARY_NAMES)} parameters to draw; use distribution = \"nominal\" "
@@ -332,41 +286,27 @@ class CampaignStudy:
         if dist == "box":
             if "std_percent" in prm:
                 raise InputError("[parameters] std_percent: only for distribution = \"normal\"")
-            percent = _positive("parameters", "percent", prm.get("percent", 10.0), below=100.0)
+            percent = prm.get("percent", 10.0)
         elif dist == "normal":
             if "percent" in prm:
                 raise InputError("[parameters] percent: only for distribution = \"box\"")
-            std_percent = _positive("parameters", "std_percent", prm.get("std_percent", 5.0),
-                                    below=100.0 / 3.0, le=True)
+            std_percent = prm.get("std_percent", 5.0)
         else:
             for key in ("percent", "std_percent"):
                 if key in prm:
                     raise InputError(f"[parameters] {key}: not used with distribution = \"nominal\"")
-        vary_raw = prm.get("vary", list(VARY_NAMES))
-        if not isinstance(vary_raw, list) or not vary_raw:
-            raise InputError(f"[parameters] vary: must be a non-empty list, got {vary_raw!r}")
-        for i, v in enumerate(vary_raw):
-            if v not in VARY_NAMES:
-                raise InputError(f"[parameters] vary[{i}]: unknown {v!r}; valid: {', '.join(VARY_NAMES)}")
-        if len(set(vary_raw)) != len(vary_raw):
-            raise InputError(f"[parameters] vary: names must be distinct, got {vary_raw!r}")
+        vary_raw = prm.get("vary", tuple(VARY_NAMES))
         vary = tuple(v for v in VARY_NAMES if v in vary_raw)
 
-        seeds = _table(data, "seeds")
-        _known("seeds", seeds, _SEED_KEYS)
-        modes = {}
-        for key in _SEED_KEYS:
-            mode = _string("seeds", key, seeds.get(key, "per-run"))
-            if mode not in SEED_MODES:
-                raise InputError(f"[seeds] {key}: unknown {mode!r}; valid: {', '.join(SEED_MODES)}")
-            modes[key] = mode
+        seeds = checked.get("seeds", {})
+        modes = {key: seeds.get(key, "per-run") for key in ("wind", "noise")}
         if "wind" in seeds and modes["wind"] == "per-run" and not hasattr(scenario.wind, "seed"):
             raise InputError(f"[seeds] wind: the scenario's wind ({type(scenario.wind).__name__}) has no seed")
         if "noise" in seeds and modes["noise"] == "per-run" and scenario.noise is None:
             raise InputError("[seeds] noise: the scenario has no measurement noise")
 
         types_used = {scenario.controllers[e]["type"] for e in entries}
-        grid = _grid(data, types_used, scenario.n)
+        grid = _grid(checked.get("grid", {}), types_used, scenario.n)
         study = cls(
             name=name, description=description, scenario_ref=scen_ref, scenario=scenario,
             controllers=tuple(entries), runs=runs, seed=seed, duration=duration, Ts=Ts,
@@ -400,10 +340,10 @@ class CampaignStudy:
     def grid_points(self, entry: str) -> tuple[tuple[tuple[str, Any], ...], ...]:
         """Grid points of a controller entry as ``((key, value), ...)`` tuples (one empty point without a grid).
 
-        Keys in :data:`GRID_KEYS` order, the last key varying fastest.
+        Keys in :func:`grid_keys` order, the last key varying fastest.
         """
         axes = self.grid.get(self.controller_type(entry), {})
-        keys = [k for k in GRID_KEYS[self.controller_type(entry)] if k in axes]
+        keys = [k for k in grid_keys(self.controller_type(entry)) if k in axes]
         return tuple(tuple(zip(keys, combo, strict=True)) for combo in itertools.product(*(axes[k] for k in keys)))
 
     def overrides(self, entry: str, point: Sequence[tuple[str, Any]]) -> dict[str, Any]:
