@@ -261,7 +261,7 @@ def test_study_validation_messages() -> None:
         ReportStudy.from_dict({"study": {"title": "x"}})
     with pytest.raises(ValueError, match=r"\[theorem\] tunings: 'pd-1e-4' is a pd entry"):
         ReportStudy.from_dict({"study": {"scenarios": ["sim1"]}, "theorem": {"tunings": ["pd-1e-4"]}})
-    with pytest.raises(ValueError, match=r"\[claims\] saturation_max: must be in \(0, 1\]"):
+    with pytest.raises(ValueError, match=r"\[claims\] saturation_max: must be finite and in \(0, 1\]"):
         ReportStudy.from_dict({"study": {"scenarios": ["sim1"]}, "claims": {"saturation_max": 2.0}})
     st = ReportStudy.from_dict({"study": {"scenarios": ["sim1"]}, "quick": {"simulation": {"duration": 0.05}}})
     assert st.config(quick=True).get("simulation", "duration") == 0.05

@@ -106,7 +106,7 @@ def _arm_study() -> dict:
     (lambda d: d["plant"].update(range_points=1), r"^\[plant\] range_points: must be >= 2"),
     (lambda d: d["validation"].pop("k"), r'^\[validation\] k: required when plant = "scenarios"'),
     (lambda d: d["validation"].update(step_rad=[1e-3]), r"^\[validation\] step_rad: needs 2 entries"),
-    (lambda d: d["validation"].update(plant="arm"), r'^\[validation\] plant: must be "wings" or "scenarios"'),
+    (lambda d: d["validation"].update(plant="arm"), r"^\[validation\] plant: unknown 'arm'; valid: wings, scenarios"),
     (lambda d: d["validation"].update(hold_beta_deg=[200.0]),
      r"^\[validation\] hold_beta_deg: 200 deg is outside the working range"),
 ])

@@ -47,209 +47,126 @@ from types import MappingProxyType
 from typing import Any
 
 from mpadrc.config import analysis_dir, bundled_file, file_errors, read_toml, resolve_relative
+from mpadrc.config import schema as sc_
+from mpadrc.controllers.registry import controller_type
 from mpadrc.errors import InputError
 from mpadrc.params import resolve_set_name
 from mpadrc.sim.scenario import Scenario, load_scenario, scenario_path
 
-__all__ = ["DEFAULTS", "ReportStudy", "StudyConfig", "load_report_study", "study_path", "DEFAULT_STUDY", "default_out"]
+__all__ = ["DEFAULTS", "ReportStudy", "StudyConfig", "load_report_study", "study_path", "DEFAULT_STUDY",
+           "default_out", "report_schema"]
 
 #: The paper study, built by ``mpadrc report`` without arguments (package data).
 DEFAULT_STUDY: Path = analysis_dir() / "paper.toml"
 
-# key -> (kind, default).  Kinds: "str", "strlist", "bool", "pos", "pos?" (optional pos; omit for none),
-# "poslist", "frac" (0 < x <= 1), "percent" (0 < x < 100), "ge1" (>= 1), "int>=k", "ints" (ints >= 1, one per axis),
-# "range" (two increasing positives), "numlist?" (optional list of numbers, any sign),
-# "deglist" (angles in degrees of the hold axis: the plant's second axis, the
-# wing's beta; each must lie in the working range of every scenario's plant, checked once the plants are known).
-_SPEC: dict[str, dict[str, tuple[str, Any]]] = {
+# The keys of each section (mpadrc.config.schema); cross-key rules (a scenario's entries, angles inside the
+# working range, counts per axis) are checked by ReportStudy.from_dict once the scenarios are loaded.
+_DEG = "angles in degrees of the hold axis (the plant's second), inside every scenario's working range"
+_FIELDS: dict[str, dict[str, sc_.Field]] = {
     "study": {
-        "title": ("str", "Study"),
-        "scenarios": ("strlist", None),
-        "kappa": ("pos", 10.0),
-        "c0": ("frac", 1.0),
-        "description": ("str", ""),
-        "paper": ("bool", False),
+        "title": sc_.string("Study"),
+        "scenarios": sc_.list_of(sc_.string(nonempty=True), None, distinct=True),
+        "kappa": sc_.positive(10.0),
+        "c0": sc_.positive(1.0, high=1.0),
+        "description": sc_.string(""),
+        "paper": sc_.boolean(False),
     },
     "plant": {
-        "sets": ("strlist", ["gouvea2023-sim1", "gouvea2023-sim2"]),
-        "grid_alpha": ("int>=2", 37),
-        "grid_beta": ("int>=2", 33),
-        "range_points": ("int>=2", 9),
+        "sets": sc_.list_of(sc_.string(nonempty=True), ["gouvea2023-sim1", "gouvea2023-sim2"], distinct=True),
+        "grid_alpha": sc_.integer(37, low=2),
+        "grid_beta": sc_.integer(33, low=2),
+        "range_points": sc_.integer(9, low=2),
     },
     "eso": {
-        "n_omega": ("int>=10", 400),
-        "omega_range": ("range", [1e-3, 1e3]),
+        "n_omega": sc_.integer(400, low=10),
+        "omega_range": sc_.list_of(sc_.positive(), [1e-3, 1e3], length=2, increasing=True, doc="[low, high]"),
     },
     "theorem": {
-        "tunings": ("strlist", ["mp-adrc"]),
-        "envelope_grid": ("ints", [9, 9, 9]),
-        "trajectory_points": ("int>=2", 41),
-        "box_percent": ("percent", 10.0),
-        "box_beta_deg": ("deglist", [0.0, 80.0, -80.0]),
-        "box_random": ("int>=0", 0),
+        "tunings": sc_.list_of(sc_.string(nonempty=True), ["mp-adrc"], distinct=True),
+        "envelope_grid": sc_.list_of(sc_.integer(low=1), [9, 9, 9], doc="points per axis, one per axis"),
+        "trajectory_points": sc_.integer(41, low=2),
+        "box_percent": sc_.positive(10.0, high=100.0, high_open=True),
+        "box_beta_deg": sc_.list_of(sc_.number(), [0.0, 80.0, -80.0], doc=_DEG),
+        "box_random": sc_.integer(0, low=0),
     },
     "closed_loop": {
-        "window_grid": ("int>=10", 481),
-        "window_beta_deg": ("deglist", [0.0, 40.0, 60.0, 70.0, 80.0]),
-        "Ts_range": ("range", [1e-8, 1e-2]),
-        "Ts_grid": ("int>=4", 121),
-        "approx_beta0_range": ("range", [1e-3, 1e5]),
-        "approx_points": ("int>=2", 49),
-        "map_b_range": ("range", [1e-3, 1e5]),
-        "map_b_points": ("int>=2", 49),
-        "map_omega0_range": ("range", [1e3, 1e6]),
-        "map_p_range": ("range", [1.0, 1e4]),
-        "map_points": ("int>=2", 31),
-        "rootlocus_range": ("range", [1e-3, 1e4]),
-        "rootlocus_points": ("int>=2", 80),
+        "window_grid": sc_.integer(481, low=10),
+        "window_beta_deg": sc_.list_of(sc_.number(), [0.0, 40.0, 60.0, 70.0, 80.0], doc=_DEG),
+        "Ts_range": sc_.list_of(sc_.positive(), [1e-8, 1e-2], length=2, increasing=True, doc="[low, high]"),
+        "Ts_grid": sc_.integer(121, low=4),
+        "approx_beta0_range": sc_.list_of(sc_.positive(), [1e-3, 1e5], length=2, increasing=True, doc="[low, high]"),
+        "approx_points": sc_.integer(49, low=2),
+        "map_b_range": sc_.list_of(sc_.positive(), [1e-3, 1e5], length=2, increasing=True, doc="[low, high]"),
+        "map_b_points": sc_.integer(49, low=2),
+        "map_omega0_range": sc_.list_of(sc_.positive(), [1e3, 1e6], length=2, increasing=True, doc="[low, high]"),
+        "map_p_range": sc_.list_of(sc_.positive(), [1.0, 1e4], length=2, increasing=True, doc="[low, high]"),
+        "map_points": sc_.integer(31, low=2),
+        "rootlocus_range": sc_.list_of(sc_.positive(), [1e-3, 1e4], length=2, increasing=True, doc="[low, high]"),
+        "rootlocus_points": sc_.integer(80, low=2),
     },
     "tuning": {
-        "propose": ("bool", True),
-        "design_scenario": ("str", ""),
-        "points_beta_deg": ("deglist", [0.0, 30.0, -30.0]),
-        "gain_margin": ("ge1", 2.0),
-        "noise_limit": ("pos?", None),
+        "propose": sc_.boolean(True),
+        "design_scenario": sc_.string(""),
+        "points_beta_deg": sc_.list_of(sc_.number(), [0.0, 30.0, -30.0], doc=_DEG),
+        "gain_margin": sc_.number(2.0, low=1.0),
+        "noise_limit": sc_.positive(None),
     },
     "frequency": {
-        "n_omega": ("int>=10", 300),
-        "omega_range": ("range", [1e-1, 1e7]),
-        "marks_hz": ("poslist", [4.0, 8.0]),
-        "noise_hz": ("poslist", [100.0, 1000.0, 10000.0]),
-        "margins": ("bool", True),
-        "mu_points": ("int>=10", 200),
-        "margin_points": ("int>=50", 3000),
+        "n_omega": sc_.integer(300, low=10),
+        "omega_range": sc_.list_of(sc_.positive(), [1e-1, 1e7], length=2, increasing=True, doc="[low, high]"),
+        "marks_hz": sc_.list_of(sc_.positive(), [4.0, 8.0]),
+        "noise_hz": sc_.list_of(sc_.positive(), [100.0, 1000.0, 10000.0]),
+        "margins": sc_.boolean(True),
+        "mu_points": sc_.integer(200, low=10),
+        "margin_points": sc_.integer(3000, low=50),
     },
     "simulation": {
-        "duration": ("pos?", None),
-        "controllers": ("strlist", ["mp-adrc", "pd-1e-4", "pd-1e-3", "pd-1e-2", "ladrc"]),
-        "plot_points": ("int>=50", 600),
+        "duration": sc_.positive(None),
+        "controllers": sc_.list_of(sc_.string(nonempty=True), ["mp-adrc", "pd-1e-4", "pd-1e-3", "pd-1e-2", "ladrc"], distinct=True),
+        "plot_points": sc_.integer(600, low=50),
     },
     "validation": {
-        "enabled": ("bool", True),
-        "plant": ("str", "wings"),
-        "wings": ("strlist", ["sim1", "sim2"]),
-        "hold_beta_deg": ("deglist", [0.0]),
-        "k": ("pos?", None),
-        "p": ("pos?", None),
-        "omega0": ("pos?", None),
-        "Ts": ("pos?", None),
-        "amplitude_rad": ("pos", 1e-3),
-        "step_rad": ("numlist?", None),
-        "frequencies_hz": ("poslist", [2.0, 5.0, 11.0, 23.0, 47.0, 97.0]),
-        "settle_s": ("pos", 0.3),
-        "min_window_s": ("pos", 0.2),
-        "tolerance": ("pos", 0.05),
-        "step_fit_window": ("range", [0.1, 0.3]),
-        "step_tolerance": ("pos", 0.10),
+        "enabled": sc_.boolean(True),
+        "plant": sc_.string("wings", choices=("wings", "scenarios")),
+        "wings": sc_.list_of(sc_.string(nonempty=True), ["sim1", "sim2"], distinct=True),
+        "hold_beta_deg": sc_.list_of(sc_.number(), [0.0], doc=_DEG),
+        "k": sc_.positive(None),
+        "p": sc_.positive(None),
+        "omega0": sc_.positive(None),
+        "Ts": sc_.positive(None),
+        "amplitude_rad": sc_.positive(1e-3),
+        "step_rad": sc_.list_of(sc_.number(), None),
+        "frequencies_hz": sc_.list_of(sc_.positive(), [2.0, 5.0, 11.0, 23.0, 47.0, 97.0]),
+        "settle_s": sc_.positive(0.3),
+        "min_window_s": sc_.positive(0.2),
+        "tolerance": sc_.positive(0.05),
+        "step_fit_window": sc_.list_of(sc_.positive(), [0.1, 0.3], length=2, increasing=True, doc="[low, high]"),
+        "step_tolerance": sc_.positive(0.10),
     },
     "campaign": {
-        "file": ("str", ""),
-        "runs": ("int>=1", 40),
-        "workers": ("int>=0", 2),
-        "duration": ("pos?", None),
+        "file": sc_.string(""),
+        "runs": sc_.integer(40, low=1),
+        "workers": sc_.integer(2, low=0),
+        "duration": sc_.positive(None),
     },
     "claims": {
-        "similar_tracking_ratio": ("ge1", 2.0),
-        "saturation_max": ("frac", 0.05),
-        "robustness_ratio": ("ge1", 2.0),
+        "similar_tracking_ratio": sc_.number(2.0, low=1.0),
+        "saturation_max": sc_.positive(0.05, high=1.0),
+        "robustness_ratio": sc_.number(2.0, low=1.0),
     },
 }
-_SECTIONS = tuple(_SPEC)
+_SECTIONS = tuple(_FIELDS)
+
+
+def report_schema() -> sc_.Schema:
+    """The keys of a report study file (``[quick.SECTION]`` tables take the same keys)."""
+    return sc_.Schema({s: sc_.Table(f) for s, f in _FIELDS.items()})
+
 
 #: Default values of every key, by section.
 DEFAULTS: Mapping[str, Mapping[str, Any]] = MappingProxyType(
-    {s: MappingProxyType({k: v[1] for k, v in spec.items()}) for s, spec in _SPEC.items()}
+    {s: MappingProxyType({k: f.default for k, f in spec.items()}) for s, spec in _FIELDS.items()}
 )
-
-
-def _num(w: str, v: Any) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)):
-        raise InputError(f"{w}: must be a finite number, got {v!r}")
-    return float(v)
-
-
-def _int(w: str, v: Any, low: int) -> int:
-    if isinstance(v, bool) or not isinstance(v, int):
-        raise InputError(f"{w}: must be an integer, got {v!r}")
-    if v < low:
-        raise InputError(f"{w}: must be >= {low}, got {v}")
-    return v
-
-
-def _value(section: str, key: str, value: Any, kind: str) -> Any:
-    w = f"[{section}] {key}"
-    if kind == "str":
-        if not isinstance(value, str):
-            raise InputError(f"{w}: must be a string, got {value!r}")
-        return value
-    if kind == "bool":
-        if not isinstance(value, bool):
-            raise InputError(f"{w}: must be true or false, got {value!r}")
-        return value
-    if kind == "pos?":
-        return None if value is None else _value(section, key, value, "pos")
-    if kind == "poslist":
-        if not isinstance(value, list) or not value:
-            raise InputError(f"{w}: must be a non-empty list of numbers > 0, got {value!r}")
-        out = tuple(_num(w, v) for v in value)
-        if any(v <= 0 for v in out):
-            raise InputError(f"{w}: every entry must be > 0, got {value!r}")
-        return out
-    if kind == "strlist":
-        if not isinstance(value, list) or not value or not all(isinstance(v, str) and v for v in value):
-            raise InputError(f"{w}: must be a non-empty list of strings, got {value!r}")
-        if len(set(value)) != len(value):
-            raise InputError(f"{w}: has repeated entries: {value!r}")
-        return tuple(value)
-    if kind in ("pos", "frac", "percent", "ge1"):
-        x = _num(w, value)
-        ok = {"pos": x > 0, "frac": 0 < x <= 1, "percent": 0 < x < 100, "ge1": x >= 1}[kind]
-        if not ok:
-            rule = {"pos": "> 0", "frac": "in (0, 1]", "percent": "in (0, 100)", "ge1": ">= 1"}[kind]
-            raise InputError(f"{w}: must be {rule}, got {value!r}")
-        return x
-    if kind.startswith("int>="):
-        return _int(w, value, int(kind[5:]))
-    if kind == "ints":
-        if not isinstance(value, list) or not value:
-            raise InputError(f"{w}: must be a non-empty list of integers (points per axis), got {value!r}")
-        return tuple(_int(w, v, 1) for v in value)
-    if kind == "range":
-        if not isinstance(value, list) or len(value) != 2:
-            raise InputError(f"{w}: must be a list [low, high], got {value!r}")
-        lo, hi = (_num(w, v) for v in value)
-        if not 0 < lo < hi:
-            raise InputError(f"{w}: must satisfy 0 < low < high, got {value!r}")
-        return (lo, hi)
-    if kind == "numlist?":
-        if value is None:
-            return None
-        if not isinstance(value, list) or not value:
-            raise InputError(f"{w}: must be a non-empty list of numbers, got {value!r}")
-        return tuple(_num(w, v) for v in value)
-    if kind == "deglist":
-        if not isinstance(value, list) or not value:
-            raise InputError(f"{w}: must be a non-empty list of angles in degrees, got {value!r}")
-        return tuple(_num(w, v) for v in value)
-    raise AssertionError(kind)  # pragma: no cover
-
-
-def _sections(data: Mapping[str, Any], where: str = "") -> dict[str, dict[str, Any]]:
-    out: dict[str, dict[str, Any]] = {}
-    for name, raw in data.items():
-        label = f"{where}{name}"
-        if name not in _SPEC:
-            raise InputError(f"[{label}]: unknown section; valid: {', '.join(_SECTIONS + ('quick',))}")
-        if not isinstance(raw, Mapping):
-            raise InputError(f"[{label}] must be a table")
-        spec = _SPEC[name]
-        sec = {}
-        for key, value in raw.items():
-            if key not in spec:
-                raise InputError(f"[{label}] {key}: unknown key; valid: {', '.join(sorted(spec))}")
-            sec[key] = _value(label, key, value, spec[key][0])
-        out[name] = sec
-    return out
 
 
 @dataclass(frozen=True)
@@ -305,23 +222,23 @@ class ReportStudy:
         ``plant``, ``params``: replace every scenario's plant and/or parameter set (``mpadrc report --plant``,
         ``--params``; the campaign's scenario too).
         """
-        body = {k: v for k, v in data.items() if k != "quick"}
-        parsed = _sections(body)
+        schema = report_schema()
+        parsed = {k: v for k, v in schema.check(data, extra=("quick",)).items() if k != "quick"}
         if "study" not in parsed or "scenarios" not in parsed["study"]:
             raise InputError("[study] scenarios: required (a list of scenario names or files)")
         quick_raw = data.get("quick", {})
         if not isinstance(quick_raw, Mapping):
             raise InputError("[quick] must be a table of [quick.SECTION] tables")
-        quick = _sections(quick_raw, where="quick.")
+        quick = schema.check(quick_raw, prefix="quick.")
         if "study" in quick and "scenarios" in quick["study"]:
             raise InputError("[quick.study] scenarios: the quick study must use the same scenarios")
-        base = {s: {k: spec[1] for k, spec in _SPEC[s].items()} for s in _SECTIONS}
+        base = {s: {k: f.default for k, f in _FIELDS[s].items()} for s in _SECTIONS}
         for s, v in parsed.items():
             base[s].update(v)
         for s in _SECTIONS:  # normalise defaults to the validated types
             for k, v in base[s].items():
                 if v is not None and k not in parsed.get(s, {}):
-                    base[s][k] = _value(s, k, v, _SPEC[s][k][0])
+                    base[s][k] = _FIELDS[s][k].check(v, sc_.where(s, k))
         for name in base["validation"]["wings"]:
             try:
                 resolve_set_name(name)
@@ -359,7 +276,7 @@ class ReportStudy:
                         if entry not in scen.controllers:
                             raise InputError(f"[{section}] {key}: scenario {scen.name!r} has no controller entry "
                                              f"{entry!r}; valid: {', '.join(scen.controllers)}")
-                        if key == "tunings" and scen.controllers[entry]["type"] != "mp-adrc":
+                        if key == "tunings" and not controller_type(scen.controllers[entry]["type"]).modified_plant:
                             raise InputError(f"[theorem] tunings: {entry!r} is a {scen.controllers[entry]['type']} "
                                              "entry; Theorem 1 applies to mp-adrc entries")
         for mode in (base["campaign"], {**base["campaign"], **quick.get("campaign", {})}):
@@ -408,9 +325,7 @@ class ReportStudy:
 
 
 def _check_validation(v: Mapping[str, Any], scenarios) -> None:
-    """``[validation]``: ``plant`` is "wings" or "scenarios"; the latter needs the gains, Ts and an n-vector step."""
-    if v["plant"] not in ("wings", "scenarios"):
-        raise InputError(f"[validation] plant: must be \"wings\" or \"scenarios\", got {v['plant']!r}")
+    """``[validation] plant = "scenarios"`` needs the gains, Ts and an n-vector step."""
     if not v["enabled"] or v["plant"] != "scenarios":
         return
     for key in ("k", "p", "omega0", "Ts", "step_rad"):
