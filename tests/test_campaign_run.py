@@ -17,10 +17,10 @@ from _campaign_helpers import ANALYSIS, quick_dict, study
 
 from mpadrc.campaign import (
     QUANTILES,
+    CampaignStudy,
     InlineBackend,
     LocalBackend,
     ProgressBar,
-    CampaignStudy,
     WorkerLost,
     load_campaign,
     run_campaign,

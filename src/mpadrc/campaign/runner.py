@@ -30,6 +30,7 @@ from mpadrc.campaign.store import (
 )
 from mpadrc.campaign.study import CampaignStudy, load_campaign_study
 from mpadrc.campaign.summary import CampaignSummary, summarize
+from mpadrc.config import check_out_dir
 from mpadrc.errors import InputError
 
 __all__ = ["CampaignResult", "run_campaign", "load_campaign"]

@@ -28,9 +28,6 @@ from mpadrc.errors import InputError
 
 __all__ = ["add_parser", "run"]
 
-_TYPES = ("mp-adrc", "ladrc", "pd")
-
-
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "export",
@@ -98,7 +95,7 @@ def _plant_n(name, params) -> int:
 
 def _build(args):
     """(controller, Ts, tau_max, plant model or None, source text)."""
-    from mpadrc.controllers import augmented_pd, ladrc, mp_adrc
+    from mpadrc.controllers import BuildSetting, controller_type, controller_types
 
     n_arg = None
     if args.n is not None:
@@ -142,50 +139,44 @@ def _build(args):
         raise InputError("--name needs --scenario")
     if args.controller is None:
         raise InputError("give --controller mp-adrc|ladrc|pd with its gains, or --scenario FILE --name ENTRY")
-    if args.controller not in _TYPES:
-        raise InputError(f"--controller must be one of {', '.join(_TYPES)}, got {args.controller!r}")
+    if args.controller not in controller_types():
+        raise InputError(f"--controller must be one of {', '.join(controller_types())}, got {args.controller!r}")
     if Ts is None:
         raise InputError("--Ts is required with --controller")
     if tau_max is None:
         raise InputError("--tau-max is required with --controller (N m; the actuator limit of your hardware)")
     t = args.controller
-    allowed = {"mp-adrc": {"p", "omega0", "beta0"}, "ladrc": {"B_hat", "omega0", "omega_c", "K1", "K2"},
-               "pd": {"Kp", "Kv", "tau_d"}}[t]
-    extra = sorted(set(overrides) - allowed)
+    entry = controller_type(t)
+    extra = sorted(set(overrides) - set(entry.flags))
     if extra:
         raise InputError(f"--{extra[0].replace('_', '-')} does not apply to --controller {t}")
-    need = {"mp-adrc": ("p", "omega0", "beta0"), "ladrc": ("B_hat", "omega0"), "pd": ("Kp", "Kv", "tau_d")}[t]
-    missing = [k for k in need if k not in overrides]
+    missing = [k for k in entry.needs.get("export", ()) if k not in overrides]
     if missing:
-        raise InputError(f"--controller {t} needs --{missing[0].replace('_', '-')}")
+        raise InputError(f"--controller {t} needs {entry.flag(missing[0])}")
     o = overrides
     wing = None
-    if t == "mp-adrc":
-        n = n_arg or _n_from(o["beta0"], default=3)
-        ctrl = mp_adrc(o["p"], o["omega0"], o["beta0"], n=n)
-    elif t == "ladrc":
-        B = np.asarray(o["B_hat"], dtype=float)
-        if B.ndim != 2:
-            raise InputError("--B-hat must be a JSON n x n matrix")
-        ctrl = ladrc(B, o["omega0"], omega_c=o.get("omega_c"), K1=o.get("K1"), K2=o.get("K2"))
-    else:
-        n = n_arg or _n_from(o["Kp"], o["Kv"], default=3)
-        ctrl = augmented_pd(o["Kp"], o["Kv"], o["tau_d"], n=n, feedforward=not args.no_ff)
-        if not args.no_ff:
-            if args.wing is None and args.plant is None:
-                raise InputError("--controller pd adds the computed torque of Eq. (76): give --wing SET or --plant "
-                                 "NAME (its model), or --no-feedforward")
-            if args.wing is not None and args.plant is not None:
-                raise InputError("give --wing or --plant, not both")
-            if args.wing is not None:
-                from mpadrc.linear.wing import wing_model
+    if "B_hat" in o and np.asarray(o["B_hat"], dtype=float).ndim != 2:
+        raise InputError("--B-hat must be a JSON n x n matrix")
+    arrays = [o.get(k) for k, f in entry.gains.items() if f.kind == "array"]
+    n = n_arg or _n_from(*arrays, default=3)
+    if "feedforward" in entry.gains:
+        o = {**o, "feedforward": not args.no_ff}
+    ctrl = entry.build(o, BuildSetting(n=n))
+    if ctrl.feedforward == "computed-torque":
+        if args.wing is None and args.plant is None:
+            raise InputError(f"--controller {t} adds the computed torque of Eq. (76): give --wing SET or --plant "
+                             "NAME (its model), or --no-feedforward")
+        if args.wing is not None and args.plant is not None:
+            raise InputError("give --wing or --plant, not both")
+        if args.wing is not None:
+            from mpadrc.linear.wing import wing_model
 
-                wing = wing_model(args.wing, variant=args.variant or "derived")
-            else:
-                wing = ("builtin", args.plant, args.params)
-            np_ = 3 if args.wing is not None else _plant_n(args.plant, args.params)
-            if n != np_:
-                raise InputError(f"the plant has {np_} axes; the PD has {n} (give --n {np_} or gains of that size)")
+            wing = wing_model(args.wing, variant=args.variant or "derived")
+        else:
+            wing = ("builtin", args.plant, args.params)
+        np_ = 3 if args.wing is not None else _plant_n(args.plant, args.params)
+        if n != np_:
+            raise InputError(f"the plant has {np_} axes; the PD has {n} (give --n {np_} or gains of that size)")
     return ctrl, Ts, tau_max, wing, "mpadrc " + " ".join(shlex.quote(a) for a in sys.argv[1:])
 
 

@@ -130,7 +130,7 @@ def _tau_max(text: str):
 def _plant_run(args: argparse.Namespace, progress=None):
     """``--plant`` without ``--scenario``: everything from the command line, nothing from the paper."""
     from mpadrc.config.plant_spec import plant_from_spec
-    from mpadrc.controllers import augmented_pd, ladrc, mp_adrc
+    from mpadrc.controllers import BuildSetting, controller_type, controller_types
     from mpadrc.sim.engine import simulate
     from mpadrc.sim.references import ConstantReference
 
@@ -140,11 +140,11 @@ def _plant_run(args: argparse.Namespace, progress=None):
     missing = [flag for flag, value in (("--Ts", args.Ts), ("--duration", args.duration),
                                         ("--tau-max", args.tau_max)) if value is None]
     kind = args.controller
-    if kind not in ("mp-adrc", "ladrc", "pd"):
-        raise InputError(f"--controller: with --plant alone, give mp-adrc, ladrc or pd, got {kind!r}")
-    need = {"mp-adrc": (("--p", args.p), ("--omega0", args.omega0), ("--beta0", args.beta0)),
-            "ladrc": (("--omega0", args.omega0), ("--omega-c", args.omega_c)),
-            "pd": (("--Kp", args.Kp), ("--Kv", args.Kv), ("--tau-d", args.tau_d))}[kind]
+    if kind not in controller_types():
+        *first, last = controller_types()
+        raise InputError(f"--controller: with --plant alone, give {', '.join(first)} or {last}, got {kind!r}")
+    entry = controller_type(kind)
+    need = [(entry.flag(k), getattr(args, k, None)) for k in entry.needs.get("simulate", ())]
     missing += [flag for flag, value in need if value is None]
     if missing:
         raise InputError(f"--plant without --scenario needs {', '.join(missing)} (no defaults are taken from the "
@@ -155,19 +155,17 @@ def _plant_run(args: argparse.Namespace, progress=None):
         substeps = 1
     q0 = parse_vector(args.q0, "--q0", n) if args.q0 is not None else np.zeros(n)
     r = parse_vector(args.r, "--r", n) if args.r is not None else q0
-    if kind == "mp-adrc":
-        ctrl = mp_adrc(parse_positive(args.p, "--p"), parse_positive(args.omega0, "--omega0"),
-                       parse_json_matrix(args.beta0, "--beta0"), n=n)
-    elif kind == "ladrc":
-        B_hat = parse_json_matrix(args.B_hat, "--B-hat") if args.B_hat is not None else plant.linearize(q0).B
-        ctrl = ladrc(B_hat, parse_positive(args.omega0, "--omega0"), omega_c=parse_positive(args.omega_c,
-                                                                                            "--omega-c"))
-    else:
-        ctrl = augmented_pd(parse_json_matrix(args.Kp, "--Kp"), parse_json_matrix(args.Kv, "--Kv"),
-                            parse_positive(args.tau_d, "--tau-d"), n=n)
+    gains = {}
+    for key in entry.flags:  # each gain given on the command line, parsed by its kind (the registry)
+        text = getattr(args, key, None)
+        if text is not None:
+            f = entry.gains[key]
+            gains[key] = parse_positive(text, entry.flag(key)) if f.kind == "number" else \
+                parse_json_matrix(text, entry.flag(key))
+    ctrl = entry.build(gains, BuildSetting(n=n, nominal_B=lambda params: plant.linearize(q0).B))
     ff = None
     if args.feedforward_params is not None:
-        if kind != "pd":
+        if "feedforward_params" not in entry.gains:
             raise InputError("--feedforward-params applies to the PD (its computed-torque model) only")
         ff = plant_from_spec(args.plant, args.feedforward_params, where="--feedforward-params", **options)
     res = simulate(plant, ctrl, ConstantReference(tuple(r)), Ts=parse_positive(args.Ts, "--Ts"),

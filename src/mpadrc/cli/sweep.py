@@ -119,8 +119,8 @@ def run(args) -> int:
     from mpadrc._procs import stop_children, stop_signals
     from mpadrc.campaign import WorkerLost, check_scheduler_address, load_campaign_study, run_campaign
     from mpadrc.campaign.store import JOURNAL
-    from mpadrc.config import check_out_dir
     from mpadrc.campaign.study import MAX_RUNS
+    from mpadrc.config import check_out_dir
 
     workers = _int(args.workers, "--workers", 1, 1024)
     runs = _int(args.runs, "--runs", 1, MAX_RUNS)

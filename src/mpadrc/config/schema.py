@@ -109,11 +109,11 @@ class Field:
         lo_open = self.open in ("low", "both")
         hi_open = self.open in ("high", "both")
         if self.low is not None and self.high is not None:
-            return f"in {'(' if lo_open else '['}{self.low:g}, {self.high:g}{')' if hi_open else ']'}"
+            return f"in {'(' if lo_open else '['}{_num(self.low)}, {_num(self.high)}{')' if hi_open else ']'}"
         if self.low is not None:
-            return f"{'>' if lo_open else '>='} {self.low:g}"
+            return f"{'>' if lo_open else '>='} {_num(self.low)}"
         if self.high is not None:
-            return f"{'<' if hi_open else '<='} {self.high:g}"
+            return f"{'<' if hi_open else '<='} {_num(self.high)}"
         return ""
 
     def describe(self) -> str:
@@ -205,9 +205,13 @@ class Field:
         out = tuple(value) if item is None else tuple(item.check(v, f"{label}[{i}]") for i, v in enumerate(value))
         if self.distinct and len({_hashable(v) for v in out}) != len(out):
             raise fail(label, f"entries must be distinct, got {value!r}")
-        if self.increasing and any(b <= a for a, b in zip(out, out[1:])):
+        if self.increasing and any(b <= a for a, b in zip(out, out[1:], strict=False)):
             raise fail(label, f"entries must be increasing, got {value!r}")
         return out
+
+
+def _num(x: float) -> str:
+    return str(x) if isinstance(x, int) else f"{x:g}"
 
 
 def _hashable(v: Any) -> Any:

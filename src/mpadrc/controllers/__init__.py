@@ -18,6 +18,13 @@ from mpadrc.controllers.mp_adrc import (
     observer_matrix,
 )
 from mpadrc.controllers.pd import PDGains, augmented_pd
+from mpadrc.controllers.realization import (
+    INPUT_BLOCKS,
+    DiscreteController,
+    LinearController,
+    SampledESOWarning,
+    as_gain_matrix,
+)
 from mpadrc.controllers.registry import (
     BuildSetting,
     ControllerType,
@@ -25,13 +32,6 @@ from mpadrc.controllers.registry import (
     controller_types,
     register_controller_type,
     unregister_controller_type,
-)
-from mpadrc.controllers.realization import (
-    INPUT_BLOCKS,
-    DiscreteController,
-    LinearController,
-    SampledESOWarning,
-    as_gain_matrix,
 )
 
 __all__ = [

@@ -122,7 +122,8 @@ _FIELDS: dict[str, dict[str, sc_.Field]] = {
     },
     "simulation": {
         "duration": sc_.positive(None),
-        "controllers": sc_.list_of(sc_.string(nonempty=True), ["mp-adrc", "pd-1e-4", "pd-1e-3", "pd-1e-2", "ladrc"], distinct=True),
+        "controllers": sc_.list_of(sc_.string(nonempty=True), ["mp-adrc", "pd-1e-4", "pd-1e-3", "pd-1e-2", "ladrc"],
+                                   distinct=True),
         "plot_points": sc_.integer(600, low=50),
     },
     "validation": {
@@ -362,7 +363,8 @@ def default_out(study: ReportStudy) -> Path:
     return Path("reports") / (stem or "paper")
 
 
-def load_report_study(name_or_path: str | Path | None = None, *, plant: Any = None, params: str | None = None) -> ReportStudy:
+def load_report_study(name_or_path: str | Path | None = None, *, plant: Any = None,
+                      params: str | None = None) -> ReportStudy:
     """Load and validate a study file (default: the paper study, bundled as ``paper``)."""
     path = study_path(name_or_path)
     data, text = read_toml(path)

@@ -27,8 +27,7 @@ def campaign_path(study, cfg) -> Path:
 
 
 def compute(study, cfg, ctx, progress=None) -> SectionResult:
-    from mpadrc.campaign import load_campaign_study
-    from mpadrc.campaign import run_campaign
+    from mpadrc.campaign import load_campaign_study, run_campaign
 
     if progress is not None:
         progress.stage("robustness campaign")

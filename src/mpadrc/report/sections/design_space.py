@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from mpadrc.controllers import controller_type
 from mpadrc.report.results import FigureData, SectionResult, Table, fmt
 
 __all__ = ["SETTINGS", "compute"]
@@ -46,7 +47,7 @@ def compute(study, cfg, ctx, progress=None, number: int = 10, quick: bool = Fals
     scen = study.scenarios[0]
     fixed = {}
     for name, c in scen.controllers.items():
-        if c["type"] == "mp-adrc":
+        if controller_type(c["type"]).modified_plant:
             fixed[name] = (float(c["p"]), float(c["omega0"]), c["beta0"])
     box = _box(scen.reference)
 

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from mpadrc.controllers import mp_adrc
+from mpadrc.controllers import controller_type, mp_adrc
 from mpadrc.linear import plant_matrices
 from mpadrc.linear.frequency import loop_frequency_response, paper_error_maps
 from mpadrc.linear.margins import actuator_margins, broken_loop, margin_omega
@@ -56,7 +56,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
             ctrls[tun.entry] = mp_adrc(tun.p, tun.omega0, tun.beta0_value, n=scen.n)
         seen = set()
         for entry in cfg.get("simulation", "controllers"):
-            if scen.controllers[entry]["type"] != "mp-adrc":
+            if not controller_type(scen.controllers[entry]["type"]).modified_plant:
                 # one row per linear loop: entries that differ only in label or in the PD's feed-forward model
                 # (outside the linear loop, e.g. pd-exact-model beside pd-1e-4) are the same loop
                 loop = repr(sorted((k, str(v)) for k, v in scen.controllers[entry].items()

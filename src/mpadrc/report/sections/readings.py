@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from mpadrc.controllers import controller_type
 from mpadrc.linear.readings import ReadingResult, premise_failure, table2_readings
 from mpadrc.report.results import FigureData, Subsection, Table, fmt
 from mpadrc.report.sections.common import hold_model, trajectory
@@ -149,7 +150,7 @@ def compute(study, cfg, ctx, sections: dict | None = None, progress=None) -> Sub
     design = cfg.get("tuning", "design_scenario") or study.scenarios[0].name
     scen = study.scenario(design)
     printed_entry = cfg.get("theorem", "tunings")[0]
-    if mp is not None and scen.controllers.get(printed_entry, {}).get("type") == "mp-adrc":
+    if mp is not None and controller_type(scen.controllers.get(printed_entry, {}).get("type", "pd")).modified_plant:
         duration = cfg.get("simulation", "duration")
         dur = scen.duration if duration is None else duration
         bins = cfg.get("simulation", "plot_points")
