@@ -30,7 +30,7 @@ from mpadrc.errors import ConfigError
 
 __all__ = [
     "Field", "Table", "TableOf", "OneOf", "ArrayOf", "Schema", "fail", "where", "reference",
-    "string", "boolean", "integer", "number", "positive", "list_of", "array", "anything", "keys",
+    "string", "boolean", "integer", "number", "positive", "list_of", "array", "anything", "keys", "file_reference",
 ]
 
 _KINDS = ("string", "bool", "integer", "number", "list", "array", "any")
@@ -135,7 +135,7 @@ class Field:
         if self.kind == "array":
             alt = "".join(f' or "{c}"' for c in self.choices)
             return f"number, list or matrix{alt}"
-        return "see its class"
+        return "checked by its class"
 
     def _in_bounds(self, x: float) -> bool:
         lo_open = self.open in ("low", "both")
@@ -424,16 +424,17 @@ class Schema:
 
 
 # ---------------------------------------------------------------------------- the reference
-def _rows(node: Node, label: str) -> list[tuple[str, str, str, str]]:
-    rows: list[tuple[str, str, str, str]] = []
+def _rows(node: Node, label: str) -> list[tuple[str, str, str, str, str]]:
+    rows: list[tuple[str, str, str, str, str]] = []
     if isinstance(node, Table):
         for key, f in node.fields.items():
             default = "" if f.default is None else _toml(f.default)
-            rows.append((f"[{label}]", key, f.describe() + (" (required)" if f.required else ""), default))
+            rows.append((f"[{label}]", key, f.describe() + (" (required)" if f.required else ""), default, f.doc))
     elif isinstance(node, OneOf):
+        tags = "one of " + ", ".join(f'"{v}"' for v in node.variants)
+        rows.append((f"[{label}]", node.tag, tags, _toml(node.default) if isinstance(node.default, str) else "",
+                     node.doc))
         for tag, table in node.variants.items():
-            rows.append((f"[{label}]", node.tag, f'"{tag}"', _toml(node.default) if isinstance(node.default, str)
-                         else ""))
             rows += [(f"[{label}] {node.tag} = \"{tag}\"", *r[1:]) for r in _rows(table, label)]
     elif isinstance(node, TableOf):
         if node.tables is not None:
@@ -457,16 +458,27 @@ def _toml(v: Any) -> str:
 
 
 def reference(schema: Schema, title: str = "") -> str:
-    """The keys of a schema as a Markdown table (section, key, rule, default)."""
+    """The keys of a schema as a Markdown table (section, key, value, default, meaning)."""
     lines = [f"### {title}", ""] if title else []
-    lines += ["| section | key | value | default |", "|---|---|---|---|"]
+    lines += ["| section | key | value | default | meaning |", "|---|---|---|---|---|"]
     for name, node in schema.sections.items():
-        for sec, key, rule, default in _rows(node, name):
-            lines.append(f"| `{sec}` | `{key}` | {rule.replace('|', '/')} | {f'`{default}`' if default else ''} |")
+        for sec, key, rule, default, doc in _rows(node, name):
+            cells = (f"`{sec}`", f"`{key}`", rule, f"`{default}`" if default else "", doc)
+            lines.append("| " + " | ".join(c.replace("|", "/") for c in cells) + " |")
     return "\n".join(lines) + "\n"
 
 
 def keys(schema: Schema) -> set[str]:
     """Every key name of a schema (for the documentation check)."""
-    return {key for name, node in schema.sections.items() for _, key, _, _ in _rows(node, name)}
+    return {row[1] for name, node in schema.sections.items() for row in _rows(node, name)}
 
+
+def file_reference() -> str:
+    """The key reference of the three file types (``docs/files.md``, section "Key reference")."""
+    from mpadrc.campaign.study import campaign_schema
+    from mpadrc.report.study import report_schema
+    from mpadrc.sim.scenario import scenario_schema
+
+    parts = [reference(scenario_schema(), "Scenario files"), reference(report_schema(), "Report study files"),
+             reference(campaign_schema(), "Campaign study files")]
+    return "\n".join(parts)

@@ -76,12 +76,14 @@ _REFERENCE_KINDS = {"default-flapping": ("frequency_hz",), "sinusoid": refs.Sinu
 def _class_table(cls: Any, doc: str) -> sc_.Table:
     """The keys of a signal class (its constructor checks the values)."""
     names = cls if isinstance(cls, tuple) else tuple(f.name for f in fields(cls) if f.init)
-    return sc_.Table({k: sc_.anything(doc=doc) for k in names})
+    what = f"{doc}.{getattr(cls, '__name__', 'default_flapping')}"
+    return sc_.Table({k: sc_.anything(doc=what) for k in names})
 
 
 def _reference_node(default: str) -> sc_.OneOf:
     return sc_.OneOf("kind", {k: _class_table(c, "mpadrc.sim.references") for k, c in _REFERENCE_KINDS.items()},
-                     default=default, doc="numbers broadcast, lists have n entries")
+                     default=default, doc="numbers broadcast, lists have n entries; default: default-flapping "
+                     "for n = 3, else constant")
 
 
 def _controller_node() -> sc_.TableOf:
