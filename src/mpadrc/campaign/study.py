@@ -2,10 +2,13 @@
 
 A study says *what* to run many times; :func:`mpadrc.campaign.run_campaign`
 runs it.  Every key is checked before anything is computed, as strictly as
-scenario files (:mod:`mpadrc.sim.scenario`): an unknown section or key, a
-wrong type, a non-finite, zero or negative value where a positive one is
-needed, or an unknown name raises :class:`ValueError` naming the key
-(``[parameters] percnt: unknown key; valid: ...``).  Every controller of the
+scenario files, by the same schema engine (:mod:`mpadrc.config.schema`,
+:func:`campaign_schema`): an unknown section or key, a wrong type, a
+non-finite, zero or negative value where a positive one is needed, or an
+unknown name raises :class:`~mpadrc.errors.ConfigError` naming the key
+(``[parameters] percnt: unknown key; valid: ...``).  The ``[grid.TYPE]`` keys
+of each controller type come from the controller registry
+(:func:`grid_keys`).  Every controller of the
 study is then built at every point of its gain grid, so bad gains fail here
 too, before any run.
 

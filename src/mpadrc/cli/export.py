@@ -16,14 +16,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import shlex
 import sys
-from pathlib import Path
 
 import numpy as np
 
 from mpadrc.cli._parse import parse_json_matrix, parse_positive
+from mpadrc.config import check_out_dir
 from mpadrc.errors import InputError
 
 __all__ = ["add_parser", "run"]
@@ -62,18 +61,6 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--out", help="output folder (required; created if its parent exists)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     return p
-
-
-def _out_dir(text: str) -> Path:
-    path = Path(text)
-    if path.exists() and not path.is_dir():
-        raise InputError(f"--out {text!r} exists and is not a folder")
-    parent = path if path.exists() else (path.parent if str(path.parent) else Path("."))
-    if not parent.is_dir():
-        raise InputError(f"--out: parent folder does not exist: {parent}")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise InputError(f"--out: folder is not writable: {parent}")
-    return path
 
 
 def _gain(text, name):
@@ -187,7 +174,7 @@ def run(args: argparse.Namespace) -> int:
     check_prefix(args.prefix)
     if args.out is None:
         raise InputError("--out is required (the folder to write the C files into)")
-    out = _out_dir(args.out)
+    out = check_out_dir(args.out, name="--out")  # an existing folder is written into; its parent made
     ctrl, Ts, tau_max, wing, source = _build(args)
     fastest = float(np.max(np.abs(np.linalg.eigvals(ctrl.A)))) if ctrl.n_states else 0.0
     if fastest * Ts < RESOLVABLE_LAMBDA_TS:

@@ -5,11 +5,10 @@ the controller entries to simulate, the tunings to analyse and the sizes of
 every grid; ``[quick]`` holds smaller sizes for tests and CI.  The paper study
 is the bundled ``paper`` (``mpadrc/analysis/paper.toml``, package data).
 
-Every key is checked in the style of :mod:`mpadrc.sim.scenario`: an unknown
-section or key, a wrong type, an impossible value (a grid of 0 points, a
-percentage of 100, a reversed range), an unknown parameter set or a
-controller entry missing from a scenario raises :class:`ValueError` naming
-the key (``[simulation] duratoin: unknown key; valid: ...``).
+Every key is checked by the schema engine of every file (:mod:`mpadrc.config.schema`, :func:`report_schema`):
+an unknown section or key, a wrong type, an impossible value (a grid of 0 points, a percentage of 100, a reversed
+range), an unknown parameter set or a controller entry missing from a scenario raises
+:class:`~mpadrc.errors.ConfigError` naming the key (``[simulation] duratoin: unknown key; valid: ...``).
 
 Format (every section but ``[study]`` optional; defaults in :data:`DEFAULTS`)::
 
