@@ -49,8 +49,8 @@ def _msg(fn, *args) -> str:
     (sc.positive(high=1.0), 2.0, "[s] k: must be finite and in (0, 1], got 2.0"),
     (sc.positive(high=100.0, high_open=True), 100.0, "[s] k: must be finite and in (0, 100), got 100.0"),
     (sc.number(low=0.0), -0.5, "[s] k: must be finite and >= 0, got -0.5"),
-    (sc.list_of(sc.positive()), [], "[s] k: must be a non-empty list of number > 0, got []"),
-    (sc.list_of(sc.positive()), 3.0, "[s] k: must be a non-empty list of number > 0, got 3.0"),
+    (sc.list_of(sc.positive()), [], "[s] k: must be a non-empty list of numbers > 0, got []"),
+    (sc.list_of(sc.positive()), 3.0, "[s] k: must be a non-empty list of numbers > 0, got 3.0"),
     (sc.list_of(sc.positive()), [1.0, -2.0], "[s] k[1]: must be finite and > 0, got -2.0"),
     (sc.list_of(sc.list_of(sc.number())), [[1.0], [2.0, "x"]], "[s] k[1][1]: must be a number, got 'x'"),
     (sc.list_of(sc.number(), distinct=True), [1.0, 1.0], "[s] k: entries must be distinct, got [1.0, 1.0]"),
@@ -185,5 +185,5 @@ def test_every_key_of_every_schema_is_in_docs_files_md(name):
 
 def test_the_reference_of_docs_files_md_is_the_generated_one():
     """docs/files.md carries the tables :func:`mpadrc.config.schema.file_reference` prints (regenerate them when a
-    key changes)."""
+    key changes: ``python -m mpadrc.config.schema``)."""
     assert sc.file_reference() in DOCS.read_text()

@@ -128,14 +128,29 @@ class Field:
         if self.kind == "number":
             return f"number {b}".strip()
         if self.kind == "list":
-            what = self.item.describe() if self.item is not None else "values"
+            what = self.item.plural() if self.item is not None else "values"
             n = f"{self.length} " if self.length else ""
             text = f"list of {n}{what}"
-            return f"{what} or {text}" if self.scalar else text
+            one = self.item.describe() if self.item is not None else "a value"
+            return f"{one} or {text}" if self.scalar else text
         if self.kind == "array":
             alt = "".join(f' or "{c}"' for c in self.choices)
             return f"number, list or matrix{alt}"
         return "checked by its class"
+
+    def plural(self) -> str:
+        """The rule of several values (a list's entries): ``numbers > 0``, ``strings``."""
+        if self.kind == "list" and self.item is not None:
+            lists = f"lists of {self.item.plural()}"
+            return f"{self.item.plural()} or {lists}" if self.scalar else lists
+        text = self.describe()
+        for one, many in (("string", "strings"), ("number", "numbers"), ("integer", "integers"),
+                          ("true or false", "booleans"), ("list of", "lists of")):
+            if text.startswith(one):
+                return many + text[len(one):]
+        if text.startswith("one of"):
+            return "names, " + text
+        return text
 
     def _in_bounds(self, x: float) -> bool:
         lo_open = self.open in ("low", "both")
@@ -197,7 +212,7 @@ class Field:
                 return value
             return item.check(value, label)
         if not isinstance(value, list) or (self.nonempty and not value):
-            what = f" of {item.describe()}" if item is not None and item.kind != "any" else ""
+            what = f" of {item.plural()}" if item is not None and item.kind != "any" else ""
             lead = f"{item.describe()} or a " if self.scalar and item is not None else ""
             raise fail(label, f"must be a {lead}{'non-empty ' if self.nonempty else ''}list{what}, got {value!r}")
         if self.length is not None and len(value) != self.length:
@@ -482,3 +497,9 @@ def file_reference() -> str:
     parts = [reference(scenario_schema(), "Scenario files"), reference(report_schema(), "Report study files"),
              reference(campaign_schema(), "Campaign study files")]
     return "\n".join(parts)
+
+
+if __name__ == "__main__":  # python -m mpadrc.config.schema: the key reference of docs/files.md
+    from mpadrc.config.schema import file_reference as _reference  # the package's classes, not __main__'s
+
+    print(_reference(), end="")

@@ -64,7 +64,8 @@ _DEG = "angles in degrees of the hold axis (the plant's second), inside every sc
 _FIELDS: dict[str, dict[str, sc_.Field]] = {
     "study": {
         "title": sc_.string("Study"),
-        "scenarios": sc_.list_of(sc_.string(nonempty=True), None, distinct=True),
+        "scenarios": sc_.list_of(sc_.string(nonempty=True), None, distinct=True,
+                                 doc="required: scenario files (relative to the study) or bundled names"),
         "kappa": sc_.positive(10.0),
         "c0": sc_.positive(1.0, high=1.0),
         "description": sc_.string(""),

@@ -8,8 +8,9 @@ wind, noise level, duration, sample time) is stated there as an assumption.
 Every key is checked before anything is computed, by the schema engine of
 every file (:mod:`mpadrc.config.schema`, :func:`scenario_schema`; the keys of
 ``[controllers.NAME]`` are those its type registered in
-:mod:`mpadrc.controllers.registry`): an unknown section or key, a wrong type, a non-finite or non-positive value where a positive one
-is needed, or an unknown plant or parameter-set name raises
+:mod:`mpadrc.controllers.registry`): an unknown section or key, a wrong
+type, a non-finite or non-positive value where a positive one is needed,
+or an unknown plant or parameter-set name raises
 :class:`~mpadrc.errors.ConfigError` naming the key
 (``[wind] amplitde_m_s: unknown key; valid: ...``).
 
