@@ -11,6 +11,7 @@ from _campaign_helpers import study
 
 from mpadrc.campaign import DaskBackend, check_scheduler_address, run_campaign
 from mpadrc.cli import main
+from mpadrc.errors import InputError
 
 distributed = pytest.importorskip("distributed")
 
@@ -73,8 +74,10 @@ def test_cli_on_the_cluster(cluster, tmp_path, capsys, reference):
 @pytest.mark.parametrize("address", ["localhost:8786", "tcp://", "tcp://host", "tcp://h:0", "tcp://h:99999",
                                      "http://h:1", "tcp://h:1/x", "nan", ""])
 def test_bad_scheduler_addresses(address):
-    with pytest.raises(ValueError, match="--scheduler"):
+    with pytest.raises(InputError, match="^scheduler must be"):
         check_scheduler_address(address)
+    with pytest.raises(InputError, match="^--scheduler must be"):
+        check_scheduler_address(address, "--scheduler")
 
 
 def test_unreachable_scheduler_is_one_line(tmp_path, capsys):

@@ -55,13 +55,21 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def check_scheduler_address(address: str) -> str:
-    """Validate ``tcp://host:port`` (or ``tls://``); raises ValueError naming ``--scheduler``."""
+def check_scheduler_address(address: str, name: str = "scheduler") -> str:
+    """Validate ``tcp://host:port`` (or ``tls://``); raises InputError naming ``name``.
+
+    Parameters
+    ----------
+    address : str
+        The scheduler's address.
+    name : str
+        What the message calls it (the library's argument; the CLI passes ``"--scheduler"``).
+    """
     if not isinstance(address, str):
-        raise InputError(f"--scheduler must be an address tcp://host:port, got {address!r}")
+        raise InputError(f"{name} must be an address tcp://host:port, got {address!r}")
     m = _ADDRESS.match(address.strip())
     if not m or not 1 <= int(m.group(3)) <= 65535:
-        raise InputError(f"--scheduler must be an address tcp://host:port (port 1-65535), got {address!r}")
+        raise InputError(f"{name} must be an address tcp://host:port (port 1-65535), got {address!r}")
     return address.strip()
 
 
@@ -231,7 +239,7 @@ class DaskBackend(Backend):
         try:
             from distributed import Client
         except ImportError:
-            raise InputError("--scheduler needs dask.distributed: pip install 'distributed'") from None
+            raise InputError("scheduler needs dask.distributed: pip install 'distributed'") from None
         if isinstance(scheduler, Client):
             self.client, self._own = scheduler, False
         else:
@@ -241,12 +249,12 @@ class DaskBackend(Backend):
             try:  # fail fast on a refused or unresolvable address (Client would retry until its timeout)
                 socket.create_connection((host, int(m.group(3))), timeout=timeout).close()
             except OSError as exc:
-                raise InputError(f"--scheduler: cannot connect to {address}: {exc.strerror or exc}") from None
+                raise InputError(f"scheduler: cannot connect to {address}: {exc.strerror or exc}") from None
             try:
                 self.client = Client(address, timeout=timeout, set_as_default=False)
             except Exception as exc:  # noqa: BLE001 - any failure to connect is the user's address
                 msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-                raise InputError(f"--scheduler: cannot connect to {address}: {msg}") from None
+                raise InputError(f"scheduler: cannot connect to {address}: {msg}") from None
             self._own = True
         info = self.client.scheduler_info()
         self.workers = max(1, sum(int(w.get("nthreads", 1)) for w in info.get("workers", {}).values()))

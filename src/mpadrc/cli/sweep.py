@@ -124,7 +124,7 @@ def run(args) -> int:
 
     workers = _int(args.workers, "--workers", 1, 1024)
     runs = _int(args.runs, "--runs", 1, MAX_RUNS)
-    scheduler = check_scheduler_address(args.scheduler) if args.scheduler is not None else None
+    scheduler = check_scheduler_address(args.scheduler, "--scheduler") if args.scheduler is not None else None
     if scheduler is not None and workers is not None:
         raise InputError("--workers does not apply with --scheduler (the cluster has its own workers)")
     study = load_campaign_study(args.study, plant=args.plant, params=args.params)
