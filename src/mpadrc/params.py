@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields, replace
 
+from mpadrc import _validate as _v
 from mpadrc.errors import InputError
 
 __all__ = [
@@ -34,13 +35,7 @@ __all__ = [
 
 def _check_positive_finite(obj: object, names: tuple[str, ...]) -> None:
     for name in names:
-        value = getattr(obj, name)
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise InputError(f"{type(obj).__name__}.{name} must be a real number, got {value!r}")
-        if not math.isfinite(value) or value <= 0.0:
-            raise InputError(
-                f"{type(obj).__name__}.{name} must be finite and > 0, got {value!r}"
-            )
+        _v.positive(getattr(obj, name), f"{type(obj).__name__}.{name}")
 
 
 @dataclass(frozen=True)

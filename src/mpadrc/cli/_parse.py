@@ -7,33 +7,28 @@ may be ``@FILE.json``: the JSON number, list or list of lists is read from that 
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 
 import numpy as np
 
+from mpadrc import _validate as _v
 from mpadrc.errors import ConfigError, InputError
 
 __all__ = ["parse_vector", "parse_json_matrix", "parse_positive", "parse_float", "read_value"]
 
 
 def parse_float(text: str, name: str) -> float:
-    """A finite number."""
+    """A finite number (the check of :func:`mpadrc._validate.real`)."""
     try:
         value = float(text)
     except (TypeError, ValueError):
         raise InputError(f"{name} must be a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise InputError(f"{name} must be finite, got {text!r}")
-    return value
+    return _v.real(value, name)
 
 
 def parse_positive(text: str, name: str) -> float:
-    """A finite number > 0."""
-    value = parse_float(text, name)
-    if value <= 0:
-        raise InputError(f"{name} must be > 0, got {text!r}")
-    return value
+    """A finite number > 0 (the check of :func:`mpadrc._validate.real`)."""
+    return _v.real(parse_float(text, name), name, positive=True)
 
 
 def read_value(text: str, name: str) -> tuple[str, str]:

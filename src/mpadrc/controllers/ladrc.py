@@ -20,12 +20,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mpadrc import _validate as _v
 from mpadrc.controllers.actuator import ANTI_WINDUP_RULES
 from mpadrc.controllers.realization import (
     LinearController,
     as_gain_matrix,
-    check_positive,
-    frozen_array,
 )
 from mpadrc.errors import InputError
 
@@ -82,14 +81,14 @@ def ladrc(
     cond = np.linalg.cond(Bh)
     if not np.isfinite(cond) or cond > 1e12:
         raise InputError(f"B_hat must be invertible (condition number {cond:.3g})")
-    w0 = check_positive(omega0, "omega0")
+    w0 = _v.positive(omega0, "omega0")
     if anti_windup not in ANTI_WINDUP_RULES:
         raise InputError(f"anti_windup must be one of {ANTI_WINDUP_RULES}, got {anti_windup!r}")
     if omega_c is not None:
         if K1 is not None or K2 is not None:
             raise InputError("give either omega_c or K1 and K2, not both")
-        wc = check_positive(omega_c, "omega_c")
-        K1m, K2m = frozen_array(wc**2 * np.eye(n)), frozen_array(2.0 * wc * np.eye(n))
+        wc = _v.positive(omega_c, "omega_c")
+        K1m, K2m = _v.frozen(wc**2 * np.eye(n)), _v.frozen(2.0 * wc * np.eye(n))
     else:
         if K1 is None or K2 is None:
             raise InputError("ladrc needs omega_c, or both K1 and K2")
@@ -146,17 +145,17 @@ def ladrc(
     return LinearController(
         name="ladrc",
         n=n,
-        A=frozen_array(As),
-        B=frozen_array(Bs),
-        C=frozen_array(Cs),
-        D=frozen_array(D),
+        A=_v.frozen(As),
+        B=_v.frozen(Bs),
+        C=_v.frozen(Cs),
+        D=_v.frozen(D),
         state_names=tuple(
             f"{nm}[{i}]" for nm in ("x_hat1", "x_hat2/omega0", "x_hat3/omega0^2") for i in axes
         ),
         output_names=tuple(
             f"{nm}[{i}]" for nm in ("u", "x_hat1", "x_hat2", "x_hat3", "f_hat") for i in axes
         ),
-        state_scale=frozen_array(scale),
+        state_scale=_v.frozen(scale),
         feedforward=None,
         clamp_states=(),
         design=g,

@@ -35,12 +35,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mpadrc import _validate as _v
 from mpadrc.controllers.actuator import ANTI_WINDUP_RULES
 from mpadrc.controllers.realization import (
     LinearController,
     as_gain_matrix,
-    check_positive,
-    frozen_array,
     gain_axes,
 )
 from mpadrc.errors import InputError
@@ -81,11 +80,11 @@ class MPADRCGains:
     def create(cls, p: float, omega0: float, beta0, n: int | None = None) -> MPADRCGains:
         """Validated gains; ``n`` is inferred from a vector/matrix ``beta0`` (needed for a scalar)."""
         n = gain_axes(n, beta0=beta0)
-        w0 = check_positive(omega0, "omega0")
+        w0 = _v.positive(omega0, "omega0")
         if w0 > 1e100:  # the gains of Eq. (40)-(42) contain omega0^3
             raise InputError(f"omega0 must be <= 1e100 rad/s (its cube is an ESO gain), got {omega0!r}")
         return cls(
-            p=check_positive(p, "p"),
+            p=_v.positive(p, "p"),
             omega0=w0,
             beta0=as_gain_matrix(beta0, n, "beta0"),
         )
@@ -281,13 +280,13 @@ def mp_adrc(
     return LinearController(
         name="mp-adrc",
         n=n,
-        A=frozen_array(As),
-        B=frozen_array(Bs),
-        C=frozen_array(Cs),
-        D=frozen_array(D),
+        A=_v.frozen(As),
+        B=_v.frozen(Bs),
+        C=_v.frozen(Cs),
+        D=_v.frozen(D),
         state_names=state_names,
         output_names=output_names,
-        state_scale=frozen_array(scale),
+        state_scale=_v.frozen(scale),
         feedforward=None,
         clamp_states=tuple(range(5 * n, 6 * n)) if anti_windup == "clamp" else (),
         windup_tracking=tuple((5 * n + i, i) for i in range(n)) if anti_windup == "back-calculation" else (),

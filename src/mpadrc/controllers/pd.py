@@ -18,11 +18,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mpadrc import _validate as _v
 from mpadrc.controllers.realization import (
     LinearController,
     as_gain_matrix,
-    check_positive,
-    frozen_array,
     gain_axes,
 )
 
@@ -60,7 +59,7 @@ def augmented_pd(Kp, Kv, tau_d: float, *, n: int | None = None, feedforward: boo
     filtered derivative ``e_dot_f = (e - x_f)/tau_d``.  Outputs: ``u`` and
     the recorded ``e_dot_f``.
     """
-    tau_d = check_positive(tau_d, "tau_d")
+    tau_d = _v.positive(tau_d, "tau_d")
     n = gain_axes(n, Kp=Kp, Kv=Kv)
     Kpm = as_gain_matrix(Kp, n, "Kp")
     Kvm = as_gain_matrix(Kv, n, "Kv")
@@ -85,13 +84,13 @@ def augmented_pd(Kp, Kv, tau_d: float, *, n: int | None = None, feedforward: boo
     return LinearController(
         name="pd",
         n=n,
-        A=frozen_array(A),
-        B=frozen_array(B),
-        C=frozen_array(C),
-        D=frozen_array(D),
+        A=_v.frozen(A),
+        B=_v.frozen(B),
+        C=_v.frozen(C),
+        D=_v.frozen(D),
         state_names=tuple(f"x_f[{i}]" for i in axes),
         output_names=tuple(f"{nm}[{i}]" for nm in ("u", "e_dot_f") for i in axes),
-        state_scale=frozen_array(np.ones(n)),
+        state_scale=_v.frozen(np.ones(n)),
         feedforward="computed-torque" if feedforward else None,
         clamp_states=(),
         design=g,

@@ -27,6 +27,7 @@ import control
 import numpy as np
 import scipy.linalg
 
+from mpadrc import _validate as _v
 from mpadrc.errors import InputError
 
 __all__ = [
@@ -35,7 +36,6 @@ __all__ = [
     "DiscreteController",
     "SampledESOWarning",
     "as_gain_matrix",
-    "frozen_array",
 ]
 
 INPUT_BLOCKS: tuple[str, ...] = ("y", "r", "r_dot", "r_ddot", "u_applied")
@@ -43,13 +43,6 @@ INPUT_BLOCKS: tuple[str, ...] = ("y", "r", "r_dot", "r_ddot", "u_applied")
 
 class SampledESOWarning(UserWarning):
     """The sample period is too long for the observer bandwidth."""
-
-
-def frozen_array(value: Any, dtype: type = float) -> np.ndarray:
-    """A read-only copy of ``value`` as a numpy array."""
-    arr = np.array(value, dtype=dtype, copy=True)
-    arr.setflags(write=False)
-    return arr
 
 
 def as_gain_matrix(value: Any, n: int, name: str) -> np.ndarray:
@@ -78,7 +71,7 @@ def as_gain_matrix(value: Any, n: int, name: str) -> np.ndarray:
         raise InputError(f"{name} must be a number, a list or a matrix, got a {arr.ndim}-d array")
     if not np.all(np.isfinite(mat)):
         raise InputError(f"{name} must be finite")
-    return frozen_array(mat)
+    return _v.frozen(mat)
 
 
 def gain_axes(n: int | None, **gains: Any) -> int:
@@ -121,17 +114,6 @@ def gain_axes(n: int | None, **gains: Any) -> int:
         raise InputError(f"{names} {'is a scalar' if len(gains) == 1 else 'are scalars'}: give n= (the number "
                          "of axes), or give a vector (diagonal) or an n x n matrix")
     return n
-
-
-def check_positive(value: Any, name: str) -> float:
-    """``value`` as a float, or ValueError if it is not finite and > 0."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(x) or x <= 0.0:
-        raise InputError(f"{name} must be finite and > 0, got {value!r}")
-    return x
 
 
 @dataclass(frozen=True, eq=False)
@@ -200,8 +182,8 @@ class LinearController:
         for j, a in self.windup_tracking:
             if not (0 <= j < ns and 0 <= a < n):
                 raise InputError(f"windup_tracking pair ({j}, {a}) is out of range")
-        if self.windup_tracking and not (math.isfinite(self.windup_rate) and self.windup_rate > 0.0):
-            raise InputError(f"windup_rate must be finite and > 0, got {self.windup_rate!r}")
+        if self.windup_tracking:
+            _v.positive(self.windup_rate, "windup_rate")
         for name in ("A", "B", "C", "D", "state_scale"):
             getattr(self, name).setflags(write=False)
 
@@ -247,10 +229,6 @@ class LinearController:
             states=list(self.state_names),
             name=self.name,
         )
-
-    def physical_states(self, x: np.ndarray) -> np.ndarray:
-        """Convert realization states (last axis) to physical units."""
-        return np.asarray(x) * self.state_scale
 
     def coarse_sampling(self, Ts: float, method: str = "zoh") -> str:
         """Why sampling at ``Ts`` makes the sampled observer inaccurate, or ``""`` when it does not.
@@ -299,7 +277,7 @@ class LinearController:
         (``|lambda| Ts > 0.1`` for ZOH; ``> 1`` for Euler, whose triple
         observer pole leaves the unit disc at ``omega0 Ts = 2``).
         """
-        Ts = check_positive(Ts, "Ts")
+        Ts = _v.positive(Ts, "Ts")
         if method not in ("zoh", "euler"):
             raise InputError(f"method must be 'zoh' or 'euler', got {method!r}")
         ns, nu = self.B.shape
@@ -325,8 +303,8 @@ class LinearController:
             continuous=self,
             Ts=Ts,
             method=method,
-            Ad=frozen_array(Ad),
-            Bd=frozen_array(Bd),
+            Ad=_v.frozen(Ad),
+            Bd=_v.frozen(Bd),
         )
 
 

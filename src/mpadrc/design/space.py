@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from mpadrc import _validate as _v
 from mpadrc.controllers import Actuator, SampledESOWarning, mp_adrc
 from mpadrc.design.validate import SWING_FACTOR
 from mpadrc.errors import InputError
@@ -177,9 +178,7 @@ def design_space(
     from mpadrc.linear.sampled import sampled_loop
     from mpadrc.sim.engine import simulate
 
-    Ts_values = tuple(float(t) for t in Ts_values)
-    if not Ts_values or any(not (math.isfinite(t) and t > 0) for t in Ts_values):
-        raise InputError("Ts_values must be finite positive numbers")
+    Ts_values = _v.floats(Ts_values, "Ts_values", positive=True)
     lo, hi = box
     Q = box_points(lo, hi)
     plants = plant_points(plant, Q)

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mpadrc import _validate as _v
 from mpadrc.errors import InputError
 
 __all__ = ["NonlinearValidation", "SETTLE_FRACTION", "SETTLE_WINDOW", "SWING_FACTOR", "validate_nonlinear",
@@ -162,8 +163,7 @@ def validate_nonlinear(
         raise InputError(f"q_hold must be {n} finite numbers, got {q_hold.tolist()}")
     if not np.all(np.isfinite(step)) or np.any(step == 0.0):
         raise InputError(f"step must be finite and nonzero on every axis, got {step.tolist()}")
-    if not (math.isfinite(Ts) and Ts > 0):
-        raise InputError(f"Ts must be a finite positive number, got {Ts!r}")
+    Ts = _v.positive(Ts, "Ts")
     if duration is None:
         if decay_rate is None or not (math.isfinite(decay_rate) and decay_rate > 0):
             raise InputError("give duration or a positive decay_rate")

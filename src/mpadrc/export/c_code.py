@@ -27,8 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
+from mpadrc import _validate as _v
 from mpadrc.controllers import INPUT_BLOCKS, LinearController
-from mpadrc.controllers.realization import check_positive
 from mpadrc.errors import InputError
 from mpadrc.export.delta import DeltaForm, delta_form
 from mpadrc.export.plant_c import PlantC
@@ -193,7 +193,7 @@ def generate_c(
     """
     if not isinstance(ctrl, LinearController):
         raise InputError(f"ctrl must be a LinearController, got {type(ctrl).__name__}")
-    Ts = check_positive(Ts, "Ts")
+    Ts = _v.positive(Ts, "Ts")
     if precision not in PRECISIONS:
         raise InputError(f"precision must be one of {', '.join(PRECISIONS)}, got {precision!r}")
     prefix = check_prefix(prefix)

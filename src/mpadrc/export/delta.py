@@ -22,8 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from mpadrc import _validate as _v
 from mpadrc.controllers import LinearController
-from mpadrc.controllers.realization import check_positive, frozen_array
 
 __all__ = ["DeltaForm", "delta_form"]
 
@@ -64,7 +64,7 @@ def delta_form(ctrl: LinearController, Ts: float) -> DeltaForm:
     Ts : float
         Sample period, s.
     """
-    Ts = check_positive(Ts, "Ts")
+    Ts = _v.positive(Ts, "Ts")
     ns = ctrl.n_states
     blk = np.zeros((2 * ns, 2 * ns))
     blk[:ns, :ns] = ctrl.A * Ts
@@ -77,5 +77,5 @@ def delta_form(ctrl: LinearController, Ts: float) -> DeltaForm:
         Delta = Delta - K @ ctrl.C[:n]
         Bd = Bd - K @ ctrl.D[:n]
         Bd[:, 4 * n:] += K
-    return DeltaForm(Delta=frozen_array(Delta), Bd=frozen_array(Bd),
-                     Cu=frozen_array(ctrl.C[:n]), Du=frozen_array(ctrl.D[:n]), Ts=Ts, controller=ctrl)
+    return DeltaForm(Delta=_v.frozen(Delta), Bd=_v.frozen(Bd),
+                     Cu=_v.frozen(ctrl.C[:n]), Du=_v.frozen(ctrl.D[:n]), Ts=Ts, controller=ctrl)

@@ -1,19 +1,23 @@
 """Boundary validation and trustworthy eigenvalues shared by :mod:`mpadrc.linear`.
 
-Every public function of the package validates its arguments here, so the
-messages (which name the argument and the rule) are the same everywhere
-(docs/architecture.md).
+Every public function of the package validates its arguments with the
+checks of :mod:`mpadrc._validate` (re-exported here as ``positive``,
+``nonnegative``, ``frozen`` and ``as_matrix``), so the messages (which name
+the argument and the rule) are the same everywhere (docs/architecture.md).
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import scipy.linalg
 
+# The scalar and matrix checks are those of mpadrc._validate, re-exported under the names the linear
+# modules import (as_matrix is _validate.square).
+from mpadrc._validate import frozen, nonnegative, positive
+from mpadrc._validate import square as as_matrix
 from mpadrc.controllers.realization import as_gain_matrix
 from mpadrc.errors import InputError
 
@@ -31,50 +35,6 @@ __all__ = [
 
 #: B is called singular when its condition number exceeds this.
 COND_LIMIT = 1e12
-
-
-def frozen(value: Any, dtype: type = float) -> np.ndarray:
-    """A read-only copy of ``value``."""
-    arr = np.array(value, dtype=dtype, copy=True)
-    arr.setflags(write=False)
-    return arr
-
-
-def positive(value: Any, name: str) -> float:
-    """``value`` as a float, or ValueError unless it is finite and > 0."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(x) or x <= 0.0:
-        raise InputError(f"{name} must be finite and > 0, got {value!r}")
-    return x
-
-
-def nonnegative(value: Any, name: str) -> float:
-    """``value`` as a float, or ValueError unless it is finite and >= 0."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(x) or x < 0.0:
-        raise InputError(f"{name} must be finite and >= 0, got {value!r}")
-    return x
-
-
-def as_matrix(value: Any, name: str, n: int | None = None) -> np.ndarray:
-    """A finite square float matrix (n x n when ``n`` is given)."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a square matrix of numbers") from None
-    if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
-        raise InputError(f"{name} must be a non-empty square matrix, got shape {arr.shape}")
-    if n is not None and arr.shape[0] != n:
-        raise InputError(f"{name} must be {n}x{n} (the size of B), got {arr.shape[0]}x{arr.shape[1]}")
-    if not np.all(np.isfinite(arr)):
-        raise InputError(f"{name} must be finite")
-    return frozen(arr)
 
 
 def as_input_matrix(value: Any, name: str = "B") -> np.ndarray:

@@ -77,9 +77,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from mpadrc import _validate as _v
 from mpadrc.errors import InputError
 from mpadrc.params import AeroParams, WingParams
-from mpadrc.plants._checks import vec3 as _vec3
 
 __all__ = [
     "aero_kernel_params",
@@ -93,23 +93,6 @@ __all__ = [
 ]
 
 _MAX_POINTS = 64
-
-
-def _check_points(name: str, n_points: int) -> int:
-    if isinstance(n_points, bool) or not isinstance(n_points, (int, np.integer)):
-        raise InputError(f"{name} must be an int, got {n_points!r}")
-    if not 1 <= int(n_points) <= _MAX_POINTS:
-        raise InputError(f"{name} must be between 1 and {_MAX_POINTS}, got {n_points}")
-    return int(n_points)
-
-
-def _check_length(name: str, value: float) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise InputError(f"{name} must be a real number, got {value!r}")
-    value = float(value)
-    if not np.isfinite(value) or value <= 0.0:
-        raise InputError(f"{name} must be finite and > 0, got {value!r}")
-    return value
 
 
 def span_quadrature(span_m: float, n_points: int) -> tuple[np.ndarray, np.ndarray]:
@@ -135,8 +118,8 @@ def span_quadrature(span_m: float, n_points: int) -> tuple[np.ndarray, np.ndarra
     >>> float(w.sum())  # doctest: +ELLIPSIS
     0.279...
     """
-    span = _check_length("span_m", span_m)
-    n = _check_points("n_points", n_points)
+    span = _v.positive(span_m, "span_m")
+    n = _v.integer(n_points, "n_points", low=1, high=_MAX_POINTS)
     xi, wi = np.polynomial.legendre.leggauss(n)
     gl_x = np.ascontiguousarray(0.5 * span * (xi + 1.0))
     gl_w = np.ascontiguousarray(0.5 * span * wi)
@@ -162,8 +145,8 @@ def chord_quadrature(chord_m: float, n_points: int) -> tuple[np.ndarray, np.ndar
     gc_y, gc_w : numpy.ndarray
         Nodes and weights (summing to ``C``), float64, shape ``(n_points,)``.
     """
-    chord = _check_length("chord_m", chord_m)
-    n = _check_points("n_points", n_points)
+    chord = _v.positive(chord_m, "chord_m")
+    n = _v.integer(n_points, "n_points", low=1, high=_MAX_POINTS)
     xi, wi = np.polynomial.legendre.leggauss(n)
     return np.ascontiguousarray(0.5 * chord * xi), np.ascontiguousarray(0.5 * chord * wi)
 
@@ -457,16 +440,13 @@ def aero_torque(
     >>> bool(tau[1] < 0)  # still air resists the flapping rate
     True
     """
-    q = _vec3("q", q)
-    qd = _vec3("qd", qd)
-    wind = _vec3("wind", wind)
+    q = _v.vector(q, "q", 3)
+    qd = _v.vector(qd, "qd", 3)
+    wind = _v.vector(wind, "wind", 3)
     prm = aero_kernel_params(wing, aero)
     n_span = (AeroParams() if aero is None else aero).span_points
     gl_x, gl_w = span_quadrature(wing.span_m, n_span)
-    if isinstance(chord_points, bool) or not isinstance(chord_points, (int, np.integer)):
-        raise InputError(f"chord_points must be an int, got {chord_points!r}")
-    if not 0 <= chord_points <= _MAX_POINTS:
-        raise InputError(f"chord_points must be between 0 and {_MAX_POINTS}, got {chord_points}")
+    chord_points = _v.integer(chord_points, "chord_points", low=0, high=_MAX_POINTS)
     out = np.empty(3)
     if chord_points == 0:
         aero_torque_kernel(q, qd, wind, prm, gl_x, gl_w, out)

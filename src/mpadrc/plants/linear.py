@@ -30,8 +30,8 @@ import numpy as np
 import scipy.linalg
 from numba import njit
 
+from mpadrc import _validate as _v
 from mpadrc.errors import InputError
-from mpadrc.plants import _checks
 from mpadrc.plants._compile import fallback_warning, ns_per_call, try_njit
 from mpadrc.plants.protocol import STATUS_OK, Linearization, PlantKernel, WorkingRange, state_matrix
 
@@ -125,7 +125,7 @@ def zoh(transition: tuple, Ts: float) -> tuple[np.ndarray, np.ndarray, np.ndarra
         Step (s), > 0.
     """
     A, Bc, g = transition
-    Ts = _checks.time("Ts", Ts)
+    Ts = _v.real(Ts, "Ts")
     if Ts <= 0:
         raise InputError(f"Ts must be > 0, got {Ts}")
     m, p = Bc.shape
@@ -182,30 +182,26 @@ class LinearPlant:
     _kernel: PlantKernel | None = field(init=False, repr=False, compare=False, default=None)
 
     def __post_init__(self) -> None:
-        a1 = _checks.matrix("A1", self.A1, (None, None))
+        a1 = _v.matrix(self.A1, "A1", (None, None))
         n = a1.shape[0]
         if a1.shape != (n, n):
             raise InputError(f"A1 must be square, got shape {a1.shape}")
-        a0 = _checks.matrix("A0", self.A0, (n, n))
-        b = _checks.matrix("B", self.B, (n, None))
+        a0 = _v.matrix(self.A0, "A0", (n, n))
+        b = _v.matrix(self.B, "B", (n, None))
         for key, val in (("A1", a1), ("A0", a0), ("B", b)):
-            val = val.copy()
-            val.setflags(write=False)
             object.__setattr__(self, key, val)
         g = self.G
         if g is None:
-            gc = np.zeros(n)
+            gc = _v.frozen(np.zeros(n))
         elif callable(g):
             gc = None
         else:
-            gc = _checks.vec("G", g, n).copy()
+            gc = _v.vector(g, "G", n)
             object.__setattr__(self, "G", gc)
-        if gc is not None:
-            gc.setflags(write=False)
         object.__setattr__(self, "_g_const", gc)
-        object.__setattr__(self, "axis_names", _checks.names("axis_names", self.axis_names, n,
+        object.__setattr__(self, "axis_names", _v.names(self.axis_names, "axis_names", n,
                                                              tuple(f"q{i}" for i in range(n))))
-        object.__setattr__(self, "axis_units", _checks.units("axis_units", self.axis_units, n))
+        object.__setattr__(self, "axis_units", _v.units(self.axis_units, "axis_units", n))
         if self.working_range is None:
             object.__setattr__(self, "working_range", WorkingRange(np.zeros(n), np.zeros(n)))
         elif not isinstance(self.working_range, WorkingRange) or self.working_range.n != n:
@@ -236,14 +232,14 @@ class LinearPlant:
         """``G(t)`` (Eq. (21)), shape ``(n,)``."""
         if self._g_const is not None:
             return self._g_const.copy()
-        t = _checks.time("t", t)
-        return _checks.vec("G(t)", self.G(t), self.n)
+        t = _v.real(t, "t")
+        return _v.vector(self.G(t), "G(t)", self.n)
 
     def acceleration(self, q, qd, tau, t: float = 0.0, wind=None) -> np.ndarray:
         """``x'' = -A1 x' - A0 x + G(t) + B tau`` (Eq. (21)); ``wind`` must be None or empty."""
-        q = _checks.vec("q", q, self.n)
-        qd = _checks.vec("qd", qd, self.n)
-        tau = _checks.vec("tau", tau, self.p)
+        q = _v.vector(q, "q", self.n)
+        qd = _v.vector(qd, "qd", self.n)
+        tau = _v.vector(tau, "tau", self.p)
         self._no_wind(wind)
         return -self.A1 @ qd - self.A0 @ q + self.disturbance(t) + self.B @ tau
 
@@ -270,7 +266,7 @@ class LinearPlant:
 
     def gravity(self, q) -> np.ndarray:
         """``N(q) = B^-1 A0 q``."""
-        return self._b_inv() @ self.A0 @ _checks.vec("q", q, self.n)
+        return self._b_inv() @ self.A0 @ _v.vector(q, "q", self.n)
 
     def external(self, q=None, qd=None, t: float = 0.0, wind=None) -> np.ndarray:
         """``tau_ext(t) = B^-1 G(t)``."""
@@ -281,8 +277,8 @@ class LinearPlant:
     def hold_torque(self, q, qd=None, t: float = 0.0, wind=None) -> np.ndarray:
         """The torque making ``x'' = 0`` at ``(q, qd, t)``: least squares of ``B tau = A1 qd + A0 q - G(t)``."""
         self._no_wind(wind)
-        q = _checks.vec("q", q, self.n)
-        qd = np.zeros(self.n) if qd is None else _checks.vec("qd", qd, self.n)
+        q = _v.vector(q, "q", self.n)
+        qd = np.zeros(self.n) if qd is None else _v.vector(qd, "qd", self.n)
         rhs = self.A1 @ qd + self.A0 @ q - self.disturbance(t)
         return np.linalg.lstsq(self.B, rhs, rcond=None)[0]
 
@@ -291,9 +287,9 @@ class LinearPlant:
 
         ``qd=None`` is zero; ``tau=None`` is :meth:`hold_torque`.
         """
-        q = _checks.vec("q", q, self.n)
-        qd = np.zeros(self.n) if qd is None else _checks.vec("qd", qd, self.n)
-        tau = self.hold_torque(q, qd, t) if tau is None else _checks.vec("tau", tau, self.p)
+        q = _v.vector(q, "q", self.n)
+        qd = np.zeros(self.n) if qd is None else _v.vector(qd, "qd", self.n)
+        tau = self.hold_torque(q, qd, t) if tau is None else _v.vector(tau, "tau", self.p)
         self._no_wind(wind)
         return Linearization(A1=self.A1, A0=self.A0, B=self.B, G=self.disturbance(t), x0=q, xd0=qd,
                              tau0=tau, xdd0=self.acceleration(q, qd, tau, t), method="exact",

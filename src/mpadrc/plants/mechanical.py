@@ -47,8 +47,8 @@ from typing import Any
 import numpy as np
 from numba import njit
 
+from mpadrc import _validate as _v
 from mpadrc.errors import InputError
-from mpadrc.plants import _checks
 from mpadrc.plants._compile import chol_solve, fallback_warning, ns_per_call, try_njit
 from mpadrc.plants._stack import stack_array, stackify
 from mpadrc.plants.protocol import Energy, Linearization, PlantKernel, WorkingRange
@@ -473,9 +473,9 @@ class MechanicalPlant:
         if not isinstance(self.name, str) or not self.name:
             raise InputError(f"name must be a non-empty string, got {self.name!r}")
         n = self._backend.n
-        object.__setattr__(self, "axis_names", _checks.names("axis_names", self.axis_names, n,
+        object.__setattr__(self, "axis_names", _v.names(self.axis_names, "axis_names", n,
                                                              tuple(f"q{i}" for i in range(n))))
-        object.__setattr__(self, "axis_units", _checks.units("axis_units", self.axis_units, n))
+        object.__setattr__(self, "axis_units", _v.units(self.axis_units, "axis_units", n))
         wr = self.working_range
         if wr is None:
             wr = WorkingRange(np.full(n, -np.pi), np.full(n, np.pi))
@@ -612,7 +612,7 @@ class MechanicalPlant:
             raise InputError(f"unknown parameter(s) {unknown}; valid: {list(self.param_names)}")
         prm = self._backend.prm.copy()
         for k, v in new.items():
-            prm[self.param_names.index(k)] = _checks.time(f"params[{k!r}]", v)
+            prm[self.param_names.index(k)] = _v.real(v, f"params[{k!r}]")
         label = params_name or (f"{self.params_name}+modified" if self.params_name else None)
         b = self._backend
         module = sys.modules[f"mpadrc_plant_{self._recipe[1]}"]
@@ -665,7 +665,7 @@ class MechanicalPlant:
 
     # ------------------------------------------------------------------ validation
     def _q(self, q):
-        return _checks.vec("q", q, self.n)
+        return _v.vector(q, "q", self.n)
 
     def _no_wind(self, wind) -> None:
         if wind is not None and np.size(wind) != 0:
@@ -678,7 +678,7 @@ class MechanicalPlant:
 
     def coriolis(self, q, qd) -> np.ndarray:
         """``C(q, qd)``, shape (n, n)."""
-        qd = _checks.vec("qd", qd, self.n)
+        qd = _v.vector(qd, "qd", self.n)
         return np.asarray(self._backend.coriolis(self._q(q), qd), dtype=float).reshape(self.n, self.n)
 
     def gravity(self, q) -> np.ndarray:
@@ -688,8 +688,8 @@ class MechanicalPlant:
     def external(self, q, qd, t: float = 0.0, wind=None) -> np.ndarray:
         """``tau_ext(q, qd, t)``, shape (n,) (zeros when the plant has none)."""
         q = self._q(q)
-        qd = _checks.vec("qd", qd, self.n)
-        t = _checks.time("t", t)
+        qd = _v.vector(qd, "qd", self.n)
+        t = _v.real(t, "t")
         self._no_wind(wind)
         if self._backend.external is None:
             return np.zeros(self.n)
@@ -703,7 +703,7 @@ class MechanicalPlant:
 
     def energy(self, q, qd) -> Energy:
         """Kinetic ``1/2 qd^T M qd`` and potential ``V`` energy (J)."""
-        qd = _checks.vec("qd", qd, self.n)
+        qd = _v.vector(qd, "qd", self.n)
         return Energy(kinetic=float(0.5 * qd @ self.inertia(q) @ qd), potential=self.potential(q))
 
     def _accel_np(self, q, qd, tau, t):
@@ -724,9 +724,9 @@ class MechanicalPlant:
             For bad shapes or values, or where ``M(q)`` is not positive definite.
         """
         q = self._q(q)
-        qd = _checks.vec("qd", qd, self.n)
-        tau = _checks.vec("tau", tau, self.n)
-        t = _checks.time("t", t)
+        qd = _v.vector(qd, "qd", self.n)
+        tau = _v.vector(tau, "tau", self.n)
+        t = _v.real(t, "t")
         self._no_wind(wind)
         self._check_regular(q)
         return self._accel_np(q, qd, tau, t).real.astype(float)
@@ -748,7 +748,7 @@ class MechanicalPlant:
         """The torque making ``q'' = 0`` at ``(q, qd, t)``: ``C qd + N - tau_ext`` (exact: affine in tau)."""
         self._no_wind(wind)
         q = self._q(q)
-        qd = np.zeros(self.n) if qd is None else _checks.vec("qd", qd, self.n)
+        qd = np.zeros(self.n) if qd is None else _v.vector(qd, "qd", self.n)
         return self.coriolis(q, qd) @ qd + self.gravity(q) - self.external(q, qd, t)
 
     # ------------------------------------------------------------------ linearization
@@ -763,10 +763,10 @@ class MechanicalPlant:
         ``tau=None`` the holding torque (:meth:`hold_torque`).
         """
         q = self._q(q)
-        qd = np.zeros(self.n) if qd is None else _checks.vec("qd", qd, self.n)
-        t = _checks.time("t", t)
+        qd = np.zeros(self.n) if qd is None else _v.vector(qd, "qd", self.n)
+        t = _v.real(t, "t")
         self._no_wind(wind)
-        tau = self.hold_torque(q, qd, t) if tau is None else _checks.vec("tau", tau, self.n)
+        tau = self.hold_torque(q, qd, t) if tau is None else _v.vector(tau, "tau", self.n)
         B = self.input_matrix(q)
         qdd0 = self._accel_np(q, qd, tau, t).real.astype(float)
         try:
@@ -820,8 +820,8 @@ class MechanicalPlant:
     def computed_torque(self, q, qd, qdd) -> np.ndarray:
         """Eq. (76): ``M(q) qdd + C(q, qd) qd + N(q)`` (no external torque)."""
         q = self._q(q)
-        qd = _checks.vec("qd", qd, self.n)
-        qdd = _checks.vec("qdd", qdd, self.n)
+        qd = _v.vector(qd, "qd", self.n)
+        qdd = _v.vector(qdd, "qdd", self.n)
         return self.inertia(q) @ qdd + self.coriolis(q, qd) @ qd + self.gravity(q)
 
 

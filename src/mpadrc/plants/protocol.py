@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from mpadrc import _validate as _v
 from mpadrc.errors import InputError
 
 if TYPE_CHECKING:  # python-control is imported only when a StateSpace is asked for (slow import)
@@ -55,12 +56,6 @@ __all__ = [
 STATUS_OK: int = 0
 #: ``accel`` status: ``M(q)`` is singular or not positive definite at ``q``.
 STATUS_SINGULAR_INERTIA: int = 3
-
-
-def _frozen(a: Any) -> np.ndarray:
-    a = np.array(a, dtype=np.float64, copy=True)
-    a.setflags(write=False)
-    return a
 
 
 def default_axis_names(n: int) -> tuple[str, ...]:
@@ -141,7 +136,7 @@ class Linearization:
         for name in ("A1", "A0", "B", "G", "x0", "xd0", "tau0", "xdd0", "E", "wind0"):
             value = getattr(self, name)
             if value is not None:
-                object.__setattr__(self, name, _frozen(value))
+                object.__setattr__(self, name, _v.frozen(value))
         n = self.A1.shape[0]
         if self.axis_names is None:
             object.__setattr__(self, "axis_names", default_axis_names(n))
@@ -225,9 +220,7 @@ class PlantKernel:
     label: str = ""
 
     def __post_init__(self) -> None:
-        prm = np.ascontiguousarray(np.asarray(self.prm, dtype=np.float64).ravel()).copy()
-        prm.setflags(write=False)
-        object.__setattr__(self, "prm", prm)
+        object.__setattr__(self, "prm", _v.frozen(np.ravel(self.prm), np.float64))
         if not isinstance(self.n, (int, np.integer)) or self.n < 1:
             raise InputError(f"PlantKernel.n must be an int >= 1, got {self.n!r}")
         if not isinstance(self.n_wind, (int, np.integer)) or self.n_wind < 0:
@@ -265,13 +258,13 @@ class WorkingRange:
             raise InputError("q_lo and q_hi must be finite")
         if np.any(lo > hi):
             raise InputError(f"q_lo must be <= q_hi on every axis, got {lo.tolist()} > {hi.tolist()}")
-        object.__setattr__(self, "q_lo", _frozen(lo))
-        object.__setattr__(self, "q_hi", _frozen(hi))
+        object.__setattr__(self, "q_lo", _v.frozen(lo))
+        object.__setattr__(self, "q_hi", _v.frozen(hi))
         if self.qd_max is not None:
             qd = np.broadcast_to(np.asarray(self.qd_max, dtype=float), lo.shape)
             if not np.all(np.isfinite(qd)) or np.any(qd < 0):
                 raise InputError("qd_max must be finite and >= 0")
-            object.__setattr__(self, "qd_max", _frozen(qd))
+            object.__setattr__(self, "qd_max", _v.frozen(qd))
         if self.param_box is not None:
             box = {}
             for k, v in dict(self.param_box).items():

@@ -32,10 +32,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from mpadrc import _validate as _v
 from mpadrc.errors import InputError
 from mpadrc.params import AeroParams, WingParams, get_parameter_set
 from mpadrc.plants import _wing_generated as gen
-from mpadrc.plants._checks import vec3 as _vec3
 from mpadrc.plants.aero import aero_kernel_params, aero_torque_kernel, span_quadrature
 from mpadrc.plants.kernels import (
     VARIANT_INDEX,
@@ -144,10 +144,8 @@ class WingModel:
             )
         if not isinstance(self.aero, AeroParams):
             raise InputError(f"aero must be an AeroParams, got {type(self.aero).__name__}")
-        prm = aero_kernel_params(self.params, self.aero)
-        gl_x, gl_w = span_quadrature(self.params.span_m, self.aero.span_points)
-        for a in (prm, gl_x, gl_w):
-            a.setflags(write=False)
+        prm = _v.frozen(aero_kernel_params(self.params, self.aero))
+        gl_x, gl_w = (_v.frozen(a) for a in span_quadrature(self.params.span_m, self.aero.span_points))
         object.__setattr__(self, "_prm", prm)
         object.__setattr__(self, "_gl_x", gl_x)
         object.__setattr__(self, "_gl_w", gl_w)
@@ -265,14 +263,14 @@ class WingModel:
 
         ``beta`` is taken modulo ``2 pi`` into ``(-pi, pi]``.
         """
-        q = _vec3("q", q)
+        q = _v.vector(q, "q", 3)
         beta = math.remainder(float(q[1]), 2.0 * math.pi)
         return abs(beta) <= BETA_MAX_RAD
 
     # ------------------------------------------------------------------ terms of Eq. (1)
     def inertia(self, q) -> np.ndarray:
         """Inertia matrix ``M(q)`` (3, 3), Eq. (1) / Appendix A (symmetric)."""
-        q = _vec3("q", q)
+        q = _v.vector(q, "q", 3)
         m11, m12, m13, m22, m23, m33 = self._f(0)(q[0], q[1], q[2], *self._p())
         return np.array([[m11, m12, m13], [m12, m22, m23], [m13, m23, m33]])
 
@@ -283,27 +281,27 @@ class WingModel:
         ``Mdot - 2C`` is skew-symmetric.  The paper's printed ``C`` (Appendix A)
         is too damaged to transcribe and is not used.
         """
-        q = _vec3("q", q)
-        qd = _vec3("qd", qd)
+        q = _v.vector(q, "q", 3)
+        qd = _v.vector(qd, "qd", 3)
         c = self._f(1)(q[0], q[1], q[2], qd[0], qd[1], qd[2], *self._p())
         return np.array(c).reshape(3, 3)
 
     def coriolis_vector(self, q, qd) -> np.ndarray:
         """``C(q, qd) qd`` (3,)."""
-        q = _vec3("q", q)
-        qd = _vec3("qd", qd)
+        q = _v.vector(q, "q", 3)
+        qd = _v.vector(qd, "qd", 3)
         return np.array(self._f(2)(q[0], q[1], q[2], qd[0], qd[1], qd[2], *self._p()))
 
     def gravity(self, q) -> np.ndarray:
         """Gravity vector ``N(q) = dV/dq`` (3,), Eq. (1) / Appendix A."""
-        q = _vec3("q", q)
+        q = _v.vector(q, "q", 3)
         return np.array(self._f(3)(q[0], q[1], q[2], *self._p()))
 
     def aero_torque(self, q, qd, wind=(0.0, 0.0, 0.0)) -> np.ndarray:
         """Aerodynamic torque ``tau_v`` (3,) of :mod:`mpadrc.plants.aero` (zero if off)."""
-        q = _vec3("q", q)
-        qd = _vec3("qd", qd)
-        wind = _vec3("wind", wind)
+        q = _v.vector(q, "q", 3)
+        qd = _v.vector(qd, "qd", 3)
+        wind = _v.vector(wind, "wind", 3)
         out = np.empty(3)
         aero_torque_kernel(q, qd, wind, self._prm, self._gl_x, self._gl_w, out)
         return out
@@ -319,10 +317,10 @@ class WingModel:
         ``t`` is unused (time-invariant); ``wind`` (m/s, world axes) defaults to still air.
         """
         t, wind = self._t_wind(t, wind)
-        q = _vec3("q", q)
-        qd = _vec3("qd", qd)
-        tau = _vec3("tau", tau)
-        wind = _vec3("wind", wind)
+        q = _v.vector(q, "q", 3)
+        qd = _v.vector(qd, "qd", 3)
+        tau = _v.vector(tau, "tau", 3)
+        wind = _v.vector(wind, "wind", 3)
         self._check_regular(q)
         out = np.empty(3)
         wing_acceleration(q, qd, tau, wind, self._prm, self._gl_x, self._gl_w,
@@ -331,25 +329,25 @@ class WingModel:
 
     def acceleration_reference(self, q, qd, tau, wind=(0.0, 0.0, 0.0)) -> np.ndarray:
         """The same as :meth:`acceleration`, evaluated in plain numpy (benchmark baseline)."""
-        q = _vec3("q", q)
-        qd = _vec3("qd", qd)
-        tau = _vec3("tau", tau)
-        wind = _vec3("wind", wind)
+        q = _v.vector(q, "q", 3)
+        qd = _v.vector(qd, "qd", 3)
+        tau = _v.vector(tau, "tau", 3)
+        wind = _v.vector(wind, "wind", 3)
         self._check_regular(q)
         return wing_acceleration_reference(q, qd, tau, wind, self._prm, self._gl_x,
                                            self._gl_w, self.variant_index)
 
     def input_matrix(self, q) -> np.ndarray:
         """``B(q) = M(q)^-1`` (3, 3), the input matrix of Eq. (3)."""
-        q = _vec3("q", q)
+        q = _v.vector(q, "q", 3)
         self._check_regular(q)
         return np.linalg.inv(self.inertia(q))
 
     # ------------------------------------------------------------------ energy
     def energy(self, q, qd) -> Energy:
         """Kinetic ``1/2 qd^T M qd`` and potential ``V`` (``N = dV/dq``) energy, J."""
-        q = _vec3("q", q)
-        qd = _vec3("qd", qd)
+        q = _v.vector(q, "q", 3)
+        qd = _v.vector(qd, "qd", 3)
         t = self._f(5)(q[0], q[1], q[2], qd[0], qd[1], qd[2], *self._p())
         v = self._f(4)(q[0], q[1], q[2], *self._p())
         return Energy(kinetic=float(t), potential=float(v))
@@ -371,10 +369,10 @@ class WingModel:
         ValueError
             For bad shapes, non-finite values, or ``cos(beta) ~ 0``.
         """
-        q = _vec3("q", q)
-        qd = _vec3("qd", qd)
-        tau = _vec3("tau", tau)
-        wind = _vec3("wind", wind)
+        q = _v.vector(q, "q", 3)
+        qd = _v.vector(qd, "qd", 3)
+        tau = _v.vector(tau, "tau", 3)
+        wind = _v.vector(wind, "wind", 3)
         self._check_regular(q)
         args = (self._prm, self._gl_x, self._gl_w, self.variant_index)
         h = _COMPLEX_STEP
@@ -400,8 +398,8 @@ class WingModel:
     def hold_torque(self, q, qd=None, t: float = 0.0, wind=None) -> np.ndarray:
         """The torque making ``qdd = 0`` at ``(q, qd)``: ``C qd + N - tau_v`` (exact: affine in tau, Eq. (3))."""
         t, wind = self._t_wind(t, wind)
-        q = _vec3("q", q)
-        qd = np.zeros(3) if qd is None else _vec3("qd", qd)
+        q = _v.vector(q, "q", 3)
+        qd = np.zeros(3) if qd is None else _v.vector(qd, "qd", 3)
         free = self.acceleration(q, qd, np.zeros(3), wind=wind)
         return -self.inertia(q) @ free
 
@@ -441,7 +439,7 @@ class WingModel:
 
     def computed_torque(self, q, qd, qdd) -> np.ndarray:
         """Eq. (76): ``M(q) qdd + C(q, qd) qd + N(q)`` (no aerodynamic term, as the paper's PD)."""
-        q = _vec3("q", q)
-        qd = _vec3("qd", qd)
-        qdd = _vec3("qdd", qdd)
+        q = _v.vector(q, "q", 3)
+        qd = _v.vector(qd, "qd", 3)
+        qdd = _v.vector(qdd, "qdd", 3)
         return self.inertia(q) @ qdd + self.coriolis_vector(q, qd) + self.gravity(q)

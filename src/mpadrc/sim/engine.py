@@ -45,8 +45,9 @@ from typing import Any
 
 import numpy as np
 
+from mpadrc import _validate as _v
 from mpadrc.controllers.actuator import Actuator
-from mpadrc.controllers.realization import DiscreteController, LinearController, check_positive
+from mpadrc.controllers.realization import DiscreteController, LinearController
 from mpadrc.errors import InputError
 from mpadrc.sim import _compile, _loop
 from mpadrc.sim.metrics import compute_metrics
@@ -283,8 +284,8 @@ def simulate(
     meta : dict, optional
         Extra metadata stored in the result.
     """
-    Ts = check_positive(Ts, "Ts")
-    duration = check_positive(duration, "duration")
+    Ts = _v.positive(Ts, "Ts")
+    duration = _v.positive(duration, "duration")
     if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
         raise InputError(f"substeps must be an int >= 1, got {substeps!r}")
     if actuator is not None and not isinstance(actuator, Actuator):
@@ -318,7 +319,7 @@ def simulate(
     transient_s = min(0.1, duration / 5.0) if transient_s is None else float(transient_s)
     if not math.isfinite(transient_s) or not 0.0 <= transient_s < duration:
         raise InputError(f"transient_s must be in [0, duration), got {transient_s}")
-    noise_cutoff_hz = check_positive(noise_cutoff_hz, "noise_cutoff_hz")
+    noise_cutoff_hz = _v.positive(noise_cutoff_hz, "noise_cutoff_hz")
     if record_every is None:
         record_every = max(1, math.ceil(n_steps / DEFAULT_RECORD_SAMPLES))
     elif (isinstance(record_every, bool) or not isinstance(record_every, (int, np.integer))
@@ -455,8 +456,8 @@ def simulate_continuous(
     fourth-order convergence.  Parameters as in :func:`simulate`
     (``h`` the RK4 step, s); a plant's exact transition is not used here.
     """
-    h = check_positive(h, "h")
-    duration = check_positive(duration, "duration")
+    h = _v.positive(h, "h")
+    duration = _v.positive(duration, "duration")
     if not isinstance(controller, LinearController):
         raise InputError("simulate_continuous needs a continuous LinearController")
     prep = _prepare(plant, controller, feedforward_plant)

@@ -42,8 +42,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from mpadrc import _validate as _v
 from mpadrc.errors import InputError
-from mpadrc.sim import _checks
 
 __all__ = [
     "REF_CONSTANT",
@@ -143,7 +143,7 @@ def _axes(n_fields: int, n: int | None, name: str) -> int:
     """The number of axes to produce: ``n`` if given (fields must have 1 or n entries), else the fields'."""
     if n is None:
         return n_fields
-    n = _checks.integer("n", n, low=1)
+    n = _v.integer(n, "n", low=1)
     if n_fields not in (1, n):
         raise InputError(f"{name} has {n_fields} axes, the plant has {n}")
     return n
@@ -164,7 +164,7 @@ class ConstantReference:
     value_rad: tuple[float, ...]
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "value_rad", _checks.vector("value_rad", self.value_rad))
+        object.__setattr__(self, "value_rad", _v.floats(self.value_rad, "value_rad"))
 
     @property
     def n(self) -> int:
@@ -174,15 +174,15 @@ class ConstantReference:
     def evaluate(self, t, n: int | None = None) -> ReferenceSignals:
         """``(r, 0, 0)`` at the times ``t``, each ``(N, n)`` (``n`` defaults to :attr:`n`)."""
         n = _axes(self.n, n, "ConstantReference")
-        m = _checks.times(t).size
+        m = _v.times(t).size
         zeros = np.zeros((m, n))
-        value = _checks.broadcast("value_rad", self.value_rad, n)
+        value = _v.broadcast(self.value_rad, "value_rad", n)
         return ReferenceSignals(np.tile(value, (m, 1)), zeros, zeros.copy())
 
     def kernel_spec(self, t_end: float | None = None, dt: float | None = None, n: int | None = None):
         """``(REF_CONSTANT, value)`` for ``n`` axes; ``t_end`` and ``dt`` are ignored."""
         n = _axes(self.n, n, "ConstantReference")
-        return _spec(REF_CONSTANT, _checks.broadcast("value_rad", self.value_rad, n))
+        return _spec(REF_CONSTANT, _v.broadcast(self.value_rad, "value_rad", n))
 
 
 @dataclass(frozen=True)
@@ -212,11 +212,11 @@ class SinusoidReference:
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "amplitude_rad", _checks.vector("amplitude_rad", self.amplitude_rad))
-        set_(self, "frequency_hz", _checks.vector("frequency_hz", self.frequency_hz, nonnegative=True))
-        set_(self, "phase_rad", _checks.vector("phase_rad", self.phase_rad))
-        set_(self, "offset_rad", _checks.vector("offset_rad", self.offset_rad))
-        _checks.common_length("SinusoidReference", *self._fields())
+        set_(self, "amplitude_rad", _v.floats(self.amplitude_rad, "amplitude_rad"))
+        set_(self, "frequency_hz", _v.floats(self.frequency_hz, "frequency_hz", nonnegative=True))
+        set_(self, "phase_rad", _v.floats(self.phase_rad, "phase_rad"))
+        set_(self, "offset_rad", _v.floats(self.offset_rad, "offset_rad"))
+        _v.common_length(self._fields(), "SinusoidReference")
 
     def _fields(self) -> tuple[tuple[float, ...], ...]:
         return (self.amplitude_rad, self.frequency_hz, self.phase_rad, self.offset_rad)
@@ -224,16 +224,16 @@ class SinusoidReference:
     @property
     def n(self) -> int:
         """Number of axes given (1 if every field is a scalar, which broadcasts)."""
-        return _checks.common_length("SinusoidReference", *self._fields())
+        return _v.common_length(self._fields(), "SinusoidReference")
 
     def _arrays(self, n: int | None) -> tuple[np.ndarray, ...]:
         n = _axes(self.n, n, "SinusoidReference")
         names = ("amplitude_rad", "frequency_hz", "phase_rad", "offset_rad")
-        return tuple(_checks.broadcast(k, v, n) for k, v in zip(names, self._fields(), strict=True))
+        return tuple(_v.broadcast(v, k, n) for k, v in zip(names, self._fields(), strict=True))
 
     def evaluate(self, t, n: int | None = None) -> ReferenceSignals:
         """Exact ``(r, r_dot, r_ddot)`` at the times ``t``, each ``(N, n)``."""
-        t = _checks.times(t)
+        t = _v.times(t)
         amp, f, phase, offset = self._arrays(n)
         w = 2.0 * np.pi * f
         arg = t[:, None] * w + phase
@@ -300,7 +300,7 @@ class CallableReference:
             value = getattr(self, name)
             if value is not None and not callable(value):
                 raise InputError(f"{name} must be callable or None, got {value!r}")
-        object.__setattr__(self, "fd_step_s", _checks.real_scalar("fd_step_s", self.fd_step_s, positive=True))
+        object.__setattr__(self, "fd_step_s", _v.real(self.fd_step_s, "fd_step_s", positive=True))
 
     @staticmethod
     def _checked(name: str, fn, t: np.ndarray, n: int | None) -> np.ndarray:
@@ -319,7 +319,7 @@ class CallableReference:
 
     def evaluate(self, t, n: int | None = None) -> ReferenceSignals:
         """``(r, r_dot, r_ddot)`` at the times ``t``, each ``(N, n)`` (``n`` checked if given)."""
-        t = _checks.times(t)
+        t = _v.times(t)
         h = self.fd_step_s
 
         def r_fn(x):
@@ -357,8 +357,8 @@ class CallableReference:
         """
         if t_end is None or dt is None:
             raise InputError("CallableReference.kernel_spec needs t_end and dt (a table grid)")
-        t_end = _checks.real_scalar("t_end", t_end, positive=True)
-        dt = _checks.real_scalar("dt", dt, positive=True)
+        t_end = _v.real(t_end, "t_end", positive=True)
+        dt = _v.real(dt, "dt", positive=True)
         m = int(math.ceil(t_end / dt - 1e-9)) + 1
         if m > _MAX_TABLE:
             raise InputError(f"t_end/dt = {t_end}/{dt} needs {m} samples, more than {_MAX_TABLE}")
@@ -404,7 +404,7 @@ def default_flapping(frequency_hz: float = 4.0) -> SinusoidReference:
     frequency_hz : float
         Flapping frequency (> 0); lead-lag runs at twice it.
     """
-    f = _checks.real_scalar("frequency_hz", frequency_hz, positive=True)
+    f = _v.real(frequency_hz, "frequency_hz", positive=True)
     return SinusoidReference(
         amplitude_rad=(0.1, 0.5, 0.3),
         frequency_hz=(2.0 * f, f, f),

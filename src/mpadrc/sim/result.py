@@ -22,15 +22,10 @@ from typing import Any
 import control
 import numpy as np
 
+from mpadrc import _validate as _v
 from mpadrc.errors import InputError
 
 __all__ = ["Metrics", "SimulationResult"]
-
-
-def _ro(a: Any) -> np.ndarray:
-    arr = np.array(a, dtype=float, copy=True)
-    arr.setflags(write=False)
-    return arr
 
 
 @dataclass(frozen=True)
@@ -114,9 +109,9 @@ class SimulationResult:
 
     def __post_init__(self) -> None:
         for name in ("t", "q", "qd", "q_ref", "qd_ref", "tau"):
-            object.__setattr__(self, name, _ro(getattr(self, name)))
+            object.__setattr__(self, name, _v.frozen(getattr(self, name)))
         object.__setattr__(
-            self, "signals", MappingProxyType({k: _ro(v) for k, v in self.signals.items()})
+            self, "signals", MappingProxyType({k: _v.frozen(v) for k, v in self.signals.items()})
         )
         object.__setattr__(self, "meta", MappingProxyType(dict(self.meta)))
         n = self.q.shape[1] if self.q.ndim == 2 else 0

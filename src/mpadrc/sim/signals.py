@@ -62,8 +62,8 @@ import numpy as np
 from numba import njit
 from scipy.signal import lfilter
 
+from mpadrc import _validate as _v
 from mpadrc.errors import InputError
-from mpadrc.sim import _checks
 
 __all__ = [
     "WIND_CONSTANT",
@@ -189,7 +189,7 @@ class NoWind(WindProfile):
 
     def velocity(self, t) -> np.ndarray:
         """Zeros, shape ``(N, 3)``."""
-        return np.zeros((_checks.times(t).size, 3))
+        return np.zeros((_v.times(t).size, 3))
 
     def kernel_spec(self) -> tuple[int, np.ndarray]:
         """``(WIND_NONE, [])``."""
@@ -209,11 +209,11 @@ class ConstantWind(WindProfile):
     velocity_m_s: tuple[float, float, float]
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "velocity_m_s", _checks.vector3("velocity_m_s", self.velocity_m_s))
+        object.__setattr__(self, "velocity_m_s", _v.floats(self.velocity_m_s, "velocity_m_s", 3))
 
     def velocity(self, t) -> np.ndarray:
         """``velocity_m_s`` repeated, shape ``(N, 3)``."""
-        n = _checks.times(t).size
+        n = _v.times(t).size
         return np.tile(np.array(self.velocity_m_s), (n, 1))
 
     def kernel_spec(self) -> tuple[int, np.ndarray]:
@@ -251,16 +251,16 @@ class OneMinusCosineGust(WindProfile):
     base_m_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "amplitude_m_s", _checks.vector3("amplitude_m_s", self.amplitude_m_s))
-        object.__setattr__(self, "start_s", _checks.real_scalar("start_s", self.start_s))
+        object.__setattr__(self, "amplitude_m_s", _v.floats(self.amplitude_m_s, "amplitude_m_s", 3))
+        object.__setattr__(self, "start_s", _v.real(self.start_s, "start_s"))
         object.__setattr__(
-            self, "duration_s", _checks.real_scalar("duration_s", self.duration_s, positive=True)
+            self, "duration_s", _v.real(self.duration_s, "duration_s", positive=True)
         )
-        object.__setattr__(self, "base_m_s", _checks.vector3("base_m_s", self.base_m_s))
+        object.__setattr__(self, "base_m_s", _v.floats(self.base_m_s, "base_m_s", 3))
 
     def velocity(self, t) -> np.ndarray:
         """The gust at the times ``t``, shape ``(N, 3)``."""
-        t = _checks.times(t)
+        t = _v.times(t)
         inside = (t >= self.start_s) & (t <= self.start_s + self.duration_s)
         shape = np.where(
             inside, 0.5 * (1.0 - np.cos(2.0 * np.pi * (t - self.start_s) / self.duration_s)), 0.0
@@ -323,20 +323,20 @@ class GustyWind(WindProfile):
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "mean_m_s", _checks.vector3("mean_m_s", self.mean_m_s))
+        set_(self, "mean_m_s", _v.floats(self.mean_m_s, "mean_m_s", 3))
         set_(
             self,
             "amplitude_m_s",
-            _checks.vector3("amplitude_m_s", self.amplitude_m_s, broadcast=True, nonnegative=True),
+            _v.floats(self.amplitude_m_s, "amplitude_m_s", 3, broadcast=True, nonnegative=True),
         )
-        set_(self, "n_components", _checks.integer("n_components", self.n_components, low=1, high=32))
-        lo = _checks.real_scalar("min_period_s", self.min_period_s, positive=True)
-        hi = _checks.real_scalar("max_period_s", self.max_period_s, positive=True)
+        set_(self, "n_components", _v.integer(self.n_components, "n_components", low=1, high=32))
+        lo = _v.real(self.min_period_s, "min_period_s", positive=True)
+        hi = _v.real(self.max_period_s, "max_period_s", positive=True)
         if hi < lo:
             raise InputError(f"max_period_s must be >= min_period_s, got {hi} < {lo}")
         set_(self, "min_period_s", lo)
         set_(self, "max_period_s", hi)
-        set_(self, "seed", _checks.integer("seed", self.seed, low=0))
+        set_(self, "seed", _v.integer(self.seed, "seed", low=0))
         rng = np.random.default_rng(self.seed)
         k = self.n_components
         freqs = np.sort(np.exp(rng.uniform(np.log(1.0 / hi), np.log(1.0 / lo), size=k)))
@@ -350,7 +350,7 @@ class GustyWind(WindProfile):
 
     def velocity(self, t) -> np.ndarray:
         """The wind at the times ``t``, shape ``(N, 3)``."""
-        t = _checks.times(t)
+        t = _v.times(t)
         f = np.array(self.frequencies_hz)
         amps = np.array(self.component_amplitudes)
         phases = np.array(self.component_phases)
@@ -395,8 +395,8 @@ class TabulatedWind(WindProfile):
     values_m_s: np.ndarray
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "t0_s", _checks.real_scalar("t0_s", self.t0_s))
-        object.__setattr__(self, "dt_s", _checks.real_scalar("dt_s", self.dt_s, positive=True))
+        object.__setattr__(self, "t0_s", _v.real(self.t0_s, "t0_s"))
+        object.__setattr__(self, "dt_s", _v.real(self.dt_s, "dt_s", positive=True))
         try:
             values = np.array(self.values_m_s, dtype=np.float64)
         except (TypeError, ValueError):
@@ -415,7 +415,7 @@ class TabulatedWind(WindProfile):
 
     def velocity(self, t) -> np.ndarray:
         """Linear interpolation of the record at the times ``t``, shape ``(N, 3)``."""
-        t = _checks.times(t)
+        t = _v.times(t)
         grid = self.times_s
         return np.stack([np.interp(t, grid, self.values_m_s[:, i]) for i in range(3)], axis=1)
 
@@ -475,19 +475,19 @@ class TurbulentWind(WindProfile):
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        sigma = _checks.vector3("intensity_m_s", self.intensity_m_s, broadcast=True, nonnegative=True)
-        tau = _checks.vector3("correlation_time_s", self.correlation_time_s, broadcast=True, positive=True)
+        sigma = _v.floats(self.intensity_m_s, "intensity_m_s", 3, broadcast=True, nonnegative=True)
+        tau = _v.floats(self.correlation_time_s, "correlation_time_s", 3, broadcast=True, positive=True)
         set_(self, "intensity_m_s", sigma)
         set_(self, "correlation_time_s", tau)
-        set_(self, "mean_m_s", _checks.vector3("mean_m_s", self.mean_m_s))
-        duration = _checks.real_scalar("duration_s", self.duration_s, positive=True)
+        set_(self, "mean_m_s", _v.floats(self.mean_m_s, "mean_m_s", 3))
+        duration = _v.real(self.duration_s, "duration_s", positive=True)
         set_(self, "duration_s", duration)
         if self.dt_s is None:
             dt = min(min(tau) / 20.0, duration / 2.0)
         else:
-            dt = _checks.real_scalar("dt_s", self.dt_s, positive=True)
+            dt = _v.real(self.dt_s, "dt_s", positive=True)
         set_(self, "dt_s", dt)
-        set_(self, "seed", _checks.integer("seed", self.seed, low=0))
+        set_(self, "seed", _v.integer(self.seed, "seed", low=0))
         n = int(math.ceil(duration / dt - 1e-9)) + 1
         if n > _MAX_TABLE:
             raise InputError(f"duration_s/dt_s = {duration}/{dt} needs {n} samples, more than {_MAX_TABLE}")
@@ -522,8 +522,8 @@ class TurbulentWind(WindProfile):
         **kwargs
             Further fields (``mean_m_s``, ``duration_s``, ``dt_s``, ``seed``).
         """
-        lengths = np.array(_checks.vector3("length_scale_m", length_scale_m, broadcast=True, positive=True))
-        speed = _checks.real_scalar("airspeed_m_s", airspeed_m_s, positive=True)
+        lengths = np.array(_v.floats(length_scale_m, "length_scale_m", 3, broadcast=True, positive=True))
+        speed = _v.real(airspeed_m_s, "airspeed_m_s", positive=True)
         return cls(intensity_m_s, tuple(float(x) for x in lengths / speed), **kwargs)
 
     def velocity(self, t) -> np.ndarray:
@@ -569,12 +569,12 @@ class WhiteNoise:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "std_rad", _checks.vector("std_rad", self.std_rad, nonnegative=True))
-        object.__setattr__(self, "seed", _checks.integer("seed", self.seed, low=0))
+        object.__setattr__(self, "std_rad", _v.floats(self.std_rad, "std_rad", nonnegative=True))
+        object.__setattr__(self, "seed", _v.integer(self.seed, "seed", low=0))
 
     def std_for(self, n: int) -> np.ndarray:
         """The standard deviations of ``n`` axes, float64[n] (a scalar broadcast)."""
-        return _checks.broadcast("std_rad", self.std_rad, n)
+        return _v.broadcast(self.std_rad, "std_rad", n)
 
     def samples(self, count: int, n: int | None = None) -> np.ndarray:
         """The first ``count`` noise samples, shape ``(count, n)``.
@@ -585,7 +585,7 @@ class WhiteNoise:
         the same noise over its common prefix, and the engine, which draws
         the same rows chunk by chunk, sees exactly these samples.
         """
-        count = _checks.integer("count", count, low=0)
-        n = len(self.std_rad) if n is None else _checks.integer("n", n, low=1)
+        count = _v.integer(count, "count", low=0)
+        n = len(self.std_rad) if n is None else _v.integer(n, "n", low=1)
         rng = np.random.default_rng(self.seed)
         return rng.standard_normal((count, n)) * self.std_for(n)

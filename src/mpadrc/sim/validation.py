@@ -62,6 +62,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mpadrc import _validate as _v
 from mpadrc.controllers import Actuator, mp_adrc
 from mpadrc.errors import InputError
 from mpadrc.linear.closed_loop import closed_loop, plant_matrices
@@ -163,10 +164,7 @@ def _vector(name: str, v, n: int) -> np.ndarray:
 
 
 def _positive(name: str, v) -> float:
-    x = float(v)
-    if not (math.isfinite(x) and x > 0):
-        raise InputError(f"{name} must be > 0, got {v!r}")
-    return x
+    return _v.real(v, name, positive=True)
 
 
 def _plant(plant, q0) -> _Setup:
