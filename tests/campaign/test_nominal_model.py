@@ -58,8 +58,8 @@ def test_arm_campaign_samples_seeds_only_and_names_its_axes():
     d = tomllib.loads((analysis_dir() / "two-link-arm-campaign.toml").read_text())
     bad = copy.deepcopy(d)
     bad["parameters"] = {"distribution": "box", "percent": 10.0}
-    with pytest.raises(ConfigError, match=r"^\[parameters\] distribution: the plant 'two-link-arm kelly2005-pelican' "
-                                          r"has no span, chord, wing_mass"):
+    with pytest.raises(ConfigError, match=r"^\[parameters\] vary: the plant 'two-link-arm kelly2005-pelican' "
+                                          r"has no span, chord, wing_mass \(the default\)"):
         Study.from_dict(bad, base_dir=analysis_dir())
     bad = copy.deepcopy(d)
     bad["grid"]["mp-adrc"] = {"beta0": [[1.0, 2.0, 3.0]]}

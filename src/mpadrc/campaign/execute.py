@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -21,6 +22,7 @@ import numpy as np
 
 from mpadrc.campaign.plan import RunSpec, configuration_label
 from mpadrc.campaign.records import AXIS_METRICS, RunRecord, nan_note
+from mpadrc.errors import InputError
 
 __all__ = ["RunContext", "run_one", "context_for"]
 
@@ -124,7 +126,7 @@ def run_one(ctx: RunContext, spec: RunSpec) -> RunRecord:
         "index": spec.index, "sample": spec.sample, "controller": spec.controller,
         "controller_type": spec.controller_type, "configuration": configuration_label(spec.controller, spec.gains),
         "gains": spec.gains, "span_m": spec.span_m, "chord_m": spec.chord_m, "wing_mass_kg": spec.wing_mass_kg,
-        "wind_seed": spec.wind_seed, "noise_seed": spec.noise_seed,
+        "wind_seed": spec.wind_seed, "noise_seed": spec.noise_seed, "parameters": spec.parameters,
     }
     try:
         return _run(ctx, spec, base)
@@ -151,15 +153,40 @@ def _axes(ctx: RunContext) -> tuple[str, ...]:
         return AXES
 
 
-def sampled_plant(nominal: Any, spec: RunSpec) -> Any:
-    """The plant of a Monte Carlo sample: ``nominal`` with the sample's span, chord and wing mass (a plant whose
-    ``params`` has them, i.e. the wing), or ``nominal`` itself when the sample varies only the seeds."""
+def with_parameters(nominal: Any, changes: Mapping[str, float]) -> Any:
+    """``nominal`` rebuilt with other values of some of its numeric parameters (names of
+    :func:`~mpadrc.campaign.plan.plant_parameters`' fields).
+
+    * ``params`` a dataclass (the wing's :class:`~mpadrc.params.WingParams`): ``dataclasses.replace`` of the plant
+      with ``params.with_changes(...)`` (or ``dataclasses.replace`` of ``params``).
+    * a plant with ``with_params`` (:meth:`mpadrc.plants.mechanical.MechanicalPlant.with_params`, the two-link arm,
+      the rigid body, a factory's mechanical plant): ``nominal.with_params(changes)``; the compiled kernel takes the
+      values as its ``prm`` array, so nothing is recompiled.
+
+    Raises InputError when the plant offers neither.
+    """
     import dataclasses
 
-    if math.isnan(spec.span_m):
+    if not changes:
         return nominal
-    changes = {"span_m": spec.span_m, "chord_m": spec.chord_m, "wing_mass_kg": spec.wing_mass_kg}
-    return dataclasses.replace(nominal, params=nominal.params.with_changes(**changes))
+    params = getattr(nominal, "params", None)
+    if dataclasses.is_dataclass(params) and dataclasses.is_dataclass(nominal):
+        new = params.with_changes(**changes) if hasattr(params, "with_changes") else dataclasses.replace(
+            params, **changes)
+        return dataclasses.replace(nominal, params=new)
+    if callable(getattr(nominal, "with_params", None)):
+        return nominal.with_params(dict(changes))
+    raise InputError(f"the plant {type(nominal).__name__} cannot be rebuilt with other parameter values (it has no "
+                     "with_params and is not a dataclass with dataclass params); use distribution = \"nominal\"")
+
+
+def sampled_plant(nominal: Any, spec: RunSpec) -> Any:
+    """The plant of a Monte Carlo sample: ``nominal`` with the sample's parameters (the wing's span, chord and wing
+    mass, and ``spec.parameters``), or ``nominal`` itself when the sample varies only the seeds."""
+    changes = dict(spec.parameters)
+    if not math.isnan(spec.span_m):
+        changes.update(span_m=spec.span_m, chord_m=spec.chord_m, wing_mass_kg=spec.wing_mass_kg)
+    return with_parameters(nominal, changes)
 
 
 def _run(ctx: RunContext, spec: RunSpec, base: dict[str, Any]) -> RunRecord:

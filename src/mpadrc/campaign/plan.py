@@ -1,37 +1,99 @@
 """The runs of a campaign, derived deterministically from the study and its seed.
 
-Sample ``i`` (one wing, one wind seed, one noise seed) draws from its own
+Sample ``i`` (one plant, one wind seed, one noise seed) draws from its own
 stream ``numpy.random.default_rng(SeedSequence(seed, spawn_key=(i,)))`` --
 the ``i``-th child that ``SeedSequence(seed).spawn`` would give -- so it does
 not depend on the number of samples, on the order in which runs finish, or
 on which process or machine runs it.  Each stream draws, always in this
-order: 3 uniforms on [-1, 1] (span, chord, wing mass), 3 standard normals
-(the same), the wind seed, the noise seed; the distribution then uses the
-draws it needs.  Run indices go sample-major: sample 0 with every
-controller and grid point, then sample 1, ...
+order: 3 uniforms on [-1, 1], 3 standard normals, the wind seed, the noise
+seed, then ``K - 3`` more uniforms and ``K - 3`` more normals when the plant
+has ``K > 3`` numeric parameters (:func:`plant_parameters`).  Parameter ``j``
+of the plant (in the order of :func:`plant_parameters`: for the wing span,
+chord and wing mass first) owns uniform ``j`` and normal ``j`` whether it is
+varied or not, so the draws of a parameter do not depend on which others are
+varied, and the wing's draws are those of the first three slots.  The
+distribution then uses the draws it needs.  Run indices go sample-major:
+sample 0 with every controller and grid point, then sample 1, ...
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from mpadrc.campaign.study import VARY_NAMES, Study
+from mpadrc.errors import InputError
 
-__all__ = ["RunSpec", "Sample", "draw_sample", "plan_runs", "SEED_HIGH"]
+__all__ = ["RunSpec", "Sample", "draw_sample", "plan_runs", "plant_parameters", "resolve_vary", "SEED_HIGH"]
 
 #: Per-run wind and noise seeds are drawn in ``[0, SEED_HIGH)``.
 SEED_HIGH = 2**31 - 1
 _TRUNCATE_STD = 3.0
+#: The wing's parameters recorded in their own fields (``span_m``, ``chord_m``, ``wing_mass_kg``).
+_WING_FIELDS = tuple(VARY_NAMES.values())
+
+
+def _numeric(value: Any) -> bool:
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_)) \
+        and math.isfinite(float(value))
+
+
+def plant_parameters(plant: Any) -> dict[str, tuple[str, float]]:
+    """``{vary name: (parameter, nominal value)}`` of a plant's numeric parameters, in draw-slot order.
+
+    * The wing (``params`` a :class:`~mpadrc.params.WingParams`): ``span``, ``chord``, ``wing_mass``
+      (:data:`~mpadrc.campaign.study.VARY_NAMES`), then its other numeric fields by field name
+      (``ornithopter_mass_kg``, ``gravity_m_s2``); ``span_m`` ... are accepted as well (:func:`resolve_vary`).
+    * A plant whose ``params`` is a mapping (a :class:`~mpadrc.plants.mechanical.MechanicalPlant`: the
+      two-link arm's ``m1, l1, ...``, the rigid body's ``Jxx, ...``; a factory plant): its numeric entries.
+    * A plant whose ``params`` is another dataclass: its numeric fields.
+    * Anything else: ``{}`` (its samples vary only the seeds).
+    """
+    params = getattr(plant, "params", None)
+    if params is None:
+        return {}
+    if isinstance(params, Mapping):
+        return {str(k): (str(k), float(v)) for k, v in params.items() if _numeric(v)}
+    if not dataclasses.is_dataclass(params):
+        return {}
+    out: dict[str, tuple[str, float]] = {}
+    if all(hasattr(params, f) for f in _WING_FIELDS):
+        out = {name: (fld, float(getattr(params, fld))) for name, fld in VARY_NAMES.items()}
+    for f in dataclasses.fields(params):
+        v = getattr(params, f.name)
+        if f.name not in _WING_FIELDS and _numeric(v):
+            out[f.name] = (f.name, float(v))
+    return out
+
+
+def resolve_vary(names: Sequence[Any], plant: Any, where: str = "[parameters] vary") -> tuple[str, ...]:
+    """The ``vary`` names as :func:`plant_parameters` keys, in slot order (InputError for an unknown or repeated
+    name, listing the valid ones; the wing's ``span_m`` is read as ``span``, and so on)."""
+    table = plant_parameters(plant)
+    by_field = {fld: name for name, (fld, _) in table.items()}
+    chosen: list[str] = []
+    for i, v in enumerate(names):
+        key = v if v in table else by_field.get(v) if isinstance(v, str) else None
+        if key is None:
+            valid = ", ".join(table) if table else "none (the plant has no numeric parameters)"
+            raise InputError(f"{where}[{i}]: unknown parameter {v!r}; valid: {valid}")
+        if key in chosen:
+            raise InputError(f"{where}: names must be distinct, got {list(names)!r}")
+        chosen.append(key)
+    return tuple(k for k in table if k in chosen)
 
 
 @dataclass(frozen=True)
 class Sample:
-    """One Monte Carlo draw: a wing (NaN for a plant without span, chord and wing mass) and the seeds of its
-    wind and noise."""
+    """One Monte Carlo draw: a plant's parameters and the seeds of its wind and noise.
+
+    ``span_m``, ``chord_m``, ``wing_mass_kg``: the wing's (NaN for a plant without them); ``parameters``: the
+    other varied parameters, ``((name, value), ...)`` in slot order (empty for the wing's default study)."""
 
     sample: int
     span_m: float
@@ -39,6 +101,7 @@ class Sample:
     wing_mass_kg: float
     wind_seed: int | None
     noise_seed: int | None
+    parameters: tuple[tuple[str, float], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -57,9 +120,11 @@ class RunSpec:
     gains : tuple of (str, value)
         The grid point (``()`` without a grid); ``beta0`` values are tuples.
     span_m, chord_m, wing_mass_kg : float
-        The wing of this sample.
+        The wing of this sample (NaN for a plant without them).
     wind_seed, noise_seed : int or None
         ``None``: the scenario's own (``[seeds] ... = "scenario"``, or no seeded profile).
+    parameters : tuple of (str, float)
+        The sample's other varied parameters (:attr:`Sample.parameters`).
     """
 
     index: int
@@ -72,6 +137,7 @@ class RunSpec:
     wing_mass_kg: float
     wind_seed: int | None
     noise_seed: int | None
+    parameters: tuple[tuple[str, float], ...] = ()
 
     @property
     def configuration(self) -> str:
@@ -88,19 +154,18 @@ def configuration_label(controller: str, gains: tuple[tuple[str, Any], ...]) -> 
 
 
 def draw_sample(study: Study, sample: int) -> Sample:
-    """The wing and seeds of Monte Carlo sample ``sample`` (deterministic; see the module docstring)."""
+    """The parameters and seeds of Monte Carlo sample ``sample`` (deterministic; see the module docstring)."""
     rng = np.random.default_rng(np.random.SeedSequence(study.seed, spawn_key=(int(sample),)))
     u = rng.uniform(-1.0, 1.0, 3)
     z = np.clip(rng.standard_normal(3), -_TRUNCATE_STD, _TRUNCATE_STD)
     wind_seed = int(rng.integers(0, SEED_HIGH))
     noise_seed = int(rng.integers(0, SEED_HIGH))
-    base = study.nominal_parameters()
-    values = {}
-    for j, (name, fld) in enumerate(VARY_NAMES.items()):
-        if base is None:  # a plant without these parameters: the samples vary only the seeds
-            values[fld] = math.nan
-            continue
-        nominal = float(getattr(base, fld))
+    table = plant_parameters(study.scenario.plant(study.params_set))
+    if len(table) > 3:  # the slots past the first three, drawn after the seeds (those stay as they were)
+        u = np.concatenate([u, rng.uniform(-1.0, 1.0, len(table) - 3)])
+        z = np.concatenate([z, np.clip(rng.standard_normal(len(table) - 3), -_TRUNCATE_STD, _TRUNCATE_STD)])
+    values: dict[str, float] = {}
+    for j, (name, (fld, nominal)) in enumerate(table.items()):
         rel = 0.0
         if name in study.vary:
             if study.distribution == "box":
@@ -108,13 +173,16 @@ def draw_sample(study: Study, sample: int) -> Sample:
             elif study.distribution == "normal":
                 rel = study.std_percent / 100.0 * z[j]
         values[fld] = float(nominal * (1.0 + rel)) if rel else nominal
+    others = tuple((fld, values[fld]) for name, (fld, _) in table.items()
+                   if name in study.vary and fld not in _WING_FIELDS and study.distribution != "nominal")
     per_run_wind = study.wind_seeds == "per-run" and hasattr(study.scenario.wind, "seed")
     per_run_noise = study.noise_seeds == "per-run" and study.scenario.noise is not None
     return Sample(
-        sample=int(sample), span_m=values["span_m"], chord_m=values["chord_m"],
-        wing_mass_kg=values["wing_mass_kg"],
+        sample=int(sample), span_m=values.get("span_m", math.nan), chord_m=values.get("chord_m", math.nan),
+        wing_mass_kg=values.get("wing_mass_kg", math.nan),
         wind_seed=wind_seed if per_run_wind else None,
         noise_seed=noise_seed if per_run_noise else None,
+        parameters=others,
     )
 
 
@@ -137,6 +205,6 @@ def plan_runs(study: Study) -> tuple[RunSpec, ...]:
                 specs.append(RunSpec(
                     index=len(specs), sample=i, controller=entry, controller_type=ctype, gains=point,
                     span_m=s.span_m, chord_m=s.chord_m, wing_mass_kg=s.wing_mass_kg,
-                    wind_seed=s.wind_seed, noise_seed=s.noise_seed,
+                    wind_seed=s.wind_seed, noise_seed=s.noise_seed, parameters=s.parameters,
                 ))
     return tuple(specs)

@@ -26,6 +26,7 @@ __all__ = [
     "columns",
     "metric_columns",
     "axes_of",
+    "parameters_of",
 ]
 
 #: The wing's axes (the default; a campaign on another plant records that plant's axis names).
@@ -95,6 +96,10 @@ class RunRecord:
     sampled_spectral_radius : float or None
     axes : tuple of str
         The plant's axis names (the per-axis metrics' order; the wing's ``alpha, beta, gamma`` by default).
+    parameters : tuple of (str, float)
+        The sample's other varied plant parameters (``[parameters] vary`` beyond the wing's span, chord and
+        wing mass, e.g. the two-link arm's ``m1``), as ``((name, value), ...)``; in tables one ``param_NAME``
+        column each. Empty (and left out of the journal line) for a study of the wing's three.
     """
 
     index: int
@@ -129,6 +134,7 @@ class RunRecord:
     sampled_stable: bool | None
     sampled_spectral_radius: float | None
     axes: tuple[str, ...] = AXES
+    parameters: tuple[tuple[str, float], ...] = ()
 
     # ---------------------------------------------------------- rows
     def metric(self, column: str) -> float:
@@ -149,6 +155,9 @@ class RunRecord:
                     out[f"{f.name}_{a}"] = float(x)
             elif f.name == "axes":
                 continue
+            elif f.name == "parameters":
+                for k, x in v:
+                    out[f"param_{k}"] = float(x)
             elif f.name == "gains":
                 for k in grid_keys:
                     g = gains.get(k)
@@ -166,6 +175,10 @@ class RunRecord:
         for name in AXIS_METRICS:
             d[name] = list(d[name])
         d["axes"] = list(self.axes)
+        if self.parameters:
+            d["parameters"] = [[k, x] for k, x in self.parameters]
+        else:  # the wing's journals stay as they were before other parameters could be varied
+            del d["parameters"]
         return d
 
     @classmethod
@@ -173,6 +186,7 @@ class RunRecord:
         """Inverse of :meth:`as_dict` (exact: floats round-trip through JSON's repr)."""
         valid = {f.name for f in fields(cls)}
         d = {**d} if "axes" in d else {**d, "axes": list(AXES)}  # journals written before axes were recorded
+        d.setdefault("parameters", [])
         if set(d) != valid:
             raise InputError(f"run record keys differ from {sorted(valid)}: {sorted(set(d) ^ valid)}")
         kw = dict(d)
@@ -180,6 +194,7 @@ class RunRecord:
         for name in AXIS_METRICS:
             kw[name] = tuple(float(x) for x in d[name])
         kw["axes"] = tuple(str(a) for a in d["axes"])
+        kw["parameters"] = tuple((str(k), float(x)) for k, x in d["parameters"])
         return cls(**kw)
 
 
@@ -190,11 +205,23 @@ def axes_of(records) -> tuple[str, ...]:
     return AXES
 
 
-def columns(grid_keys: tuple[str, ...] = (), axes: tuple[str, ...] = AXES) -> tuple[str, ...]:
-    """Column names of :meth:`RunRecord.row`, in order (``axes``: the plant's axis names)."""
+def parameters_of(records) -> tuple[str, ...]:
+    """The names of the varied parameters the records carry beyond the wing's three (``()`` for none)."""
+    for r in records:
+        return tuple(k for k, _ in r.parameters)
+    return ()
+
+
+def columns(grid_keys: tuple[str, ...] = (), axes: tuple[str, ...] = AXES,
+            parameters: tuple[str, ...] = ()) -> tuple[str, ...]:
+    """Column names of :meth:`RunRecord.row`, in order (``axes``: the plant's axis names; ``parameters``: the
+    records' varied parameters, :func:`parameters_of`)."""
     out: list[str] = []
     for f in fields(RunRecord):
         if f.name == "axes":
+            continue
+        if f.name == "parameters":
+            out += [f"param_{k}" for k in parameters]
             continue
         if f.name in AXIS_METRICS:
             out += [f"{f.name}_{a}" for a in axes]

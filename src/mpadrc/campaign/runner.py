@@ -18,7 +18,7 @@ from mpadrc.campaign.backends import Backend, DaskBackend, InlineBackend, LocalB
 from mpadrc.campaign.execute import context_for
 from mpadrc.campaign.plan import plan_runs
 from mpadrc.campaign.progress import ProgressBar
-from mpadrc.campaign.records import RunRecord, axes_of, columns
+from mpadrc.campaign.records import RunRecord, axes_of, columns, parameters_of
 from mpadrc.campaign.store import (
     JOURNAL,
     SUMMARY_FILE,
@@ -77,7 +77,7 @@ class CampaignResult:
         return grid_keys_of(self.records, self.study.get("grid"))
 
     def column_names(self) -> tuple[str, ...]:
-        return columns(self.grid_keys, axes_of(self.records))
+        return columns(self.grid_keys, axes_of(self.records), parameters_of(self.records))
 
     def rows(self) -> list[dict[str, Any]]:
         """One flat dict per run (the CSV's columns)."""

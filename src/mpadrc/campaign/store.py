@@ -32,7 +32,7 @@ from pathlib import Path
 from typing import IO, Any
 
 from mpadrc._procs import remove_stale, temp_name
-from mpadrc.campaign.records import RunRecord, axes_of, columns
+from mpadrc.campaign.records import RunRecord, axes_of, columns, parameters_of
 from mpadrc.errors import InputError
 
 __all__ = ["JOURNAL", "CSV_FILE", "PARQUET_FILE", "SUMMARY_FILE", "Journal", "read_journal", "write_tables",
@@ -190,7 +190,7 @@ def csv_text(records: Sequence[RunRecord], grid_keys: tuple[str, ...]) -> str:
     """The CSV table of ``records`` (floats as ``repr``: exact)."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    cols = columns(grid_keys, axes_of(records))
+    cols = columns(grid_keys, axes_of(records), parameters_of(records))
     w.writerow(cols)
     for r in records:
         row = r.row(grid_keys)
@@ -207,7 +207,7 @@ def write_tables(folder: Path, records: Sequence[RunRecord], grid_keys: tuple[st
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        cols = columns(grid_keys, axes_of(records))
+        cols = columns(grid_keys, axes_of(records), parameters_of(records))
         rows = [r.row(grid_keys) for r in records]
         table = pa.table({c: [row[c] for row in rows] for c in cols})
         out.append(_atomic_write(folder / PARQUET_FILE, lambda p: pq.write_table(table, p)))

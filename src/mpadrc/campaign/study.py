@@ -17,9 +17,11 @@ Format (``[campaign]`` required, the rest optional; see docs/campaigns.md)::
                   duration, Ts (s, > 0; override the scenario's for speed)
     [parameters]  set (the plant's parameter set, default the scenario's), distribution = "box" | "normal"
                   | "nominal", percent (box half-width, % in (0, 100)), std_percent (normal,
-                  % in (0, 33]; draws truncated at +/- 3 std), vary (subset of "span",
-                  "chord", "wing_mass"; default all three).  A plant without these parameters
-                  (any but the wing) takes distribution = "nominal": its samples vary the seeds
+                  % in (0, 33]; draws truncated at +/- 3 std), vary (the plant's numeric parameters
+                  to draw: for the wing "span", "chord", "wing_mass" (default all three) and its
+                  other WingParams fields; for another plant the names of its params, e.g. the
+                  two-link arm's "m1", "l1"; no default).  distribution = "nominal": the
+                  samples vary only the seeds
     [seeds]       wind = "per-run" | "scenario", noise = "per-run" | "scenario"
     [grid.TYPE]   TYPE = mp-adrc: beta0 (numbers or lists of n) or beta0_scale, p, omega0;
                   ladrc: omega0, omega_c; pd: tau_d, Kp, Kv (each a non-empty list of
@@ -227,7 +229,7 @@ class Study:
         truncated at 3 std) or ``"nominal"`` (no perturbation).
     percent, std_percent : float or None
     vary : tuple of str
-        Perturbed parameters (:data:`VARY_NAMES`).
+        Perturbed parameters (:func:`mpadrc.campaign.plan.plant_parameters` names, in slot order).
     wind_seeds, noise_seeds : str
         ``"per-run"`` or ``"scenario"``.
     grid : mapping
@@ -324,9 +326,11 @@ class Study:
         dist = _string("parameters", "distribution", prm.get("distribution", "box"))
         if dist not in DISTRIBUTIONS:
             raise InputError(f"[parameters] distribution: unknown {dist!r}; valid: {', '.join(DISTRIBUTIONS)}")
-        if dist != "nominal" and _varied(scenario.plant(set_name)) is None:
+        from mpadrc.campaign.plan import plant_parameters, resolve_vary
+
+        if dist != "nominal" and not plant_parameters(scenario.plant(set_name)):
             raise InputError(f"[parameters] distribution: the plant {scenario.plant_spec.label!r} has no "
-                             f"{', '.join(VARY_NAMES)} parameters to draw; use distribution = \"nominal\" "
+                             "numeric parameters to draw; use distribution = \"nominal\" "
                              "(the samples then vary the wind and noise seeds, and the gain grids)")
         percent = std_percent = None
         if dist == "box":
@@ -345,12 +349,19 @@ class Study:
         vary_raw = prm.get("vary", list(VARY_NAMES))
         if not isinstance(vary_raw, list) or not vary_raw:
             raise InputError(f"[parameters] vary: must be a non-empty list, got {vary_raw!r}")
-        for i, v in enumerate(vary_raw):
-            if v not in VARY_NAMES:
-                raise InputError(f"[parameters] vary[{i}]: unknown {v!r}; valid: {', '.join(VARY_NAMES)}")
-        if len(set(vary_raw)) != len(vary_raw):
-            raise InputError(f"[parameters] vary: names must be distinct, got {vary_raw!r}")
-        vary = tuple(v for v in VARY_NAMES if v in vary_raw)
+        table = plant_parameters(scenario.plant(set_name))
+        if "vary" not in prm and not all(v in table for v in VARY_NAMES):
+            if dist != "nominal":  # the default (the wing's span, chord, wing_mass) does not fit this plant
+                raise InputError(f"[parameters] vary: the plant {scenario.plant_spec.label!r} has no "
+                                 f"{', '.join(VARY_NAMES)} (the default); name the parameters to vary, "
+                                 f"of: {', '.join(table)}")
+            vary = tuple(VARY_NAMES)  # unused by a nominal study; kept so its fingerprint is unchanged
+        else:  # any numeric parameter of the plant (plan.plant_parameters); span_m reads as span
+            vary = resolve_vary(vary_raw, scenario.plant(set_name))
+            if dist != "nominal":
+                from mpadrc.campaign.execute import with_parameters
+
+                with_parameters(scenario.plant(set_name), {table[v][0]: table[v][1] for v in vary})
 
         seeds = _table(data, "seeds")
         _known("seeds", seeds, _SEED_KEYS)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -102,11 +102,17 @@ class GroupSummary:
 
 @dataclass(frozen=True)
 class CampaignSummary:
-    """Every configuration's :class:`GroupSummary`, in campaign order."""
+    """Every configuration's :class:`GroupSummary`, in campaign order.
+
+    ``parameters``: for each varied plant parameter the records carry beyond the wing's span, chord and wing
+    mass (:attr:`RunRecord.parameters`), ``(min, mean, max, n_samples)`` over the Monte Carlo samples run; empty
+    (and left out of :meth:`as_dict`) for the wing's studies.
+    """
 
     groups: Mapping[str, GroupSummary]
     runs_done: int
     runs_total: int
+    parameters: Mapping[str, tuple[float, float, float, int]] = field(default_factory=dict)
 
     @property
     def complete(self) -> bool:
@@ -119,7 +125,8 @@ class CampaignSummary:
             "complete": self.complete,
             "quantiles": list(QUANTILES),
             "groups": {k: g.as_dict() for k, g in self.groups.items()},
-        }
+        } | ({"parameters": {k: dict(zip(("min", "mean", "max", "n_samples"), v, strict=True))
+                             for k, v in self.parameters.items()}} if self.parameters else {})
 
 
 def _metric(values: list[float], excluded: int) -> MetricSummary:
@@ -163,4 +170,11 @@ def summarize(records: Iterable[RunRecord], runs_total: int | None = None) -> Ca
             fraction_sampled_stable=sum(1 for r in rs if r.sampled_stable is True) / n, metrics=metrics,
             first_divergence_time=min(times) if times else None,
         )
-    return CampaignSummary(groups=out, runs_done=len(recs), runs_total=len(recs) if runs_total is None else runs_total)
+    per_sample: dict[int, tuple[tuple[str, float], ...]] = {r.sample: r.parameters for r in recs if r.parameters}
+    values: dict[str, list[float]] = {}
+    for prm in per_sample.values():
+        for k, x in prm:
+            values.setdefault(k, []).append(float(x))
+    parameters = {k: (min(v), float(np.mean(v)), max(v), len(v)) for k, v in values.items()}
+    return CampaignSummary(groups=out, runs_done=len(recs), runs_total=len(recs) if runs_total is None else runs_total,
+                           parameters=parameters)
