@@ -20,9 +20,11 @@ Format (``[campaign]`` required, the rest optional; see docs/campaigns.md)::
                   duration, Ts (s, > 0; override the scenario's for speed)
     [parameters]  set (the plant's parameter set, default the scenario's), distribution = "box" | "normal"
                   | "nominal", percent (box half-width, % in (0, 100)), std_percent (normal,
-                  % in (0, 33]; draws truncated at +/- 3 std), vary (subset of "span",
-                  "chord", "wing_mass"; default all three).  A plant without these parameters
-                  (any but the wing) takes distribution = "nominal": its samples vary the seeds
+                  % in (0, 33]; draws truncated at +/- 3 std), vary (the plant's numeric parameters
+                  to draw: for the wing "span", "chord", "wing_mass" (default all three) and its
+                  other WingParams fields; for another plant the names of its params, e.g. the
+                  two-link arm's "m1", "l1"; no default).  distribution = "nominal": the
+                  samples vary only the seeds
     [seeds]       wind = "per-run" | "scenario", noise = "per-run" | "scenario"
     [grid.TYPE]   TYPE = mp-adrc: beta0 (numbers or lists of n) or beta0_scale, p, omega0;
                   ladrc: omega0, omega_c; pd: tau_d, Kp, Kv (each a non-empty list of
@@ -99,7 +101,8 @@ def campaign_schema() -> sc_.Schema:
             "distribution": sc_.string("box", choices=DISTRIBUTIONS),
             "percent": sc_.positive(10.0, high=100.0, high_open=True, doc="box half-width, %"),
             "std_percent": sc_.positive(5.0, high=100.0 / 3.0, doc="normal std, %; draws truncated at 3 std"),
-            "vary": sc_.list_of(sc_.string(choices=tuple(VARY_NAMES)), list(VARY_NAMES), distinct=True),
+            "vary": sc_.list_of(sc_.string(), list(VARY_NAMES), distinct=True,
+                                doc="names of the plant's numeric parameters to perturb"),
         }),
         "seeds": sc_.Table({"wind": sc_.string("per-run", choices=SEED_MODES),
                             "noise": sc_.string("per-run", choices=SEED_MODES)}),
@@ -200,7 +203,7 @@ class CampaignStudy:
         truncated at 3 std) or ``"nominal"`` (no perturbation).
     percent, std_percent : float or None
     vary : tuple of str
-        Perturbed parameters (:data:`VARY_NAMES`).
+        Perturbed parameters (:func:`mpadrc.campaign.plan.plant_parameters` names, in slot order).
     wind_seeds, noise_seeds : str
         ``"per-run"`` or ``"scenario"``.
     grid : mapping
@@ -281,9 +284,11 @@ class CampaignStudy:
             except ValueError as exc:
                 raise InputError(f"[parameters] set: {exc}") from None
         dist = prm.get("distribution", "box")
-        if dist != "nominal" and _varied(scenario.plant(set_name)) is None:
+        from mpadrc.campaign.plan import plant_parameters, resolve_vary
+
+        if dist != "nominal" and not plant_parameters(scenario.plant(set_name)):
             raise InputError(f"[parameters] distribution: the plant {scenario.plant_spec.label!r} has no "
-                             f"{', '.join(VARY_NAMES)} parameters to draw; use distribution = \"nominal\" "
+                             "numeric parameters to draw; use distribution = \"nominal\" "
                              "(the samples then vary the wind and noise seeds, and the gain grids)")
         percent = std_percent = None
         if dist == "box":
@@ -298,8 +303,20 @@ class CampaignStudy:
             for key in ("percent", "std_percent"):
                 if key in prm:
                     raise InputError(f"[parameters] {key}: not used with distribution = \"nominal\"")
-        vary_raw = prm.get("vary", tuple(VARY_NAMES))
-        vary = tuple(v for v in VARY_NAMES if v in vary_raw)
+        vary_raw = list(prm.get("vary", VARY_NAMES))
+        table = plant_parameters(scenario.plant(set_name))
+        if "vary" not in prm and not all(v in table for v in VARY_NAMES):
+            if dist != "nominal":  # the default (the wing's span, chord, wing_mass) does not fit this plant
+                raise InputError(f"[parameters] vary: the plant {scenario.plant_spec.label!r} has no "
+                                 f"{', '.join(VARY_NAMES)} (the default); name the parameters to vary, "
+                                 f"of: {', '.join(table)}")
+            vary = tuple(VARY_NAMES)  # unused by a nominal study; kept so its fingerprint is unchanged
+        else:  # any numeric parameter of the plant (plan.plant_parameters); span_m reads as span
+            vary = resolve_vary(vary_raw, scenario.plant(set_name))
+            if dist != "nominal":
+                from mpadrc.campaign.execute import with_parameters
+
+                with_parameters(scenario.plant(set_name), {table[v][0]: table[v][1] for v in vary})
 
         seeds = checked.get("seeds", {})
         modes = {key: seeds.get(key, "per-run") for key in ("wind", "noise")}
