@@ -258,6 +258,44 @@ def test_continuous_loop_clamps_like_the_sampled_loop():
     assert np.max(np.abs(tau)) == pytest.approx(0.01)  # reached the limit and stayed on it
 
 
+def _two_axis_plant():
+    return mpadrc.GenericPlant(A1=np.diag([1.0, 2.0]), A0=np.diag([4.0, 1.0]), B=[[2.0, 0.3], [0.1, 1.5]])
+
+
+def test_continuous_back_calculation_is_the_sampled_rule_as_Ts_goes_to_zero():
+    """Differential, saturation active: the sampled engine's back-calculation (gain 1 - e^(-p Ts) per period)
+    converges at first order in Ts to the continuous loop's x' += p (u_applied - u); the continuous loop
+    without the term is a different loop (0.9 rad apart), so the agreement is not vacuous."""
+    import dataclasses
+
+    plant, ref, act = _two_axis_plant(), ConstantReference((0.5, -0.3)), Actuator(3.0)
+    ctrl = mp_adrc(20.0, 300.0, [2.0, 2.0], n=2)
+    T = 1.0
+    run = simulate_continuous(plant, ctrl, ref, h=2.5e-6, duration=T, actuator=act, record_every=400)
+    plain = dataclasses.replace(ctrl, windup_tracking=(), windup_rate=0.0)
+    old = simulate_continuous(plant, plain, ref, h=2.5e-6, duration=T, actuator=act, record_every=400)
+    assert np.abs(old.q - run.q).max() > 0.5
+    gaps = {}
+    for Ts in (1e-4, 1e-5):
+        res = simulate(plant, ctrl, ref, Ts=Ts, duration=T, actuator=act, record_every=int(round(1e-3 / Ts)))
+        m = res.q.shape[0]
+        np.testing.assert_allclose(res.t, run.t[:m], rtol=0, atol=1e-9)
+        assert np.mean(np.abs(res.tau) >= 3.0 * (1 - 1e-12)) > 0.5  # saturated most of the run
+        gaps[Ts] = np.abs(res.q - run.q[:m]).max()
+    assert gaps[1e-5] < 1e-4
+    assert 5.0 < gaps[1e-4] / gaps[1e-5] < 20.0  # first order in Ts (ZOH of the controller)
+
+
+@pytest.mark.parametrize("rule", ["clamp", "none"])
+def test_continuous_back_calculation_changes_nothing_without_saturation(rule):
+    """u_applied = u when the actuator never saturates: the term is zero and the run is the other rules'."""
+    plant, ref = _two_axis_plant(), ConstantReference((0.5, -0.3))
+    runs = [simulate_continuous(plant, mp_adrc(20.0, 300.0, [2.0, 2.0], n=2, anti_windup=a), ref, h=1e-5,
+                                duration=0.5, actuator=NOSAT, record_every=100) for a in ("back-calculation", rule)]
+    assert np.abs(runs[0].q).max() > 0.3
+    np.testing.assert_allclose(runs[0].q, runs[1].q, rtol=0, atol=1e-12)
+
+
 @pytest.mark.parametrize(
     "kwargs, match",
     [

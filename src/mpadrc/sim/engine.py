@@ -431,6 +431,22 @@ class ContinuousRun:
     xc: np.ndarray
 
 
+def _continuous_windup(ctrl: LinearController) -> tuple[np.ndarray, np.ndarray]:
+    """``(A, B)`` of the continuous realization with the back-calculation term folded in (rate ``windup_rate``
+    per tracked state: ``x_j' += rate (u_applied_a - u_a)``, ``u = C[:n] x + D[:n] w``); unchanged without it."""
+    A, B = np.array(ctrl.A, dtype=float), np.array(ctrl.B, dtype=float)
+    if not ctrl.windup_tracking:
+        return A, B
+    n = ctrl.n
+    K = np.zeros((ctrl.n_states, n))
+    for j, a in ctrl.windup_tracking:
+        K[j, a] = ctrl.windup_rate
+    A -= K @ ctrl.C[:n]
+    B -= K @ ctrl.D[:n]
+    B[:, 4 * n:] += K
+    return A, B
+
+
 def simulate_continuous(
     plant: Any,
     controller: LinearController,
@@ -450,7 +466,16 @@ def simulate_continuous(
     The controller is its continuous realization (no sampling, no noise);
     the torque ``sat(C x_c + D w + feed-forward)`` is evaluated at every RK4
     stage, and the anti-windup clamp of ``controller.clamp_states`` is
-    applied after every step, as in the sampled loop.  Used to validate the
+    applied after every step, as in the sampled loop.  The back-calculation
+    rule of ``controller.windup_tracking`` enters as its continuous form,
+    ``x_j' += windup_rate (u_applied_a - u_a)`` with ``u = C x_c + D w`` the
+    unsaturated output (Astrom & Hagglund, *Advanced PID Control*, ISA 2006,
+    Sec. 6.5; :meth:`~mpadrc.controllers.realization.LinearController.windup_gain`
+    is its exact one-period ZOH integral ``1 - e^(-rate Ts)``, which tends to
+    ``rate Ts`` as ``Ts -> 0``): folded into the realization's matrices,
+    ``A - K C_u``, ``B - K D_u``, ``+K`` on the ``u_applied`` columns, as
+    :meth:`~mpadrc.controllers.realization.LinearController.discretize` folds
+    the sampled gain.  Used to validate the
     engine against ``scipy.integrate.solve_ivp`` and to show RK4's
     fourth-order convergence.  Parameters as in :func:`simulate`
     (``h`` the RK4 step, s); a plant's exact transition is not used here.
@@ -467,7 +492,7 @@ def simulate_continuous(
     n_steps = int(round(duration / h))
     ref_kind, ref_params = _reference_spec(reference, n, duration + h, h)
     wind_kind, wind_params = _wind_spec(wind, prep.n_wind, prep.label)
-    a_ptr, a_idx, a_val = _loop.csr(np.hstack([controller.A, controller.B]))
+    a_ptr, a_idx, a_val = _loop.csr(np.hstack(_continuous_windup(controller)))
     o_ptr, o_idx, o_val = _loop.csr(np.hstack([controller.C, controller.D]))
     clamp_lim = _clamp_limits(controller, tau_max)
     q = _initial(q0, n, "q0")
