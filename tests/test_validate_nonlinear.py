@@ -3,7 +3,8 @@
 The bound is the design rule's (module docstring of mpadrc.design.validate): the target error dynamics
 e' = -k e is monotone from rest, so no axis may swing beyond SWING_FACTOR = 1.05 times its initial error,
 and the run must settle within SETTLE_FRACTION = 2 % of the step.  Proposals that fail it are findings,
-kept as strict xfails (a strict xfail fails the suite when the design rule is fixed and they start passing).
+found the linear rule failing for the arm at Ts = 10 us and 10 ms and the rigid body below 10 ms; the validated
+search of mpadrc.design.propose fixes each (tests below).
 """
 
 from __future__ import annotations
@@ -17,7 +18,9 @@ import mpadrc
 from mpadrc.cli import main
 from mpadrc.design.validate import SWING_FACTOR, default_step, validate_nonlinear
 from mpadrc.errors import InputError
-from mpadrc.linear.proposal import plant_points, propose_at_rate, working_points
+from mpadrc.controllers import mp_adrc
+from mpadrc.linear.proposal import LAMBDA_TS_MAX, plant_points, propose_at_rate, working_points
+from mpadrc.linear.sampled import sampled_loop
 
 #: The arm's limits: its bundled scenario (two-link-arm-sim.toml, the Pelican's motors).
 ARM_TAU = (150.0, 15.0)
@@ -52,19 +55,81 @@ def test_proposal_starts_up_within_the_bound(name, Ts, tau):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name, Ts, tau", [
-    pytest.param("two-link-arm", 1e-5, ARM_TAU, marks=pytest.mark.xfail(
-        strict=True, reason="finding: k = 6964 rad/s saturates both joints for the whole run, not settled")),
-    pytest.param("two-link-arm", 1e-2, ARM_TAU, marks=pytest.mark.xfail(
-        strict=True, reason="finding: the elbow swings to 2.0 times its initial error, unsaturated")),
-    pytest.param("rigid-body", 1e-3, RB_TAU, marks=pytest.mark.xfail(
-        strict=True, reason="finding: saturated slow overshoot oscillation, not settled")),
-    pytest.param("rigid-body", 3e-3, RB_TAU, marks=pytest.mark.xfail(
-        strict=True, reason="finding: saturated slow overshoot oscillation, not settled")),
+@pytest.mark.parametrize("name, Ts, tau, linear_failure", [
+    ("two-link-arm", 1e-5, ARM_TAU, "saturated 100% of the run"),    # authority: k = 6964 rad/s
+    ("two-link-arm", 1e-2, ARM_TAU, "swings to 2.02 times"),         # coupling: the elbow, unsaturated
+    ("rigid-body", 1e-3, RB_TAU, "saturated 100% of the run"),       # authority: 0.03 rad/s^2 per axis
+    ("rigid-body", 3e-3, RB_TAU, "saturated 100% of the run"),
 ])
-def test_proposals_that_fail_the_start_up(name, Ts, tau):
-    _, v = _check(name, Ts, tau)
-    assert v.validated
+def test_validated_search_fixes_the_linear_rule(name, Ts, tau, linear_failure):
+    """The linear rule's design fails from rest with the limit (the finding, reproduced), and the validated search
+    (mpadrc.design.propose) returns a design that passes an independent rerun of the check, is certified by the
+    sampled loop (|lambda| Ts <= 0.5, stable over the points for gains [1/2, 2]): slower than the linear rule's
+    where the actuator's authority was the cause, decoupled where the coupling was."""
+    from mpadrc.design.propose import propose_validated
+
+    pr, v = _check(name, Ts, tau)
+    assert not v.validated
+    plant = mpadrc.plant(name)
+    Q = working_points(plant, 0.25)
+    vp = propose_validated(plant, Ts, points=Q, tau_max=tau)
+    assert linear_failure in vp.attempts[0].summary and not vp.attempts[0].validated
+    assert (vp.linear.p, vp.linear.omega0, vp.linear.k) == (pr.p, pr.omega0, pr.k)  # same linear rule
+    assert vp.validated and vp.validation.validated
+    got = vp.proposal
+    assert got.stable and got.lambda_Ts <= LAMBDA_TS_MAX + 1e-12
+    if "saturated" in linear_failure:  # authority: a slower design
+        assert got.decay_rate < pr.decay_rate
+    else:  # coupling: the decoupled beta0 = k B^-1 at the same (p, omega0, k)
+        assert got.structure == "decoupled" and (got.p, got.omega0, got.k) == (pr.p, pr.omega0, pr.k)
+    hold, step = default_step(Q.min(axis=0), Q.max(axis=0))
+    again = validate_nonlinear(plant, got.controller(), Ts, q_hold=hold, step=step, tau_max=tau,
+                               decay_rate=got.decay_rate, max_periods=4_000_000)
+    assert again.validated and again.max_error == vp.validation.max_error
+    for P in plant_points(plant, Q):
+        for g in (0.5, 1.0, 2.0):
+            assert sampled_loop(P, mp_adrc(got.p, got.omega0, g * got.beta0, n=plant.n), Ts).spectral_radius < 1
+
+
+def test_linear_rule_kept_where_it_validates():
+    """Arm at 1 ms: the linear rule's design validates, and the search returns it unchanged (one run)."""
+    from mpadrc.design.propose import propose_validated
+
+    plant = mpadrc.plant("two-link-arm")
+    Q = working_points(plant, 0.25)
+    pr = propose_at_rate(plant_points(plant, Q), 1e-3)
+    vp = propose_validated(plant, 1e-3, points=Q, tau_max=ARM_TAU)
+    assert vp.validated and len(vp.attempts) == 1 and vp.proposal is vp.linear
+    assert (vp.proposal.p, vp.proposal.omega0, vp.proposal.k) == (pr.p, pr.omega0, pr.k)
+    np.testing.assert_array_equal(vp.proposal.beta0, pr.beta0)
+
+
+def test_no_valid_design_is_said_honestly(capsys):
+    """A limit below the holding torque (the arm held at 0.8 rad needs 8.5 N m at the shoulder): nothing can
+    hold it, the answer proposes nothing and says why; the CLI prints it."""
+    from mpadrc.design.propose import authority_bandwidth, propose_validated
+    from mpadrc.linear.proposal import box_points
+
+    plant = mpadrc.plant("two-link-arm")
+    Q = box_points([0.6, -0.2], [1.0, 0.2])
+    assert authority_bandwidth(plant, [0.8, 0.0], [0.1, 0.1], (5.0, 1.0)) == 0.0
+    vp = propose_validated(plant, 1e-3, points=Q, tau_max=(5.0, 1.0))
+    assert not vp.validated and vp.proposal is None and not vp.validation.validated
+    assert "no valid MP-ADRC design at Ts = 0.001 s" in vp.reason and "holding torque" in vp.reason
+    assert main(["tune", "--plant", "two-link-arm", "--Ts", "1e-3", "--propose", "--q-lo", "0.6,-0.2",
+                 "--q-hi", "1.0,0.2", "--tau-max", "5,1", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)["proposal"]
+    assert d["validated"] is False and d["p"] is None and "holding torque" in d["reason"]
+
+
+def test_authority_bandwidth_closed_form():
+    """omega_a = sqrt(tau_max / (|M| |step|)) on a decoupled linear plant (M = 1/B), per axis, the smaller one."""
+    from mpadrc.design.propose import authority_bandwidth
+
+    plant = mpadrc.LinearPlant(A1=np.zeros((2, 2)), A0=np.zeros((2, 2)), B=np.diag([4.0, 0.5]))
+    w = authority_bandwidth(plant, [0.0, 0.0], [0.1, 0.2], [2.0, 3.0])
+    assert w == pytest.approx(min(np.sqrt(2.0 * 4.0 / 0.1), np.sqrt(3.0 * 0.5 / 0.2)), rel=1e-12)
+    assert authority_bandwidth(plant, [0.0, 0.0], [0.1, 0.2], float("inf")) == float("inf")
 
 
 def test_swing_metric_is_the_run_itself():
@@ -128,8 +193,10 @@ def test_cli_reports_the_nonlinear_check(capsys, tmp_path):
 
 
 @pytest.mark.slow
-def test_cli_says_not_validated(capsys):
+def test_cli_reports_the_search(capsys):
+    """Rigid body at 1 ms: the CLI says the linear rule's design failed and prints the validated one."""
     assert main(["tune", "--plant", "rigid-body", "--Ts", "1e-3", "--propose", "--range-fraction", "0.25",
                  "--tau-max", "1000"]) == 0
     out = capsys.readouterr().out
-    assert "nonlinear check (NOT VALIDATED: not settled)" in out
+    assert "the linear rule's fastest design fails from rest with the actuator limit (not settled" in out
+    assert "nonlinear check (validated)" in out

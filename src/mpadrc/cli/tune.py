@@ -324,6 +324,7 @@ def _table(d: dict) -> str:
 
 def _rate_proposal(args, prog=None) -> dict:
     """``--propose`` without ``--p``/``--omega0``: design for the rate ``--Ts`` over the working points."""
+    from mpadrc.design.validate import default_step
     from mpadrc.linear.proposal import box_points, plant_points, propose_at_rate, working_points
 
     if args.Ts is None:
@@ -388,6 +389,28 @@ def _rate_proposal(args, prog=None) -> dict:
         step = None if step_text is None else _per_axis(step_text, "--step", n)
     if prog is not None:
         prog.stage(f"proposal at {len(plants)} working point(s)")
+    hold, dstep = default_step(Q.min(axis=0), Q.max(axis=0)) if args.B is None else (None, None)
+    vstep = dstep if step is None else step
+    if args.B is None and tau["tau_max"] is not None and not np.any(vstep == 0):
+        # the validated search (mpadrc.design.propose): the linear rule's design when it passes the nonlinear
+        # check, else the fastest candidate that does, else an honest "no valid design"
+        from mpadrc.design.propose import propose_validated
+
+        if prog is not None:
+            prog.stage("nonlinear check (and search)")
+        vp = propose_validated(plant, Ts, points=Q, tau_max=tau["tau_max"], step=vstep, q_hold=hold,
+                               gain_margin=gm, noise_limit=nl)
+        nlv = vp.validation.as_dict()
+        nlv["tau_max_source"] = tau["source"]
+        if vp.validated:
+            d = vp.proposal.as_dict()
+        else:
+            d = {"p": None, "omega0": None, "beta0": None, "k": None, "structure": None, "sampled": None,
+                 "reason": vp.reason, "linear_rule": vp.linear.as_dict()}
+        d["validated"] = vp.validated
+        d["nonlinear"] = nlv
+        d["search"] = vp.search_dict()
+        return {"Ts": Ts, "source": source, "proposal": d}
     pr = propose_at_rate(plants, Ts, gain_margin=gm, noise_limit=nl)
     d = pr.as_dict()
     if args.B is None:
@@ -449,10 +472,16 @@ def _nonlinear_check(plant, pr, Q, tau: dict, step) -> dict:
 def _rate_table(d: dict) -> str:
     pr = d["proposal"]
     s = pr["sampled"]
+    if pr.get("validated") is False:
+        return "\n".join([f"MP-ADRC for Ts = {num(d['Ts'], 's')} over {d['source']['points']} point(s): "
+                          "NO VALID DESIGN", "  " + pr["reason"],
+                          "  linear rule's design, " + _nonlinear_line(pr["nonlinear"])])
+    b0 = pr["beta0"]
+    b0txt = vec(b0) if not isinstance(b0[0], list) else "[" + ", ".join(vec(r) for r in b0) + "] (decoupled: k B^-1)"
     return "\n".join([
         f"MP-ADRC designed for Ts = {num(d['Ts'], 's')} over {d['source']['points']} point(s):",
         f"  p = {num(pr['p'], 'rad/s')}, omega0 = {num(pr['omega0'], 'rad/s')} (omega0 Ts = {num(pr['omega0_Ts'])}), "
-        f"beta0 = {vec(pr['beta0'])} (k = {num(pr['k'], 'rad/s')})",
+        f"beta0 = {b0txt} (k = {num(pr['k'], 'rad/s')})",
         f"  sampled loop: {'STABLE' if s['stable'] else 'UNSTABLE'}, {s['verdict']}; slowest decay "
         f"{num(s['decay_rate'], 'rad/s')}",
         f"  noise: {num(pr['noise_gain'], 'N m')} rms per rad rms of sensor noise",

@@ -145,7 +145,7 @@ def _k_grid(p: float, w0: float, gm: float, n_k: int):
 def _sampled_radii(pl, p: float, w0: float, d: np.ndarray, fac: np.ndarray, Ts: float) -> np.ndarray:
     """Spectral radii (len(fac), len(pl)) of the sampled loops at ``beta0 = f diag(d)``: affine in f
     (:mod:`mpadrc.linear.tuning`), one batched eigenvalue call per point."""
-    n = d.size
+    n = d.shape[0]
     ctrl0, ctrl1 = mp_adrc(p, w0, 0.0 * d, n=n), mp_adrc(p, w0, d, n=n)
     rad = np.zeros((fac.size, len(pl)))
     for j, P in enumerate(pl):
@@ -344,8 +344,9 @@ class RateProposal:
     ----------
     p, omega0, k : float
         Filter pole, ESO bandwidth (rad/s), per-axis loop gain ``k = B_ii beta0_i`` (rad/s).
-    beta0 : ndarray (n,)
-        Diagonal of beta0.
+    beta0 : ndarray (n,) or (n, n)
+        Diagonal of beta0 (``structure="diagonal"``), or the full matrix ``k B(q_nom)^-1``
+        (``structure="decoupled"``).
     Ts : float
     lambda_Ts : float
         Fastest controller mode times Ts (<= ``lambda_Ts_max``).
@@ -377,6 +378,7 @@ class RateProposal:
     n_feasible: int
     criterion: str
     reason: str
+    structure: str = "diagonal"
 
     @property
     def stable(self) -> bool:
@@ -388,7 +390,8 @@ class RateProposal:
 
     def as_dict(self) -> dict:
         return {
-            "p": self.p, "omega0": self.omega0, "beta0": [float(x) for x in self.beta0], "k": self.k,
+            "p": self.p, "omega0": self.omega0, "beta0": np.asarray(self.beta0, dtype=float).tolist(), "k": self.k,
+            "structure": self.structure,
             "Ts": self.Ts, "omega0_Ts": self.omega0 * self.Ts, "lambda_Ts": self.lambda_Ts,
             "lambda_Ts_max": self.lambda_Ts_max,
             "sampled": {"stable": self.stable, "radius_nominal": self.radius_nominal,
@@ -438,6 +441,7 @@ def propose_at_rate(
     omega0_Ts_values=(0.4, 0.25, 0.15, 0.1, 0.06, 0.03, 0.015),
     p_ratios=(0.3, 0.1, 0.03, 0.01, 0.003),
     n_k: int = 7,
+    structure: str = "diagonal",
 ) -> RateProposal:
     """Propose p, omega0 and beta0 for MP-ADRC at sample period ``Ts`` (no p or omega0 given).
 
@@ -462,10 +466,15 @@ def propose_at_rate(
         Index of the point that sets ``diag(1/B_ii)`` and the noise gain.
     omega0_Ts_values, p_ratios, n_k
         The search grids.
+    structure : {"diagonal", "decoupled"}
+        ``beta0 = k diag(1/B_ii)`` (default), or ``beta0 = k B^-1`` of the nominal point: then
+        ``B beta0 = k I`` there and the loop gain (Eq. 27's ``beta0 E`` through ``B``) has no coupling at the
+        nominal point, which the diagonal rule leaves to the observer.
     """
     if noise_limit is not None:
         noise_limit = positive(noise_limit, "noise_limit")
-    ctx = _rate_scan(plants, Ts, gain_margin, lambda_Ts_max, nominal, omega0_Ts_values, p_ratios, n_k)
+    ctx = _rate_scan(plants, Ts, gain_margin, lambda_Ts_max, nominal, omega0_Ts_values, p_ratios, n_k,
+                     structure)
     return _select(*ctx, noise_limit)
 
 
@@ -494,7 +503,8 @@ def propose_front(plants, Ts: float, noise_fractions=(0.3, 0.1), **kwargs) -> tu
     return tuple(out)
 
 
-def _rate_scan(plants, Ts, gain_margin, lambda_Ts_max, nominal, omega0_Ts_values, p_ratios, n_k):
+def _rate_scan(plants, Ts, gain_margin, lambda_Ts_max, nominal, omega0_Ts_values, p_ratios, n_k,
+               structure="diagonal"):
     pl = _as_plants(plants)
     Ts = positive(Ts, "Ts")
     gm = positive(gain_margin, "gain_margin")
@@ -511,7 +521,15 @@ def _rate_scan(plants, Ts, gain_margin, lambda_Ts_max, nominal, omega0_Ts_values
     dB = np.diag(pl[int(nominal)].B)
     if np.any(dB == 0.0):
         raise InputError("the nominal B needs a nonzero diagonal (beta0_i = k / B_ii)")
-    d = 1.0 / dB
+    if structure == "diagonal":
+        d = 1.0 / dB
+    elif structure == "decoupled":
+        try:
+            d = np.linalg.inv(pl[int(nominal)].B)
+        except np.linalg.LinAlgError:
+            raise InputError("structure='decoupled' needs an invertible nominal B") from None
+    else:
+        raise InputError(f"structure must be 'diagonal' or 'decoupled', got {structure!r}")
     gains = np.array([1.0 / gm, 1.0, gm]) if gm > 1.0 else np.array([1.0])
     ig = int(np.argmin(np.abs(gains - 1.0)))
     rows = []  # (decay, p, w0, k, rad_nom, rad_worst, lambda_Ts, feasible)
@@ -540,7 +558,7 @@ def _rate_scan(plants, Ts, gain_margin, lambda_Ts_max, nominal, omega0_Ts_values
 
 
 def _select(rows, pl, nominal, d, Ts, gm, lts, noise_limit) -> RateProposal:
-    n = d.size
+    n = d.shape[0]
     rows = sorted(rows, key=lambda r: -r[0])
     feasible = [r for r in rows if r[7]]
     chosen, noise, rejected = None, math.nan, 0
@@ -568,7 +586,14 @@ def _select(rows, pl, nominal, d, Ts, gm, lts, noise_limit) -> RateProposal:
               f"k = {k:.4g} rad/s: the sampled loop's slowest mode decays at {decay:.4g} rad/s over {len(pl)} "
               f"point(s), stable for gains [1/{gm:g}, {gm:g}] (max radius {rw:.6f}); noise gain {noise:.4g} N m "
               f"rms per rad rms. " + ("; ".join(notes) if notes else "the fastest candidate on the grid"))
+    return _rate_proposal(chosen, d, Ts, gm, lts, noise, noise_limit, len(pl), len(rows), len(feasible), reason)
+
+
+def _rate_proposal(row, d, Ts, gm, lts, noise, noise_limit, n_points, n_rows, n_feasible, reason) -> RateProposal:
+    """The :class:`RateProposal` of one scanned row (``d`` a vector: diagonal structure; a matrix: decoupled)."""
+    decay, p, w0, k, rn, rw, lam, _ = row
     return RateProposal(p=p, omega0=w0, k=k, beta0=frozen(k * d), Ts=Ts, lambda_Ts=lam, lambda_Ts_max=lts,
                         decay_rate=decay, radius_nominal=rn, radius_worst=rw, noise_gain=noise,
-                        noise_limit=noise_limit, gain_margin=gm, n_points=len(pl), n_candidates=len(rows),
-                        n_feasible=len(feasible), criterion=RATE_CRITERION, reason=reason)
+                        noise_limit=noise_limit, gain_margin=gm, n_points=n_points, n_candidates=n_rows,
+                        n_feasible=n_feasible, criterion=RATE_CRITERION, reason=reason,
+                        structure="diagonal" if d.ndim == 1 else "decoupled")
