@@ -8,7 +8,7 @@ import sympy as sp
 from _ccompile import CController, compile_shared
 
 from mpadrc.controllers import augmented_pd, ladrc, mp_adrc
-from mpadrc.export import delta_form, generate_c, wing_plant_c
+from mpadrc.export import delta_form, generate_c, innovation_form, wing_plant_c
 from mpadrc.export.wordlength import (
     UNIT_ROUNDOFF,
     abs_expression,
@@ -71,7 +71,8 @@ def test_api_and_reset(compiled):
 def test_one_step_within_derived_bound(compiled):
     """Random and saturating states and inputs: tau and x+ within the a-priori bound of the C type."""
     ctrl, gen, c, pc = compiled
-    df = delta_form(ctrl, gen.Ts)
+    assert gen.realization == ("innovation" if ctrl.name == "mp-adrc" else "delta")
+    df = delta_form(ctrl, gen.Ts) if gen.realization == "delta" else innovation_form(ctrl, gen.Ts)
     rng = np.random.default_rng(13)
     n, ns = ctrl.n, ctrl.n_states
     dt = c.dtype

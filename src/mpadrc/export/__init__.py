@@ -1,25 +1,29 @@
 """Generated C for the hardware: the controllers' realizations and the plant model, as C99.
 
 * :func:`generate_c` / :func:`write_c` -- header, source and README of one controller at ``Ts``
-  (:mod:`mpadrc.export.c_code`), in the delta form of :mod:`mpadrc.export.delta`;
+  (:mod:`mpadrc.export.c_code`), in the delta form of :mod:`mpadrc.export.delta` (MP-ADRC: its
+  innovation form);
 * :func:`wing_plant_c` / :func:`symbolic_plant_c` -- ``M``, ``C``, ``N`` and the computed torque of
   Eq. (76) from the symbolic derivation (:mod:`mpadrc.export.plant_c`);
 * :mod:`mpadrc.export.wordlength` -- float32 against double: pole shifts and error bounds.
 """
 
-from mpadrc.export.c_code import PRECISIONS, GeneratedC, StepCost, check_prefix, generate_c, write_c
-from mpadrc.export.delta import DeltaForm, delta_form
+from mpadrc.export.c_code import PRECISIONS, REALIZATIONS, GeneratedC, StepCost, check_prefix, generate_c, write_c
+from mpadrc.export.delta import DeltaForm, InnovationForm, delta_form, innovation_form
 from mpadrc.export.plant_c import PlantC, builtin_plant_c, mechanical_plant_c, symbolic_plant_c, wing_plant_c
 
 __all__ = [
     "PRECISIONS",
+    "REALIZATIONS",
     "DeltaForm",
+    "InnovationForm",
     "GeneratedC",
     "PlantC",
     "StepCost",
     "builtin_plant_c",
     "check_prefix",
     "delta_form",
+    "innovation_form",
     "generate_c",
     "mechanical_plant_c",
     "symbolic_plant_c",

@@ -25,7 +25,7 @@ import scipy.linalg
 from mpadrc.controllers import LinearController
 from mpadrc.controllers.realization import check_positive, frozen_array
 
-__all__ = ["DeltaForm", "delta_form"]
+__all__ = ["DeltaForm", "InnovationForm", "delta_form", "innovation_form"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -79,3 +79,74 @@ def delta_form(ctrl: LinearController, Ts: float) -> DeltaForm:
         Bd[:, 4 * n:] += K
     return DeltaForm(Delta=frozen_array(Delta), Bd=frozen_array(Bd),
                      Cu=frozen_array(ctrl.C[:n]), Du=frozen_array(ctrl.D[:n]), Ts=Ts, controller=ctrl)
+
+
+@dataclass(frozen=True, eq=False)
+class InnovationForm:
+    """The delta form with the ESO's innovation computed first (MP-ADRC):
+
+    ``e = Be (y - r) + E x`` (the innovation ``Z - Zhat_1`` of Eq. 37, ``Z = beta0 E + tau_f`` of Eq. 27),
+    ``x+ = x + (Delta0 x + G e + Bd_ua u_applied)``, ``u = Cu x``.
+
+    The same linear map as :class:`DeltaForm`: ``Delta = Delta0 + G E``, ``Bd[:, y] = G Be``,
+    ``Bd[:, r] = -G Be`` (exact identities: ``Delta = Gamma A``, ``Bd = Gamma B`` and ``A``'s innovation
+    part is ``B[:, y] Be^-1 E``).  Only its rounding differs: the direct and the delta forms store the
+    observer's gains twice, once in ``Bd[:, y]`` and once inside ``Delta`` (``-G E``), and the slow closed-loop
+    modes rest on the two cancelling to about ``(sigma/omega0)^3`` relative; rounded to float32 separately
+    they do not.  Here the gains are stored once (``G``), applied to the innovation, which is formed from
+    ``E``'s exact +-1 entries and ``Be = beta0``, so the cancellation is structural and survives rounding.
+    """
+
+    Delta0: np.ndarray
+    G: np.ndarray
+    E: np.ndarray
+    Be: np.ndarray
+    Bd_ua: np.ndarray
+    Cu: np.ndarray
+    Ts: float
+    controller: LinearController
+
+    def as_delta(self) -> DeltaForm:
+        """The equivalent :class:`DeltaForm` (in double)."""
+        ctrl, n = self.controller, self.controller.n
+        Bd = np.zeros((ctrl.n_states, 5 * n))
+        GB = self.G @ self.Be
+        Bd[:, ctrl.input_slice("y")] = GB
+        Bd[:, ctrl.input_slice("r")] = -GB
+        Bd[:, ctrl.input_slice("u_applied")] = self.Bd_ua
+        return DeltaForm(Delta=frozen_array(self.Delta0 + self.G @ self.E), Bd=frozen_array(Bd),
+                         Cu=frozen_array(self.Cu), Du=frozen_array(np.zeros((n, 5 * n))), Ts=self.Ts,
+                         controller=ctrl)
+
+
+def innovation_form(ctrl: LinearController, Ts: float) -> InnovationForm:
+    """The :class:`InnovationForm` of an MP-ADRC realization at ``Ts`` (from its :func:`delta_form`).
+
+    The innovation's rows are read from the realization's outputs ``z`` (``Z``) and ``z_hat1``:
+    ``E = C_z - C_zhat1``, ``Be = D_z[:, y]``; ``G = Bd[:, y] Be^-1``.  The identities above are checked to
+    round-off (a realization they do not hold for is not of this form: an error, not a silent change).
+    """
+    from mpadrc.errors import InputError
+
+    if ctrl.name != "mp-adrc":
+        raise InputError(f"the innovation form is implemented for MP-ADRC, not {ctrl.name!r}")
+    df = delta_form(ctrl, Ts)
+    n = ctrl.n
+    Y, R, UA = ctrl.input_slice("y"), ctrl.input_slice("r"), ctrl.input_slice("u_applied")
+    iz = slice(ctrl.output_index("z[0]"), ctrl.output_index("z[0]") + n)
+    iz1 = slice(ctrl.output_index("z_hat1[0]"), ctrl.output_index("z_hat1[0]") + n)
+    E = ctrl.C[iz] - ctrl.C[iz1]
+    Be = ctrl.D[iz, Y]
+    if np.any(ctrl.D[iz1] != 0.0) or not np.array_equal(ctrl.D[iz, R], -Be):
+        raise InputError("the realization's innovation is not Be (y - r) + E x")
+    G = np.linalg.solve(Be.T, df.Bd[:, Y].T).T
+    Delta0 = np.array(df.Delta) - G @ E
+    scale = max(float(np.abs(df.Bd[:, Y]).max()), 1e-300)
+    if (np.abs(G @ Be - df.Bd[:, Y]).max() > 1e-9 * scale or np.abs(df.Bd[:, R] + df.Bd[:, Y]).max() > 1e-12 * scale
+            or np.any(df.Du != 0.0)):
+        raise InputError("the realization's inputs y, r do not enter through the innovation alone")
+    other = [i for i in range(5 * n) if not (Y.start <= i < Y.stop or R.start <= i < R.stop or UA.start <= i < UA.stop)]
+    if np.any(df.Bd[:, other] != 0.0):
+        raise InputError("the realization has inputs other than y, r and u_applied")
+    return InnovationForm(Delta0=frozen_array(Delta0), G=frozen_array(G), E=frozen_array(E), Be=frozen_array(Be),
+                          Bd_ua=frozen_array(df.Bd[:, UA]), Cu=frozen_array(df.Cu), Ts=df.Ts, controller=ctrl)

@@ -41,9 +41,10 @@ import numpy as np
 
 from mpadrc.controllers import LinearController
 from mpadrc.errors import InputError
-from mpadrc.export.delta import DeltaForm, delta_form
+from mpadrc.export.delta import DeltaForm, InnovationForm, delta_form, innovation_form
 
 __all__ = [
+    "FORMS",
     "UNIT_ROUNDOFF",
     "gamma",
     "reference_step",
@@ -55,6 +56,8 @@ __all__ = [
 ]
 
 UNIT_ROUNDOFF = {"double": 2.0**-53, "float": 2.0**-24}
+#: The realizations :func:`quantization_shift` measures.
+FORMS = ("direct", "delta", "innovation")
 
 
 def gamma(k: int, u: float) -> float:
@@ -68,11 +71,22 @@ def _clip(x, lim):
     return np.minimum(np.maximum(x, -lim), lim)
 
 
-def reference_step(df: DeltaForm, x, y, r, r_dot, r_ddot, tau_max, ff=None):
+def reference_step(df: DeltaForm | InnovationForm, x, y, r, r_dot, r_ddot, tau_max, ff=None):
     """One period in double, the engine's order (command, saturate, update with the applied torque, clamp).
 
-    Returns ``(x_next, tau)``.  Uses the delta form's matrices (``Ad = I + Delta``).
+    Returns ``(x_next, tau)``.  Uses the delta form's matrices (``Ad = I + Delta``), or the innovation
+    form's in its own order (``d = y - r``, ``e = E x + Be d``, ``x + (Delta0 x + G e + Bd_ua tau)``).
     """
+    if isinstance(df, InnovationForm):
+        ctrl = df.controller
+        n = ctrl.n
+        tmax = np.broadcast_to(np.asarray(tau_max, dtype=float), (n,))
+        tau = _clip(df.Cu @ x, tmax)
+        e = df.E @ x + df.Be @ (np.asarray(y, dtype=float) - r)
+        xn = x + (df.Delta0 @ x + df.G @ e + df.Bd_ua @ tau)
+        for j in ctrl.clamp_states:
+            xn[j] = min(max(xn[j], -tmax[j % n]), tmax[j % n])
+        return xn, tau
     ctrl = df.controller
     n = ctrl.n
     tmax = np.broadcast_to(np.asarray(tau_max, dtype=float), (n,))
@@ -103,6 +117,8 @@ def step_error_bound(df: DeltaForm, x, y, r, r_dot, r_ddot, precision: str, ff_b
     if precision not in UNIT_ROUNDOFF:
         raise InputError(f"precision must be one of {tuple(UNIT_ROUNDOFF)}")
     uc, ud = UNIT_ROUNDOFF[precision], UNIT_ROUNDOFF["double"]
+    if isinstance(df, InnovationForm):
+        return _innovation_bound(df, x, y, r, uc, ud)
     ctrl = df.controller
     n = ctrl.n
     w = np.concatenate([y, r, r_dot, r_ddot])
@@ -121,6 +137,40 @@ def step_error_bound(df: DeltaForm, x, y, r, r_dot, r_ddot, precision: str, ff_b
     Sx = Mx @ vx + np.abs(x)
     e_x = np.array([(gamma(int(m) + 2, uc) + gamma(int(m) + 2, ud)) * s for m, s in zip(mx, Sx, strict=True)])
     e_x = e_x + np.abs(df.Bd[:, 4 * n:]) @ e_u
+    return e_u, e_x
+
+
+def _dot_bound(M, v, extra_terms: int, uc: float, ud: float):
+    """Row-wise ``(gamma_{m+extra}(uc) + gamma_{m+extra}(ud)) sum_k |M_ik| |v_k|``."""
+    Ma = np.abs(M)
+    m = np.count_nonzero(Ma, axis=1)
+    S = Ma @ np.abs(v)
+    return np.array([(gamma(int(k) + extra_terms, uc) + gamma(int(k) + extra_terms, ud)) * s
+                     for k, s in zip(m, S, strict=True)])
+
+
+def _innovation_bound(f: InnovationForm, x, y, r, uc: float, ud: float):
+    """The bound of :func:`step_error_bound` for the innovation form's order of operations.
+
+    ``d = y - r`` is one rounding (``|d| u``); ``e = E x + Be d`` a dot product of ``m_e`` terms on an input
+    with that error (``gamma_{m_e + 2}``); ``u = Cu x`` (``gamma_{m_u + 1}``); the update
+    ``x + (Delta0 x + G e + Bd_ua tau)`` a dot product of ``m_x + 1`` terms (``gamma_{m_x + 2}``) on ``e`` and
+    ``tau`` carrying their own errors, which enter through ``|G|`` and ``|Bd_ua|``.
+    """
+    d = np.asarray(y, dtype=float) - np.asarray(r, dtype=float)
+    x = np.asarray(x, dtype=float)
+    e_u = _dot_bound(f.Cu, x, 1, uc, ud)
+    M_e = np.hstack([f.E, f.Be])
+    v_e = np.concatenate([x, d])
+    e_e = _dot_bound(M_e, v_e, 2, uc, ud)
+    e_abs = np.abs(M_e) @ np.abs(v_e) + e_e
+    u_abs = np.abs(f.Cu @ x) + e_u
+    M_x = np.hstack([f.Delta0, f.G, f.Bd_ua])
+    v_x = np.concatenate([np.abs(x), e_abs, u_abs])
+    m_x = np.count_nonzero(M_x, axis=1)
+    S = np.abs(M_x) @ v_x + np.abs(x)
+    e_x = np.array([(gamma(int(k) + 2, uc) + gamma(int(k) + 2, ud)) * s for k, s in zip(m_x, S, strict=True)])
+    e_x = e_x + np.abs(f.G) @ e_e + np.abs(f.Bd_ua) @ e_u
     return e_u, e_x
 
 
@@ -198,12 +248,14 @@ def quantization_shift(plant, ctrl: LinearController, Ts: float, form: str = "de
         The linear plant of Eq. (21) (exactly discretized, in double: the plant is not on the chip).
     ctrl : LinearController
     Ts : float
-    form : {"delta", "direct"}
+    form : {"delta", "direct", "innovation"}
+        ``"innovation"``: :func:`~mpadrc.export.delta.innovation_form` (MP-ADRC), its ``Delta0``, ``G``,
+        ``E``, ``beta0`` and ``Bd_ua`` rounded.
     """
     from mpadrc.linear.sampled import sampled_pieces
 
-    if form not in ("delta", "direct"):
-        raise InputError(f"form must be 'delta' or 'direct', got {form!r}")
+    if form not in FORMS:
+        raise InputError(f"form must be one of {FORMS}, got {form!r}")
     n = plant.n
     Phi, Gam, Cp, _ = sampled_pieces(plant, ctrl, Ts)
     df = delta_form(ctrl, Ts)
@@ -217,8 +269,17 @@ def quantization_shift(plant, ctrl: LinearController, Ts: float, form: str = "de
 
     I = np.eye(ctrl.n_states)
     Md = loop(I + df.Delta, df.Bd, Cu, Du)
-    Adq = I + _f32(df.Delta) if form == "delta" else _f32(I + df.Delta)
-    Mf = loop(Adq, _f32(df.Bd), _f32(Cu), _f32(Du))
+    if form == "innovation":
+        f = innovation_form(ctrl, Ts)
+        G, E, Be = _f32(f.G), _f32(f.E), _f32(f.Be)
+        Bdq = np.zeros_like(df.Bd)
+        Bdq[:, Y] = G @ Be
+        Bdq[:, ctrl.input_slice("r")] = -(G @ Be)
+        Bdq[:, UA] = _f32(f.Bd_ua)
+        Mf = loop(I + _f32(f.Delta0) + G @ E, Bdq, _f32(Cu), _f32(Du))
+    else:
+        Adq = I + _f32(df.Delta) if form == "delta" else _f32(I + df.Delta)
+        Mf = loop(Adq, _f32(df.Bd), _f32(Cu), _f32(Du))
     zd = np.linalg.eigvals(Md)
     zf = np.linalg.eigvals(Mf)
     with np.errstate(divide="ignore", invalid="ignore"):
