@@ -9,7 +9,8 @@ by the exact sampled loop over the working points, then runs each in the nonline
   initial error: a start-up must not swing an axis beyond it),
 * the control noise (the engine's high-passed torque metric),
 * float32: the sampled loop's pole shift with the controller's matrices rounded to float32 in the direct
-  form and in the delta form the C export uses (:func:`mpadrc.export.wordlength.quantization_shift`).
+  form, the delta form and the innovation form the C export uses for MP-ADRC
+  (:func:`mpadrc.export.wordlength.quantization_shift`).
 
 :func:`rate_needed` answers "which rate reaches a tracking target": the longest ``Ts`` of the grid whose best
 design meets it, and the log-log interpolation between the grid's neighbours.  The same is computed for
@@ -56,6 +57,9 @@ class DesignPoint:
     stable_delta: bool
     decay_shift_direct: float = math.nan
     decay_shift_delta: float = math.nan
+    shift_innovation: float = math.nan
+    decay_shift_innovation: float = math.nan
+    stable_innovation: bool = True
 
     @property
     def tracking(self) -> float:
@@ -87,6 +91,9 @@ class FixedDesignPoint:
     stable_delta: bool
     decay_shift_direct: float = math.nan
     decay_shift_delta: float = math.nan
+    shift_innovation: float = math.nan
+    decay_shift_innovation: float = math.nan
+    stable_innovation: bool = True
 
 
 @dataclass(frozen=True, eq=False)
@@ -203,6 +210,7 @@ def design_space(
                 res = simulate(plant, ctrl, reference, Ts=Ts, duration=duration, actuator=act, noise=noise,
                                transient_s=transient_s)
                 qd, qf = quantization_shift(P0, ctrl, Ts, "direct"), quantization_shift(P0, ctrl, Ts, "delta")
+                qi = quantization_shift(P0, ctrl, Ts, "innovation")
             m = res.metrics
             err = np.abs(res.q - res.q_ref)
             points.append(DesignPoint(
@@ -211,7 +219,9 @@ def design_space(
                 rms_error=tuple(float(x) for x in m.rms_error), max_error=tuple(float(x) for x in err.max(axis=0)),
                 initial_error=e0, control_noise=tuple(float(x) for x in m.control_noise), diverged=bool(m.diverged),
                 shift_direct=qd.rel_shift, shift_delta=qf.rel_shift, stable_direct=qd.stable_float,
-                stable_delta=qf.stable_float, decay_shift_direct=qd.decay_shift, decay_shift_delta=qf.decay_shift))
+                stable_delta=qf.stable_float, decay_shift_direct=qd.decay_shift, decay_shift_delta=qf.decay_shift,
+                shift_innovation=qi.rel_shift, decay_shift_innovation=qi.decay_shift,
+                stable_innovation=qi.stable_float))
         for name, (p, w0, b0) in (fixed or {}).items():
             ctrl = mp_adrc(p, w0, b0, n=plant.n)
             with warnings.catch_warnings():
@@ -221,10 +231,13 @@ def design_space(
                 except InputError:
                     continue
                 qd, qf = quantization_shift(P0, ctrl, Ts, "direct"), quantization_shift(P0, ctrl, Ts, "delta")
+                qi = quantization_shift(P0, ctrl, Ts, "innovation")
             fixed_pts.append(FixedDesignPoint(name=name, Ts=Ts, radius=rho, shift_direct=qd.rel_shift,
                                               shift_delta=qf.rel_shift, stable_direct=qd.stable_float,
                                               stable_delta=qf.stable_float, decay_shift_direct=qd.decay_shift,
-                                              decay_shift_delta=qf.decay_shift))
+                                              decay_shift_delta=qf.decay_shift, shift_innovation=qi.rel_shift,
+                                              decay_shift_innovation=qi.decay_shift,
+                                              stable_innovation=qi.stable_float))
     settings = {"box": [list(map(float, lo)), list(map(float, hi))], "duration": duration,
                 "transient_s": transient_s, "tau_max": tau_max, "gain_margin": gain_margin,
                 "noise_std": None if noise is None else list(noise.std_rad), "noise_fractions": list(noise_fractions)}
