@@ -16,9 +16,9 @@ import pytest
 
 import mpadrc
 from mpadrc.cli import main
+from mpadrc.controllers import mp_adrc
 from mpadrc.design.validate import SWING_FACTOR, default_step, validate_nonlinear
 from mpadrc.errors import InputError
-from mpadrc.controllers import mp_adrc
 from mpadrc.linear.proposal import LAMBDA_TS_MAX, plant_points, propose_at_rate, working_points
 from mpadrc.linear.sampled import sampled_loop
 

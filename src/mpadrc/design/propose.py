@@ -41,6 +41,7 @@ import numpy as np
 from mpadrc.controllers import mp_adrc
 from mpadrc.design.validate import NonlinearValidation, _saturated_time, default_step, validate_nonlinear
 from mpadrc.errors import InputError
+from mpadrc.linear._checks import positive
 from mpadrc.linear.proposal import (
     LAMBDA_TS_MAX,
     RateProposal,
@@ -50,7 +51,6 @@ from mpadrc.linear.proposal import (
     plant_points,
     sampled_noise_gain,
 )
-from mpadrc.linear._checks import positive
 
 __all__ = ["AUTHORITY_START", "COUPLING", "DESCENT", "Attempt", "ValidatedProposal", "authority_bandwidth",
            "propose_validated"]

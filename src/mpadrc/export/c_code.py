@@ -39,7 +39,8 @@ from mpadrc.errors import InputError
 from mpadrc.export.delta import DeltaForm, InnovationForm, delta_form, innovation_form
 from mpadrc.export.plant_c import PlantC
 
-__all__ = ["PRECISIONS", "REALIZATIONS", "StepCost", "GeneratedC", "generate_c", "write_c", "check_prefix", "check_tau_max"]
+__all__ = ["PRECISIONS", "REALIZATIONS", "StepCost", "GeneratedC", "generate_c", "write_c", "check_prefix",
+           "check_tau_max"]
 
 PRECISIONS: tuple[str, ...] = ("double", "float")
 #: ``"delta"``: ``x += Delta x + Bd w`` (any controller); ``"innovation"``: MP-ADRC's innovation form.
