@@ -211,12 +211,17 @@ def propose_validated(
     while math.isfinite(wa) and c >= 10.0 * wa * Ts and len(cs) < len(_C_GRID) + 12:
         cs.append(c)
         c /= 2.0
-    ctx = _rate_scan(pl, Ts, gain_margin, LAMBDA_TS_MAX, 0, tuple(cs), _P_RATIOS, 7, "diagonal")
+    # the linear rule is propose_at_rate's: the same scan of its grid, the same selection
+    ctx = _rate_scan(pl, Ts, gain_margin, LAMBDA_TS_MAX, 0, _C_GRID, _P_RATIOS, 7, "diagonal")
     rows, _, _, d_diag, _, gm, lts = ctx
-    # the linear rule is propose_at_rate's: the same rows restricted to its grid, the same selection
-    mine = [r for r in rows if np.any(np.isclose(r[2] * Ts, _C_GRID, rtol=1e-9, atol=0.0))]
-    linear = _select(mine, *ctx[1:], noise_limit)
+    linear = _select(rows, *ctx[1:], noise_limit)
     attempts: list[Attempt] = []
+
+    def scan(grid, structure):
+        try:
+            return _rate_scan(pl, Ts, gain_margin, LAMBDA_TS_MAX, 0, tuple(grid), _P_RATIOS, 7, structure)[0]
+        except InputError:  # no candidate on this part of the grid
+            return []
 
     def run(pr: RateProposal) -> NonlinearValidation:
         v = validate_nonlinear(plant, pr.controller(), Ts, q_hold=hold, step=step, tau_max=tau_max,
@@ -238,13 +243,12 @@ def propose_validated(
                               f"plant there; the linear rule's design: {attempts[0].summary}"))
     # the pool: both structures of beta0 (the decoupled one only where B couples the axes: a Gershgorin row
     # sum of the nominal B's off-diagonal above COUPLING of its diagonal)
-    pool = [(r[0], "diagonal", r, d_diag) for r in rows if r[7]]
+    pool = [(r[0], "diagonal", r, d_diag) for r in rows + scan(cs[len(_C_GRID):], "diagonal") if r[7]]
     B0 = pl[0].B
     off = np.abs(B0 - np.diag(np.diag(B0))).sum(axis=1) / np.abs(np.diag(B0))
     if np.max(off) > COUPLING:
-        rows_d, _, _, d_dec, _, _, _ = _rate_scan(pl, Ts, gain_margin, LAMBDA_TS_MAX, 0, tuple(cs), _P_RATIOS, 7,
-                                                  "decoupled")
-        pool += [(r[0], "decoupled", r, d_dec) for r in rows_d if r[7]]
+        d_dec = np.linalg.inv(B0)
+        pool += [(r[0], "decoupled", r, d_dec) for r in scan(cs, "decoupled") if r[7]]
     pool.sort(key=lambda x: -x[0])
     t_sat = _saturated_time(plant, hold, step, tau_max)
     runnable = [x for x in pool if 10.0 / x[0] + t_sat <= max_periods * Ts]
