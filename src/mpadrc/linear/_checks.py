@@ -1,22 +1,25 @@
 """Boundary validation and trustworthy eigenvalues shared by :mod:`mpadrc.linear`.
 
-Every public function of the package validates its arguments here, so the
-messages (which name the argument and the rule) are the same everywhere
-(docs/architecture.md).
+Every public function of the package validates its arguments with the
+checks of :mod:`mpadrc._validate` (re-exported here as ``positive``,
+``nonnegative``, ``frozen`` and ``as_matrix``), so the messages (which name
+the argument and the rule) are the same everywhere (docs/architecture.md).
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import scipy.linalg
 
+# The scalar and matrix checks are those of mpadrc._validate, re-exported under the names the linear
+# modules import (as_matrix is _validate.square).
+from mpadrc._validate import frozen, nonnegative, positive
+from mpadrc._validate import square as as_matrix
 from mpadrc.controllers.realization import as_gain_matrix
-from mpadrc.errors import InputError
-from mpadrc.plants.protocol import COND_LIMIT, input_matrix, square_matrix
+from mpadrc.plants.protocol import COND_LIMIT, input_matrix
 
 __all__ = [
     "as_matrix",
@@ -33,39 +36,7 @@ __all__ = [
 #: B is called singular when its condition number exceeds this (:data:`mpadrc.plants.protocol.COND_LIMIT`).
 COND_LIMIT = COND_LIMIT
 
-
-def frozen(value: Any, dtype: type = float) -> np.ndarray:
-    """A read-only copy of ``value``."""
-    arr = np.array(value, dtype=dtype, copy=True)
-    arr.setflags(write=False)
-    return arr
-
-
-def positive(value: Any, name: str) -> float:
-    """``value`` as a float, or ValueError unless it is finite and > 0."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(x) or x <= 0.0:
-        raise InputError(f"{name} must be finite and > 0, got {value!r}")
-    return x
-
-
-def nonnegative(value: Any, name: str) -> float:
-    """``value`` as a float, or ValueError unless it is finite and >= 0."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(x) or x < 0.0:
-        raise InputError(f"{name} must be finite and >= 0, got {value!r}")
-    return x
-
-
-#: A finite square float matrix (n x n when ``n`` is given); the plants' validator.
-as_matrix = square_matrix
-#: The plant input matrix B of Eq. (21): square, finite, nonsingular (Assumption 3).
+#: The plant input matrix B of Eq. (21): square, finite, nonsingular (Assumption 3); the plants' validator.
 as_input_matrix = input_matrix
 
 

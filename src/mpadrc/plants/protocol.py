@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from mpadrc import _validate as _v
 from mpadrc.errors import InputError
 
 if TYPE_CHECKING:  # python-control is imported only when a StateSpace is asked for (slow import)
@@ -50,7 +51,6 @@ __all__ = [
     "COND_LIMIT",
     "default_axis_names",
     "input_matrix",
-    "square_matrix",
     "state_matrix",
 ]
 
@@ -60,37 +60,17 @@ STATUS_OK: int = 0
 STATUS_SINGULAR_INERTIA: int = 3
 
 
-def _frozen(a: Any) -> np.ndarray:
-    a = np.array(a, dtype=np.float64, copy=True)
-    a.setflags(write=False)
-    return a
-
-
 #: B is called singular when its condition number exceeds this.
 COND_LIMIT = 1e12
-
-
-def square_matrix(value: Any, name: str, n: int | None = None) -> np.ndarray:
-    """A read-only finite square float matrix (n x n when ``n`` is given), or InputError naming ``name``."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a square matrix of numbers") from None
-    if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
-        raise InputError(f"{name} must be a non-empty square matrix, got shape {arr.shape}")
-    if n is not None and arr.shape[0] != n:
-        raise InputError(f"{name} must be {n}x{n} (the size of B), got {arr.shape[0]}x{arr.shape[1]}")
-    if not np.all(np.isfinite(arr)):
-        raise InputError(f"{name} must be finite")
-    return _frozen(arr)
 
 
 def input_matrix(value: Any, name: str = "B") -> np.ndarray:
     """The plant input matrix B of Eq. (21): square, finite and nonsingular (paper Assumption 3).
 
-    Nonsingular means a condition number at most :data:`COND_LIMIT`.
+    Square and finite by :func:`mpadrc._validate.square`; nonsingular means a
+    condition number at most :data:`COND_LIMIT`.
     """
-    B = square_matrix(value, name)
+    B = _v.square(value, name)
     cond = np.linalg.cond(B)
     if not np.isfinite(cond) or cond > COND_LIMIT:
         raise InputError(f"{name} must be nonsingular (Assumption 3); condition number {cond:.3g}")
@@ -175,7 +155,7 @@ class Linearization:
         for name in ("A1", "A0", "B", "G", "x0", "xd0", "tau0", "xdd0", "E", "wind0"):
             value = getattr(self, name)
             if value is not None:
-                object.__setattr__(self, name, _frozen(value))
+                object.__setattr__(self, name, _v.frozen(value))
         n = self.A1.shape[0]
         if self.axis_names is None:
             object.__setattr__(self, "axis_names", default_axis_names(n))
@@ -207,8 +187,8 @@ class Linearization:
         """
         Bm = input_matrix(B, "B")
         n = Bm.shape[0]
-        A1m = np.zeros((n, n)) if A1 is None else square_matrix(A1, "A1", n)
-        A0m = np.zeros((n, n)) if A0 is None else square_matrix(A0, "A0", n)
+        A1m = np.zeros((n, n)) if A1 is None else _v.square(A1, "A1", n)
+        A0m = np.zeros((n, n)) if A0 is None else _v.square(A0, "A0", n)
         z = np.zeros(n)
         return cls(A1=A1m, A0=A0m, B=Bm, G=z, x0=z, xd0=z, tau0=z, xdd0=z, method="matrices",
                    axis_names=axis_names)
@@ -325,9 +305,7 @@ class PlantKernel:
     label: str = ""
 
     def __post_init__(self) -> None:
-        prm = np.ascontiguousarray(np.asarray(self.prm, dtype=np.float64).ravel()).copy()
-        prm.setflags(write=False)
-        object.__setattr__(self, "prm", prm)
+        object.__setattr__(self, "prm", _v.frozen(np.ravel(self.prm), np.float64))
         if not isinstance(self.n, (int, np.integer)) or self.n < 1:
             raise InputError(f"PlantKernel.n must be an int >= 1, got {self.n!r}")
         if not isinstance(self.n_wind, (int, np.integer)) or self.n_wind < 0:
@@ -365,13 +343,13 @@ class WorkingRange:
             raise InputError("q_lo and q_hi must be finite")
         if np.any(lo > hi):
             raise InputError(f"q_lo must be <= q_hi on every axis, got {lo.tolist()} > {hi.tolist()}")
-        object.__setattr__(self, "q_lo", _frozen(lo))
-        object.__setattr__(self, "q_hi", _frozen(hi))
+        object.__setattr__(self, "q_lo", _v.frozen(lo))
+        object.__setattr__(self, "q_hi", _v.frozen(hi))
         if self.qd_max is not None:
             qd = np.broadcast_to(np.asarray(self.qd_max, dtype=float), lo.shape)
             if not np.all(np.isfinite(qd)) or np.any(qd < 0):
                 raise InputError("qd_max must be finite and >= 0")
-            object.__setattr__(self, "qd_max", _frozen(qd))
+            object.__setattr__(self, "qd_max", _v.frozen(qd))
         if self.param_box is not None:
             box = {}
             for k, v in dict(self.param_box).items():
