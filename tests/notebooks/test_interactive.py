@@ -137,8 +137,11 @@ def test_region_scales_with_omega0_at_fixed_ratio() -> None:
                                    rtol=1e-9)
         gr, gt, inside = cache.membership_map(p, w0, w0 * 1e-3, w0 * 10)
         Z = gr[:, None] * np.exp(1j * gt[None, :])
-        direct = stability_region(p, w0).membership(Z.ravel())
-        ok = ~direct.undecided
+        direct = stability_region(p, w0).membership(Z.ravel())  # membership point by point, at the real scale
+        ends = np.array([e for iv in cache.rays(p, w0) for a_b in iv for e in a_b if np.isfinite(e)])
+        near_end = np.min(np.abs(np.log(gr[:, None] / ends[None, :])), axis=1) < 1e-6 if ends.size else gr < 0
+        ok = ~direct.undecided & ~np.repeat(near_end, gt.size)
+        assert ok.sum() > 0.95 * ok.size and 0 < inside.sum() < inside.size
         np.testing.assert_array_equal(inside.ravel()[ok], direct.inside[ok])
     n = dict(cache.computed)
     cache.boundary(160.0, 6e4), cache.real_window(160.0, 6e4), cache.membership_map(160.0, 6e4, 60.0, 6e5)

@@ -18,8 +18,8 @@ fixed p/omega0: substituting ``s = omega0 sigma`` in the per-eigenvalue polynomi
     K(p, omega0) = omega0 K(p/omega0, 1),
 
 and the boundary ``L(j w)`` at ``w = omega0 x`` is ``omega0`` times that of K(p/omega0, 1) at x
-(:class:`RegionCache`).  The boundary, the real window and the shaded membership map are therefore computed
-once per ratio p/omega0 (the map one decade of |lambda|/omega0 at a time, as the picture needs it) and scaled;
+(:class:`RegionCache`).  The boundary, the real window and K's intervals along the rays of the shaded map are
+therefore computed once per ratio p/omega0 and scaled;
 the verdicts (eigenvalues and discs in K) are decided on K(p, omega0) itself at every redraw.
 """
 
@@ -102,27 +102,28 @@ def step_response(loop, t_end: float, n_points: int = 400, axis: int = 0) -> Ste
 
 class RegionCache:
     """K(p, omega0) pieces computed once per ratio ``p/omega0`` on the normalized region K(p/omega0, 1) and
-    scaled by omega0 (module docstring): the boundary curve, the positive real window and a membership map on a
-    log-polar grid, built one decade of ``|lambda|/omega0`` at a time.
+    scaled by omega0 (module docstring): the boundary curve, the positive real window, and K's intervals along
+    ``n_theta`` rays ``lambda = t e^(j theta)`` (:meth:`StabilityRegion.ray_intervals`: exact crossings of the
+    boundary, roots of a polynomial), from which the shaded membership map is read at any radial resolution.
 
     Parameters
     ----------
     n_boundary : int
         Points of the boundary's w >= 0 half (as :meth:`StabilityRegion.boundary`).
-    per_decade : int
-        Radial grid points per decade of the membership map.
     n_theta : int
-        Angular grid points of the membership map (from -pi to pi).
+        Rays of the membership map (angles from -pi to pi).
+    per_decade : int
+        Radial points per decade of the membership map.
     """
 
-    def __init__(self, n_boundary: int = 2001, per_decade: int = 6, n_theta: int = 61) -> None:
-        self.n_boundary, self.per_decade, self.n_theta = int(n_boundary), int(per_decade), int(n_theta)
+    def __init__(self, n_boundary: int = 2001, n_theta: int = 91, per_decade: int = 16) -> None:
+        self.n_boundary, self.n_theta, self.per_decade = int(n_boundary), int(n_theta), int(per_decade)
         self.theta = np.linspace(-np.pi, np.pi, self.n_theta)
         self._regions: dict[float, Any] = {}
         self._boundary: dict[float, np.ndarray] = {}
         self._window: dict[float, tuple[tuple[float, float], ...]] = {}
-        self._decades: dict[tuple[float, int], np.ndarray] = {}
-        self.computed = {"boundary": 0, "window": 0, "decades": 0}  # how many normalized pieces were computed
+        self._rays: dict[float, list[tuple[tuple[float, float], ...]]] = {}
+        self.computed = {"boundary": 0, "window": 0, "rays": 0}  # how many ratios each piece was computed for
 
     def normalized(self, ratio: float):
         """The normalized region K(ratio, 1) (:func:`mpadrc.linear.stability_region`)."""
@@ -149,27 +150,26 @@ class RegionCache:
             self.computed["window"] += 1
         return tuple((omega0 * a, omega0 * b) for a, b in self._window[r])
 
-    def radii(self, k: int) -> np.ndarray:
-        """The normalized radii ``|lambda|/omega0`` of decade ``k``: ``10^(k + i/per_decade)``."""
-        return 10.0 ** (k + np.arange(self.per_decade) / self.per_decade)
+    def rays(self, p: float, omega0: float) -> list[tuple[tuple[float, float], ...]]:
+        """K(p, omega0)'s intervals of ``|lambda|`` along each ray of :attr:`theta` (rad/s)."""
+        r = p / omega0
+        if r not in self._rays:
+            K = self.normalized(r)
+            self._rays[r] = [K.ray_intervals(complex(np.cos(t), np.sin(t))) for t in self.theta]
+            self.computed["rays"] += 1
+        return [tuple((omega0 * a, omega0 * b) for a, b in iv) for iv in self._rays[r]]
 
     def membership_map(self, p: float, omega0: float, r_min: float, r_max: float
                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(grid_r, grid_theta, inside)``: membership in K(p, omega0) of ``lambda = r e^(j theta)`` for
-        ``r = omega0 10^(k + i/per_decade)`` over the decades that cover ``[r_min, r_max]``."""
-        r = p / omega0
-        k_lo = math.floor(math.log10(r_min / omega0))
-        k_hi = math.ceil(math.log10(r_max / omega0))
-        rows, inside = [], []
-        for k in range(k_lo, k_hi + 1):
-            if (r, k) not in self._decades:
-                rho = self.radii(k)
-                z = rho[:, None] * np.exp(1j * self.theta[None, :])
-                self._decades[(r, k)] = self.normalized(r).contains(z.ravel()).reshape(z.shape)
-                self.computed["decades"] += 1
-            rows.append(omega0 * self.radii(k))
-            inside.append(self._decades[(r, k)])
-        return np.concatenate(rows), self.theta, np.concatenate(inside, axis=0)
+        """``(grid_r, grid_theta, inside)``: whether ``lambda = r e^(j theta)`` lies in K(p, omega0), on
+        ``per_decade`` radii per decade from r_min to r_max and the rays of :attr:`theta`."""
+        n_r = max(2, int(round(self.per_decade * math.log10(r_max / r_min))) + 1)
+        gr = np.geomspace(r_min, r_max, n_r)
+        inside = np.zeros((n_r, self.n_theta), dtype=bool)
+        for j, iv in enumerate(self.rays(p, omega0)):
+            for a, b in iv:
+                inside[:, j] |= (gr > a) & (gr < b)
+        return gr, self.theta, inside
 
 
 @dataclass(frozen=True, eq=False)
@@ -266,7 +266,7 @@ class TuningDashboard:
     b_range : (float, float)
         Range of b in the root locus and on its slider.
     n_locus, n_omega : int
-        Grid sizes of the root locus (refined once where branches jump; crossings located to 1e-4 relative)
+        Grid sizes of the root locus (refined once where branches jump; crossings located to 3e-4 relative)
         and of the frequency responses.
     """
 
@@ -338,7 +338,7 @@ class TuningDashboard:
             A1, A0 = self.plant.A1, self.plant.A0
             self._locus[key] = root_locus(self.plant.B, "beta0", np.geomspace(*self.b_range, self.n_locus),
                                           p=key[0], omega0=key[1], direction=self.direction, A1=A1, A0=A0,
-                                          max_refine=1, rtol=1e-4)
+                                          max_refine=1, rtol=3e-4)
         return self._locus[key]
 
     def verdict(self):
