@@ -21,6 +21,12 @@ and the boundary ``L(j w)`` at ``w = omega0 x`` is ``omega0`` times that of K(p/
 (:class:`RegionCache`).  The boundary, the real window and K's intervals along the rays of the shaded map are
 therefore computed once per ratio p/omega0 and scaled;
 the verdicts (eigenvalues and discs in K) are decided on K(p, omega0) itself at every redraw.
+
+The widgets show the figure as an ``ipywidgets.Image`` whose PNG is replaced at each redraw, not by displaying
+the figure inside an ``ipywidgets.Output``: when a notebook is executed by nbclient (the notebook tests, any
+batch run), every display captured by an Output widget makes nbclient's Output-widget stand-in send the
+widget's whole state, the PNG included, back to the kernel on the shell channel while it is waiting on that
+same channel for the cell's reply; an Image widget's update only travels from the kernel to the client.
 """
 
 from __future__ import annotations
