@@ -223,6 +223,22 @@ def test_the_image_widget_shows_each_redraw(ui) -> None:
     box.sliders["beta0"].value = 1.0
 
 
+def test_no_output_widget(ui) -> None:
+    """The figure travels as an Image widget's value, never through an Output widget (whose captured displays
+    nbclient sends back to the kernel on the shell channel while a cell runs: see plotting.interactive)."""
+    import ipywidgets as w
+
+    _, box = ui
+
+    def walk(widget):
+        yield widget
+        for child in getattr(widget, "children", ()):
+            yield from walk(child)
+
+    kinds = [type(x) for x in walk(box)]
+    assert w.Image in kinds and w.Output not in kinds
+
+
 def test_unknown_or_bad_values_are_input_errors(ui) -> None:
     dash, _ = ui
     with pytest.raises(InputError, match="unknown value"):
