@@ -47,8 +47,8 @@ from mpadrc.plotting.region import log_polar
 from mpadrc.plotting.style import OKABE_ITO, context, finish, line_style
 from mpadrc.plotting.tuning import root_locus_plot
 
-__all__ = ["TuningDashboard", "DashboardState", "RegionCache", "RegionPanel", "region_panel", "StepResponse", "step_response",
-           "STABLE_COLOUR", "UNSTABLE_COLOUR"]
+__all__ = ["TuningDashboard", "DashboardState", "RegionCache", "RegionPanel", "region_panel", "StepResponse",
+           "step_response", "STABLE_COLOUR", "UNSTABLE_COLOUR"]
 
 #: Verdict colours (Okabe-Ito bluish green / vermillion).
 STABLE_COLOUR, UNSTABLE_COLOUR = OKABE_ITO[2], OKABE_ITO[1]
