@@ -86,16 +86,20 @@ def test_propose_json(capsys):
     ("[[1000,0],[0,-1000]]", "3e4", "both signs"),  # no scalar of one sign puts both eigenvalues in K
 ])
 def test_empty_scalar_window_hints_at_the_per_axis_direction(capsys, B, omega0, why):
-    from mpadrc.linear import beta0_window
+    from mpadrc.linear import stability_window
 
     argv = ["tune", "--B", B, "--p", "80", "--omega0", omega0]
     d = _json(capsys, [*argv, "--json"])
     assert d["beta0_window"] == [] and why in d["hint"]
     assert {"p", "omega0", "Ts", "source", "sign", "beta0_range", "beta0_window"} <= set(d)  # every key kept
-    wk = beta0_window(json.loads(B), 80.0, float(omega0), direction="per-axis", b_lo=1e-3, b_hi=1e9)
+    wk = stability_window(json.loads(B), 80.0, float(omega0), direction="per-axis", scan=(1e-3, 1e9))
     (a, b), = wk.intervals  # the hint's interval is the per-axis window's
     assert f"try --direction per-axis: stable for k in ({a:.6g}, {b:.6g})" in d["hint"]
     assert b > 10 * a  # wide: the hint is usable, and the diagonal is equalized (k I for a diagonal B)
+    if why == "both signs":  # no scalar sign follows Assumption 3: the per-axis alternative is in the output
+        assert d["alternative"] == "per-axis" and d["per_axis_window"] == [[a, b]]
+    else:
+        assert "alternative" not in d and "per_axis_window" not in d
     assert main(argv) == 0
     assert "hint: no scalar beta0" in capsys.readouterr().out
 

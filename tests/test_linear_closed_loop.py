@@ -31,20 +31,9 @@ from mpadrc.linear import (
     frequency_response,
     matrix_polynomial,
     plant_matrices,
-    stability_window,
 )
 
 P_, W0 = 80.0, 3e4
-
-
-def routh_window(p: float, w0: float) -> tuple[float, float]:
-    """Stable range of k = b beta0 from the derivation in the module docstring."""
-    pi = p / w0
-    qa, qb, qc = 2 * (3 - 2 * pi) ** 2, 27 * pi**3 - 90 * pi**2 + 87 * pi - 16, 8 * pi
-    disc = qb * qb - 4 * qa * qc
-    lo, hi = (-qb - np.sqrt(disc)) / (2 * qa), (-qb + np.sqrt(disc)) / (2 * qa)
-    hi = min(hi, 8 / (9 - 6 * pi))
-    return lo * w0, hi * w0
 
 
 def siso_roots(k: float, p: float, w0: float) -> np.ndarray:
@@ -77,16 +66,6 @@ def test_siso_poles_are_roots_of_hand_polynomial(k):
     # ... and the two hidden filter modes at -p (a double root: accuracy ~ sqrt(eps))
     np.testing.assert_allclose(np.array(b_list), -P_, atol=1e-3 * P_)
     assert loop.eig.residual < 1e-12
-
-
-def test_siso_stability_window_is_routh_hurwitz():
-    b = 1400.0
-    lo, hi = routh_window(P_, W0)
-    w = stability_window([[b]], P_, W0)
-    assert len(w.intervals) == 1
-    np.testing.assert_allclose(np.array(w.intervals[0]) * b, [lo, hi], rtol=1e-6)
-    for k, stable in ((lo * 0.99, False), (lo * 1.01, True), (hi * 0.99, True), (hi * 1.01, False)):
-        assert closed_loop(plant_matrices([[b]]), mp_adrc(P_, W0, k / b, n=1)).stable is stable
 
 
 def test_mimo_exact_poles_are_exact_polynomial_roots_plus_filter_modes():

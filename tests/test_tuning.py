@@ -1,15 +1,15 @@
-"""Stability windows, maps, root loci and the tuning helper (mpadrc.linear.tuning/maps/rootlocus/proposal)."""
+"""Window sweeps, maps, root loci and the tuning helper (mpadrc.linear.tuning/maps/rootlocus/proposal).
+
+The window itself (mpadrc.linear.stability_window) is tested in tests/linear/test_windows.py.
+"""
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 import pytest
 
 from mpadrc.controllers import mp_adrc
 from mpadrc.linear import (
-    beta0_window,
     closed_loop,
     plant_matrices,
     propose_tuning,
@@ -20,49 +20,8 @@ from mpadrc.linear import (
     stability_window,
     window_sweep,
 )
-from mpadrc.linear.tuning import sampled_margin, scan_intervals
+from mpadrc.linear.tuning import scan_intervals
 from mpadrc.linear.wing import wing_linearization, wing_model
-
-
-def _routh_hurwitz_window(p: float, omega0: float) -> tuple[float, float]:
-    """Hand derivation (Liénard-Chipart) of the SISO loop s^3 (s+w0)^3 + k w0^3 (s+p)^2, independent of siso_window.
-
-    With x = s/w0, kappa = k/w0, pi = p/w0 the polynomial is
-    x^6 + 3x^5 + 3x^4 + x^3 + kappa x^2 + 2 pi kappa x + pi^2 kappa; all coefficients positive, so it is Hurwitz
-    iff Delta_3 = 8 - 9 kappa + 6 pi kappa > 0 and Delta_5 = -pi kappa Q(kappa) > 0 with
-    Q = 2 (3 - 2 pi)^2 kappa^2 + (27 pi^3 - 90 pi^2 + 87 pi - 16) kappa + 8 pi.
-    """
-    pi = p / omega0
-    roots = np.sort(np.roots([2 * (3 - 2 * pi) ** 2, 27 * pi**3 - 90 * pi**2 + 87 * pi - 16, 8 * pi]).real)
-    hi = min(roots[1], 8.0 / (9.0 - 6.0 * pi))
-    return roots[0] * omega0, hi * omega0
-
-
-@pytest.mark.parametrize(("p", "omega0", "b"), [(80.0, 3e4, 1000.0), (20.0, 1e3, 3.0), (200.0, 5e3, 50.0)])
-def test_siso_window_edges_equal_routh_hurwitz(p, omega0, b):
-    klo, khi = _routh_hurwitz_window(p, omega0)
-    assert siso_window(p, omega0) == pytest.approx((klo, khi), rel=1e-12)
-    w = beta0_window([[b]], p, omega0, b_lo=1e-4, b_hi=1e6, n_grid=121)
-    assert len(w.intervals) == 1
-    lo, hi = w.intervals[0]
-    assert lo * b == pytest.approx(klo, rel=1e-7)
-    assert hi * b == pytest.approx(khi, rel=1e-7)
-    # the RH conditions really are the boundary: just inside stable, just outside unstable
-    P = plant_matrices([[b]])
-    for k, stable in ((klo * 0.99, False), (klo * 1.01, True), (khi * 0.99, True), (khi * 1.01, False)):
-        assert closed_loop(P, mp_adrc(p, omega0, k / b, n=1)).stable is stable
-
-
-def test_table2_per_axis_window_and_wing_window():
-    lo, hi = siso_window(80.0, 3e4)
-    assert lo == pytest.approx(40.6, abs=0.1) and hi == pytest.approx(2.63e4, rel=2e-3)
-    lin = wing_linearization(wing_model("sim1"), np.zeros(3))
-    w = beta0_window(lin.B, 80.0, 3e4, A1=lin.A1, A0=lin.A0, n_grid=161)
-    ref = stability_window(lin.B, 80.0, 3e4, A1=lin.A1, A0=lin.A0)  # the colleague's scalar window
-    assert len(w.intervals) == len(ref.intervals) == 1
-    assert w.intervals[0] == pytest.approx(ref.intervals[0], rel=1e-8)
-    assert w.intervals[0][0] == pytest.approx(0.030, abs=5e-4) and w.intervals[0][1] == pytest.approx(0.754, abs=1e-3)
-    assert not w.contains(5000.0)
 
 
 def test_scan_finds_every_interval():
@@ -76,39 +35,12 @@ def test_scan_finds_every_interval():
     assert ivs[0] == pytest.approx((1.0, 2.0), rel=1e-9) and ivs[1] == pytest.approx((10.0, 20.0), rel=1e-9)
 
 
-def test_sampled_window_affine_matrix_equals_direct_and_brackets_edges():
-    P = plant_matrices([[1000.0]])
-    d = np.ones(1)
-    f = sampled_margin([[1000.0]], 80.0, 3e4, d, 1e-5)
-    rng = np.random.default_rng(5)
-    for b in 10.0 ** rng.uniform(-2, 1.5, 4):
-        direct = sampled_loop(P, mp_adrc(80.0, 3e4, b, n=1), 1e-5).spectral_radius - 1.0
-        assert float(f(np.array([b]))[0]) == pytest.approx(direct, abs=1e-11)
-    w = beta0_window([[1000.0]], 80.0, 3e4, Ts=1e-5, n_grid=121)
-    (slo, shi), = w.intervals_sampled
-    for b, stable in ((slo * 0.999, False), (slo * 1.001, True), (shi * 0.999, True), (shi * 1.001, False)):
-        assert sampled_loop(P, mp_adrc(80.0, 3e4, b, n=1), 1e-5).stable is stable
-    # sampling at omega0 Ts = 0.3 shrinks the upper edge
-    assert shi < w.intervals[0][1]
-
-
-def test_per_axis_direction_equals_scaled_matrix():
-    lin = wing_linearization(wing_model("sim1"), np.array([0.1, 0.2, 0.05]))
-    w = beta0_window(lin.B, 80.0, 3e4, A1=lin.A1, A0=lin.A0, direction="per-axis", b_lo=1.0, b_hi=1e6, n_grid=121)
-    assert w.intervals
-    lo, hi = w.intervals[0]
-    P = plant_matrices(lin.B, lin.A1, lin.A0)
-    d = 1.0 / np.diag(lin.B)
-    assert closed_loop(P, mp_adrc(80.0, 3e4, 1.01 * lo * d)).stable
-    assert not closed_loop(P, mp_adrc(80.0, 3e4, 1.01 * hi * d)).stable
-
-
 def test_window_sweep_matches_closed_form_in_omega0_and_p():
-    sw = window_sweep([[1.0]], p=80.0, values=[1e4, 3e4, 1e5], parameter="omega0", n_grid=121, b_lo=1.0, b_hi=1e7)
+    sw = window_sweep([[1.0]], p=80.0, values=[1e4, 3e4, 1e5], parameter="omega0", n_grid=121, scan=(1.0, 1e7))
     for v, (lo, hi) in zip(sw.values, [w.intervals[0] for w in sw.windows], strict=True):
         assert (lo, hi) == pytest.approx(siso_window(80.0, v), rel=1e-6)
-    sp = window_sweep([[1.0]], omega0=3e4, values=[10.0, 100.0, 1000.0], parameter="p", n_grid=121, b_lo=1e-1,
-                      b_hi=1e7)
+    sp = window_sweep([[1.0]], omega0=3e4, values=[10.0, 100.0, 1000.0], parameter="p", n_grid=121,
+                      scan=(1e-1, 1e7))
     for v, w in zip(sp.values, sp.windows, strict=True):
         assert w.intervals[0] == pytest.approx(siso_window(v, 3e4), rel=1e-6)
     with pytest.raises(ValueError, match="parameter"):
@@ -146,7 +78,7 @@ def test_root_locus_tracks_and_crossings_match_window():
     # continuity: consecutive points of a branch are close relative to their size
     step = np.abs(np.diff(rl.branches, axis=0)) / (np.abs(rl.branches[1:]) + 1.0)
     assert np.max(step) < 0.5
-    w = beta0_window(lin.B, 80.0, 3e4, A1=lin.A1, A0=lin.A0, b_lo=1e-2, b_hi=10.0, n_grid=121)
+    w = stability_window(lin.B, 80.0, 3e4, A1=lin.A1, A0=lin.A0, scan=(1e-2, 10.0), n_grid=121)
     into_lhp = [c.value for c in rl.crossings if c.direction < 0]
     into_rhp = [c.value for c in rl.crossings if c.direction > 0]
     assert max(into_lhp) == pytest.approx(w.intervals[0][0], rel=1e-6)
@@ -216,12 +148,3 @@ def test_proposal_meets_its_constraints():
         -max(closed_loop(P, mp_adrc(pr.p, pr.omega0, pr.beta0)).max_real_part for P in plants), rel=1e-6)
     with pytest.raises(ValueError, match="gain_margin"):
         propose_tuning(plants, 1e-5, gain_margin=0.5)
-
-
-def test_validation_errors_name_the_argument():
-    with pytest.raises(ValueError, match="direction"):
-        beta0_window([[1.0]], 80.0, 3e4, direction=[1.0, 2.0])
-    with pytest.raises(ValueError, match="Ts"):
-        beta0_window([[1.0]], 80.0, 3e4, Ts=-1.0)
-    with pytest.raises(ValueError, match="p"):
-        beta0_window([[1.0]], math.nan, 3e4)

@@ -13,12 +13,12 @@ from mpadrc import plotting  # noqa: E402
 from mpadrc.controllers import mp_adrc  # noqa: E402
 from mpadrc.linear import (  # noqa: E402
     actuator_margins,
-    beta0_window,
     loop_frequency_response,
     paper_error_maps,
     plant_matrices,
     root_locus,
     stability_map,
+    stability_window,
     window_sweep,
 )
 
@@ -32,8 +32,8 @@ def test_every_plot_returns_artists():
     m = stability_map(B, np.geomspace(1e-3, 100.0, 8), parameter="omega0", values=[1e4, 3e4, 1e5], p=80.0)
     out = plotting.stability_map_plot(m, ax=Figure().add_subplot())
     assert "mesh" in out and "boundary" in out and "theorem" in out
-    w = beta0_window(B, 80.0, 3e4, Ts=1e-5, n_grid=41)
-    assert plotting.beta0_window_plot(w, ax=Figure().add_subplot())["bands_sampled"]
+    w = stability_window(B, 80.0, 3e4, Ts=1e-5, n_grid=41)
+    assert plotting.stability_window_plot(w, ax=Figure().add_subplot())["bands_sampled"]
     sw = window_sweep(B, p=80.0, values=[1e4, 3e4], parameter="omega0", n_grid=41)
     assert plotting.window_sweep_plot(sw, ax=Figure().add_subplot())["continuous"]
     om = np.geomspace(1.0, 1e6, 50)

@@ -93,7 +93,7 @@ def test_real_window_equals_the_existing_window():
     assert lo == pytest.approx(lo2, rel=1e-9) and hi == pytest.approx(hi2, rel=1e-9)
     # and against the bisected window of the exact loop (linear/window.py)
     from mpadrc.linear import stability_window
-    w = stability_window([[1.0]], 80.0, 3e4, beta_lo=1.0, beta_hi=1e6)
+    w = stability_window([[1.0]], 80.0, 3e4, scan=(1.0, 1e6))
     (a, b), = w.intervals
     assert a == pytest.approx(lo, rel=1e-6) and b == pytest.approx(hi, rel=1e-6)
 

@@ -4,6 +4,7 @@ Examples
 --------
 ``mpadrc theorem --B '[[1352,0,0],[0,1407,0],[0,0,34914]]' --p 80 --omega0 3e4 --beta0 5000``
 ``mpadrc theorem --wing sim1 --q 0,0,0 --p 80 --omega0 3e4 --beta0 5000 --Ts 1e-5 --json``
+``mpadrc theorem --plant two-link-arm --q 0.3,-0.2 --p 80 --omega0 3e4 --beta0 5 --window``
 
 The ``corrected`` block is the corrected Theorem 1 (:func:`mpadrc.linear.corrected_theorem1`):
 eigenvalues and Gershgorin discs of B beta0 against the stability region K(p, omega0) (with ``--Ts``
@@ -13,8 +14,15 @@ scale margins.
 Without ``--omega`` or ``--c0``, c0 = H(0) = 1 (the steady-state gain of the
 ESO, Eq. 48-49; see docs/theorem1.md).  With ``--wing``, A1, A0 and B come from
 the wing's linearization at the hold point ``(q, qd = 0)`` (unless ``--A1`` /
-``--A0`` are given); with ``--B`` they default to zero.  The exit code is 0
-whether or not the theorem holds; bad input exits 2 with one line.
+``--A0`` are given); with ``--plant NAME|FILE.py:FUNCTION [--params SET]`` (the
+resolver of ``mpadrc simulate`` and ``mpadrc tune``,
+:func:`mpadrc.config.plant_spec.plant_from_spec`) from that plant's
+linearization at the hold point ``(q, qd = 0)``, ``--q`` defaulting to rest
+(zeros); with ``--B`` they default to zero.  ``--window`` adds the exact
+stability window in a scalar beta0 (:func:`mpadrc.linear.stability_window`),
+printed signed (``sign`` times the scale b, as before); for a diagonal of B of
+both signs both signs are tried and the per-axis window is added.  The exit
+code is 0 whether or not the theorem holds; bad input exits 2 with one line.
 """
 
 from __future__ import annotations
@@ -28,8 +36,12 @@ import numpy as np
 from mpadrc.cli._format import num, span, vec
 from mpadrc.cli._parse import parse_float, parse_json_matrix, parse_positive, parse_vector
 from mpadrc.errors import InputError
+from mpadrc.linear.window import SCAN_RANGE
 
 __all__ = ["add_parser", "run"]
+
+#: grid points of the ``--window`` scan (its value before the windows were merged into one function)
+WINDOW_GRID = 481
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -44,8 +56,12 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--B", help="input matrix B as a JSON n x n matrix")
     src.add_argument("--wing", choices=("sim1", "sim2"), help="use the wing of Table 1 (needs --q)")
-    p.add_argument("--q", help="wing angles alpha,beta,gamma in rad (with --wing)")
-    p.add_argument("--variant", default="derived", help="wing model variant: derived (default) or appendix-a")
+    src.add_argument("--plant", help="a plant: a registered NAME (mpadrc.plants.available()) or FILE.py:FUNCTION; "
+                     "linearized at --q")
+    p.add_argument("--params", help="parameter set of --plant")
+    p.add_argument("--q", help="operating point q (comma-separated, JSON list or @FILE.json): the wing's angles "
+                   "alpha,beta,gamma in rad (needed with --wing), or --plant's (default: rest, zeros)")
+    p.add_argument("--variant", help="wing model variant: derived (default) or appendix-a")
     p.add_argument("--p", required=True, help="filter pole p > 0, rad/s (Eq. 26)")
     p.add_argument("--omega0", required=True, help="ESO bandwidth omega0 > 0, rad/s (Eq. 39)")
     p.add_argument("--beta0", required=True,
@@ -80,8 +96,12 @@ def _clean(x):
 
 
 def _inputs(args) -> dict:
-    if args.variant not in ("derived", "appendix-a"):  # checked with --B too, where it is otherwise unused
+    variant = "derived" if args.variant is None else args.variant
+    if variant not in ("derived", "appendix-a"):  # checked with --B too, where it is otherwise unused
         raise InputError(f"--variant must be 'derived' or 'appendix-a', got {args.variant!r}")
+    plant_name = getattr(args, "plant", None)
+    if getattr(args, "params", None) is not None and plant_name is None:
+        raise InputError("--params needs --plant")
     p = parse_positive(args.p, "--p")
     omega0 = parse_positive(args.omega0, "--omega0")
     beta0 = parse_json_matrix(args.beta0, "--beta0")
@@ -90,23 +110,38 @@ def _inputs(args) -> dict:
     source: dict = {}
     if args.B is not None:
         if args.q is not None:
-            raise InputError("--q is only meaningful with --wing")
+            raise InputError("--q is only meaningful with --wing or --plant")
         B = parse_json_matrix(args.B, "--B")
         if B.ndim != 2 or B.shape[0] != B.shape[1] or B.size == 0:
             raise InputError(f"--B must be a square JSON matrix, got shape {B.shape}")
         source = {"kind": "matrix"}
+    elif plant_name is not None:
+        from mpadrc.config.plant_spec import plant_from_spec
+
+        options = {"variant": args.variant} if args.variant is not None else {}
+        plant = plant_from_spec(plant_name, args.params, **options)
+        n = int(plant.n)
+        q = parse_vector(args.q, "--q", n) if args.q is not None else np.zeros(n)
+        lin = plant.linearize(q)
+        B = np.asarray(lin.B, dtype=float)
+        if B.shape != (n, n):
+            raise InputError(f"--plant: Theorem 1 needs a square B (one actuator per axis), got shape {B.shape}")
+        A1 = np.asarray(lin.A1, dtype=float) if A1 is None else A1
+        A0 = np.asarray(lin.A0, dtype=float) if A0 is None else A0
+        source = {"kind": "plant", "plant": plant_name, "params": getattr(plant, "params_name", None),
+                  "q": q.tolist(), "qd": [0.0] * n, "operating_point": "hold (qdd = 0)"}
     else:
         if args.q is None:
             raise InputError("--wing needs --q alpha,beta,gamma")
         q = parse_vector(args.q, "--q")
         from mpadrc.linear.wing import wing_linearization, wing_model
 
-        wing = wing_model(args.wing, variant=args.variant)
+        wing = wing_model(args.wing, variant=variant)
         lin = wing_linearization(wing, q)
         B = lin.B
         A1 = lin.A1 if A1 is None else A1
         A0 = lin.A0 if A0 is None else A0
-        source = {"kind": "wing", "set": args.wing, "variant": args.variant, "q": q.tolist(),
+        source = {"kind": "wing", "set": args.wing, "variant": variant, "q": q.tolist(),
                   "qd": [0.0, 0.0, 0.0], "operating_point": "hold (qdd = 0)"}
     n = B.shape[0]
     for name, M in (("--A1", A1), ("--A0", A0)):
@@ -153,8 +188,10 @@ def _table(d: dict) -> str:
     L = []
     L.append(f"MP-ADRC, Theorem 1: n = {d['n']}, p = {num(d['p'], 'rad/s')}, omega0 = {num(d['omega0'], 'rad/s')}, "
              f"c0 = {num(d['c0'])} ({d['c0_source']}), kappa = {_fmt(d['kappa'])}")
-    L.append(f"source: {d['source']['kind']}" + (f" {d['source']['set']} q = {d['source']['q']}"
-                                                   if d["source"]["kind"] == "wing" else ""))
+    src = d["source"]
+    L.append(f"source: {src['kind']}" + (f" {src['set']} q = {src['q']}" if src["kind"] == "wing" else
+                                         f" {src['plant']} ({src['params']}) q = {src['q']}"
+                                         if src["kind"] == "plant" else ""))
     L.append("")
     L.append(f"{'condition':<28} {'lhs':>12} {'rel':>3} {'rhs':>12} {'ratio':>12}  holds")
     for c in d["conditions"]:
@@ -227,6 +264,9 @@ def _table(d: dict) -> str:
         w = d["window"]
         iv = ", ".join(f"[{span(a, b)}]" for a, b in w["intervals"]) or "none"
         L.append(f"exact stability window in scalar beta0 (scan {span(*w['scan'])}): {iv}")
+        if "alternative" in w:
+            pa = ", ".join(f"[{span(a, b)}]" for a, b in w["per_axis_intervals"]) or "none"
+            L.append(f"  diag(B) has both signs: per-axis gain k (beta0_i = k/B_ii) stable on {pa} rad/s")
     return "\n".join(L)
 
 
@@ -244,12 +284,15 @@ def run(args) -> int:
     d["corrected"] = corrected_theorem1(t.B, t.beta0, t.p, t.omega0, A1=t.A1, A0=t.A0, c0=inp["c0"],
                                         Ts=inp["Ts"]).as_dict()
     if args.window:
-        B = v.theorem.B
-        sign = 1.0 if np.all(np.diag(B) > 0) else (-1.0 if np.all(np.diag(B) < 0) else None)
-        if sign is None:
-            raise InputError("--window needs diag(B) of one sign (a scalar beta0 has one sign)")
-        w = stability_window(B, v.theorem.p, v.theorem.omega0, A1=v.theorem.A1, A0=v.theorem.A0, sign=sign)
-        d["window"] = {"intervals": [list(iv) for iv in w.intervals], "scan": [1e-6, 1e8], "sign": sign}
+        # beta0 = sign b I, sign = sign(diag B) (both tried on a diagonal of both signs); printed signed, as before
+        w = stability_window(t.B, t.p, t.omega0, A1=t.A1, A0=t.A0, n_grid=WINDOW_GRID)
+        sign = w.sign
+        d["window"] = {"intervals": [[sign * a, sign * b] for a, b in w.intervals], "scan": list(SCAN_RANGE),
+                       "sign": sign}
+        if w.alternative == "per-axis":  # no scalar sign follows Assumption 3: the per-axis gain k, beta0_i = k/B_ii
+            wk = stability_window(t.B, t.p, t.omega0, A1=t.A1, A0=t.A0, direction="per-axis", n_grid=WINDOW_GRID)
+            d["window"]["alternative"] = "per-axis"
+            d["window"]["per_axis_intervals"] = [list(iv) for iv in wk.intervals]
     d = _clean(d)
     if args.json:
         print(json.dumps(d, allow_nan=False))

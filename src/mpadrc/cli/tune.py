@@ -10,12 +10,14 @@ Examples
 
 ``beta0_window`` lists the intervals of the scalar beta0 (times I) on which
 the exact continuous loop is stable (all of them, found by scan and
-bisection); with ``--Ts``, ``beta0_window_sampled`` does the same for the
-sampled-data loop.  ``--direction per-axis`` adds the window of the per-axis
-gain ``k`` with ``beta0_i = k / B_ii``.  When no scalar beta0 is stable (eigenvalues of B spread wider than
-the region K allows, or a diagonal of both signs, for which both signs of the scalar are tried), the output
-has a ``hint``: the per-axis window, or that none exists either.  ``--beta0 X`` (a number or a JSON
-diagonal) evaluates one tuning: poles and margins at the actuators.
+bisection: :func:`mpadrc.linear.stability_window`); with ``--Ts``, ``beta0_window_sampled`` does the same
+for the sampled-data loop.  The values are signed: ``sign`` times the scale b of the library's window
+(``B = -1000`` prints ``[-0.04065, -26.33]``, as before).  ``--direction per-axis``
+adds the window of the per-axis gain ``k`` with ``beta0_i = k / B_ii``.  When no scalar beta0 is stable
+(eigenvalues of B spread wider than the region K allows, or a diagonal of both signs, for which both signs of
+the scalar are tried), the output has a ``hint``: the per-axis window, or that none exists either; for a
+diagonal of both signs also ``alternative = "per-axis"`` and the per-axis window's keys.
+``--beta0 X`` (a number or a JSON diagonal) evaluates one tuning: poles and margins at the actuators.
 ``--propose`` runs :func:`mpadrc.linear.propose_tuning` (criterion in
 docs/tuning.md); without ``--p``/``--omega0`` it designs for the rate ``--Ts``
 instead (:func:`mpadrc.linear.proposal.propose_at_rate`: p, omega0 and beta0
@@ -41,6 +43,7 @@ import numpy as np
 from mpadrc.cli._format import num, span, vec
 from mpadrc.cli._parse import parse_json_matrix, parse_positive, parse_vector
 from mpadrc.errors import InputError
+from mpadrc.linear.window import SCAN_RANGE
 
 __all__ = ["add_parser", "run"]
 
@@ -73,8 +76,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--A1", help="A1 as a JSON n x n matrix (default: zero, or the wing's)")
     p.add_argument("--A0", help="A0 as a JSON n x n matrix (default: zero, or the wing's)")
     p.add_argument("--Ts", help="sample period in s: also the sampled-data window")
-    p.add_argument("--beta0-range", dest="beta0_range", default="1e-6,1e8",
-                   help="scan range LO,HI of the scalar beta0 (default 1e-6,1e8)")
+    p.add_argument("--beta0-range", dest="beta0_range", default=",".join(f"{x:g}" for x in SCAN_RANGE),
+                   help="scan range LO,HI of the scalar beta0 (default %(default)s)")
     p.add_argument("--direction", choices=("scalar", "per-axis"), default="scalar",
                    help="also report the window along beta0 = k diag(1/B_ii) with per-axis (default scalar only)")
     p.add_argument("--beta0", help="evaluate this beta0 (number or JSON diagonal): poles and actuator margins")
@@ -221,7 +224,7 @@ def _figures(inp: dict, out: Path, beta0_diag, window, prog=None) -> list[str]:
     stage = prog.stage if prog is not None else (lambda name: None)
     stage("figure: beta0 window")
     fig = Figure(figsize=(7, 4.5))
-    plotting.beta0_window_plot(window, ax=fig.add_subplot())
+    plotting.stability_window_plot(window, ax=fig.add_subplot())
     save(fig, "beta0_window.png")
     bs = np.geomspace(lo, hi, 60)
     for par, vals, kw in (("beta0", bs, {"p": p, "omega0": w0}),  # each sweep: the held values only
@@ -267,7 +270,7 @@ def _hint(B: np.ndarray, one_sign: bool, wk, direction: str, lo: float, hi: floa
     A scalar beta0 needs every eigenvalue of B beta0 inside the stability region K(p, omega0) (docs/theorem1.md),
     whose real section is about (p/2, 0.878 omega0): eigenvalues of B spread wider than that ratio, or of both
     signs, leave no scalar window.  The per-axis direction beta0_i = k / B_ii equalizes the diagonal; ``wk`` is
-    its window (:func:`mpadrc.linear.beta0_window`, ``direction="per-axis"``).
+    its window (:func:`mpadrc.linear.stability_window`, ``direction="per-axis"``).
     """
     ev = np.linalg.eigvals(B)
     why = ("the diagonal of B has both signs" if not one_sign else
@@ -499,7 +502,7 @@ def run(args) -> int:
     prog = cli_progress(wanted and (args.propose or plot_dir is not None), n_stages, "tune")
     prog.stage("beta0 windows")
     from mpadrc.controllers import mp_adrc
-    from mpadrc.linear import actuator_margins, beta0_window, closed_loop, propose_tuning
+    from mpadrc.linear import actuator_margins, closed_loop, propose_tuning, stability_window
 
     P, p, w0, Ts = inp["plant"], inp["p"], inp["omega0"], inp["Ts"]
     lo, hi = inp["b_range"]
@@ -507,23 +510,23 @@ def run(args) -> int:
     if np.any(np.diag(B) == 0):
         raise InputError("--B must have a nonzero diagonal (beta0 scales each axis by its diagonal entry)")
     one_sign = bool(np.all(np.diag(B) > 0) or np.all(np.diag(B) < 0))
-    signs = (1.0 if np.all(np.diag(B) > 0) else -1.0,) if one_sign else (1.0, -1.0)
-    scans = []  # a mixed-sign diagonal: try both signs of the scalar beta0, keep the first stable one (else +)
-    for sg in signs:
-        scans.append((sg, beta0_window(P.B, p, w0, A1=P.A1, A0=P.A0, direction=sg * np.ones(P.n), Ts=Ts,
-                                       b_lo=lo, b_hi=hi)))
-        if scans[-1][1].intervals:
-            break
-    sign, win = scans[-1] if scans[-1][1].intervals else scans[0]
+    # the scalar window: beta0 = sign b I with sign = sign(diag B); a mixed-sign diagonal: both signs tried,
+    # the first stable one kept (else +), and win.alternative = "per-axis"
+    win = stability_window(P.B, p, w0, A1=P.A1, A0=P.A0, Ts=Ts, scan=(lo, hi), n_grid=241)
+    sign = win.sign
     d: dict = {"p": p, "omega0": w0, "Ts": Ts, "source": inp["source"], "sign": sign,
-               "beta0_range": [lo, hi],
+               "beta0_range": [lo, hi],  # the JSON keeps the signed scalar beta0 = sign * b
                "beta0_window": [[sign * a, sign * b] for a, b in win.intervals]}
     if Ts is not None:
         d["beta0_window_sampled"] = [[sign * a, sign * b] for a, b in win.intervals_sampled]
     wk = None
-    if args.direction == "per-axis" or not win.intervals:  # the per-axis window: asked for, or for the hint
-        wk = beta0_window(P.B, p, w0, A1=P.A1, A0=P.A0, direction="per-axis", Ts=Ts, b_lo=1e-3, b_hi=1e9)
-    if args.direction == "per-axis":
+    per_axis = args.direction == "per-axis" or win.alternative == "per-axis"
+    if per_axis or not win.intervals:  # the per-axis window: asked for, the alternative, or for the hint
+        wk = stability_window(P.B, p, w0, A1=P.A1, A0=P.A0, direction="per-axis", Ts=Ts, scan=(1e-3, 1e9),
+                              n_grid=241)
+    if win.alternative is not None:
+        d["alternative"] = win.alternative
+    if per_axis:
         d["per_axis_window"] = [list(x) for x in wk.intervals]
         if Ts is not None:
             d["per_axis_window_sampled"] = [list(x) for x in wk.intervals_sampled]

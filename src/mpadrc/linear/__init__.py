@@ -10,10 +10,11 @@
 * :mod:`~mpadrc.linear.closed_loop` — the exact continuous loop (plant Eq. 21 + any controller).
 * :mod:`~mpadrc.linear.sampled` — the sampled-data loop and the largest stable Ts.
 * :mod:`~mpadrc.linear.batch` — conditions and exact poles for stacks of B.
-* :mod:`~mpadrc.linear.window` — the stability window in a scalar beta0.
+* :mod:`~mpadrc.linear.window` — every stable interval of beta0 along a direction (scalar, per-axis,
+  any), continuous and sampled: :func:`stability_window`.
 * :mod:`~mpadrc.linear.verdict` — all of the above for one B (what ``mpadrc theorem`` prints).
 * :mod:`~mpadrc.linear.wing` — the same over the wing's envelope, trajectory, parameter box.
-* :mod:`~mpadrc.linear.tuning` — every stable interval of beta0 (scalar or diagonal), continuous and sampled.
+* :mod:`~mpadrc.linear.tuning` — the SISO window in closed form, windows against omega0 and p.
 * :mod:`~mpadrc.linear.maps` — largest real part over (beta0, omega0) / (beta0, p) with Theorem 1's region.
 * :mod:`~mpadrc.linear.rootlocus` — tracked root loci against beta0, omega0, p and axis crossings.
 * :mod:`~mpadrc.linear.proposal` — a tuning helper with a stated criterion.
@@ -104,7 +105,7 @@ from mpadrc.linear.theorem import (
     resolve_c0,
     theorem1,
 )
-from mpadrc.linear.tuning import Beta0Window, WindowSweep, beta0_window, siso_window, window_sweep
+from mpadrc.linear.tuning import WindowSweep, siso_window, window_sweep
 from mpadrc.linear.verdict import Verdict, verdict
 from mpadrc.linear.window import StabilityWindow, stability_window
 
@@ -131,7 +132,6 @@ __all__ = [
     "ActuatorMargins",
     "BatchResult",
     "Beta0Design",
-    "Beta0Window",
     "BrokenLoop",
     "CONDITION_IDS",
     "ClosedLoop",
@@ -161,7 +161,6 @@ __all__ = [
     "Verdict",
     "WindowSweep",
     "actuator_margins",
-    "beta0_window",
     "broken_loop",
     "c0_from_omega",
     "checked_eigvals",

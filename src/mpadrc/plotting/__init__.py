@@ -32,13 +32,13 @@ from mpadrc.plotting.report import FIGURES as REPORT_FIGURES
 from mpadrc.plotting.report import draw as draw_report_figure
 from mpadrc.plotting.sim import comparison_plot, plot_comparison, plot_result, result_plot, save_result_figure
 from mpadrc.plotting.style import OKABE_ITO
-from mpadrc.plotting.tuning import beta0_window_plot, root_locus_plot, stability_map_plot, window_sweep_plot
+from mpadrc.plotting.tuning import root_locus_plot, stability_map_plot, stability_window_plot, window_sweep_plot
 
 __all__ = ["OKABE_ITO", "Plot", "REPORT_FIGURES", "draw_report_figure", "eso_bode", "gershgorin", "plot_comparison",
            "plot_distributions", "plot_result", "plot_stability_region", "poles", "save_campaign_figures",
            "save_result_figure"]
-__all__ += ["beta0_window_plot", "bode_plot", "campaign_stability_plot", "comparison_plot", "distributions_plot",
+__all__ += ["bode_plot", "campaign_stability_plot", "comparison_plot", "distributions_plot",
             "error_map_plot", "eso_bode_plot", "gershgorin_plot", "margins_plot", "poles_plot", "result_plot",
-            "root_locus_plot", "sigma_plot", "stability_map_plot", "stability_validation_plot",
+            "root_locus_plot", "sigma_plot", "stability_map_plot", "stability_window_plot", "stability_validation_plot",
             "step_validation_plot", "validation_plot", "window_sweep_plot"]
 __all__ += ["region_panels", "region_plot"]

@@ -1,7 +1,7 @@
 """Figures of the tuning analyses: root loci, stability maps with Theorem 1's region, beta0 windows.
 
 Each function takes a result of :mod:`mpadrc.linear` (``RootLocus``,
-``StabilityMap``, ``Beta0Window``, ``WindowSweep``) and an optional
+``StabilityMap``, ``StabilityWindow``, ``WindowSweep``) and an optional
 ``ax`` (default: pyplot's current axes), draws, and returns a
 :class:`~mpadrc.plotting.base.Plot` (which reads like the dict of artists it
 used to return); none calls ``show``.
@@ -22,7 +22,7 @@ from mpadrc.plotting.base import Plot, current_axes, label_crossings, plot_of
 from mpadrc.plotting.base import symlog as _symlog_axes
 from mpadrc.plotting.style import OKABE_ITO, line_style, styled
 
-__all__ = ["root_locus_plot", "stability_map_plot", "beta0_window_plot", "window_sweep_plot"]
+__all__ = ["root_locus_plot", "stability_map_plot", "stability_window_plot", "window_sweep_plot"]
 
 
 def _axes(ax: Axes | None) -> Axes:
@@ -128,8 +128,8 @@ def stability_map_plot(result, ax: Axes | None = None, *, colorbar: bool = True)
 
 
 @styled
-def beta0_window_plot(result, ax: Axes | None = None) -> Plot:
-    """The scan of a :class:`~mpadrc.linear.tuning.Beta0Window`: max Re vs b, stable intervals shaded.
+def stability_window_plot(result, ax: Axes | None = None) -> Plot:
+    """The scan of a :class:`~mpadrc.linear.window.StabilityWindow`: max Re vs b, stable intervals shaded.
 
     With a sampled window, ``log10(spectral radius) / Ts`` (the equivalent
     continuous rate) is drawn too and its intervals shaded in a second colour.

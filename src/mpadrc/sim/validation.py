@@ -67,7 +67,7 @@ from mpadrc.errors import InputError
 from mpadrc.linear.closed_loop import closed_loop, plant_matrices
 from mpadrc.linear.frequency import loop_frequency_response, sampled_frequency_response
 from mpadrc.linear.sampled import sampled_loop
-from mpadrc.linear.tuning import beta0_window
+from mpadrc.linear.window import stability_window
 from mpadrc.linear.wing import wing_linearization, wing_model
 from mpadrc.plants.protocol import default_axis_names
 from mpadrc.sim.engine import simulate
@@ -575,8 +575,8 @@ def validate_stability(
     s = _plant(plant, a["q0"])
     q0, lin, P = s.q0, s.lin, s.P
     step = _vector("step_rad", a["stability_step_rad"], s.n)
-    win = beta0_window(lin.B, p, omega0, A1=lin.A1, A0=lin.A0, direction="per-axis", Ts=Ts,
-                       b_lo=1.0, b_hi=1e6, n_grid=121)
+    win = stability_window(lin.B, p, omega0, A1=lin.A1, A0=lin.A0, direction="per-axis", Ts=Ts,
+                           scan=(1.0, 1e6), n_grid=121)
     if not win.intervals_sampled:
         raise InputError("no stable per-axis gain at this q0 / Ts")
     k_edge = max(hi for _, hi in win.intervals_sampled)

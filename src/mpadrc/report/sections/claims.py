@@ -22,6 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from mpadrc.linear.readings import premise_failure
+from mpadrc.linear.window import SCAN_RANGE
 from mpadrc.report.results import SectionResult, Table, fmt
 from mpadrc.report.sections.common import entry_type, hold_model
 from mpadrc.report.sections.common import tunings as all_tunings
@@ -155,14 +156,17 @@ def compute(study, cfg, ctx, sections: dict, progress=None) -> SectionResult:
     first_beta = cfg.get("closed_loop", "window_beta_deg")[0]
     bounded = [(s, u) for s, b, u in zip(win.column("scenario"), win.column("beta (deg)"), win.column("upper edge"),
                                          strict=True) if b == first_beta]
-    fails = [(s, u) for s, u in bounded if u is None or u < 1e8 * 0.999]
+    scan_hi = SCAN_RANGE[1]  # the windows' scan (closed_loop section): an upper edge below it bounds the window
+    scan_text = f"{scan_hi:.0e}".replace("e+0", "e").replace("e+", "e")  # 1e8
+    fails = [(s, u) for s, u in bounded if u is None or u < scan_hi * 0.999]
     ev = "; ".join(f"{s}: stable only for beta0 < {fmt(u)}" if u is not None else f"{s}: no stable scalar beta0"
                    for s, u in fails) or "window unbounded above"
     claims.append(Claim(
         "C3", "The tracking error's residual set shrinks as ||c0 B beta0|| grows (at fixed omega0)",
         "Theorem 1 (conclusion)",
         f"at fixed p = {t2.p:g} and omega0 = {t2.omega0:g} (Table 2's), the exact loop stays stable for every scalar "
-        f"beta0 above some value (window unbounded above, scanned to 1e8) at q = (0, {first_beta:g} deg, 0)", ev,
+        f"beta0 above some value (window unbounded above, scanned to {scan_text}) at q = (0, {first_beta:g} deg, 0)",
+        ev,
         FAILS if fails else HOLDS, "closed_loop"))
 
     # C4: Table 2 tuning works on the wing (judged on Table 2 alone; other tunings stated apart)

@@ -75,8 +75,8 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         degs = cfg.get("closed_loop", "window_beta_deg")
         for bdeg, q in zip(degs, hold_points(scen, np.deg2rad(degs)), strict=True):
             lq = hold_model(scen, q)
-            w = stability_window(lq.B, t0.p, t0.omega0, A1=lq.A1, A0=lq.A0, n_grid=cfg.get("closed_loop",
-                                                                                             "window_grid"))
+            w = stability_window(lq.B, t0.p, t0.omega0, A1=lq.A1, A0=lq.A0, direction=np.ones(lq.B.shape[0]),
+                                 n_grid=cfg.get("closed_loop", "window_grid"))  # beta0 = b I, as captioned
             windows[bdeg] = w
             win_rows.append((scen.name, bdeg, float(np.linalg.cond(lq.B)), _intervals_text(w),
                              w.intervals[0][0] if w.intervals else None, w.intervals[-1][1] if w.intervals else None,
