@@ -189,9 +189,12 @@ def _table(d: dict) -> str:
     L.append(f"MP-ADRC, Theorem 1: n = {d['n']}, p = {num(d['p'], 'rad/s')}, omega0 = {num(d['omega0'], 'rad/s')}, "
              f"c0 = {num(d['c0'])} ({d['c0_source']}), kappa = {_fmt(d['kappa'])}")
     src = d["source"]
-    L.append(f"source: {src['kind']}" + (f" {src['set']} q = {src['q']}" if src["kind"] == "wing" else
-                                         f" {src['plant']} ({src['params']}) q = {src['q']}"
-                                         if src["kind"] == "plant" else ""))
+    where = ""
+    if src["kind"] == "wing":
+        where = f" {src['set']} q = {src['q']}"
+    elif src["kind"] == "plant":
+        where = f" {src['plant']}" + (f" ({src['params']})" if src["params"] else "") + f" q = {src['q']}"
+    L.append(f"source: {src['kind']}{where}")
     L.append("")
     L.append(f"{'condition':<28} {'lhs':>12} {'rel':>3} {'rhs':>12} {'ratio':>12}  holds")
     for c in d["conditions"]:
