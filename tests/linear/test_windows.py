@@ -72,6 +72,8 @@ def test_differential_against_the_old_functions_on_the_wing(wing_lin):
     for n_grid in (481, 241):  # the two old defaults: the report / `mpadrc theorem`, and `mpadrc tune`
         w = stability_window(L.B, 80.0, 3e4, A1=L.A1, A0=L.A0, n_grid=n_grid)
         assert _close(w.intervals, OLD_WING_SCALAR) and w.kind == "scalar" and w.sign == 1.0
+        wi = stability_window(L.B, 80.0, 3e4, A1=L.A1, A0=L.A0, direction=np.ones(3), n_grid=n_grid)  # the report's
+        assert wi.kind == "scalar" and wi.intervals == w.intervals and np.array_equal(wi.grid, w.grid)
     w = stability_window(L, 80.0, 3e4, direction="per-axis", Ts=1e-6)  # a Linearization as the first argument
     assert _close(w.intervals, OLD_WING_PER_AXIS) and _close(w.intervals_sampled, OLD_WING_PER_AXIS_SAMPLED)
     assert np.allclose(w.direction, 1.0 / np.diag(L.B), rtol=0)

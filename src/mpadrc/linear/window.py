@@ -66,7 +66,8 @@ class StabilityWindow:
     Attributes
     ----------
     kind : str
-        ``"scalar"``, ``"per-axis"`` or ``"vector"`` (a direction given as numbers).
+        ``"scalar"`` (also for a direction given as ``+-ones(n)``), ``"per-axis"`` or
+        ``"vector"`` (a direction given as other numbers).
     direction : ndarray (n,)
         ``d``; for ``"scalar"``, ``s * ones(n)`` with ``s = +-1``.
     intervals : tuple of (float, float)
@@ -81,6 +82,9 @@ class StabilityWindow:
     p, omega0, Ts : float
     scan : (float, float)
         The scanned range of ``b``.  An interval ending at ``scan[1]`` may go on above it.
+    sign : float or None
+        The common sign of ``direction`` (+1 or -1; for ``"scalar"`` the sign
+        of beta0 = sign b I), None when it has both.
     alternative : str or None
         ``"per-axis"`` for a scalar window of a B whose diagonal has entries
         of both signs: no scalar sign follows Assumption 3; the per-axis
@@ -98,16 +102,8 @@ class StabilityWindow:
     omega0: float
     Ts: float | None
     scan: tuple[float, float]
+    sign: float | None
     alternative: str | None = None
-
-    @property
-    def sign(self) -> float | None:
-        """The common sign of ``direction`` (+1 or -1), None when it has both."""
-        if np.all(self.direction > 0):
-            return 1.0
-        if np.all(self.direction < 0):
-            return -1.0
-        return None
 
     def contains(self, b: float, *, sampled: bool = False) -> bool:
         """Whether the scale ``b`` lies in an (open) interval."""
@@ -174,7 +170,7 @@ def window_direction(B, direction=None) -> tuple[str, tuple[np.ndarray, ...], st
         raise InputError(f"direction must be {n} finite nonzero numbers, got {direction!r}") from None
     if d.shape != (n,) or not np.all(np.isfinite(d)) or np.any(d == 0.0):
         raise InputError(f"direction must be {n} finite nonzero numbers, got {direction!r}")
-    return "vector", (d,), None
+    return ("scalar" if np.all(np.abs(d) == 1.0) and np.all(d == d[0]) else "vector"), (d,), None
 
 
 def continuous_margin(B, p: float, omega0: float, direction, *, A1=None, A0=None):
@@ -308,6 +304,7 @@ def stability_window(
         fs = sampled_margin(Bm, p, omega0, d, Ts, A1=A1m, A0=A0m)
         ivs_s, _, _, r = scan_intervals(fs, lo, hi, n_grid=n_grid, rtol=rtol)
         rho = frozen(r + 1.0)
+    sign = 1.0 if np.all(d > 0) else (-1.0 if np.all(d < 0) else None)
     return StabilityWindow(kind=kind, direction=frozen(d), intervals=ivs, intervals_sampled=ivs_s,
                            grid=frozen(grid), max_real_part=frozen(mr), spectral_radius=rho, p=p, omega0=omega0,
-                           Ts=Ts, scan=(lo, hi), alternative=alternative)
+                           Ts=Ts, scan=(lo, hi), sign=sign, alternative=alternative)
