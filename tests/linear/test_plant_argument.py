@@ -140,6 +140,7 @@ PLANT_TUNING = {
     "certify": ("p", "omega0", "beta0"),
     "root_locus": ("p", "omega0", "beta0"),
     "stability_map": ("p", "omega0"),
+    "stability_window": ("p", "omega0"),
     "gershgorin_c0Bbeta0": ("beta0",),
     "diagonal_beta0": (),
     "propose_tuning": (),
@@ -156,8 +157,8 @@ NO_PLANT = {"checked_eigvals", "frequency_response", "frequency_response_mp", "s
             "upper_edge_series", "siso_window", "loop_margins"}
 #: builders of plants (Linearizations at points of a wing), not analyses
 BUILDERS = {"wing_plants"}
-#: the stability-window functions (linear/window.py, linear/tuning.py), outside this list
-WINDOWS = {"beta0_window", "window_sweep", "stability_window"}
+#: the window sweep (linear/tuning.py) takes a B first and the tuning by keyword, outside this list
+WINDOWS = {"window_sweep"}
 
 
 def _functions():
