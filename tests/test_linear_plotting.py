@@ -17,13 +17,13 @@ def test_plots_return_artists_on_given_axes():
     v = verdict(np.array([[1400.0, 10.0], [20.0, 1300.0]]), 5000.0, 80.0, 3e4)
     fig = Figure()
     ax = fig.add_subplot()
-    art = plotting.gershgorin(v.theorem, ax)
+    art = plotting.gershgorin_plot(v.theorem, ax)
     assert len(art["rows"]) == 2 and len(art["columns"]) == 2 and art["rows"][0].axes is ax
     ax2 = fig.add_subplot(2, 1, 2)
-    art = plotting.poles(v, ax2)
+    art = plotting.poles_plot(v, ax2)
     assert set(art) >= {"exact_loop", "eq54", "eq57", "exact"}
     np.testing.assert_allclose(art["exact_loop"].get_xdata(), v.exact.poles.real)
-    art = plotting.eso_bode(eso_frequency_response(3e4))
+    art = plotting.eso_bode_plot(eso_frequency_response(3e4))
     assert art["H_mag"].get_ydata()[0] == np.abs(eso_frequency_response(3e4).H[0])
 
 

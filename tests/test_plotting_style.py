@@ -34,9 +34,14 @@ def test_no_ax_draws_on_pyplots_current_figure() -> None:
     plt.close("all")
 
 
-def test_old_names_are_aliases() -> None:
-    assert plotting.gershgorin is plotting.gershgorin_plot and plotting.poles is plotting.poles_plot
-    assert plotting.eso_bode is plotting.eso_bode_plot
+def test_one_plotting_convention() -> None:
+    """Every figure function the package exports is named ``<thing>_plot`` (the earlier names are gone)."""
+    for old in ("gershgorin", "poles", "eso_bode", "plot_result", "plot_comparison", "plot_distributions",
+                "plot_stability_region"):
+        assert not hasattr(plotting, old)
+    drawers = [n for n in plotting.__all__ if callable(getattr(plotting, n)) and not isinstance(getattr(plotting, n), type)]
+    assert all(n.endswith("_plot") or n in {"draw_report_figure", "region_panels", "save_campaign_figures",
+                                            "save_result_figure"} for n in drawers), drawers
 
 
 def test_gershgorin_discs_visible_when_one_eigenvalue_dominates() -> None:

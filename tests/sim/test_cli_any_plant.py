@@ -76,7 +76,7 @@ def test_model_of_any_plant(tmp_path, capsys):
 def test_plant_run_figure_has_one_column_per_axis(tmp_path, capsys):
     from matplotlib.figure import Figure
 
-    from mpadrc.plotting.sim import plot_result
+    from mpadrc.plotting import result_plot
 
     fig_path = tmp_path / "arm.png"
     rc = main(["simulate", "--plant", "two-link-arm", "--Kp", "[400, 300]", *PD, "--plot", str(fig_path)])
@@ -84,5 +84,5 @@ def test_plant_run_figure_has_one_column_per_axis(tmp_path, capsys):
     assert rc == 0 and fig_path.stat().st_size > 0
     res = simulate(mpadrc.plant("two-link-arm"), augmented_pd([400.0, 300.0], [40.0, 30.0], 5e-3), Ts=1e-4,
                    duration=0.01, actuator=Actuator(50.0))
-    fig = plot_result(res, Figure())
+    fig = result_plot(res, Figure()).figure
     assert [ax.get_title() for ax in fig.axes[:2]] == ["shoulder", "elbow"] and len(fig.axes) == 6

@@ -3,20 +3,13 @@
 One convention (python-control's ``root_locus_plot``, see :mod:`mpadrc.plotting.base`): ``<thing>_plot(result,
 ax=None, ...)`` draws on the given axes, or on pyplot's current figure when none is given (so ``plt.show()`` and
 Jupyter display it), and returns a :class:`Plot` holding the figure, its axes and the artists by name (it reads
-like the dict of artists earlier versions returned).  Every figure has one look (:mod:`mpadrc.plotting.style`:
-font sizes, line widths, a colour-blind- and greyscale-safe cycle).  The earlier names (``gershgorin``,
-``poles``, ``eso_bode``, ``plot_result``, ``plot_comparison``, ``plot_distributions``, ``plot_stability_region``)
-are kept as aliases.  The report's figures (:mod:`mpadrc.plotting.report`) draw on plain figures, never pyplot.
+like the dict of artists earlier versions returned; ``.figure`` is the Figure).  Every figure has one look
+(:mod:`mpadrc.plotting.style`: font sizes, line widths, a colour-blind- and greyscale-safe cycle).  The report's
+figures (:mod:`mpadrc.plotting.report`) draw on plain figures, never pyplot.
 """
 
 from mpadrc.plotting.base import Plot
-from mpadrc.plotting.campaign import (
-    campaign_stability_plot,
-    distributions_plot,
-    plot_distributions,
-    plot_stability_region,
-    save_campaign_figures,
-)
+from mpadrc.plotting.campaign import campaign_stability_plot, distributions_plot, save_campaign_figures
 from mpadrc.plotting.frequency import (
     bode_plot,
     error_map_plot,
@@ -26,19 +19,39 @@ from mpadrc.plotting.frequency import (
     step_validation_plot,
     validation_plot,
 )
-from mpadrc.plotting.linear import eso_bode, eso_bode_plot, gershgorin, gershgorin_plot, poles, poles_plot
+from mpadrc.plotting.linear import eso_bode_plot, gershgorin_plot, poles_plot
 from mpadrc.plotting.region import region_panels, region_plot
 from mpadrc.plotting.report import FIGURES as REPORT_FIGURES
 from mpadrc.plotting.report import draw as draw_report_figure
-from mpadrc.plotting.sim import comparison_plot, plot_comparison, plot_result, result_plot, save_result_figure
+from mpadrc.plotting.sim import comparison_plot, result_plot, save_result_figure
 from mpadrc.plotting.style import OKABE_ITO
 from mpadrc.plotting.tuning import beta0_window_plot, root_locus_plot, stability_map_plot, window_sweep_plot
 
-__all__ = ["OKABE_ITO", "Plot", "REPORT_FIGURES", "draw_report_figure", "eso_bode", "gershgorin", "plot_comparison",
-           "plot_distributions", "plot_result", "plot_stability_region", "poles", "save_campaign_figures",
-           "save_result_figure"]
-__all__ += ["beta0_window_plot", "bode_plot", "campaign_stability_plot", "comparison_plot", "distributions_plot",
-            "error_map_plot", "eso_bode_plot", "gershgorin_plot", "margins_plot", "poles_plot", "result_plot",
-            "root_locus_plot", "sigma_plot", "stability_map_plot", "stability_validation_plot",
-            "step_validation_plot", "validation_plot", "window_sweep_plot"]
-__all__ += ["region_panels", "region_plot"]
+__all__ = [
+    "OKABE_ITO",
+    "Plot",
+    "REPORT_FIGURES",
+    "beta0_window_plot",
+    "bode_plot",
+    "campaign_stability_plot",
+    "comparison_plot",
+    "distributions_plot",
+    "draw_report_figure",
+    "error_map_plot",
+    "eso_bode_plot",
+    "gershgorin_plot",
+    "margins_plot",
+    "poles_plot",
+    "region_panels",
+    "region_plot",
+    "result_plot",
+    "root_locus_plot",
+    "save_campaign_figures",
+    "save_result_figure",
+    "sigma_plot",
+    "stability_map_plot",
+    "stability_validation_plot",
+    "step_validation_plot",
+    "validation_plot",
+    "window_sweep_plot",
+]

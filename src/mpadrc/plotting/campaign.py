@@ -2,8 +2,7 @@
 
 ``distributions_plot`` and ``campaign_stability_plot`` take a :class:`~mpadrc.campaign.CampaignResult`, draw
 on ``fig`` or on pyplot's current figure (a new one when it holds axes) and return a
-:class:`~mpadrc.plotting.base.Plot`; ``plot_distributions`` and ``plot_stability_region`` are the earlier names,
-returning the figure as before.  None calls ``plt.show()``.
+:class:`~mpadrc.plotting.base.Plot` (its ``figure`` is the Figure).  None calls ``plt.show()``.
 """
 
 from __future__ import annotations
@@ -19,8 +18,8 @@ from mpadrc.errors import InputError
 from mpadrc.plotting.base import Plot, current_figure, plot_of
 from mpadrc.plotting.style import OKABE_ITO, styled
 
-__all__ = ["distributions_plot", "campaign_stability_plot", "distributions_size", "plot_distributions",
-           "plot_stability_region", "save_campaign_figures", "DEFAULT_METRICS"]
+__all__ = ["distributions_plot", "campaign_stability_plot", "distributions_size", "save_campaign_figures",
+           "DEFAULT_METRICS"]
 
 DEFAULT_METRICS = ("rms_error_alpha", "rms_error_beta", "rms_error_gamma", "control_noise_beta")
 _UNITS = {"rms_error": "rad", "max_abs_error": "rad", "max_abs_torque": "N m", "control_noise": "N m",
@@ -111,11 +110,6 @@ def distributions_plot(result: Any, metrics: tuple[str, ...] | None = None, fig:
     return plot_of({"boxes": boxes}, tuple(axs))
 
 
-def plot_distributions(result: Any, metrics: tuple[str, ...] | None = None, fig: Figure | None = None) -> Figure:
-    """:func:`distributions_plot` returning the figure (the earlier name)."""
-    return distributions_plot(result, metrics, fig).figure
-
-
 def _fmt(v: Any) -> str:
     if isinstance(v, tuple):
         return "[" + ",".join(f"{x:g}" for x in v) + "]"
@@ -201,23 +195,17 @@ def campaign_stability_plot(result: Any, controller: str | None = None, x: str |
     return plot_of({"image": im, "colorbar": cb}, ax)
 
 
-def plot_stability_region(result: Any, controller: str | None = None, x: str | None = None, y: str | None = None,
-                          fig: Figure | None = None) -> Figure:
-    """:func:`campaign_stability_plot` returning the figure (the earlier name)."""
-    return campaign_stability_plot(result, controller, x, y, fig).figure
-
-
 def save_campaign_figures(result: Any, folder: str | Path, fmt: str = "png") -> tuple[Path, ...]:
     """Write ``distributions.FMT`` and one ``stability-ENTRY.FMT`` per controller with a grid."""
     folder = Path(folder)
     out = []
     if result.records:
-        fig = plot_distributions(result, fig=Figure(figsize=distributions_size(result), layout="constrained"))
+        fig = distributions_plot(result, fig=Figure(figsize=distributions_size(result), layout="constrained")).figure
         path = folder / f"distributions.{fmt}"
         fig.savefig(path, dpi=110)
         out.append(path)
     for entry in dict.fromkeys(g.controller for g in result.summary.groups.values() if g.gains):
-        fig = plot_stability_region(result, controller=entry, fig=Figure(layout="constrained"))
+        fig = campaign_stability_plot(result, controller=entry, fig=Figure(layout="constrained")).figure
         path = folder / f"stability-{entry}.{fmt}"
         fig.savefig(path, dpi=110)
         out.append(path)

@@ -15,7 +15,7 @@ from mpadrc.errors import InputError
 from mpadrc.plotting.base import Plot, current_axes, current_figure, plot_of, symlog
 from mpadrc.plotting.style import line_style, marker_style, styled
 
-__all__ = ["gershgorin_plot", "poles_plot", "eso_bode_plot", "gershgorin", "poles", "eso_bode"]
+__all__ = ["gershgorin_plot", "poles_plot", "eso_bode_plot"]
 
 _FAMILY = {"rows": 0, "columns": 1}
 
@@ -228,8 +228,3 @@ def eso_bode_plot(result, ax: tuple[Axes, Axes] | None = None) -> Plot:
     am.legend(loc="best")
     return plot_of(out, (am, ap))
 
-
-#: earlier names
-gershgorin = gershgorin_plot
-poles = poles_plot
-eso_bode = eso_bode_plot

@@ -79,7 +79,7 @@ def appendix_difference(data: Mapping[str, Any], fig: Figure | None = None) -> F
 
 
 def eso_bode_figure(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
-    """H(j omega) and 1 - H (Eq. 47-48) via :func:`mpadrc.plotting.eso_bode`."""
+    """H(j omega) and 1 - H (Eq. 47-48) via :func:`mpadrc.plotting.eso_bode_plot`."""
     fig = _fig(fig, (7, 5))
     am = fig.add_subplot(2, 1, 1)
     ap = fig.add_subplot(2, 1, 2, sharex=am)
@@ -347,12 +347,12 @@ def draw(kind: str, data: Mapping[str, Any], fig: Figure | None = None) -> Figur
 
 
 def campaign_distributions(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
-    """The campaign's metric distributions (delegates to :func:`mpadrc.plotting.campaign.plot_distributions`)."""
-    from mpadrc.plotting.campaign import distributions_size, plot_distributions
+    """The campaign's metric distributions (delegates to :func:`mpadrc.plotting.campaign.distributions_plot`)."""
+    from mpadrc.plotting.campaign import distributions_plot, distributions_size
 
     if fig is None:
         fig = Figure(figsize=distributions_size(data["result"]), layout="constrained")
-    return plot_distributions(data["result"], fig=fig)
+    return distributions_plot(data["result"], fig=fig).figure
 
 
 FIGURES["campaign_distributions"] = campaign_distributions

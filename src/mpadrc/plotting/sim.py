@@ -1,8 +1,7 @@
 """Figures of time-domain runs (the counterparts of the paper's Figs. 11-26).
 
 ``result_plot`` and ``comparison_plot`` draw on ``fig`` or on pyplot's current figure (a new one when it holds
-axes) and return a :class:`~mpadrc.plotting.base.Plot`; ``plot_result`` and ``plot_comparison`` are the earlier
-names, returning the figure as before.
+axes) and return a :class:`~mpadrc.plotting.base.Plot` (its ``figure`` is the Figure).
 """
 
 from __future__ import annotations
@@ -15,7 +14,7 @@ from matplotlib.figure import Figure
 from mpadrc.plotting.base import Plot, current_figure, plot_of
 from mpadrc.plotting.style import line_style, styled
 
-__all__ = ["result_plot", "comparison_plot", "plot_result", "save_result_figure", "plot_comparison"]
+__all__ = ["result_plot", "comparison_plot", "save_result_figure"]
 
 #: The wing's axes (results without axis names).
 AXES = ("alpha", "beta", "gamma")
@@ -100,16 +99,6 @@ def comparison_plot(results: dict[str, Any], signal: str = "error", fig: Figure 
     axs[0].set_ylabel({"error": "error", "tau": "torque / force"}.get(signal, signal))
     axs[0].legend()
     return plot_of(art, tuple(axs))
-
-
-def plot_result(result: Any, fig: Figure | None = None, *, title: str | None = None) -> Figure:
-    """:func:`result_plot` returning the figure (the earlier name)."""
-    return result_plot(result, fig, title=title).figure
-
-
-def plot_comparison(results: dict[str, Any], signal: str = "error", fig: Figure | None = None) -> Figure:
-    """:func:`comparison_plot` returning the figure (the earlier name)."""
-    return comparison_plot(results, signal, fig).figure
 
 
 def save_result_figure(result: Any, path: str | Path, **kwargs: Any) -> Path:

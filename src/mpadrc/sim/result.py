@@ -244,10 +244,16 @@ class SimulationResult:
         return notes
 
     def plot(self, **kwargs: Any) -> Any:
-        """Draw the run (delegates to :func:`mpadrc.plotting.sim.plot_result`)."""
-        from mpadrc.plotting.sim import plot_result
+        """Draw the run: :func:`mpadrc.plotting.result_plot` (``fig=``, ``title=``), which returns a ``Plot``.
 
-        return plot_result(self, **kwargs)
+        Parameters
+        ----------
+        **kwargs
+            Passed on to :func:`~mpadrc.plotting.sim.result_plot`.
+        """
+        from mpadrc.plotting.sim import result_plot
+
+        return result_plot(self, **kwargs)
 
 
 def _jsonable(obj: Any) -> Any:
