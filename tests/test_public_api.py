@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+import importlib.util
 
 import pytest
 
@@ -28,3 +29,80 @@ def test_simulate_from_the_top_level_runs_a_plant_of_ones_own():
                           Ts=1e-4, duration=2.0, actuator=mpadrc.Actuator(50.0))
     assert res.q.shape[1] == 1 and not res.metrics.diverged
     assert abs(res.q[-1, 0] - 0.1) < 1e-3 and np.all(np.abs(res.tau) <= 50.0)
+
+
+# ---------------------------------------------------------------- the documented imports are public names
+import ast  # noqa: E402
+import re  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+#: ``from mpadrc... import a, b`` / ``import mpadrc...`` in a code block, a doctest or inline code.
+_IMPORT = re.compile(r"^[ \t]*(?:>>> )?(from[ \t]+mpadrc[\w.]*[ \t]+import[ \t]+(?:\([^)]*\)|[^\n`#]+)"
+                     r"|import[ \t]+mpadrc[\w.]*(?:[ \t]+as[ \t]+\w+)?)", re.M)
+_INLINE = re.compile(r"`((?:from[ \t]+mpadrc[\w.]*[ \t]+import|import[ \t]+mpadrc)[^`]*)`")
+
+
+def documented_imports() -> list[tuple[str, str, str]]:
+    """(file:line, module, imported name or "") for every mpadrc import the README and docs/*.md show."""
+    out = []
+    for path in DOCS:
+        text = path.read_text(encoding="utf-8")
+        found = [(m.start(), m.group(1)) for m in _IMPORT.finditer(text)]
+        found += [(m.start(), m.group(1)) for m in _INLINE.finditer(text)]
+        for pos, stmt in found:
+            where = f"{path.name}:{text.count(chr(10), 0, pos) + 1}"
+            node = ast.parse(stmt.strip()).body[0]
+            if isinstance(node, ast.ImportFrom):
+                out += [(where, node.module, a.name) for a in node.names]
+            else:
+                out += [(where, a.name, "") for a in node.names]
+    return out
+
+
+def test_the_docs_show_imports():
+    """The extraction finds the README's Python API block (so the next test cannot pass on nothing)."""
+    found = documented_imports()
+    assert ("mpadrc.sim", "simulate") in {(m, n) for _, m, n in found}
+    assert len(found) >= 10
+
+
+@pytest.mark.parametrize("where, module, name", documented_imports())
+def test_documented_import_is_public(where, module, name):
+    """Every name the README and docs/*.md import is in its package's ``__all__`` (or is a subpackage): users
+    are shown public names, never a module's internals (``mpadrc.sim.engine``)."""
+    mod = importlib.import_module(module)
+    assert hasattr(mod, "__path__"), f"{where}: {module} is a module, not a package: import from its package"
+    if name:
+        sub = importlib.util.find_spec(f"{module}.{name}") if hasattr(mod, "__path__") else None
+        assert name in mod.__all__ or sub is not None, f"{where}: {name} is not in {module}.__all__"
+        getattr(mod, name)
+
+
+SUBPACKAGES = ("mpadrc.campaign", "mpadrc.cli", "mpadrc.config", "mpadrc.controllers", "mpadrc.design",
+               "mpadrc.export", "mpadrc.linear", "mpadrc.plants", "mpadrc.plotting", "mpadrc.report", "mpadrc.sim")
+
+
+@pytest.mark.parametrize("package", ["mpadrc", *SUBPACKAGES])
+def test_all_names_resolve_and_are_public(package):
+    """Each ``__all__`` lists names that exist, once, none private (no leading underscore)."""
+    mod = importlib.import_module(package)
+    names = list(mod.__all__)
+    assert len(names) == len(set(names)), [n for n in names if names.count(n) > 1]
+    assert not [n for n in names if n.startswith("_") and n != "__version__"]
+    for n in names:
+        getattr(mod, n)
+
+
+def test_sim_exports_what_it_owns():
+    import mpadrc.sim as sim
+    from mpadrc.sim import engine, references, result, scenario, signals
+
+    assert sim.simulate is engine.simulate and sim.SimulationResult is result.SimulationResult
+    assert sim.default_flapping is references.default_flapping and sim.WhiteNoise is signals.WhiteNoise
+    assert sim.load_scenario is scenario.load_scenario
+    # the compiled-kernel plumbing stays in its module
+    assert not {"reference_kernel", "wind_kernel", "REF_CONSTANT", "WIND_NONE"} & set(sim.__all__)
+    with pytest.raises(AttributeError, match="no attribute 'nope'"):
+        sim.nope  # noqa: B018

@@ -16,8 +16,8 @@ from typing import Any
 
 from mpadrc.errors import ConfigError, InputError
 
-__all__ = ["read_toml", "analysis_dir", "bundled_file", "bundled_names", "resolve_relative", "file_errors",
-           "check_out_dir"]
+# ``file_errors`` and ``resolve_relative`` are the file loaders' plumbing (importable, not exported).
+__all__ = ["read_toml", "analysis_dir", "bundled_file", "bundled_names", "check_out_dir"]
 
 
 def file_errors(fn):

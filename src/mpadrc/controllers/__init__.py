@@ -46,7 +46,6 @@ __all__ = [
     "MPADRCGains",
     "PDGains",
     "SampledESOWarning",
-    "as_gain_matrix",
     "augmented_pd",
     "controller_type",
     "controller_types",

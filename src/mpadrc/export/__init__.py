@@ -21,7 +21,6 @@ __all__ = [
     "PlantC",
     "StepCost",
     "builtin_plant_c",
-    "check_prefix",
     "delta_form",
     "innovation_form",
     "generate_c",

@@ -8,7 +8,7 @@
 """
 
 from mpadrc.report.build import DEFAULT_OUT, BuildResult, build_report
-from mpadrc.report.compute import compute_study, optional_sections
+from mpadrc.report.compute import compute_study
 from mpadrc.report.results import FigureData, SectionResult, StudyResults, Table
 from mpadrc.report.study import DEFAULT_STUDY, ReportStudy, StudyConfig, load_report_study
 from mpadrc.report.writer import REPORT_FILES, write_report
@@ -27,6 +27,5 @@ __all__ = [
     "build_report",
     "compute_study",
     "load_report_study",
-    "optional_sections",
     "write_report",
 ]
