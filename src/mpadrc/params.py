@@ -74,7 +74,7 @@ class WingParams:
         )
 
     def with_changes(self, **changes: float) -> WingParams:
-        """Return a copy with some fields replaced (validated again)."""
+        """Return a copy with the fields named in ``changes`` replaced (validated again)."""
         valid = {f.name for f in fields(self)}
         unknown = sorted(set(changes) - valid)
         if unknown:
@@ -169,7 +169,7 @@ def resolve_set_name(name: str) -> str:
 
 
 def get_parameter_set(name: str) -> WingParams:
-    """The :class:`WingParams` of a named set (``gouvea2023-sim1`` or ``sim1``...)."""
+    """The :class:`WingParams` of the set ``name`` (``gouvea2023-sim1`` or ``sim1``...)."""
     return _SETS[resolve_set_name(name)]
 
 

@@ -88,9 +88,19 @@ class Backend:
         """Release processes or connections."""
 
     def run(self, ctx: RunContext, specs: Sequence[RunSpec]) -> Iterator[RunRecord]:  # pragma: no cover
+        """Run every spec of ``specs`` with the shared ``ctx``; yield each record as it finishes (any order).
+
+        Parameters
+        ----------
+        ctx : RunContext
+            What every run shares (the study, its scenario, the nominal model).
+        specs : sequence of RunSpec
+            The runs to do.
+        """
         raise NotImplementedError
 
     def describe(self) -> str:
+        """One line for the log: where the runs go."""
         return type(self).__name__
 
 
@@ -98,10 +108,12 @@ class InlineBackend(Backend):
     """Runs in this process, in index order (for debugging and small tests)."""
 
     def run(self, ctx: RunContext, specs: Sequence[RunSpec]) -> Iterator[RunRecord]:
+        """:meth:`Backend.run` in this process, in order; ``ctx`` and ``specs`` as there."""
         for spec in specs:
             yield run_one(ctx, spec)
 
     def describe(self) -> str:
+        """One line for the log."""
         return "this process"
 
 
@@ -183,9 +195,12 @@ class LocalBackend(Backend):
                 list(self._pool.map(int, range(workers)))
 
     def describe(self) -> str:
+        """One line for the log: the pool's size."""
         return f"local pool, {self.workers} worker{'s' if self.workers > 1 else ''}"
 
     def run(self, ctx: RunContext, specs: Sequence[RunSpec]) -> Iterator[RunRecord]:
+        """:meth:`Backend.run` on the process pool (at most two runs per worker in flight); ``ctx`` and
+        ``specs`` as there."""
         from concurrent.futures.process import BrokenProcessPool
 
         if self._pool is None:
@@ -260,9 +275,12 @@ class DaskBackend(Backend):
         self.workers = max(1, sum(int(w.get("nthreads", 1)) for w in info.get("workers", {}).values()))
 
     def describe(self) -> str:
+        """One line for the log: the scheduler's address and the worker threads."""
         return f"dask cluster at {self.client.scheduler.address}, {self.workers} worker threads"
 
     def run(self, ctx: RunContext, specs: Sequence[RunSpec]) -> Iterator[RunRecord]:
+        """:meth:`Backend.run` on the cluster (at most two runs per worker thread in flight); ``ctx`` and
+        ``specs`` as there."""
         from distributed import as_completed
 
         window = 2 * self.workers

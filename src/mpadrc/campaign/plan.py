@@ -154,7 +154,8 @@ def configuration_label(controller: str, gains: tuple[tuple[str, Any], ...]) -> 
 
 
 def draw_sample(study: CampaignStudy, sample: int) -> Sample:
-    """The parameters and seeds of Monte Carlo sample ``sample`` (deterministic; see the module docstring)."""
+    """The parameters and seeds of Monte Carlo sample ``sample`` of ``study`` (deterministic; see the module
+    docstring)."""
     rng = np.random.default_rng(np.random.SeedSequence(study.seed, spawn_key=(int(sample),)))
     u = rng.uniform(-1.0, 1.0, 3)
     z = np.clip(rng.standard_normal(3), -_TRUNCATE_STD, _TRUNCATE_STD)

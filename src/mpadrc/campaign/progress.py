@@ -28,7 +28,9 @@ class ProgressBar:
     enabled : bool
         False draws nothing.
     label : str
-        Printed before the bar.
+        Printed after the counts (``runs``).
+    width : int
+        Characters of the bar.
     """
 
     def __init__(self, total: int, done: int = 0, *, stream: IO[str] | None = None, enabled: bool = True,

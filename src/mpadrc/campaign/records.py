@@ -145,7 +145,8 @@ class RunRecord:
         return float(getattr(self, name)[self.axes.index(axis)])
 
     def row(self, grid_keys: tuple[str, ...] = ()) -> dict[str, Any]:
-        """A flat table row: scalars only, per-axis metrics as ``NAME_AXIS``, one ``gain_KEY`` per grid key."""
+        """A flat table row: scalars only, per-axis metrics as ``NAME_AXIS``, one ``gain_KEY`` per key of
+        ``grid_keys`` (empty when this run's controller has no such key)."""
         out: dict[str, Any] = {}
         gains = dict(self.gains)
         for f in fields(self):
@@ -183,7 +184,8 @@ class RunRecord:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> RunRecord:
-        """Inverse of :meth:`as_dict` (exact: floats round-trip through JSON's repr)."""
+        """Inverse of :meth:`as_dict`: the record of the mapping ``d`` (exact: floats round-trip through JSON's
+        repr)."""
         valid = {f.name for f in fields(cls)}
         d = {**d} if "axes" in d else {**d, "axes": list(AXES)}  # journals written before axes were recorded
         d.setdefault("parameters", [])

@@ -77,6 +77,7 @@ class CampaignResult:
         return grid_keys_of(self.records, self.study.get("grid"))
 
     def column_names(self) -> tuple[str, ...]:
+        """The names of the table's columns, in the order of :meth:`rows` and :meth:`columns`."""
         return columns(self.grid_keys, axes_of(self.records), parameters_of(self.records))
 
     def rows(self) -> list[dict[str, Any]]:

@@ -57,7 +57,8 @@ def pyarrow_available() -> bool:
 
 
 def read_journal(path: str | Path) -> tuple[dict[str, Any], list[RunRecord]]:
-    """The header and the records of a journal (a torn last line is ignored; duplicates keep the first).
+    """The header and the records of the journal file ``path`` (a torn last line is ignored; duplicates keep
+    the first).
 
     Raises
     ------

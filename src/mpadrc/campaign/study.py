@@ -111,8 +111,8 @@ def campaign_schema() -> sc_.Schema:
 
 
 def study_path(name_or_path: str | Path) -> Path:
-    """Resolve a bundled name (``quick``, ``sim1``: ``campaign-NAME.toml`` in the package data, or a bundled
-    file's full stem such as ``paper-campaign``) or a path to a study file."""
+    """The study file ``name_or_path``: a bundled name (``quick``, ``sim1``: ``campaign-NAME.toml`` in the
+    package data, or a bundled file's full stem such as ``paper-campaign``) or a path."""
     text = str(name_or_path)
     bundled = bundled_file(text, "campaign-") or (bundled_file(text) if "campaign" in text else None)
     if bundled is not None:
@@ -238,8 +238,17 @@ class CampaignStudy:
                   plant: Any = None, params: str | None = None) -> CampaignStudy:
         """Validate a parsed study document (raises ConfigError naming the key).
 
-        ``plant``, ``params``: replace the scenario's plant and/or parameter set
-        (:func:`mpadrc.sim.scenario.with_plant`; ``mpadrc sweep --plant/--params``).
+        Parameters
+        ----------
+        data : mapping
+            The parsed TOML document.
+        source : str
+            The file it came from (its stem is the default ``[campaign] name``); empty for none.
+        base_dir : Path, optional
+            The folder relative scenario paths are resolved against (the study file's).
+        plant, params : optional
+            Replace the scenario's plant and/or parameter set (:func:`mpadrc.sim.scenario.with_plant`;
+            ``mpadrc sweep --plant/--params``).
         """
         from mpadrc.sim.scenario import load_scenario
 
@@ -367,7 +376,8 @@ class CampaignStudy:
         return tuple(tuple(zip(keys, combo, strict=True)) for combo in itertools.product(*(axes[k] for k in keys)))
 
     def overrides(self, entry: str, point: Sequence[tuple[str, Any]]) -> dict[str, Any]:
-        """Gain overrides for :meth:`Scenario.run` at a grid point (``beta0_scale`` resolved)."""
+        """Gain overrides for :meth:`Scenario.run` of controller ``entry`` at the grid point ``point``
+        (``(key, value)`` pairs; ``beta0_scale`` resolved)."""
         return gain_overrides(self.scenario, entry, point)
 
     @property
@@ -380,7 +390,7 @@ class CampaignStudy:
         return self.runs * self.configurations_per_sample
 
     def with_runs(self, runs: int) -> CampaignStudy:
-        """The same study with another number of Monte Carlo samples (seeds of sample i unchanged)."""
+        """The same study with ``runs`` Monte Carlo samples (the seeds of sample i unchanged)."""
         from dataclasses import replace
 
         if isinstance(runs, bool) or not isinstance(runs, (int, np.integer)) or not 1 <= runs <= MAX_RUNS:
@@ -427,7 +437,14 @@ class CampaignStudy:
 
 
 def load_campaign_study(name_or_path: str | Path, *, plant: Any = None, params: str | None = None) -> CampaignStudy:
-    """Load and validate a study file (a bundled name such as ``quick`` or ``sim1``, or a path).
+    """Load and validate a study file.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A bundled name such as ``quick`` or ``sim1``, or a path (:func:`study_path`).
+    plant, params : optional
+        Replace the scenario's plant and/or parameter set (see :meth:`CampaignStudy.from_dict`).
 
     Examples
     --------

@@ -35,6 +35,7 @@ class MetricSummary:
     n_excluded: int
 
     def as_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict: the quantiles as ``q05``..., the mean and the counts."""
         q = dict.fromkeys((f"q{int(round(p * 100)):02d}" for p in QUANTILES), None)
         if self.quantiles is not None:
             q = {f"q{int(round(p * 100)):02d}": v for p, v in zip(QUANTILES, self.quantiles, strict=True)}
@@ -82,6 +83,7 @@ class GroupSummary:
     first_divergence_time: float | None
 
     def as_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict (one entry of ``summary.json``'s ``groups``)."""
         return {
             "controller": self.controller,
             "controller_type": self.controller_type,
@@ -119,6 +121,7 @@ class CampaignSummary:
         return self.runs_done == self.runs_total
 
     def as_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict (``summary.json``)."""
         return {
             "runs_done": self.runs_done,
             "runs_total": self.runs_total,
@@ -140,7 +143,8 @@ def _metric(values: list[float], excluded: int) -> MetricSummary:
 
 
 def summarize(records: Iterable[RunRecord], runs_total: int | None = None) -> CampaignSummary:
-    """Group records by configuration (first appearance order) and summarize each.
+    """Group ``records`` by configuration (first appearance order) and summarize each; ``runs_total`` is the
+    campaign's planned number of runs (default: as many as there are records).
 
     Examples
     --------

@@ -56,6 +56,8 @@ def _one_line_warning(message, category, filename, lineno, line=None) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the ``mpadrc`` command with the arguments ``argv`` (default ``sys.argv[1:]``); return its exit code
+    (0 done, 2 bad input, 130 interrupted; a bug raises)."""
     import warnings
 
     warnings.formatwarning = _one_line_warning

@@ -78,7 +78,8 @@ class MPADRCGains:
 
     @classmethod
     def create(cls, p: float, omega0: float, beta0, n: int | None = None) -> MPADRCGains:
-        """Validated gains; ``n`` is inferred from a vector/matrix ``beta0`` (needed for a scalar)."""
+        """Validated gains: filter pole ``p`` and ESO bandwidth ``omega0`` (rad/s, > 0), output gain ``beta0``
+        (scalar, vector or n x n); ``n`` is inferred from a vector/matrix ``beta0`` (needed for a scalar)."""
         n = gain_axes(n, beta0=beta0)
         w0 = _v.positive(omega0, "omega0")
         if w0 > 1e100:  # the gains of Eq. (40)-(42) contain omega0^3
@@ -105,13 +106,22 @@ class MPADRCGains:
 
 
 def eso_gains(p: float, omega0: float) -> tuple[float, float, float]:
-    """Per-axis ESO gains of Eq. (40)-(42): ``(3 w0 - a1, 3 w0^2 - a0, w0^3)``."""
+    """Per-axis ESO gains of Eq. (40)-(42): ``(3 w0 - a1, 3 w0^2 - a0, w0^3)``.
+
+    Parameters
+    ----------
+    p : float
+        Filter pole, rad/s (``a1 = 2 p``, ``a0 = p^2``, Eq. 26).
+    omega0 : float
+        ESO bandwidth ``w0``, rad/s (Eq. 39).
+    """
     a1, a0 = 2.0 * p, p * p
     return 3.0 * omega0 - a1, 3.0 * omega0**2 - a0, omega0**3
 
 
 def observer_matrix(p: float, omega0: float, form: str = "canonical") -> np.ndarray:
-    """Per-axis (3x3) observer error matrix ``A - L C`` in physical coordinates.
+    """Per-axis (3x3) observer error matrix ``A - L C`` in physical coordinates, for filter pole ``p`` and ESO
+    bandwidth ``omega0`` (rad/s); ``form`` picks the realization:
 
     ``canonical``: Eq. (38), ``[[-(a1+L1), 1, 0], [-(a0+L2), 0, 1], [-L3, 0, 0]]``.
     ``expanded``: Eq. (68), ``[[-L1, 1, 0], [-a0-L2, -a1, 1], [-L3, 0, 0]]``.
@@ -126,7 +136,8 @@ def observer_matrix(p: float, omega0: float, form: str = "canonical") -> np.ndar
 
 
 def expanded_observer_polynomial(p: float, omega0: float) -> np.ndarray:
-    """Coefficients (highest first) of det(sI - A_L) for the expanded ESO of Eq. (68).
+    """Coefficients (highest first) of det(sI - A_L) for the expanded ESO of Eq. (68), filter pole ``p`` and
+    ESO bandwidth ``omega0`` (rad/s).
 
     Expanding the determinant of :func:`observer_matrix` (``form="expanded"``)
     along its last column gives ``(s + L1)(s^2 + a1 s) + (a0 + L2) s + L3``,

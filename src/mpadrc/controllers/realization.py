@@ -204,6 +204,7 @@ class LinearController:
         return slice(k * self.n, (k + 1) * self.n)
 
     def output_index(self, name: str) -> int:
+        """The row of output ``name`` (one of ``output_names``); InputError for an unknown name."""
         try:
             return self.output_names.index(name)
         except ValueError:
@@ -231,7 +232,8 @@ class LinearController:
         )
 
     def coarse_sampling(self, Ts: float, method: str = "zoh") -> str:
-        """Why sampling at ``Ts`` makes the sampled observer inaccurate, or ``""`` when it does not.
+        """Why sampling at ``Ts`` (s) with ``method`` (``"zoh"`` or ``"euler"``) makes the sampled observer
+        inaccurate, or ``""`` when it does not.
 
         The rule of :class:`SampledESOWarning`: the fastest controller mode ``|lambda|`` with
         ``|lambda| Ts > 0.1`` for ZOH, ``> 1`` for forward Euler (whose triple observer pole leaves the
@@ -256,7 +258,7 @@ class LinearController:
         integrator state relaxes toward the applied torque at ``windup_rate`` instead of being clamped.
         Over one period of length ``Ts`` the relaxation of ``x' = -rate (x - u_applied)`` is
         ``1 - e^(-rate Ts)`` of the gap (ZOH; ``min(rate Ts, 1)`` for Euler).  ``K`` is zero without
-        ``windup_tracking``.
+        ``windup_tracking``.  ``method``: ``"zoh"`` or ``"euler"``, as in :meth:`discretize`.
         """
         K = np.zeros((self.n_states, self.n))
         if self.windup_tracking:
@@ -275,7 +277,7 @@ class LinearController:
         difference.  Emits :class:`SampledESOWarning` with the numbers when
         the fastest controller mode makes the sampled observer inaccurate
         (``|lambda| Ts > 0.1`` for ZOH; ``> 1`` for Euler, whose triple
-        observer pole leaves the unit disc at ``omega0 Ts = 2``).
+        observer pole leaves the unit disc at ``omega0 Ts = 2``); ``warn=False`` keeps it quiet.
         """
         Ts = _v.positive(Ts, "Ts")
         if method not in ("zoh", "euler"):
@@ -331,6 +333,7 @@ class DiscreteController:
         return self.continuous.D
 
     def ss(self) -> control.StateSpace:
+        """The sampled realization as a discrete-time ``control.StateSpace`` (period ``Ts``, named signals)."""
         c = self.continuous
         return control.ss(
             self.Ad, self.Bd, c.C, c.D, self.Ts,

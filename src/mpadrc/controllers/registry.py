@@ -82,7 +82,7 @@ class ControllerType:
             raise ValueError(f"controller type {self.name!r}: keys {bad or ['type/label']} do not fit its gains")
 
     def flag(self, key: str) -> str:
-        """The command-line flag of a gain (``omega_c`` -> ``--omega-c``)."""
+        """The command-line flag of the gain ``key`` (``omega_c`` -> ``--omega-c``)."""
         return self.flags.get(key, "--" + key.replace("_", "-"))
 
 
@@ -118,7 +118,8 @@ _BUILTIN = ("mp-adrc", "ladrc", "pd")
 
 
 def register_controller_type(entry: ControllerType) -> ControllerType:
-    """Register a controller type (once: a name already registered raises InputError)."""
+    """Register the controller type ``entry`` and return it (once: a name already registered raises
+    InputError)."""
     if not isinstance(entry, ControllerType):
         raise InputError(f"register_controller_type needs a ControllerType, got {type(entry).__name__}")
     if entry.name in _REGISTRY:
@@ -128,7 +129,7 @@ def register_controller_type(entry: ControllerType) -> ControllerType:
 
 
 def unregister_controller_type(name: str) -> None:
-    """Remove a registered controller type (the built-in ones stay)."""
+    """Remove the registered controller type ``name`` (the built-in ones stay)."""
     if name in _BUILTIN:
         raise InputError(f"{name!r} is a built-in controller type; it cannot be removed")
     controller_type(name)

@@ -107,6 +107,7 @@ class ValidatedProposal:
         return self.proposal is not None
 
     def search_dict(self) -> dict:
+        """The search as a JSON-ready dict (verdict, authority bandwidth, linear rule, attempts, reason)."""
         return {"validated": self.validated, "authority_bandwidth": self.authority_bandwidth,
                 "authority_start": AUTHORITY_START, "n_pool": self.n_pool,
                 "linear_rule": {"p": self.linear.p, "omega0": self.linear.omega0, "k": self.linear.k,
@@ -116,7 +117,19 @@ class ValidatedProposal:
 
 def authority_bandwidth(plant, q_hold, step, tau_max) -> float:
     """``omega_a`` of the module docstring (rad/s; ``inf`` without a limit, 0 when the limit cannot even hold
-    the plant at ``q_hold``)."""
+    the plant at ``q_hold``).
+
+    Parameters
+    ----------
+    plant : Plant
+        The plant (its inertia and hold torque at ``q_hold``).
+    q_hold : array_like (n,)
+        The hold attitude (rad, or the plant's units).
+    step : array_like (n,)
+        The reference step from ``q_hold``, per axis.
+    tau_max : array_like (n,) or None
+        The actuator limit per axis (N m); None for no limit.
+    """
     n = plant.n
     tm = np.broadcast_to(np.asarray(tau_max, dtype=float), (n,))
     if not np.any(np.isfinite(tm)):

@@ -119,7 +119,8 @@ class DesignSpace:
 
 
 def rate_needed(space: DesignSpace, target: float) -> dict:
-    """The longest sample period whose best validated design tracks within ``target`` (rad rms, worst axis).
+    """The longest sample period of ``space`` whose best validated design tracks within ``target`` (rad rms,
+    worst axis).
 
     Returns ``{"Ts_grid": longest grid Ts meeting it or None, "Ts_interpolated": log-log interpolation to the
     next grid Ts (or None), "target": target}``.

@@ -83,6 +83,7 @@ class NonlinearValidation:
         return (not self.diverged) and self.within_swing and self.settled
 
     def as_dict(self) -> dict:
+        """A JSON-ready dict of the check, with the rule it applied in words."""
         return {"validated": self.validated, "diverged": self.diverged, "diverged_reason": self.diverged_reason,
                 "within_swing": self.within_swing, "settled": self.settled,
                 "swing": list(self.swing), "swing_factor": self.swing_factor,

@@ -97,6 +97,7 @@ class StepCost:
     stack_bytes: int
 
     def as_dict(self) -> dict:
+        """The counts as a dict (field name -> value)."""
         return dict(self.__dict__)
 
 
@@ -421,7 +422,8 @@ def _source_innovation(f: InnovationForm, tmax: np.ndarray, precision: str, pref
 
 
 def write_c(gen: GeneratedC, out_dir) -> list[Path]:
-    """Write the generated files into ``out_dir`` (created if its parent exists); all or nothing.
+    """Write the files of ``gen`` (a :func:`generate_c` result) into ``out_dir`` (created if its parent
+    exists); all or nothing.
 
     Returns the paths written; on an ``OSError`` the files already written (and a folder it created) are
     removed before the error is raised.

@@ -120,7 +120,8 @@ class InnovationForm:
 
 
 def innovation_form(ctrl: LinearController, Ts: float) -> InnovationForm:
-    """The :class:`InnovationForm` of an MP-ADRC realization at ``Ts`` (from its :func:`delta_form`).
+    """The :class:`InnovationForm` of the MP-ADRC realization ``ctrl`` sampled at ``Ts`` (s; from its
+    :func:`delta_form`).
 
     The innovation's rows are read from the realization's outputs ``z`` (``Z``) and ``z_hat1``:
     ``E = C_z - C_zhat1``, ``Be = D_z[:, y]``; ``G = Bd[:, y] Be^-1``.  The identities above are checked to

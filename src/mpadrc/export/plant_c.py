@@ -134,7 +134,8 @@ def symbolic_plant_c(
 
 
 def wing_plant_c(wing, *, prefix: str, rname: str, precision: str) -> PlantC:
-    """:func:`symbolic_plant_c` for a :class:`~mpadrc.plants.wing.WingModel` (its variant and parameter set)."""
+    """:func:`symbolic_plant_c` for the :class:`~mpadrc.plants.wing.WingModel` ``wing`` (its variant and
+    parameter set); ``prefix``, ``rname`` and ``precision`` as there."""
     from mpadrc.plants import derivation as d
 
     s = d.symbols()
@@ -150,6 +151,8 @@ def mechanical_plant_c(q, M, V, values, *, prefix: str, rname: str, precision: s
     """:func:`symbolic_plant_c` for a plant given as ``M(q)`` and ``V(q)`` (``MechanicalPlant.from_symbolic``).
 
     ``C`` from the Christoffel symbols of ``M`` and ``N = grad V``, as the plant's own generated code does.
+    ``values`` (symbol -> number), ``prefix``, ``rname``, ``precision`` and ``label`` as in
+    :func:`symbolic_plant_c`.
     """
     from mpadrc.plants import derivation as d
 
@@ -164,6 +167,8 @@ def builtin_plant_c(name: str, params=None, *, prefix: str, rname: str, precisio
     """The plant model of a built-in plant (``"wing"``, ``"two-link-arm"``, ``"rigid-body"``) as C.
 
     Returns ``(PlantC, plant)``; ``params`` is a parameter-set name (default: the plant's first).
+    ``prefix``, ``rname``, ``precision`` as in :func:`symbolic_plant_c`; ``variant`` is the wing's model
+    (``"derived"`` or ``"appendix-a"``).
     """
     import mpadrc
 

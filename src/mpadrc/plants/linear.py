@@ -236,7 +236,8 @@ class LinearPlant:
         return _v.vector(self.G(t), "G(t)", self.n)
 
     def acceleration(self, q, qd, tau, t: float = 0.0, wind=None) -> np.ndarray:
-        """``x'' = -A1 x' - A0 x + G(t) + B tau`` (Eq. (21)); ``wind`` must be None or empty."""
+        """``x'' = -A1 x' - A0 x + G(t) + B tau`` (Eq. (21)) at ``x = q``, ``x' = qd``, time ``t``; ``wind``
+        must be None or empty."""
         q = _v.vector(q, "q", self.n)
         qd = _v.vector(qd, "qd", self.n)
         tau = _v.vector(tau, "tau", self.p)
@@ -261,7 +262,7 @@ class LinearPlant:
         return self._b_inv()
 
     def coriolis(self, q=None, qd=None) -> np.ndarray:
-        """``C = B^-1 A1`` (constant)."""
+        """``C = B^-1 A1`` (constant: ``q`` and ``qd`` are accepted and ignored)."""
         return self._b_inv() @ self.A1
 
     def gravity(self, q) -> np.ndarray:
@@ -269,13 +270,14 @@ class LinearPlant:
         return self._b_inv() @ self.A0 @ _v.vector(q, "q", self.n)
 
     def external(self, q=None, qd=None, t: float = 0.0, wind=None) -> np.ndarray:
-        """``tau_ext(t) = B^-1 G(t)``."""
+        """``tau_ext(t) = B^-1 G(t)`` (``q``, ``qd`` ignored; ``wind`` must be None or empty)."""
         self._no_wind(wind)
         return self._b_inv() @ self.disturbance(t)
 
     # ------------------------------------------------------------------ linearization
     def hold_torque(self, q, qd=None, t: float = 0.0, wind=None) -> np.ndarray:
-        """The torque making ``x'' = 0`` at ``(q, qd, t)``: least squares of ``B tau = A1 qd + A0 q - G(t)``."""
+        """The torque making ``x'' = 0`` at ``(q, qd, t)``: least squares of ``B tau = A1 qd + A0 q - G(t)``
+        (``wind`` must be None or empty)."""
         self._no_wind(wind)
         q = _v.vector(q, "q", self.n)
         qd = np.zeros(self.n) if qd is None else _v.vector(qd, "qd", self.n)
@@ -283,9 +285,9 @@ class LinearPlant:
         return np.linalg.lstsq(self.B, rhs, rcond=None)[0]
 
     def linearize(self, q, qd=None, tau=None, t: float = 0.0, wind=None) -> Linearization:
-        """Exact :class:`Linearization` (the class is linear; ``G`` is ``G(t)``).
+        """Exact :class:`Linearization` at ``(q, qd, tau, t)`` (the class is linear; ``G`` is ``G(t)``).
 
-        ``qd=None`` is zero; ``tau=None`` is :meth:`hold_torque`.
+        ``qd=None`` is zero; ``tau=None`` is :meth:`hold_torque`; ``wind`` must be None or empty.
         """
         q = _v.vector(q, "q", self.n)
         qd = np.zeros(self.n) if qd is None else _v.vector(qd, "qd", self.n)
@@ -296,7 +298,8 @@ class LinearPlant:
                              axis_names=self.axis_names)
 
     def linearization(self, x, xd, tau, t: float = 0.0) -> Linearization:
-        """Alias of :meth:`linearize` (kept for existing callers)."""
+        """Alias of :meth:`linearize` (kept for existing callers): ``x``, ``xd``, ``tau``, ``t`` are its ``q``,
+        ``qd``, ``tau``, ``t``."""
         return self.linearize(x, xd, tau, t)
 
     # ------------------------------------------------------------------ kernel

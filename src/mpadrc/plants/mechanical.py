@@ -686,7 +686,8 @@ class MechanicalPlant:
         return np.asarray(self._backend.gravity(self._q(q)), dtype=float).reshape(self.n)
 
     def external(self, q, qd, t: float = 0.0, wind=None) -> np.ndarray:
-        """``tau_ext(q, qd, t)``, shape (n,) (zeros when the plant has none)."""
+        """``tau_ext(q, qd, t)``, shape (n,) (zeros when the plant has none); ``wind`` must be None or
+        empty (no wind input: ``n_wind = 0``)."""
         q = self._q(q)
         qd = _v.vector(qd, "qd", self.n)
         t = _v.real(t, "t")
@@ -702,7 +703,7 @@ class MechanicalPlant:
         return float(self._backend.potential(self._q(q)))
 
     def energy(self, q, qd) -> Energy:
-        """Kinetic ``1/2 qd^T M qd`` and potential ``V`` energy (J)."""
+        """Kinetic ``1/2 qd^T M(q) qd`` and potential ``V(q)`` energy (J) at ``(q, qd)``."""
         qd = _v.vector(qd, "qd", self.n)
         return Energy(kinetic=float(0.5 * qd @ self.inertia(q) @ qd), potential=self.potential(q))
 
@@ -716,7 +717,8 @@ class MechanicalPlant:
         return np.linalg.solve(M, rhs)
 
     def acceleration(self, q, qd, tau, t: float = 0.0, wind=None) -> np.ndarray:
-        """``q'' = M(q)^-1 (tau + tau_ext - C(q, qd) qd - N(q))`` (Eq. (2) for any n).
+        """``q'' = M(q)^-1 (tau + tau_ext - C(q, qd) qd - N(q))`` (Eq. (2) for any n); ``t`` and ``wind`` as in
+        :meth:`external`.
 
         Raises
         ------
@@ -745,7 +747,8 @@ class MechanicalPlant:
         return np.linalg.inv(self.inertia(q))
 
     def hold_torque(self, q, qd=None, t: float = 0.0, wind=None) -> np.ndarray:
-        """The torque making ``q'' = 0`` at ``(q, qd, t)``: ``C qd + N - tau_ext`` (exact: affine in tau)."""
+        """The torque making ``q'' = 0`` at ``(q, qd, t)``: ``C qd + N - tau_ext`` (exact: affine in tau);
+        ``wind`` as in :meth:`external`."""
         self._no_wind(wind)
         q = self._q(q)
         qd = np.zeros(self.n) if qd is None else _v.vector(qd, "qd", self.n)
@@ -760,7 +763,7 @@ class MechanicalPlant:
         acceleration when the plant's functions accept complex numbers (always
         for ``from_symbolic``), else by central differences (``method`` says
         which); ``B = M(q)^-1`` exactly (Eq. (3)).  ``qd=None`` is zero,
-        ``tau=None`` the holding torque (:meth:`hold_torque`).
+        ``tau=None`` the holding torque (:meth:`hold_torque`); ``wind`` as in :meth:`external`.
         """
         q = self._q(q)
         qd = np.zeros(self.n) if qd is None else _v.vector(qd, "qd", self.n)

@@ -328,15 +328,18 @@ class Plant(Protocol):
         ...
 
     def external(self, q, qd, t: float = 0.0, wind=None) -> np.ndarray:
-        """External torque ``tau_ext(q, qd, t)`` (the wing's aerodynamics); zeros if none."""
+        """External torque ``tau_ext(q, qd, t)`` (the wing's aerodynamics); zeros if none.  ``wind``: the
+        plant's wind input (``n_wind`` values, m/s for the wing), None for still air or none."""
         ...
 
     def acceleration(self, q, qd, tau, t: float = 0.0, wind=None) -> np.ndarray:
-        """``q''`` from the plant's equations of motion."""
+        """``q''`` from the plant's equations of motion at position ``q``, velocity ``qd``, torque ``tau``,
+        time ``t`` and ``wind`` (as in :meth:`external`)."""
         ...
 
     def linearize(self, q, qd=None, tau=None, t: float = 0.0, wind=None) -> Linearization:
-        """Local Eq. (21) model; ``tau=None`` is the holding torque (``q'' = 0`` at ``(q, qd)``)."""
+        """Local Eq. (21) model about ``(q, qd, tau)`` at time ``t`` and ``wind`` (as in :meth:`external`);
+        ``qd=None`` is zero, ``tau=None`` the holding torque (``q'' = 0`` at ``(q, qd)``)."""
         ...
 
     def kernel(self) -> PlantKernel:

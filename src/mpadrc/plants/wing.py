@@ -154,7 +154,9 @@ class WingModel:
     @classmethod
     def from_set(cls, name: str, variant: str = "derived",
                  aero: AeroParams | None = None) -> WingModel:
-        """Wing of a named parameter set (``"gouvea2023-sim1"``, ``"gouvea2023-sim2"``).
+        """Wing of the parameter set ``name`` (``"gouvea2023-sim1"``, ``"gouvea2023-sim2"``); ``variant`` is
+        ``"derived"`` or ``"appendix-a"`` (the paper's printed equations), ``aero`` the aerodynamic parameters
+        (default :class:`~mpadrc.params.AeroParams`).
 
         Unknown names raise :class:`ValueError` listing the valid ones
         (:func:`mpadrc.params.get_parameter_set`).
@@ -169,7 +171,8 @@ class WingModel:
                 "gravity_m_s2": p.gravity_m_s2}
 
     def with_params(self, changes: dict | None = None, **values: float) -> WingModel:
-        """The same wing with some :meth:`parameter_values` changed (``WingParams.with_changes``)."""
+        """The same wing with some :meth:`parameter_values` changed (``WingParams.with_changes``): the mapping
+        ``changes`` and/or keyword ``values``."""
         new = dict(changes or {}) | values
         unknown = sorted(set(new) - set(self.parameter_values()))
         if unknown:
@@ -298,7 +301,8 @@ class WingModel:
         return np.array(self._f(3)(q[0], q[1], q[2], *self._p()))
 
     def aero_torque(self, q, qd, wind=(0.0, 0.0, 0.0)) -> np.ndarray:
-        """Aerodynamic torque ``tau_v`` (3,) of :mod:`mpadrc.plants.aero` (zero if off)."""
+        """Aerodynamic torque ``tau_v`` (3,) of :mod:`mpadrc.plants.aero` (zero if off) at ``(q, qd)`` in the
+        ``wind`` (m/s, world axes)."""
         q = _v.vector(q, "q", 3)
         qd = _v.vector(qd, "qd", 3)
         wind = _v.vector(wind, "wind", 3)
@@ -307,12 +311,13 @@ class WingModel:
         return out
 
     def external(self, q, qd, t: float = 0.0, wind=None) -> np.ndarray:
-        """External torque of the protocol: the aerodynamic torque ``tau_v`` (:meth:`aero_torque`)."""
+        """External torque of the protocol: the aerodynamic torque ``tau_v`` at ``(q, qd)`` in the ``wind``
+        (:meth:`aero_torque`; None is still air); ``t`` is unused (time-invariant)."""
         t, wind = self._t_wind(t, wind)
         return self.aero_torque(q, qd, wind)
 
     def acceleration(self, q, qd, tau, t: float = 0.0, wind=None) -> np.ndarray:
-        """``qdd = M^-1 (tau + tau_v - C qd - N)`` (Eq. (2)), through the compiled kernel.
+        """``qdd = M^-1 (tau + tau_v - C qd - N)`` (Eq. (2)) at ``(q, qd, tau)``, through the compiled kernel.
 
         ``t`` is unused (time-invariant); ``wind`` (m/s, world axes) defaults to still air.
         """
@@ -328,7 +333,8 @@ class WingModel:
         return out
 
     def acceleration_reference(self, q, qd, tau, wind=(0.0, 0.0, 0.0)) -> np.ndarray:
-        """The same as :meth:`acceleration`, evaluated in plain numpy (benchmark baseline)."""
+        """The same as :meth:`acceleration` at ``(q, qd, tau, wind)``, evaluated in plain numpy (benchmark
+        baseline)."""
         q = _v.vector(q, "q", 3)
         qd = _v.vector(qd, "qd", 3)
         tau = _v.vector(tau, "tau", 3)
@@ -345,7 +351,7 @@ class WingModel:
 
     # ------------------------------------------------------------------ energy
     def energy(self, q, qd) -> Energy:
-        """Kinetic ``1/2 qd^T M qd`` and potential ``V`` (``N = dV/dq``) energy, J."""
+        """Kinetic ``1/2 qd^T M(q) qd`` and potential ``V(q)`` (``N = dV/dq``) energy, J."""
         q = _v.vector(q, "q", 3)
         qd = _v.vector(qd, "qd", 3)
         t = self._f(5)(q[0], q[1], q[2], qd[0], qd[1], qd[2], *self._p())
@@ -396,7 +402,8 @@ class WingModel:
                              E=E, wind0=wind, method="complex-step", axis_names=AXIS_NAMES)
 
     def hold_torque(self, q, qd=None, t: float = 0.0, wind=None) -> np.ndarray:
-        """The torque making ``qdd = 0`` at ``(q, qd)``: ``C qd + N - tau_v`` (exact: affine in tau, Eq. (3))."""
+        """The torque making ``qdd = 0`` at ``(q, qd)``: ``C qd + N - tau_v`` (exact: affine in tau, Eq. (3));
+        ``t`` is unused, ``wind`` (m/s, world axes) defaults to still air."""
         t, wind = self._t_wind(t, wind)
         q = _v.vector(q, "q", 3)
         qd = np.zeros(3) if qd is None else _v.vector(qd, "qd", 3)
@@ -404,7 +411,8 @@ class WingModel:
         return -self.inertia(q) @ free
 
     def linearize(self, q, qd=None, tau=None, t: float = 0.0, wind=None) -> Linearization:
-        """The protocol's linearization: :meth:`linearization` with ``qd=None`` zero, ``tau=None`` holding.
+        """The protocol's linearization about ``q``: :meth:`linearization` with ``qd=None`` zero, ``tau=None``
+        holding.
 
         ``t`` is unused (time-invariant); ``wind`` defaults to still air.
         """

@@ -48,7 +48,7 @@ class Plot(Mapping):
         return f"Plot(figure={self.figure!r}, axes={len(self.axes)}, artists={list(self.artists)})"
 
     def savefig(self, *args: Any, **kwargs: Any) -> None:
-        """``figure.savefig`` (the figure's own, not pyplot's)."""
+        """``figure.savefig(*args, **kwargs)`` (the figure's own, not pyplot's)."""
         self.figure.savefig(*args, **kwargs)
 
 

@@ -196,7 +196,9 @@ def campaign_stability_plot(result: Any, controller: str | None = None, x: str |
 
 
 def save_campaign_figures(result: Any, folder: str | Path, fmt: str = "png") -> tuple[Path, ...]:
-    """Write ``distributions.FMT`` and one ``stability-ENTRY.FMT`` per controller with a grid."""
+    """Write the figures of the campaign ``result`` into ``folder``: ``distributions.FMT`` and one
+    ``stability-ENTRY.FMT`` per controller with a grid (``fmt``: a matplotlib format, ``"png"``, ``"svg"``...);
+    return the paths written."""
     folder = Path(folder)
     out = []
     if result.records:

@@ -38,7 +38,9 @@ def _c(i: int) -> str:
 
 @styled
 def sigma_plot(maps, ax: Axes | None = None, *, all_sigma: bool = False, labels=None) -> Plot:
-    """Largest (or all) singular values of one or more :class:`FrequencyMap` over frequency (log-log)."""
+    """Largest (or, with ``all_sigma``, all) singular values of one or more :class:`FrequencyMap` ``maps`` over
+    frequency (log-log), on ``ax`` (default: pyplot's current axes); ``labels`` name the maps in the legend
+    (default: each map's ``label``)."""
     ax = _axes(ax)
     maps = [maps] if hasattr(maps, "sigma") else list(maps)
     lines = []
@@ -59,7 +61,8 @@ def sigma_plot(maps, ax: Axes | None = None, *, all_sigma: bool = False, labels=
 
 @styled
 def bode_plot(fmap, fig: Figure | None = None, *, entries=None) -> Plot:
-    """Magnitude and phase of entries ``(i, j)`` (default: the diagonal) of a :class:`FrequencyMap`."""
+    """Magnitude and phase of ``entries`` ``(i, j)`` (default: the diagonal) of the :class:`FrequencyMap`
+    ``fmap``, on ``fig`` (default: pyplot's current figure)."""
     fig = current_figure(fig, (6.4, 5.6))
     axm, axp = fig.subplots(2, 1, sharex=True) if not fig.axes else fig.axes[:2]
     H = np.asarray(fmap.response)
@@ -82,7 +85,8 @@ def bode_plot(fmap, fig: Figure | None = None, *, entries=None) -> Plot:
 
 @styled
 def error_map_plot(paper, fig: Figure | None = None, *, exact_ss=None) -> Plot:
-    """sigma_max of E/X* and E/G for the forms of :class:`PaperErrorMaps` (exact vs Eq. 54 / Eq. 60).
+    """sigma_max of E/X* and E/G for the forms of the :class:`PaperErrorMaps` ``paper`` (exact vs Eq. 54 /
+    Eq. 60), on ``fig`` (default: pyplot's current figure).
 
     ``exact_ss``: optionally a :class:`LoopFrequencyResponse` of the same loop,
     drawn as markers (the state-space route to the exact map).
@@ -112,7 +116,8 @@ def error_map_plot(paper, fig: Figure | None = None, *, exact_ss=None) -> Plot:
 
 @styled
 def margins_plot(margins, fig: Figure | None = None) -> Plot:
-    """Disk margin vs frequency (multiloop mu-based, unstructured, per loop) and the loops' Nyquist near -1."""
+    """Disk margin vs frequency (multiloop mu-based, unstructured, per loop) and the loops' Nyquist near -1,
+    of the :class:`ActuatorMargins` ``margins``, on ``fig`` (default: pyplot's current figure)."""
     fig = current_figure(fig, (10, 4.4))
     ax1, ax2 = fig.subplots(1, 2) if not fig.axes else fig.axes[:2]
     ml = margins.multiloop
@@ -153,7 +158,8 @@ def margins_plot(margins, fig: Figure | None = None) -> Plot:
 
 @styled
 def validation_plot(result, fig: Figure | None = None) -> Plot:
-    """Simulated vs predicted amplitudes of a :class:`SinusoidValidation` (error and torque, per axis)."""
+    """Simulated vs predicted amplitudes of the :class:`SinusoidValidation` ``result`` (error and torque, per
+    axis), on ``fig`` (default: pyplot's current figure)."""
     fig = current_figure(fig, (10, 4.2))
     ax1, ax2 = fig.subplots(1, 2) if not fig.axes else fig.axes[:2]
     out: dict = {"error": [], "torque": []}
@@ -178,7 +184,8 @@ def validation_plot(result, fig: Figure | None = None) -> Plot:
 
 @styled
 def step_validation_plot(result, ax: Axes | None = None) -> Plot:
-    """``max |e(t)|`` of a :class:`StepValidation` with the slowest exact pole's decay drawn through the fit window."""
+    """``max |e(t)|`` of the :class:`StepValidation` ``result`` with the slowest exact pole's decay drawn
+    through the fit window, on ``ax`` (default: pyplot's current axes)."""
     ax = _axes(ax)
     out = {"error": ax.semilogy(result.t, result.error_norm, label="nonlinear sim max|e|", **line_style(0))[0]}
     t0, t1 = result.fit_window
@@ -199,7 +206,8 @@ def step_validation_plot(result, ax: Axes | None = None) -> Plot:
 
 @styled
 def stability_validation_plot(result, ax: Axes | None = None) -> Plot:
-    """The two runs of a :class:`StabilityValidation` (just inside / outside the window edge)."""
+    """The two runs of the :class:`StabilityValidation` ``result`` (just inside / outside the window edge), on
+    ``ax`` (default: pyplot's current axes)."""
     ax = _axes(ax)
     out = {
         "stable": ax.semilogy(result.t[0], result.error_norm[0], **line_style(0),

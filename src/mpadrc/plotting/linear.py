@@ -152,8 +152,9 @@ def poles_plot(result, ax: Axes | None = None, *, forms: tuple[str, ...] | None 
     forms : tuple of str, optional
         Which det P forms to draw (default all).
     symlog_axes : bool
-        Symmetric-log axes (default): the poles span from ``p`` to beyond ``omega0``.  ``symlog=`` is accepted
-        as the earlier name.
+        Symmetric-log axes (default): the poles span from ``p`` to beyond ``omega0``.
+    **kwargs
+        Only ``symlog=``, the earlier name of ``symlog_axes``; anything else raises InputError.
     legend : bool
         Draw the legend.
 

@@ -74,7 +74,8 @@ def region_plot(result, ax=None):
 
 
 def region_panels(data: Mapping[str, Any], fig=None):
-    """Report figure kind ``"region_panels"``: one :func:`region_plot` per picture in ``data["pictures"]``."""
+    """Report figure kind ``"region_panels"``: one :func:`region_plot` per picture in ``data["pictures"]``, on
+    ``fig`` (default: a new plain Figure)."""
     from matplotlib.figure import Figure
 
     pics = list(data["pictures"])

@@ -102,7 +102,8 @@ def comparison_plot(results: dict[str, Any], signal: str = "error", fig: Figure 
 
 
 def save_result_figure(result: Any, path: str | Path, **kwargs: Any) -> Path:
-    """Draw :func:`result_plot` on a new figure (not pyplot's) and save it (format from the suffix)."""
+    """Draw :func:`result_plot` of the run ``result`` on a new figure (not pyplot's) and save it to ``path``
+    (format from the suffix); ``**kwargs`` go to :func:`result_plot` (``title=``).  Returns ``path``."""
     path = Path(path)
     fig = result_plot(result, Figure(figsize=(10, 7.0), layout="constrained"), **kwargs).figure
     fig.savefig(path, dpi=120)

@@ -181,9 +181,11 @@ class StudyConfig:
         return self.values[section]
 
     def get(self, section: str, key: str) -> Any:
+        """The resolved value of ``key`` in ``[section]``."""
         return self.values[section][key]
 
     def as_dict(self) -> dict[str, dict[str, Any]]:
+        """Section -> key -> value, JSON-ready (tuples as lists)."""
         return {s: {k: (list(v) if isinstance(v, tuple) else v) for k, v in d.items()}
                 for s, d in self.values.items()}
 
@@ -209,6 +211,7 @@ class ReportStudy:
         return StudyConfig(quick=quick, values=MappingProxyType({s: MappingProxyType(v) for s, v in vals.items()}))
 
     def scenario(self, name: str) -> Scenario:
+        """The study's scenario called ``name`` (KeyError when there is none)."""
         for s in self.scenarios:
             if s.name == name:
                 return s
@@ -220,7 +223,8 @@ class ReportStudy:
                   params: str | None = None) -> ReportStudy:
         """Validate a parsed study document (ConfigError naming the key); loads and validates its scenarios.
 
-        ``plant``, ``params``: replace every scenario's plant and/or parameter set (``mpadrc report --plant``,
+        ``data``: the parsed TOML; ``source``: the file it came from (relative scenario paths resolve against
+        its folder); ``text``: the file's text (kept for the report).  ``plant``, ``params``: replace every scenario's plant and/or parameter set (``mpadrc report --plant``,
         ``--params``; the campaign's scenario too).
         """
         schema = report_schema()
@@ -365,7 +369,8 @@ def default_out(study: ReportStudy) -> Path:
 
 def load_report_study(name_or_path: str | Path | None = None, *, plant: Any = None,
                       params: str | None = None) -> ReportStudy:
-    """Load and validate a study file (default: the paper study, bundled as ``paper``)."""
+    """Load and validate a study file ``name_or_path``: a bundled name or a path (default: the paper study,
+    bundled as ``paper``); ``plant``, ``params`` as in :meth:`ReportStudy.from_dict`."""
     path = study_path(name_or_path)
     data, text = read_toml(path)
     return ReportStudy.from_dict(data, source=str(path), text=text, plant=plant, params=params)

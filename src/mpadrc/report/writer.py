@@ -367,7 +367,8 @@ def _quiet_matplotlib():
 
 
 def write_report(results: StudyResults, folder: str | Path, progress: Any = None, workers: int | None = None) -> Path:
-    """Write every file of the report into ``folder`` (created; must not exist or be empty).
+    """Write every file of the report of ``results`` (:func:`compute_study`) into ``folder`` (created; must
+    not exist or be empty); ``progress``, if given, is told each stage (``progress.stage(label)``).
 
     ``workers`` processes draw the figures (default: up to 2, the CPU count permitting; 1 draws in-process).
     """

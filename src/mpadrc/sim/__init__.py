@@ -27,7 +27,6 @@ _LAZY: dict[str, str] = {
     "ContinuousRun": "mpadrc.sim.engine",
     "SimulationResult": "mpadrc.sim.result",
     "Metrics": "mpadrc.sim.result",
-    "compute_metrics": "mpadrc.sim.metrics",
     "ConstantReference": "mpadrc.sim.references",
     "SinusoidReference": "mpadrc.sim.references",
     "CallableReference": "mpadrc.sim.references",

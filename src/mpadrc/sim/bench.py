@@ -31,6 +31,10 @@ ACTUATOR_NM = 30.0
 
 @dataclass(frozen=True)
 class BenchResult:
+    """What ``mpadrc bench`` measured (:func:`run_benchmark`): the engine's steps per second (median and each
+    run), its first-call compile time (s), python-control's, their ratio and the largest difference of ``q``
+    between the two (rad), the step counts and ``Ts`` (s)."""
+
     steps_per_second: float
     steps_per_second_runs: tuple[float, ...]
     compile_s: float
@@ -43,6 +47,7 @@ class BenchResult:
     Ts: float
 
     def as_dict(self) -> dict:
+        """The fields as a JSON-ready dict (``mpadrc bench --json``)."""
         from dataclasses import asdict
 
         return asdict(self)
@@ -130,7 +135,19 @@ def _python_control_loop(wing, ctrl, ref, wind, noise, Ts, n_steps):
 def run_benchmark(*, duration: float = 0.2, repeats: int = 5, pc_steps: int = 2000,
                   Ts: float = 1e-6) -> BenchResult:
     """Median engine throughput over ``repeats`` runs, and the ratio to the median of as many python-control runs
-    alternating with them (under a varying machine load the ratio of single runs swings by 3x)."""
+    alternating with them (under a varying machine load the ratio of single runs swings by 3x).
+
+    Parameters
+    ----------
+    duration : float
+        Simulated seconds of each engine run (the Sim 1 wing under MP-ADRC).
+    repeats : int
+        Runs of each side.
+    pc_steps : int
+        Periods of each python-control run (it is slow; throughput is per period).
+    Ts : float
+        Sample period, s.
+    """
     from mpadrc.controllers import Actuator
     from mpadrc.sim.engine import simulate
 

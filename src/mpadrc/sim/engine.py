@@ -478,8 +478,16 @@ def simulate_continuous(
     :meth:`~mpadrc.controllers.realization.LinearController.discretize` folds
     the sampled gain.  Used to validate the
     engine against ``scipy.integrate.solve_ivp`` and to show RK4's
-    fourth-order convergence.  Parameters as in :func:`simulate`
-    (``h`` the RK4 step, s); a plant's exact transition is not used here.
+    fourth-order convergence.  A plant's exact transition is not used here.
+
+    Parameters
+    ----------
+    plant, controller, reference, duration, actuator, wind, feedforward_plant, q0, qd0
+        As in :func:`simulate` (``controller`` a continuous :class:`LinearController`).
+    h : float
+        The RK4 step, s.
+    record_every : int
+        Record one step in ``record_every``.
     """
     h = _v.positive(h, "h")
     duration = _v.positive(duration, "duration")

@@ -71,6 +71,7 @@ class Metrics:
     noise_cutoff_hz: float
 
     def as_dict(self) -> dict[str, Any]:
+        """The metrics as a dict (field name -> value; per-axis values as tuples)."""
         return asdict(self)
 
 
@@ -161,7 +162,7 @@ class SimulationResult:
         return cols
 
     def save(self, path: str | Path) -> Path:
-        """Save to ``.npz`` (lossless, with metrics and metadata) or ``.csv``."""
+        """Save to ``path``: ``.npz`` (lossless, with metrics and metadata) or ``.csv`` by its suffix."""
         path = Path(path)
         suffix = path.suffix.lower()
         if suffix not in (".npz", ".csv"):
@@ -188,7 +189,7 @@ class SimulationResult:
 
     @classmethod
     def load(cls, path: str | Path) -> SimulationResult:
-        """Load a result saved as ``.npz``."""
+        """Load the result saved as ``.npz`` at ``path``."""
         with np.load(Path(path), allow_pickle=False) as data:
             header = json.loads(str(data["__header__"]))
             sig = {k.split(":", 1)[1]: data[k] for k in data.files if k.startswith("signal:")}

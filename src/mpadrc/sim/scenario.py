@@ -130,8 +130,8 @@ def scenario_schema() -> sc_.Schema:
 
 
 def scenario_path(name_or_path: str | Path) -> Path:
-    """Resolve a bundled scenario name (``sim1``, ``sim2``, ``two-link-arm-sim``: package data, see
-    :func:`mpadrc.config.bundled_file`) or a path to a TOML file."""
+    """The scenario file ``name_or_path``: a bundled scenario name (``sim1``, ``sim2``, ``two-link-arm-sim``:
+    package data, see :func:`mpadrc.config.bundled_file`) or a path to a TOML file."""
     text = str(name_or_path)
     bundled = bundled_file(text)
     if bundled is not None:
@@ -244,7 +244,8 @@ class Scenario:
     @classmethod
     @file_errors
     def from_dict(cls, data: Mapping[str, Any], source: str = "") -> Scenario:
-        """Validate a parsed TOML document (raises ConfigError naming the key)."""
+        """Validate the parsed TOML document ``data`` (raises ConfigError naming the key); ``source`` names the
+        file it came from (empty for none)."""
         checked = scenario_schema().check(data, extra=("plant", "reference"))
         sc = checked.get("scenario", {})
         aero_kw = checked.get("aero", {})
@@ -352,16 +353,16 @@ class Scenario:
         return tuple(names) if names else tuple(f"q{i + 1}" for i in range(self.n))
 
     def feedforward_params(self, name_or_type: str) -> str | None:
-        """The parameter set of the model the PD's computed torque uses (Eq. (76)); None for other controllers
-        and for a PD without feed-forward."""
+        """The parameter set of the model the PD's computed torque uses (Eq. (76)) for the entry (or bare
+        controller type) ``name_or_type``; None for other controllers and for a PD without feed-forward."""
         cfg = self.controller_config(name_or_type)
         if "feedforward_params" not in controller_type(cfg["type"]).gains or not cfg.get("feedforward", True):
             return None
         return cfg.get("feedforward_params", self.params_name)
 
     def feedforward_plant(self, name_or_type: str) -> Any:
-        """The plant whose computed torque the PD entry uses (issue: the nominal model, not the run's plant);
-        None for other controllers."""
+        """The plant whose computed torque the PD entry ``name_or_type`` uses (the nominal model, not the run's
+        plant); None for other controllers."""
         cfg = self.controller_config(name_or_type)
         if "feedforward_params" not in controller_type(cfg["type"]).gains or not cfg.get("feedforward", True):
             return None
@@ -382,7 +383,7 @@ class Scenario:
         raise InputError(f"scenario {self.name!r} has no controller {name_or_type!r}; valid: {valid}")
 
     def controller_config(self, name_or_type: str, **overrides: Any) -> dict[str, Any]:
-        """The gains of an entry (or of a bare controller type) with ``overrides`` applied."""
+        """The gains of the entry (or bare controller type) ``name_or_type`` with ``overrides`` applied."""
         try:
             cfg = dict(self.controllers[self.entry(name_or_type)])
         except ValueError:
@@ -399,7 +400,7 @@ class Scenario:
         return cfg
 
     def controller(self, name_or_type: str, **overrides: Any) -> LinearController:
-        """Build a controller from its entry (``overrides`` replace gains)."""
+        """Build the controller of the entry (or bare type) ``name_or_type`` (``overrides`` replace gains)."""
         cfg = self.controller_config(name_or_type, **overrides)
         t = cfg["type"]
         q0, qd0 = np.array(self.q0), np.array(self.qd0)
@@ -411,6 +412,7 @@ class Scenario:
             raise InputError(f"controller {name_or_type!r} ({t}) is missing {exc.args[0]!r}") from None
 
     def label(self, name_or_type: str) -> str:
+        """The display label of the entry ``name_or_type`` (its ``label`` key, else its name)."""
         cfg = self.controller_config(name_or_type)
         return str(cfg.get("label", name_or_type))
 

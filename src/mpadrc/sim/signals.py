@@ -188,7 +188,7 @@ class NoWind(WindProfile):
     """
 
     def velocity(self, t) -> np.ndarray:
-        """Zeros, shape ``(N, 3)``."""
+        """Zeros at the ``N`` times ``t`` (s), shape ``(N, 3)``."""
         return np.zeros((_v.times(t).size, 3))
 
     def kernel_spec(self) -> tuple[int, np.ndarray]:
@@ -212,7 +212,7 @@ class ConstantWind(WindProfile):
         object.__setattr__(self, "velocity_m_s", _v.floats(self.velocity_m_s, "velocity_m_s", 3))
 
     def velocity(self, t) -> np.ndarray:
-        """``velocity_m_s`` repeated, shape ``(N, 3)``."""
+        """``velocity_m_s`` repeated at the ``N`` times ``t`` (s), shape ``(N, 3)``."""
         n = _v.times(t).size
         return np.tile(np.array(self.velocity_m_s), (n, 1))
 
