@@ -9,7 +9,8 @@ import socket
 import pytest
 from _campaign_helpers import study
 
-from mpadrc.campaign import DaskBackend, check_scheduler_address, run_campaign
+from mpadrc.campaign import DaskBackend, run_campaign
+from mpadrc.campaign.backends import check_scheduler_address
 from mpadrc.cli import main
 from mpadrc.errors import InputError
 

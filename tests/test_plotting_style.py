@@ -39,7 +39,8 @@ def test_one_plotting_convention() -> None:
     for old in ("gershgorin", "poles", "eso_bode", "plot_result", "plot_comparison", "plot_distributions",
                 "plot_stability_region"):
         assert not hasattr(plotting, old)
-    drawers = [n for n in plotting.__all__ if callable(getattr(plotting, n)) and not isinstance(getattr(plotting, n), type)]
+    drawers = [n for n in plotting.__all__ if callable(getattr(plotting, n))
+               and not isinstance(getattr(plotting, n), type)]
     assert all(n.endswith("_plot") or n in {"draw_report_figure", "region_panels", "save_campaign_figures",
                                             "save_result_figure"} for n in drawers), drawers
 

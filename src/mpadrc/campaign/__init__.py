@@ -23,7 +23,6 @@ from mpadrc.campaign.backends import (
     InlineBackend,
     LocalBackend,
     WorkerLost,
-    check_scheduler_address,
     default_workers,
 )
 from mpadrc.campaign.execute import RunContext, context_for, run_one
@@ -31,7 +30,7 @@ from mpadrc.campaign.plan import RunSpec, Sample, draw_sample, plan_runs
 from mpadrc.campaign.progress import ProgressBar
 from mpadrc.campaign.records import AXES, METRIC_COLUMNS, STATUSES, RunRecord
 from mpadrc.campaign.runner import CampaignResult, load_campaign, run_campaign
-from mpadrc.campaign.store import pyarrow_available, read_journal
+from mpadrc.campaign.store import read_journal
 from mpadrc.campaign.study import CampaignStudy, grid_keys, load_campaign_study, study_path
 from mpadrc.campaign.summary import QUANTILES, CampaignSummary, GroupSummary, MetricSummary, summarize
 

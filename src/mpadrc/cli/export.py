@@ -168,7 +168,8 @@ def _build(args):
 
 
 def run(args: argparse.Namespace) -> int:
-    from mpadrc.export import check_prefix, generate_c, wing_plant_c, write_c
+    from mpadrc.export import generate_c, wing_plant_c, write_c
+    from mpadrc.export.c_code import check_prefix
     from mpadrc.linear.sampled import RESOLVABLE_LAMBDA_TS
 
     check_prefix(args.prefix)

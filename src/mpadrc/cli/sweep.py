@@ -117,7 +117,8 @@ def _resume_command(args, out: Path) -> str:
 def run(args) -> int:
     """Run ``mpadrc sweep``; bad input raises InputError (exit 2 in the frame)."""
     from mpadrc._procs import stop_children, stop_signals
-    from mpadrc.campaign import WorkerLost, check_scheduler_address, load_campaign_study, run_campaign
+    from mpadrc.campaign import WorkerLost, load_campaign_study, run_campaign
+    from mpadrc.campaign.backends import check_scheduler_address
     from mpadrc.campaign.store import JOURNAL
     from mpadrc.campaign.study import MAX_RUNS
     from mpadrc.config import check_out_dir

@@ -23,7 +23,6 @@ from mpadrc.controllers.realization import (
     DiscreteController,
     LinearController,
     SampledESOWarning,
-    as_gain_matrix,
 )
 from mpadrc.controllers.registry import (
     BuildSetting,

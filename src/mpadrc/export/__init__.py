@@ -8,7 +8,7 @@
 * :mod:`mpadrc.export.wordlength` -- float32 against double: pole shifts and error bounds.
 """
 
-from mpadrc.export.c_code import PRECISIONS, REALIZATIONS, GeneratedC, StepCost, check_prefix, generate_c, write_c
+from mpadrc.export.c_code import PRECISIONS, REALIZATIONS, GeneratedC, StepCost, generate_c, write_c
 from mpadrc.export.delta import DeltaForm, InnovationForm, delta_form, innovation_form
 from mpadrc.export.plant_c import PlantC, builtin_plant_c, mechanical_plant_c, symbolic_plant_c, wing_plant_c
 

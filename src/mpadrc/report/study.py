@@ -224,8 +224,9 @@ class ReportStudy:
         """Validate a parsed study document (ConfigError naming the key); loads and validates its scenarios.
 
         ``data``: the parsed TOML; ``source``: the file it came from (relative scenario paths resolve against
-        its folder); ``text``: the file's text (kept for the report).  ``plant``, ``params``: replace every scenario's plant and/or parameter set (``mpadrc report --plant``,
-        ``--params``; the campaign's scenario too).
+        its folder); ``text``: the file's text (kept for the report).  ``plant``, ``params``: replace every
+        scenario's plant and/or parameter set (``mpadrc report --plant``, ``--params``; the campaign's scenario
+        too).
         """
         schema = report_schema()
         parsed = {k: v for k, v in schema.check(data, extra=("quick",)).items() if k != "quick"}
