@@ -1,0 +1,129 @@
+"""The packages import one way (docs/architecture.md, "Layers"): a module imports only from layers below its own.
+
+Every ``import mpadrc...`` / ``from mpadrc... import`` of every source file is read with :mod:`ast`, those
+inside functions (lazy imports) included, and mapped to its unit: a subpackage (``mpadrc.sim``), a top-level
+module (``mpadrc.params``) or the top-level package itself (``mpadrc``, a lazy facade whose ``__init__`` imports
+nothing of the package).  A unit may import a unit of a strictly lower rank; siblings of one rank (``sim`` and
+``export``, ``design`` and ``campaign``) do not import each other.  The few upward imports are listed in
+EXCEPTIONS with their reason, and each must still exist (so the list does not rot).
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+import mpadrc
+
+SRC = Path(mpadrc.__file__).resolve().parent
+
+#: Lower imports higher (docs/architecture.md): params <- plants <- config <- controllers <- {linear, sim}
+#: <- plotting <- report <- cli, with export, design and campaign between the analysis and the figures.
+RANK = {
+    "mpadrc": 0, "errors": 0,
+    "_validate": 1, "_procs": 1,
+    "_forkserver_preload": 2, "params": 2,
+    "plants": 3,
+    "config": 4,
+    "controllers": 5,
+    "linear": 6,
+    "sim": 7, "export": 7,
+    "design": 8, "campaign": 8,
+    "plotting": 9,
+    "report": 10,
+    "cli": 11,
+    "__main__": 12,
+}
+
+#: (importing file relative to the package, imported unit) -> why the import goes up.  All are lazy (inside a
+#: function), so importing the lower package never loads the higher one.
+EXCEPTIONS = {
+    ("config/schema.py", "campaign"): "file_reference() collects the schema each file loader owns (docs/files.md)",
+    ("config/schema.py", "report"): "file_reference() collects the schema each file loader owns (docs/files.md)",
+    ("config/schema.py", "sim"): "file_reference() collects the schema each file loader owns (docs/files.md)",
+    ("sim/result.py", "plotting"): "SimulationResult.plot(), a convenience that delegates to plotting.result_plot",
+}
+
+
+def unit_of_file(path: Path) -> str:
+    rel = path.relative_to(SRC)
+    if len(rel.parts) == 1:
+        return "mpadrc" if rel.name == "__init__.py" else rel.stem
+    return rel.parts[0]
+
+
+def unit_of_import(module: str, name: str | None = None) -> str:
+    """The unit of ``import module`` or of ``from module import name``."""
+    parts = module.split(".")
+    if len(parts) > 1:
+        return parts[1]
+    if name is not None and ((SRC / name).is_dir() or (SRC / f"{name}.py").is_file()):
+        return name  # from mpadrc import plotting / _validate
+    return "mpadrc"
+
+
+def imports(path: Path) -> list[tuple[int, str, bool]]:
+    """(line, imported unit, lazy) for every mpadrc import in the file at ``path``."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    top = {id(node) for node in tree.body}
+    out = []
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.ImportFrom) and node.level == 0 and node.module
+                and node.module.split(".")[0] == "mpadrc"):
+            units = ({unit_of_import(node.module, a.name) for a in node.names} if node.module == "mpadrc"
+                     else {unit_of_import(node.module)})
+        elif isinstance(node, ast.Import):
+            units = {unit_of_import(a.name) for a in node.names if a.name.split(".")[0] == "mpadrc"}
+        else:
+            continue
+        out += [(node.lineno, u, id(node) not in top) for u in units]
+    return out
+
+
+FILES = sorted(p for p in SRC.rglob("*.py") if p.name != "_wing_generated.py")
+
+
+def upward_imports() -> dict[tuple[str, str], list[str]]:
+    found: dict[tuple[str, str], list[str]] = {}
+    for path in FILES:
+        src = unit_of_file(path)
+        for line, dst, lazy in imports(path):
+            if dst != src and RANK[dst] >= RANK[src]:
+                key = (path.relative_to(SRC).as_posix(), dst)
+                found.setdefault(key, []).append(f"{key[0]}:{line}{' (lazy)' if lazy else ''} imports {dst}")
+    return found
+
+
+def test_every_unit_has_a_rank():
+    units = {unit_of_file(p) for p in FILES} | {u for p in FILES for _, u, _ in imports(p)}
+    assert units <= set(RANK), sorted(units - set(RANK))
+
+
+def test_the_parser_sees_imports():
+    """Known imports are found (so the next test cannot pass on nothing)."""
+    assert "plants" in {u for _, u, _ in imports(SRC / "linear" / "wing.py")}
+    assert ("_validate", False) in {(u, lazy) for _, u, lazy in imports(SRC / "params.py")}
+    assert ("plotting", True) in {(u, lazy) for _, u, lazy in imports(SRC / "sim" / "result.py")}
+
+
+def test_no_upward_import():
+    found = upward_imports()
+    unlisted = [msg for key, msgs in found.items() if key not in EXCEPTIONS for msg in msgs]
+    assert not unlisted, "\n".join(unlisted)
+
+
+def test_exceptions_are_lazy_and_still_needed():
+    found = upward_imports()
+    assert not [key for key in EXCEPTIONS if key not in found], "an exception is gone: remove it from EXCEPTIONS"
+    assert not [m for key in EXCEPTIONS for m in found[key] if not m.endswith("(lazy) imports " + key[1])]
+
+
+@pytest.mark.parametrize("path", [p for p in FILES if RANK[unit_of_file(p)] < RANK["plotting"]],
+                         ids=lambda p: p.relative_to(SRC).as_posix())
+def test_nothing_below_plotting_imports_matplotlib(path):
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    names = [a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names]
+    names += [n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module]
+    assert not [n for n in names if n.split(".")[0] == "matplotlib"]
