@@ -10,20 +10,12 @@ from mpadrc.linear import (
     frequency_response_mp,
     loop_frequency_response,
     paper_error_maps,
-    plant_matrices,
     sampled_frequency_response,
 )
 from mpadrc.linear.closed_loop import frequency_response
 from mpadrc.linear.frequency import loop_state_space
-from mpadrc.linear.wing import wing_linearization, wing_model
 
-Q0 = np.array([0.1, 0.2, 0.05])
-
-
-@pytest.fixture(scope="module")
-def wing_plant():
-    lin = wing_linearization(wing_model("sim1"), Q0)
-    return lin, plant_matrices(lin.B, lin.A1, lin.A0)
+# wing_plant: the Sim 1 wing held at (0.1, 0.2, 0.05) rad and its plant matrices (tests/conftest.py)
 
 
 def test_state_space_equals_exact_polynomial_eq58(wing_plant):

@@ -9,9 +9,8 @@ import numpy as np
 import pytest
 
 from mpadrc.controllers import augmented_pd, mp_adrc
-from mpadrc.linear import BrokenLoop, actuator_margins, broken_loop, closed_loop, loop_margins, plant_matrices
+from mpadrc.linear import BrokenLoop, actuator_margins, broken_loop, closed_loop, loop_margins
 from mpadrc.linear.margins import disk_margin_from_alpha, multiloop_disk_margin, siso_margins
-from mpadrc.linear.wing import wing_linearization, wing_model
 
 
 def test_textbook_third_order_loop():
@@ -65,12 +64,7 @@ def test_spinning_satellite_multiloop_much_smaller_than_loop_at_a_time():
     assert np.max(np.linalg.eigvals(bl.closed([1.11, 0.89])).real) > 0
 
 
-@pytest.fixture(scope="module")
-def wing_plant():
-    lin = wing_linearization(wing_model("sim1"), np.array([0.1, 0.2, 0.05]))
-    return lin, plant_matrices(lin.B, lin.A1, lin.A0)
-
-
+# wing_plant: the Sim 1 wing held at (0.1, 0.2, 0.05) rad and its plant matrices (tests/conftest.py)
 @pytest.mark.parametrize("k", [300.0, 1e4])
 def test_mp_adrc_margins_on_the_wing(wing_plant, k):
     lin, P = wing_plant

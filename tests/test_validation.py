@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import warnings
 
 import numpy as np
 import pytest
@@ -13,11 +12,7 @@ from mpadrc.sim.validation import fit_sinusoids, prony_poles, validate_sinusoids
 QUICK = os.environ.get("MPADRC_QUICK") == "1"
 
 
-@pytest.fixture(autouse=True)
-def _quiet():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        yield
+pytestmark = pytest.mark.usefixtures("quiet_warnings")  # tests/conftest.py
 
 
 def test_fit_and_prony_recover_known_signals():

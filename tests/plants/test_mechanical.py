@@ -24,9 +24,7 @@ import _arm_functions as af  # noqa: E402
 EMPTY = np.zeros(0)
 
 
-@pytest.fixture(scope="module")
-def arm_symbolic():
-    return mpadrc.plant("two-link-arm")
+# arm_symbolic: the built-in two-link arm (tests/conftest.py)
 
 
 @pytest.fixture(scope="module")

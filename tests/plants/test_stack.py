@@ -17,9 +17,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import pytest
 
-import mpadrc
 from mpadrc.plants import _stack
 from mpadrc.plants.mechanical import MechanicalPlant
 
@@ -45,9 +43,7 @@ def _allocates(plant) -> bool:
         plant.kernel().accel)
 
 
-@pytest.fixture(scope="module")
-def arm_symbolic():
-    return mpadrc.plant("two-link-arm")
+# arm_symbolic: the built-in two-link arm (tests/conftest.py)
 
 
 def _assert_same_as(plant, reference):

@@ -3,8 +3,6 @@
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pytest
 
@@ -17,11 +15,7 @@ from mpadrc.sim.validation import validate_sinusoids, validate_stability, valida
 ARM = {"q0": (0.0, np.pi / 4), "k": 479.0, "p": 160.0, "omega0": 3000.0, "Ts": 1e-5}
 
 
-@pytest.fixture(autouse=True)
-def _quiet():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        yield
+pytestmark = pytest.mark.usefixtures("quiet_warnings")  # tests/conftest.py
 
 
 @pytest.fixture(scope="module")
