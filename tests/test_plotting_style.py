@@ -41,8 +41,7 @@ def test_one_plotting_convention() -> None:
         assert not hasattr(plotting, old)
     drawers = [n for n in plotting.__all__ if callable(getattr(plotting, n))
                and not isinstance(getattr(plotting, n), type)]
-    assert all(n.endswith("_plot") or n in {"draw_report_figure", "region_panels", "save_campaign_figures",
-                                            "save_result_figure"} for n in drawers), drawers
+    assert all(n.endswith("_plot") or n in {"save_campaign_figures", "save_result_figure"} for n in drawers), drawers
 
 
 def test_gershgorin_discs_visible_when_one_eigenvalue_dominates() -> None:

@@ -35,9 +35,9 @@ def test_region_plot_current_figure_and_positions():
 
 
 def test_region_panels_report_kind():
-    from mpadrc.plotting import REPORT_FIGURES
+    from mpadrc.plotting.report import FIGURES
 
-    assert REPORT_FIGURES["region_panels"] is region_panels
+    assert FIGURES["region_panels"] is region_panels
     K1 = np.diag([1000.0, 2000.0])
     pics = [region_picture(K1, stability_region(80.0, 3e4), "a"), region_picture(K1 * 100, stability_region(80.0, 3e5),
                                                                                    "b")]

@@ -5,7 +5,8 @@ ax=None, ...)`` draws on the given axes, or on pyplot's current figure when none
 Jupyter display it), and returns a :class:`Plot` holding the figure, its axes and the artists by name (it reads
 like the dict of artists earlier versions returned; ``.figure`` is the Figure).  Every figure has one look
 (:mod:`mpadrc.plotting.style`: font sizes, line widths, a colour-blind- and greyscale-safe cycle).  The report's
-figures (:mod:`mpadrc.plotting.report`) draw on plain figures, never pyplot.
+figures (:mod:`mpadrc.plotting.report`: ``FIGURES[kind](data, fig=None)``, ``draw``) draw on plain figures,
+never pyplot; they are the report's plumbing and are not exported here.
 """
 
 from mpadrc.plotting.base import Plot
@@ -20,9 +21,7 @@ from mpadrc.plotting.frequency import (
     validation_plot,
 )
 from mpadrc.plotting.linear import eso_bode_plot, gershgorin_plot, poles_plot
-from mpadrc.plotting.region import region_panels, region_plot
-from mpadrc.plotting.report import FIGURES as REPORT_FIGURES
-from mpadrc.plotting.report import draw as draw_report_figure
+from mpadrc.plotting.region import region_plot
 from mpadrc.plotting.sim import comparison_plot, result_plot, save_result_figure
 from mpadrc.plotting.style import OKABE_ITO
 from mpadrc.plotting.tuning import beta0_window_plot, root_locus_plot, stability_map_plot, window_sweep_plot
@@ -30,19 +29,16 @@ from mpadrc.plotting.tuning import beta0_window_plot, root_locus_plot, stability
 __all__ = [
     "OKABE_ITO",
     "Plot",
-    "REPORT_FIGURES",
     "beta0_window_plot",
     "bode_plot",
     "campaign_stability_plot",
     "comparison_plot",
     "distributions_plot",
-    "draw_report_figure",
     "error_map_plot",
     "eso_bode_plot",
     "gershgorin_plot",
     "margins_plot",
     "poles_plot",
-    "region_panels",
     "region_plot",
     "result_plot",
     "root_locus_plot",
