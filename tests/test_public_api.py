@@ -75,8 +75,9 @@ def test_documented_import_is_public(where, module, name):
     mod = importlib.import_module(module)
     assert hasattr(mod, "__path__"), f"{where}: {module} is a module, not a package: import from its package"
     if name:
-        sub = importlib.util.find_spec(f"{module}.{name}") if hasattr(mod, "__path__") else None
-        assert name in mod.__all__ or sub is not None, f"{where}: {name} is not in {module}.__all__"
+        sub = importlib.util.find_spec(f"{module}.{name}")
+        is_package = sub is not None and sub.submodule_search_locations is not None
+        assert name in mod.__all__ or is_package, f"{where}: {name} is not in {module}.__all__"
         getattr(mod, name)
 
 
