@@ -108,3 +108,19 @@ def test_crossings_at_nearly_the_same_value_share_one_label() -> None:
 def test_every_colour_has_its_own_line_style() -> None:
     styles = [line_style(k) for k in range(len(OKABE_ITO))]
     assert len({s["color"] for s in styles}) == len({str(s["ls"]) for s in styles}) == len(LINESTYLES)
+
+
+def test_campaign_figures_are_written(quick_study, tmp_path) -> None:
+    """``save_campaign_figures`` and the report's distributions drawer, on one sample of the quick campaign."""
+    from mpadrc.campaign import run_campaign
+    from mpadrc.plotting.report import FIGURES
+
+    res = run_campaign(quick_study, workers=0, runs=1)
+    files = plotting.save_campaign_figures(res, tmp_path)
+    grids = {g.controller for g in res.summary.groups.values() if g.gains}
+    assert [p.name for p in files] == ["distributions.png", *(f"stability-{e}.png" for e in grids)]
+    assert all(p.stat().st_size > 0 for p in files)
+    fig = FIGURES["campaign_distributions"]({"result": res})
+    from mpadrc.plotting.campaign import DEFAULT_METRICS
+
+    assert isinstance(fig, Figure) and len(fig.axes) == len(DEFAULT_METRICS)  # one panel per metric
