@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import subprocess
@@ -10,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import scipy.linalg
 from numba import njit
 
 import mpadrc
@@ -315,6 +317,7 @@ def test_loop_module_is_keyed_by_kernel_code_across_processes():
 
 # ------------------------------------------------------------------ the wing against main's engine
 def _wing_cases():
+    """Each case as ``(plant, controller, reference, keywords of simulate)``, run by :func:`_run`."""
     from mpadrc.sim.references import CallableReference, default_flapping
     from mpadrc.sim.signals import GustyWind, OneMinusCosineGust, TurbulentWind
 
@@ -326,21 +329,20 @@ def _wing_cases():
     Bh = np.linalg.inv(w2.inertia(np.zeros(3)))
     cref = CallableReference(lambda t: np.stack([0.1 * np.sin(3 * t), 0.2 * np.sin(5 * t), 0.05 * t], axis=1))
     return {
-        "A": lambda: simulate(w1, mp_adrc(80.0, 3e4, [7.4, 7.1, 0.29], anti_windup="clamp"), ref,
-                              wind=ConstantWind((2.0, 0.0, 0.0)),
-                              noise=WhiteNoise(1e-5, seed=1), Ts=1e-6, duration=0.004, q0=r0.r[0], qd0=r0.r_dot[0],
-                              actuator=A, record_every=20),
-        "B": lambda: simulate(w2, ladrc(Bh, 3000.0, omega_c=50.0), ref, wind=GustyWind(seed=2),
-                              noise=WhiteNoise((1e-4, 2e-4, 5e-5), seed=4), Ts=1e-5, duration=0.05, substeps=3,
-                              actuator=A, record_every=10),
-        "C": lambda: simulate(w1, augmented_pd(4096.0, 89.6, 1e-3, n=3), ref,
-                              wind=OneMinusCosineGust((1.0, 0.5, -0.5), 0.01, 0.02), Ts=1e-5, duration=0.05,
-                              actuator=A, record_every=7),
-        "D": lambda: simulate(w1, mp_adrc(80.0, 3e4, 5000.0, n=3, anti_windup="clamp"), ref, Ts=1e-6,
-                              duration=0.003, actuator=A, record_every=10),
-        "H": lambda: simulate(w1, mp_adrc(50.0, 1e4, [7.4, 7.1, 0.29], anti_windup="clamp"), cref,
-                              wind=TurbulentWind(0.5, 0.2, mean_m_s=(1.0, 0.0, 0.0), duration_s=1.0, seed=3),
-                              Ts=2e-5, duration=0.04, method="euler", actuator=A, record_every=10),
+        "A": (w1, mp_adrc(80.0, 3e4, [7.4, 7.1, 0.29], anti_windup="clamp"), ref,
+              dict(wind=ConstantWind((2.0, 0.0, 0.0)), noise=WhiteNoise(1e-5, seed=1), Ts=1e-6, duration=0.004,
+                   q0=r0.r[0], qd0=r0.r_dot[0], actuator=A, record_every=20)),
+        "B": (w2, ladrc(Bh, 3000.0, omega_c=50.0), ref,
+              dict(wind=GustyWind(seed=2), noise=WhiteNoise((1e-4, 2e-4, 5e-5), seed=4), Ts=1e-5, duration=0.05,
+                   substeps=3, actuator=A, record_every=10)),
+        "C": (w1, augmented_pd(4096.0, 89.6, 1e-3, n=3), ref,
+              dict(wind=OneMinusCosineGust((1.0, 0.5, -0.5), 0.01, 0.02), Ts=1e-5, duration=0.05, actuator=A,
+                   record_every=7)),
+        "D": (w1, mp_adrc(80.0, 3e4, 5000.0, n=3, anti_windup="clamp"), ref,
+              dict(Ts=1e-6, duration=0.003, actuator=A, record_every=10)),
+        "H": (w1, mp_adrc(50.0, 1e4, [7.4, 7.1, 0.29], anti_windup="clamp"), cref,
+              dict(wind=TurbulentWind(0.5, 0.2, mean_m_s=(1.0, 0.0, 0.0), duration_s=1.0, seed=3), Ts=2e-5,
+                   duration=0.04, method="euler", actuator=A, record_every=10)),
     }
 
 
@@ -351,40 +353,151 @@ def _generic3():
     return mpadrc.GenericPlant(A1=A1, A0=A0, B=B, G=[0.5, -0.2, 0.1])
 
 
-_LINEAR_CASES = {
-    "E": lambda: simulate(_generic3(), mp_adrc(20.0, 3000.0, np.diag([0.05, 0.04, 0.03]), anti_windup="clamp"),
-                          SinusoidReference((0.1, 0.05, 0.08), (2.0, 3.0, 5.0), (0.0, 1.0, 2.0), (0.0, 0.01, -0.02)),
-                          noise=WhiteNoise(1e-4, seed=9), Ts=2e-5, duration=0.1, actuator=Actuator(5.0),
-                          record_every=10),
-    "F": lambda: simulate(_generic3(), augmented_pd(40.0, 0.9, 1e-3, n=3), ConstantReference((0.1, -0.05, 0.02)),
-                          Ts=2e-5, duration=0.05, actuator=Actuator(50.0), q0=[0.01, 0.0, 0.0], qd0=[0.0, 0.1, 0.0],
-                          record_every=5),
-}
+def _linear_cases():
+    return {
+        "E": (_generic3(), mp_adrc(20.0, 3000.0, np.diag([0.05, 0.04, 0.03]), anti_windup="clamp"),
+              SinusoidReference((0.1, 0.05, 0.08), (2.0, 3.0, 5.0), (0.0, 1.0, 2.0), (0.0, 0.01, -0.02)),
+              dict(noise=WhiteNoise(1e-4, seed=9), Ts=2e-5, duration=0.1, actuator=Actuator(5.0), record_every=10)),
+        "F": (_generic3(), augmented_pd(40.0, 0.9, 1e-3, n=3), ConstantReference((0.1, -0.05, 0.02)),
+              dict(Ts=2e-5, duration=0.05, actuator=Actuator(50.0), q0=[0.01, 0.0, 0.0], qd0=[0.0, 0.1, 0.0],
+                   record_every=5)),
+    }
 
 
-def _compare_with_main(case, res):
+#: Cases reproduced to 1e-12 under every BLAS kernel tried (C and H bitwise, F to 4.3e-14): the old tight check.
+#: C is a PD saturating at +-30 N m: one changed rounding flips a saturation (a last-bit change of its matrices
+#: moves q by 3e-2 rad), so no round-off bound means anything there; it is checked tightly or not at all.
+_TIGHT_CASES = frozenset({"C", "F", "H"})
+#: The tight check of the old comparison, kept wherever it is above the measured round-off bound.
+_ATOL = 1e-12
+#: The same for the metric rms_error, relative (it is of the order of 1e-5 rad).
+_RTOL_METRIC = 1e-12
+#: The multiple of the measured round-off envelope allowed (argued in roundoff_bound, not fitted).
+_FACTOR = 10.0
+#: Extra halvings j of the alternative evaluations exp(M) = exp(M / 2**j) ** (2**j).
+_HALVINGS = (1, 2, 3)
+#: Seeds of the realizations that move every nonzero entry of Ad, Bd by one ulp.
+_SEEDS = (1, 2, 3)
+
+
+def _run(spec, dctrl=None):
+    """Simulate one case, with its controller replaced by the sampled ``dctrl`` when given."""
+    plant, ctrl, ref, kw = spec
+    return simulate(plant, ctrl if dctrl is None else dctrl, ref, **kw)
+
+
+def _one_ulp_off(a, rng):
+    """``a`` with every nonzero entry moved by one ulp, up or down at random."""
+    a = np.asarray(a, float)
+    return np.where(a == 0.0, 0.0, a + rng.choice([-1.0, 1.0], size=a.shape) * np.spacing(a))
+
+
+def _expm_by_squaring(halvings):
+    """``exp(M)`` evaluated as ``exp(M / 2**j)`` squared ``j`` times: the same matrix, other roundings."""
+    expm = scipy.linalg.expm
+
+    def alternative(M):
+        E = expm(np.asarray(M) / 2.0**halvings)
+        for _ in range(halvings):
+            E = E @ E
+        return E
+    return alternative
+
+
+def _series(res):
+    """The recorded arrays of a run, by the key under which tests/sim/data stores them."""
+    out = {key: np.asarray(getattr(res, key), float) for key in ("t", "q", "qd", "q_ref", "qd_ref", "tau")}
+    out.update({f"signal:{key}": np.asarray(v, float) for key, v in res.signals.items()})
+    out["rms_error"] = np.asarray(res.metrics.rms_error, float)
+    return out
+
+
+def roundoff_bound(spec, base, monkeypatch):
+    """The measured round-off bound of a case, per key of :func:`_series`.
+
+    Where the round-off comes from: the sampled matrices.  ``Ad, Bd`` (Eq. (21)'s ZOH of the controller,
+    ``scipy.linalg.expm``) and a linear plant's ``Phi, Gamma`` are products of BLAS kernels, which OpenBLAS
+    picks by CPU; on the AMD EPYC where these runs disagreed with the recording by up to 1e-10, forcing
+    ``OPENBLAS_CORETYPE=SkylakeX`` instead of ``Haswell`` reproduces all seven recorded cases bitwise: the
+    two kernels give ``Ad, Bd`` that differ in 4 to 39 entries per matrix, in the last bits of large entries and
+    by many ulps of entries that are small by cancellation; the compiled loop itself rounds alike on both.
+
+    What is measured: the case rerun with two families of equally valid last-bit changes of those matrices,
+    (a) every ``scipy.linalg.expm`` of the run evaluated as ``exp(M / 2**j) ** (2**j)`` (``_HALVINGS``; the
+    same exponential, other roundings, entrywise at least as far from today's as the other BLAS kernel's was
+    on this machine), and (b) every nonzero entry of ``Ad, Bd`` moved by one ulp at random (``_SEEDS``; the
+    smallest change of every entry, which (a) may leave untouched).  The envelope is the maximum over the six
+    realizations and over the samples up to the current one (a scalar metric: over the realizations).
+
+    The factor: a recording made with another kernel is one more draw of the same kind of rounding; the
+    loop responds to it linearly (the runs' differences scale with the matrix differences), so its response
+    is of the size of the realizations'.  ``_FACTOR = 10`` allows a draw ten times the largest of six, which
+    a roughly Gaussian response exceeds with negligible probability even when the six happen to be small;
+    on this machine |today - recorded| stays below 1.13 times the envelope (E's qd; A 0.88, B 0.67, D 0.32),
+    so the bound has a margin of about 9.  The floor is 8 ulp of each column's scale (its largest magnitude over the run).
+    """
+    plant, ctrl, ref, kw = spec
+    d = ctrl.discretize(kw["Ts"], kw.get("method", "zoh"))
+    runs = []
+    for j in _HALVINGS:
+        with monkeypatch.context() as m:
+            m.setattr(scipy.linalg, "expm", _expm_by_squaring(j))
+            runs.append(_run(spec))
+    for seed in _SEEDS:
+        rng = np.random.default_rng(seed)
+        runs.append(_run(spec, dataclasses.replace(d, Ad=_one_ulp_off(d.Ad, rng), Bd=_one_ulp_off(d.Bd, rng))))
+    env = {key: np.zeros_like(value) for key, value in base.items()}
+    for res in runs:
+        for key, value in _series(res).items():
+            env[key] = np.maximum(env[key], np.abs(value - base[key]))
+    bound = {}
+    for key, value in base.items():
+        e = np.maximum.accumulate(env[key], axis=0) if env[key].ndim > 1 else env[key]
+        scale = np.max(np.abs(value), axis=0) if value.ndim > 1 else np.max(np.abs(value))
+        bound[key] = _FACTOR * e + 8.0 * np.spacing(scale)
+    return bound
+
+
+def _compare_with_main(case, spec, monkeypatch):
     """Runs recorded from the engine of main (fb7c7ed) before the any-n engine (tests/sim/data).
 
     MP-ADRC cases pin ``anti_windup="clamp"``, the rule those runs were recorded with (the default is now
     back-calculation, which changes saturated runs on purpose).
+
+    The recording is reproduced only up to round-off that depends on the machine (the BLAS kernel of the
+    discretization, :func:`roundoff_bound`), and a high-gain observer (omega0 up to 3e4 here) amplifies it
+    over thousands of samples (A, B, D, E differ by up to 1e-10, 3.5e-10 relative, on an AMD EPYC).  There
+    every element is compared with ``max(_ATOL, roundoff_bound)``, measured on the machine that runs the
+    test; the cases of ``_TIGHT_CASES`` keep the tight ``_ATOL`` (``_RTOL_METRIC`` for rms_error).  A change
+    of the engine's behaviour still fails: a relative change of Ts or of the anti-windup limits by 1e-9 does.
     """
     ref = np.load(DATA / "engine_main_fb7c7ed.npz")
-    for key in ("t", "q", "qd", "q_ref", "qd_ref", "tau"):
-        np.testing.assert_allclose(getattr(res, key), ref[f"{case}:{key}"], rtol=0, atol=1e-12, err_msg=key)
-    for key, value in res.signals.items():
-        np.testing.assert_allclose(value, ref[f"{case}:signal:{key}"], rtol=0, atol=1e-12, err_msg=key)
+    res = _run(spec)
     want = json.loads(str(ref[f"{case}:metrics"]))
     assert want["diverged"] == res.metrics.diverged
-    np.testing.assert_allclose(res.metrics.rms_error, want["rms_error"], rtol=1e-12)
+    base = _series(res)
+    recorded = {key: ref[f"{case}:{key}"] for key in base if key != "rms_error"}
+    recorded["rms_error"] = np.asarray(want["rms_error"], float)
+    if case in _TIGHT_CASES:
+        bound = {key: np.zeros_like(value) for key, value in base.items()}
+    else:
+        bound = roundoff_bound(spec, base, monkeypatch)
+    for key, value in base.items():
+        tight = _RTOL_METRIC * np.abs(recorded[key]) if key == "rms_error" else _ATOL
+        tol = np.maximum(tight, bound[key])
+        err = np.abs(value - recorded[key])
+        worst = np.unravel_index(np.argmax(err / tol), err.shape)
+        assert np.all(err <= tol), (f"{case} {key}: |today - recorded| = {err[worst]:.3g} at {worst} exceeds "
+                                    f"max(tight, the measured round-off bound {bound[key][worst]:.3g})")
 
 
-@pytest.mark.parametrize("case", sorted(_LINEAR_CASES))
-def test_linear_runs_unchanged_from_main(case):
-    _compare_with_main(case, _LINEAR_CASES[case]())
+@pytest.mark.parametrize("case", sorted(_linear_cases()))
+def test_linear_runs_unchanged_from_main(case, monkeypatch):
+    _compare_with_main(case, _linear_cases()[case], monkeypatch)
 
 
 @pytest.mark.parametrize("case", ["A", "B", "C", "D", "H"])
-def test_wing_runs_unchanged_from_main(case):
+def test_wing_runs_unchanged_from_main(case, monkeypatch):
     if not hasattr(mpadrc.WingModel, "kernel"):
         pytest.skip("the wing's contract kernel (plants branch) is not merged yet")
-    _compare_with_main(case, _wing_cases()[case]())
+    _compare_with_main(case, _wing_cases()[case], monkeypatch)
