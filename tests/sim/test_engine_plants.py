@@ -415,26 +415,28 @@ def _series(res):
 def roundoff_bound(spec, base, monkeypatch):
     """The measured round-off bound of a case, per key of :func:`_series`.
 
-    Where the round-off comes from: the sampled matrices.  ``Ad, Bd`` (Eq. (21)'s ZOH of the controller,
+    Where the round-off comes from: the sampled matrices.  ``Ad, Bd`` (the controller's ZOH,
     ``scipy.linalg.expm``) and a linear plant's ``Phi, Gamma`` are products of BLAS kernels, which OpenBLAS
     picks by CPU; on the AMD EPYC where these runs disagreed with the recording by up to 1e-10, forcing
-    ``OPENBLAS_CORETYPE=SkylakeX`` instead of ``Haswell`` reproduces all seven recorded cases bitwise: the
+    ``OPENBLAS_CORETYPE=SkylakeX`` instead of the ``Haswell`` set there reproduces all seven recorded cases bitwise: the
     two kernels give ``Ad, Bd`` that differ in 4 to 39 entries per matrix, in the last bits of large entries and
     by many ulps of entries that are small by cancellation; the compiled loop itself rounds alike on both.
 
     What is measured: the case rerun with two families of equally valid last-bit changes of those matrices,
     (a) every ``scipy.linalg.expm`` of the run evaluated as ``exp(M / 2**j) ** (2**j)`` (``_HALVINGS``; the
-    same exponential, other roundings, entrywise at least as far from today's as the other BLAS kernel's was
-    on this machine), and (b) every nonzero entry of ``Ad, Bd`` moved by one ulp at random (``_SEEDS``; the
+    same exponential, other roundings; the largest change of each matrix was at least that of the other
+    BLAS kernel on this machine), and (b) every nonzero entry of ``Ad, Bd`` moved by one ulp at random (``_SEEDS``; the
     smallest change of every entry, which (a) may leave untouched).  The envelope is the maximum over the six
     realizations and over the samples up to the current one (a scalar metric: over the realizations).
 
     The factor: a recording made with another kernel is one more draw of the same kind of rounding; the
-    loop responds to it linearly (the runs' differences scale with the matrix differences), so its response
+    loop responds to it linearly to first order (a run's change scales with its matrices' change), so its response
     is of the size of the realizations'.  ``_FACTOR = 10`` allows a draw ten times the largest of six, which
     a roughly Gaussian response exceeds with negligible probability even when the six happen to be small;
     on this machine |today - recorded| stays below 1.13 times the envelope (E's qd; A 0.88, B 0.67, D 0.32),
-    so the bound has a margin of about 9.  The floor is 8 ulp of each column's scale (its largest magnitude over the run).
+    so the bound has a margin of about 9, and it stays below 1.13 under the OpenBLAS kernels Sandybridge,
+    Nehalem, Prescott and SkylakeX (``OPENBLAS_CORETYPE``) as well.  The floor is 8 ulp of each column's
+    scale (its largest magnitude over the run).
     """
     plant, ctrl, ref, kw = spec
     d = ctrl.discretize(kw["Ts"], kw.get("method", "zoh"))
@@ -469,7 +471,9 @@ def _compare_with_main(case, spec, monkeypatch):
     over thousands of samples (A, B, D, E differ by up to 1e-10, 3.5e-10 relative, on an AMD EPYC).  There
     every element is compared with ``max(_ATOL, roundoff_bound)``, measured on the machine that runs the
     test; the cases of ``_TIGHT_CASES`` keep the tight ``_ATOL`` (``_RTOL_METRIC`` for rms_error).  A change
-    of the engine's behaviour still fails: a relative change of Ts or of the anti-windup limits by 1e-9 does.
+    of the engine's behaviour still fails, by factors of 3e3 and more over the bound: a relative change by
+    1e-9 of the integration step, of the Ts of a discretization, or of the anti-windup clamp limits (the
+    last in the clamping cases D and H).
     """
     ref = np.load(DATA / "engine_main_fb7c7ed.npz")
     res = _run(spec)
@@ -488,7 +492,7 @@ def _compare_with_main(case, spec, monkeypatch):
         err = np.abs(value - recorded[key])
         worst = np.unravel_index(np.argmax(err / tol), err.shape)
         assert np.all(err <= tol), (f"{case} {key}: |today - recorded| = {err[worst]:.3g} at {worst} exceeds "
-                                    f"max(tight, the measured round-off bound {bound[key][worst]:.3g})")
+                                    f"{tol[worst]:.3g} (the measured round-off bound is {bound[key][worst]:.3g})")
 
 
 @pytest.mark.parametrize("case", sorted(_linear_cases()))
