@@ -83,7 +83,6 @@ PENDING = {
     "mpadrc.linear.theorem.nominal_disturbance_gain",
     "mpadrc.linear.theorem.resolve_c0",
     # mpadrc.linear.tuning
-    "mpadrc.linear.tuning.Beta0Window.contains",
     "mpadrc.linear.tuning.WindowSweep.edges",
     "mpadrc.linear.tuning.siso_window",
     "mpadrc.linear.tuning.window_sweep",
@@ -92,10 +91,9 @@ PENDING = {
     "mpadrc.linear.verdict.verdict",
     # mpadrc.linear.window
     "mpadrc.linear.window.StabilityWindow.contains",
-    "mpadrc.linear.window.stability_window",
     # mpadrc.plotting.tuning
-    "mpadrc.plotting.tuning.beta0_window_plot",
     "mpadrc.plotting.tuning.stability_map_plot",
+    "mpadrc.plotting.tuning.stability_window_plot",
     "mpadrc.plotting.tuning.window_sweep_plot",
     # mpadrc.report.build
     "mpadrc.report.build.build_report",

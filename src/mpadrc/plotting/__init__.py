@@ -24,12 +24,11 @@ from mpadrc.plotting.linear import eso_bode_plot, gershgorin_plot, poles_plot
 from mpadrc.plotting.region import region_plot
 from mpadrc.plotting.sim import comparison_plot, result_plot, save_result_figure
 from mpadrc.plotting.style import OKABE_ITO
-from mpadrc.plotting.tuning import beta0_window_plot, root_locus_plot, stability_map_plot, window_sweep_plot
+from mpadrc.plotting.tuning import root_locus_plot, stability_map_plot, stability_window_plot, window_sweep_plot
 
 __all__ = [
     "OKABE_ITO",
     "Plot",
-    "beta0_window_plot",
     "bode_plot",
     "campaign_stability_plot",
     "comparison_plot",
@@ -47,6 +46,7 @@ __all__ = [
     "sigma_plot",
     "stability_map_plot",
     "stability_validation_plot",
+    "stability_window_plot",
     "step_validation_plot",
     "validation_plot",
     "window_sweep_plot",
