@@ -24,7 +24,6 @@
 Nothing here imports matplotlib (figures: :mod:`mpadrc.plotting.linear`).
 """
 
-from mpadrc.linear._checks import EigenCheck, checked_eigvals
 from mpadrc.linear.batch import CONDITION_IDS, BatchResult, closed_loop_batch, theorem1_batch
 from mpadrc.linear.certificate import (
     Certificate,
@@ -141,7 +140,6 @@ __all__ = [
     "DEFAULT_KAPPA",
     "DiskMargin",
     "ESOFrequencyResponse",
-    "EigenCheck",
     "FORMS",
     "FrequencyMap",
     "GershgorinResult",
@@ -163,7 +161,6 @@ __all__ = [
     "actuator_margins",
     "broken_loop",
     "c0_from_omega",
-    "checked_eigvals",
     "closed_loop",
     "closed_loop_batch",
     "closed_loop_interconnect",
