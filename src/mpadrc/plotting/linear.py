@@ -15,7 +15,7 @@ from mpadrc.errors import InputError
 from mpadrc.plotting.base import Plot, current_axes, current_figure, plot_of, symlog
 from mpadrc.plotting.style import line_style, marker_style, styled
 
-__all__ = ["gershgorin_plot", "poles_plot", "eso_bode_plot", "gershgorin", "poles", "eso_bode"]
+__all__ = ["gershgorin_plot", "poles_plot", "eso_bode_plot"]
 
 _FAMILY = {"rows": 0, "columns": 1}
 
@@ -152,8 +152,9 @@ def poles_plot(result, ax: Axes | None = None, *, forms: tuple[str, ...] | None 
     forms : tuple of str, optional
         Which det P forms to draw (default all).
     symlog_axes : bool
-        Symmetric-log axes (default): the poles span from ``p`` to beyond ``omega0``.  ``symlog=`` is accepted
-        as the earlier name.
+        Symmetric-log axes (default): the poles span from ``p`` to beyond ``omega0``.
+    **kwargs
+        Only ``symlog=``, the earlier name of ``symlog_axes``; anything else raises InputError.
     legend : bool
         Draw the legend.
 
@@ -228,8 +229,3 @@ def eso_bode_plot(result, ax: tuple[Axes, Axes] | None = None) -> Plot:
     am.legend(loc="best")
     return plot_of(out, (am, ap))
 
-
-#: earlier names
-gershgorin = gershgorin_plot
-poles = poles_plot
-eso_bode = eso_bode_plot
