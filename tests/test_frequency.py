@@ -7,7 +7,6 @@ import pytest
 
 from mpadrc.controllers import augmented_pd, ladrc, mp_adrc
 from mpadrc.linear import (
-    as_linearization,
     frequency_response_mp,
     loop_frequency_response,
     paper_error_maps,
@@ -15,15 +14,8 @@ from mpadrc.linear import (
 )
 from mpadrc.linear.closed_loop import frequency_response
 from mpadrc.linear.frequency import loop_state_space
-from mpadrc.linear.wing import wing_linearization, wing_model
 
-Q0 = np.array([0.1, 0.2, 0.05])
-
-
-@pytest.fixture(scope="module")
-def wing_plant():
-    lin = wing_linearization(wing_model("sim1"), Q0)
-    return lin, as_linearization(lin)
+# wing_plant: the Sim 1 wing held at (0.1, 0.2, 0.05) rad and its plant matrices (tests/conftest.py)
 
 
 def test_state_space_equals_exact_polynomial_eq58(wing_plant):

@@ -34,9 +34,14 @@ def test_no_ax_draws_on_pyplots_current_figure() -> None:
     plt.close("all")
 
 
-def test_old_names_are_aliases() -> None:
-    assert plotting.gershgorin is plotting.gershgorin_plot and plotting.poles is plotting.poles_plot
-    assert plotting.eso_bode is plotting.eso_bode_plot
+def test_one_plotting_convention() -> None:
+    """Every figure function the package exports is named ``<thing>_plot`` (the earlier names are gone)."""
+    for old in ("gershgorin", "poles", "eso_bode", "plot_result", "plot_comparison", "plot_distributions",
+                "plot_stability_region"):
+        assert not hasattr(plotting, old)
+    drawers = [n for n in plotting.__all__ if callable(getattr(plotting, n))
+               and not isinstance(getattr(plotting, n), type)]
+    assert all(n.endswith("_plot") or n in {"save_campaign_figures", "save_result_figure"} for n in drawers), drawers
 
 
 def test_gershgorin_discs_visible_when_one_eigenvalue_dominates() -> None:
@@ -103,3 +108,19 @@ def test_crossings_at_nearly_the_same_value_share_one_label() -> None:
 def test_every_colour_has_its_own_line_style() -> None:
     styles = [line_style(k) for k in range(len(OKABE_ITO))]
     assert len({s["color"] for s in styles}) == len({str(s["ls"]) for s in styles}) == len(LINESTYLES)
+
+
+def test_campaign_figures_are_written(quick_study, tmp_path) -> None:
+    """``save_campaign_figures`` and the report's distributions drawer, on one sample of the quick campaign."""
+    from mpadrc.campaign import run_campaign
+    from mpadrc.plotting.report import FIGURES
+
+    res = run_campaign(quick_study, workers=0, runs=1)
+    files = plotting.save_campaign_figures(res, tmp_path)
+    grids = {g.controller for g in res.summary.groups.values() if g.gains}
+    assert [p.name for p in files] == ["distributions.png", *(f"stability-{e}.png" for e in grids)]
+    assert all(p.stat().st_size > 0 for p in files)
+    fig = FIGURES["campaign_distributions"]({"result": res})
+    from mpadrc.plotting.campaign import DEFAULT_METRICS
+
+    assert isinstance(fig, Figure) and len(fig.axes) == len(DEFAULT_METRICS)  # one panel per metric

@@ -27,7 +27,6 @@
 Nothing here imports matplotlib (figures: :mod:`mpadrc.plotting.linear`).
 """
 
-from mpadrc.linear._checks import EigenCheck, checked_eigvals
 from mpadrc.linear.batch import CONDITION_IDS, BatchResult, closed_loop_batch, theorem1_batch
 from mpadrc.linear.certificate import (
     Certificate,
@@ -143,7 +142,6 @@ __all__ = [
     "DEFAULT_KAPPA",
     "DiskMargin",
     "ESOFrequencyResponse",
-    "EigenCheck",
     "FORMS",
     "FrequencyMap",
     "GershgorinResult",
@@ -165,7 +163,6 @@ __all__ = [
     "as_linearization",
     "broken_loop",
     "c0_from_omega",
-    "checked_eigvals",
     "closed_loop",
     "closed_loop_batch",
     "closed_loop_interconnect",
