@@ -151,7 +151,7 @@ PLANT_TUNING = {
 #: a stack of B matrices (not one plant) comes first
 STACKS = {"closed_loop_batch", "theorem1_batch"}
 #: no plant: a state-space utility, the ESO or region of a tuning alone, or a result
-NO_PLANT = {"checked_eigvals", "frequency_response", "frequency_response_mp", "siso_margins", "hinf_norm",
+NO_PLANT = {"frequency_response", "frequency_response_mp", "siso_margins", "hinf_norm",
             "gershgorin", "eso_error_ss", "eso_estimation_ss", "eso_frequency_response", "c0_from_omega",
             "resolve_c0", "stability_region", "region_picture", "real_window_closed_form", "upper_edge_limit",
             "upper_edge_series", "siso_window", "loop_margins"}

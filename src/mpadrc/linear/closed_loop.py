@@ -206,8 +206,8 @@ def closed_loop_interconnect(plant, ctrl: LinearController, *, q=None, A1=None, 
     Blocks: ``plant`` (inputs ``tau[i], g[i]``, output ``y[i]``) and ``ctrl``
     (the controller's own named realization).  Connections:
     ``plant.tau = ctrl.u``, ``ctrl.u_applied = ctrl.u``, ``ctrl.y = plant.y``.
-    Inputs ``r, r_dot, r_ddot, g``; outputs ``y, u``.  ``plant`` as in
-    :func:`as_linearization`.
+    Inputs ``r, r_dot, r_ddot, g``; outputs ``y, u``.  ``plant`` (and ``q``,
+    ``A1``, ``A0``) as in :func:`as_linearization`.
     """
     lin = as_linearization(plant, q=q, A1=A1, A0=A0)
     n = lin.n

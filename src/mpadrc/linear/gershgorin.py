@@ -109,7 +109,7 @@ def gershgorin(M) -> GershgorinResult:
 def gershgorin_c0Bbeta0(plant, beta0, *, c0: float = 1.0, q=None) -> GershgorinResult:
     """Gershgorin discs of ``c0 B beta0`` (the matrix of Theorem 1 and Eq. 57).
 
-    ``plant`` as in :func:`mpadrc.linear.as_linearization` (only its ``B`` enters).
+    ``plant`` (and ``q``) as in :func:`mpadrc.linear.as_linearization` (only its ``B`` enters).
     """
     Bm = as_linearization(plant, q=q).B
     b0 = as_beta0(beta0, Bm.shape[0])
@@ -150,6 +150,8 @@ def diagonal_beta0(plant, *, margin: float, c0: float = 1.0, family: str = "rows
     family : {"rows", "columns"}
         Disc family; rows use an LP (``scipy.optimize.linprog``), columns a
         closed form.
+    q : array_like (n,), optional
+        Where to linearize a Plant (:func:`mpadrc.linear.as_linearization`).
     """
     Bm = as_linearization(plant, q=q).B
     margin = positive(margin, "margin")
