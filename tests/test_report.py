@@ -4,7 +4,6 @@ bad study files are rejected (naming the key) before any computation, and a fail
 from __future__ import annotations
 
 import csv
-import importlib.util
 import json
 from pathlib import Path
 
@@ -15,12 +14,8 @@ from mpadrc.cli import main
 from mpadrc.report import REPORT_FILES, load_study
 
 HEADINGS = ["1. The plant", "2. The ESO", "3. Theorem 1 for the wing", "4. The exact closed loop",
-            "5. Frequency domain", "6. Simulations 1 and 2", "8. The paper's claims"]
-if importlib.util.find_spec("mpadrc.sim.validation") is not None:
-    HEADINGS.insert(6, "7. Linear against nonlinear")
-if importlib.util.find_spec("mpadrc.campaign") is not None:
-    HEADINGS.append("9. Robustness campaign")
-HEADINGS.append("10. The design space: what a sample rate buys")
+            "5. Frequency domain", "6. Simulations 1 and 2", "7. Linear against nonlinear", "8. The paper's claims",
+            "9. Robustness campaign", "10. The design space: what a sample rate buys"]
 #: Subsection headings (``### ``), in report order: the paper study's Table 2 readings sit inside Theorem 1.
 SUBHEADINGS = ["3.1 What Table 2 most likely meant"]
 

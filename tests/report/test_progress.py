@@ -1,8 +1,9 @@
-"""The report's progress bar: each phase's total is known when it starts and never changes under the reader."""
+"""The report's progress bar: the build's total is planned before any work and never changes under the reader."""
 
 from __future__ import annotations
 
 import io
+import json
 import re
 
 from mpadrc.report.progress import Progress
@@ -30,25 +31,63 @@ def test_phases_keep_their_totals():
     assert all(d <= t for _, d, t in lines)
 
 
-def test_quick_report_bar_never_rescales(tmp_path):
-    """A real quick build: within each phase the total is constant and the count never passes it."""
+def assert_one_total(lines: list[tuple[str, int, int]], total: int) -> None:
+    """A whole build on one bar: the total never changes from the first tick, the count goes up by one per stage
+    through computing and drawing, and the last stage's count plus one is the total (the plan was exact)."""
+    assert lines, "no progress line"
+    assert {t for _, _, t in lines} == {total}, {t for _, _, t in lines}
+    counts = [d for _, d, _ in lines]
+    assert counts == list(range(total + 1)), counts  # stages 0..total-1, then finish() at the total
+    phases = [p for p, _, _ in lines]
+    assert phases[0] == "compute" and phases[-1] == "figures"
+    assert phases == sorted(phases, key=("compute", "figures").index)  # compute, then figures, never back
+
+
+def test_renaming_a_phase_keeps_the_count_and_the_total():
+    out = io.StringIO()
+    prog = Progress(4, out)
+    prog.stage("a")
+    prog.stage("b")
+    prog.phase("figures")
+    prog.stage("f1")
+    prog.stage("f2")
+    prog.finish()
+    assert _lines(out) == [("compute", 0, 4), ("compute", 1, 4), ("figures", 2, 4), ("figures", 3, 4),
+                           ("figures", 4, 4)]
+
+
+def test_quick_report_total_is_planned_and_fixed(tmp_path):
+    """A real quick build (a generic study): the plan of stages, made from the study before any work, is the
+    bar's one total from the first tick to the last, and each part of the plan matches what was built."""
     from mpadrc.report import build_report
-    from mpadrc.report.compute import n_stages
+    from mpadrc.report.compute import plan_stages
     from mpadrc.report.study import load_study
 
     out = io.StringIO()
     study = load_study("two-link-arm")
-    prog = Progress(n_stages(study, True), out)
-    build_report(study, tmp_path / "rep", quick=True, progress=prog)
-    lines = _lines(out)
-    phases = [p for p, _, _ in lines]
-    assert phases[0] == "compute" and "figures" in phases
-    for name in ("compute", "figures"):
-        totals = {t for p, _, t in lines if p == name}
-        assert len(totals) == 1, (name, totals)
-        assert all(d <= t for p, d, t in lines if p == name)
-    for name in ("compute", "figures"):  # each phase ends on its own total: the stage count was right
-        assert max(d for p, d, _ in lines if p == name) == next(t for p, _, t in lines if p == name)
+    plan = plan_stages(study, True)
+    prog = Progress(plan.total, out)
+    res = build_report(study, tmp_path / "rep", quick=True, progress=prog)
+    assert_one_total(_lines(out), plan.total)
+    assert sum(1 for p, _, _ in _lines(out) if p == "figures") == plan.figures + 1  # + the finish line
+    for s in res.results.sections:
+        assert len(s.all_figures) == plan.part(s.key).figures + sum(plan.part(sub.key).figures
+                                                                    for sub in s.subsections), s.key
+
+
+def test_paper_quick_report_follows_its_plan(quick_report):
+    """``mpadrc report --quick`` of the paper study: the bar's total, planned from the study before any work, never
+    changes and is reached stage by stage; every section drew the figures its plan counted."""
+    from mpadrc.report.compute import plan_stages
+    from mpadrc.report.study import load_study
+
+    plan = plan_stages(load_study(None), True)
+    assert_one_total(_lines(io.StringIO((quick_report.parent / "progress.txt").read_text())), plan.total)
+    doc = json.loads((quick_report / "report.json").read_text())
+    for sec in doc["sections"]:
+        drawn = len(sec["figures"]) + sum(len(sub["figures"]) for sub in sec["subsections"])
+        planned = plan.part(sec["key"]).figures + sum(plan.part(sub["key"]).figures for sub in sec["subsections"])
+        assert drawn == planned, sec["key"]
 
 
 class _Tty(io.StringIO):

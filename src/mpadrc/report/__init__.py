@@ -8,7 +8,7 @@
 """
 
 from mpadrc.report.build import DEFAULT_OUT, BuildResult, build_report, check_out_dir
-from mpadrc.report.compute import compute_study, optional_sections
+from mpadrc.report.compute import compute_study
 from mpadrc.report.results import FigureData, SectionResult, StudyResults, Table
 from mpadrc.report.study import DEFAULT_STUDY, Study, StudyConfig, load_study
 from mpadrc.report.writer import REPORT_FILES, write_report
@@ -28,6 +28,5 @@ __all__ = [
     "check_out_dir",
     "compute_study",
     "load_study",
-    "optional_sections",
     "write_report",
 ]

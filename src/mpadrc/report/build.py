@@ -17,7 +17,7 @@ from typing import Any
 
 from mpadrc._procs import remove_stale, temp_name
 from mpadrc.errors import InputError
-from mpadrc.report.compute import compute_study, n_stages
+from mpadrc.report.compute import compute_study, plan_stages
 from mpadrc.report.progress import Progress
 from mpadrc.report.results import StudyResults
 from mpadrc.report.study import Study, load_study
@@ -63,6 +63,10 @@ def build_report(study: str | Path | Study | None = None, out: str | Path | None
                  progress: bool | Any = True) -> BuildResult:
     """Build a report: ``study`` (a path, or None for the paper study) into ``out`` (default ``reports/paper``).
 
+    ``progress``: True draws a bar on stderr whose total is the study's plan of stages
+    (:func:`~mpadrc.report.compute.plan_stages`: computing and drawing), False none, or a
+    :class:`~mpadrc.report.progress.Progress` of the caller's (sized with that plan's ``total``).
+
     Raises ValueError (naming the key or argument) before computing anything when the study file or the output
     folder is invalid.
     """
@@ -70,8 +74,8 @@ def build_report(study: str | Path | Study | None = None, out: str | Path | None
     target = Path(DEFAULT_OUT if out is None else out)
     remove_stale(target.resolve())  # what a killed build left (a swapped-out previous report is put back)
     folder = check_out_dir(target)
-    if progress is True:
-        prog = Progress(n_stages(st, quick))
+    if progress is True:  # one total for the whole build, computing and drawing, known before either starts
+        prog = Progress(plan_stages(st, quick).total)
     elif progress is False or progress is None:
         prog = Progress(1, enabled=False)
     else:
@@ -79,7 +83,7 @@ def build_report(study: str | Path | Study | None = None, out: str | Path | None
     t0 = time.perf_counter()
     results = compute_study(st, quick=quick, progress=prog)
     t1 = time.perf_counter()
-    prog.phase("figures", sum(len(s.all_figures) for s in results.sections))
+    prog.phase("figures")
     tmp = folder.resolve().parent / temp_name(folder.resolve().name, "tmp")
     old = folder.resolve().parent / temp_name(folder.resolve().name, "old")
     try:

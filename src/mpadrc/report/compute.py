@@ -3,29 +3,35 @@
 Sections, in order: 1 plant, 2 ESO, 3 Theorem 1 (with, for the paper study, subsection 3.1 what
 Table 2 most likely meant: computed after the simulations, whose printed Table 2 run it reuses, and before the
 claims, which cite it), 4 exact loop, 5 frequency domain, 6 simulations, 7 linear vs nonlinear, 8 the paper's
-claims, 9 robustness campaign.  Sections whose library modules
-are not installed (7 needs :mod:`mpadrc.sim.validation`, 9 needs :mod:`mpadrc.campaign`) are left out and
-listed in ``meta["not_included"]``; nothing is stubbed.  With ``[tuning] propose``, the workbench's own tuning
+claims, 9 robustness campaign, 10 the design space.  With ``[tuning] propose``, the workbench's own tuning
 (:mod:`mpadrc.linear.proposal`) is computed first and analysed and simulated beside the study's entries.
+
+What the sections share is typed: the :class:`~mpadrc.report.results.StudyContext` computed first (the proposal,
+the symbolic Appendix A comparison running beside), and what a section hands a later one is a frozen dataclass of
+its module in ``SectionResult.data`` (read through :func:`~mpadrc.report.results.handoff`).
+
+:func:`plan_stages` gives the build's progress plan before any work: every section's work units and figures,
+from the study alone, so that the progress bar's total is fixed from its first tick.
 """
 
 from __future__ import annotations
 
 import concurrent.futures
+import contextlib
 import dataclasses
 import datetime as _dt
-import importlib.util
 import multiprocessing
 import os
 import platform
 import subprocess
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
 from mpadrc.plants.derivation import appendix_findings
-from mpadrc.report.results import StudyResults
+from mpadrc.report.results import StudyContext, StudyResults, WorkUnits
 from mpadrc.report.sections import (
     campaign,
     claims,
@@ -40,29 +46,20 @@ from mpadrc.report.sections import (
     theorem,
     validation,
 )
-from mpadrc.report.sections.common import PROPOSAL, Tuning
+from mpadrc.report.sections.common import PROPOSAL, Tuning, tunings
 from mpadrc.report.study import Study
 
-__all__ = ["compute_study", "git_commit", "n_stages", "optional_sections"]
-
-#: Optional sections and the modules they need.
-_OPTIONAL: dict[str, tuple[str, ...]] = {
-    "7. Linear against nonlinear": ("mpadrc.sim.validation",),
-}
+__all__ = ["compute_study", "git_commit", "plan_stages", "StagePlan"]
 
 
 def _prefetch_pool() -> concurrent.futures.ProcessPoolExecutor | None:
+    """One forked helper process for the work that runs beside the sections (None without fork or a 2nd CPU)."""
     if "fork" not in multiprocessing.get_all_start_methods() or (os.cpu_count() or 1) < 2:
         return None
     from mpadrc._procs import child_init  # ignores SIGINT, dies with this process however it dies
 
     return concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"),
                                                   initializer=child_init, initargs=(os.getpid(),))
-
-
-def optional_sections() -> dict[str, bool]:
-    """Which optional sections the installed library supports."""
-    return {name: all(importlib.util.find_spec(m) is not None for m in mods) for name, mods in _OPTIONAL.items()}
 
 
 def git_commit(path: str | Path | None = None) -> str | None:
@@ -91,20 +88,49 @@ def display_path(path: str | Path) -> str:
         return str(p)
 
 
-def n_stages(study: Study, quick: bool) -> int:
-    """How many progress stages :func:`compute_study` reports (for the progress bar's total)."""
+@dataclass(frozen=True)
+class StagePlan:
+    """The progress plan of one build, in the order :func:`compute_study` runs: each part's work units (progress
+    stages) and the figures it hands the writer (one stage each), known before any work starts."""
+
+    parts: tuple[WorkUnits, ...]
+
+    @property
+    def stages(self) -> int:
+        """Compute stages."""
+        return sum(p.stages for p in self.parts)
+
+    @property
+    def figures(self) -> int:
+        return sum(p.figures for p in self.parts)
+
+    @property
+    def total(self) -> int:
+        """Every stage of the build: computing, then drawing each figure."""
+        return self.stages + self.figures
+
+    def part(self, key: str) -> WorkUnits:
+        for p in self.parts:
+            if p.key == key:
+                return p
+        raise KeyError(f"no part {key!r} in the plan; has {[p.key for p in self.parts]}")
+
+
+def plan_stages(study: Study, quick: bool) -> StagePlan:
+    """The build's plan of stages (see :class:`StagePlan`), from ``study`` alone (with ``[quick]`` when ``quick``).
+
+    Each section module's ``plan(study, cfg)`` states its own share beside its ``compute``.
+    """
     cfg = study.config(quick)
-    n_s = len(study.scenarios)
-    prop = 1 if cfg.get("tuning", "propose") else 0
-    n_t = len(cfg.get("theorem", "tunings")) + prop
-    n_val = (len(cfg.get("validation", "wings")) if cfg.get("validation", "plant") == "wings"
-             else n_s * len(cfg.get("validation", "hold_beta_deg")))
-    camp = (1 if cfg.get("campaign", "file") else 0) + (n_val if cfg.get("validation", "enabled") else 0)
-    claims = 1 if cfg.get("study", "paper") else 0
-    n_read = 2 * claims  # subsection 3.1, the Table 2 readings (paper study): the sweeps, the most plausible run
-    n_design = len(design_space.SETTINGS["quick" if quick else "full"]["Ts"])  # one stage per sample time
-    return (1 + claims + prop + n_s * n_t + n_s + n_s + n_s * (len(cfg.get("simulation", "controllers")) + prop)
-            + 1 + camp + n_read + n_design)
+    paper = bool(cfg.get("study", "paper"))
+    parts = [WorkUnits("proposal", 1 if cfg.get("tuning", "propose") else 0, 0),
+             eso.plan(study, cfg), theorem.plan(study, cfg), closed_loop.plan(study, cfg),
+             frequency.plan(study, cfg), simulations.plan(study, cfg), validation.plan(study, cfg),
+             (plant if paper else plant_model).plan(study, cfg)]
+    if paper:
+        parts += [readings.plan(study, cfg), claims.plan(study, cfg)]
+    parts += [campaign.plan(study, cfg), design_space.plan(study, cfg, quick)]
+    return StagePlan(tuple(parts))
 
 
 def propose(study: Study, cfg) -> dict[str, Any]:
@@ -139,6 +165,31 @@ def compute_study(study: Study, quick: bool = False, progress: Any = None) -> St
     progress : Progress, optional
         Receives one ``stage(name)`` call per stage.
     """
+    pool = _prefetch_pool() if study.config(quick).get("study", "paper") else None
+    try:
+        res = _compute(study, quick, progress, pool)
+    except BaseException:  # failed or interrupted: nobody will collect the helper's work, do not wait for it
+        if pool is not None:
+            _stop(pool)
+        raise
+    if pool is not None:
+        pool.shutdown()
+    return res
+
+
+def _stop(pool: concurrent.futures.ProcessPoolExecutor) -> None:
+    """Shut ``pool`` down without waiting, and kill its worker processes (only those: the caller's are its own)."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            p.kill()
+    for p in procs:
+        with contextlib.suppress(OSError, ValueError, AttributeError, AssertionError):
+            p.join(3.0)
+
+
+def _compute(study: Study, quick: bool, progress: Any, pool) -> StudyResults:
     from mpadrc import __version__
 
     cfg = study.config(quick)
@@ -151,17 +202,21 @@ def compute_study(study: Study, quick: bool = False, progress: Any = None) -> St
         out[key] = fn(*args)
         timings[key] = time.perf_counter() - t
 
-    ctx: dict[str, Any] = {}
     paper = bool(cfg.get("study", "paper"))
-    pool = _prefetch_pool() if paper else None
-    if pool is not None:  # the symbolic Appendix A comparison (sympy, seconds) runs beside the numerics
-        ctx["appendix_findings"] = pool.submit(appendix_findings)
+    # symbolic work (sympy: seconds, pure Python) runs beside the numerics: the inertia enclosures of the Theorem 1
+    # certificates (needed first), then the Appendix A comparison (needed by section 1, computed later)
+    if pool is not None:
+        theorem.prefetch_enclosures(study, cfg, pool)
+    ctx = StudyContext(appendix_findings=pool.submit(appendix_findings) if pool is not None else None)
     if cfg.get("tuning", "propose"):
         if progress is not None:
             progress.stage("workbench tuning proposal")
         t = time.perf_counter()
-        ctx.update(propose(study, cfg))
+        ctx = dataclasses.replace(ctx, **propose(study, cfg))
         timings["proposal"] = time.perf_counter() - t
+        listed = {tun.omega0 for s in study.scenarios for tun in tunings(s, cfg, StudyContext())}
+        if ctx.proposal_tuning.omega0 in listed and progress is not None:  # the plan counted a figure of its own
+            progress.stage(f"ESO: the proposal's omega0 = {ctx.proposal_tuning.omega0:g} has its figure already")
     if progress is not None:
         progress.stage("ESO: H(s), c0")
     run("eso", eso.compute, study, cfg, ctx, progress)
@@ -169,17 +224,13 @@ def compute_study(study: Study, quick: bool = False, progress: Any = None) -> St
     run("closed_loop", closed_loop.compute, study, cfg, ctx, progress)
     run("frequency", frequency.compute, study, cfg, ctx, progress)
     run("simulations", simulations.compute, study, cfg, ctx, progress)
-    has_validation = cfg.get("validation", "enabled") and optional_sections()["7. Linear against nonlinear"]
+    has_validation = bool(cfg.get("validation", "enabled"))
     if has_validation:
         run("validation", validation.compute, study, cfg, ctx, progress)
     if progress is not None:
         progress.stage("plant: Table 1, derived model, Appendix A (symbolic)" if paper else
                        "plant: the model over its working range")
-    try:
-        run("plant", plant.compute if paper else plant_model.compute, study, cfg, ctx, progress)
-    finally:
-        if pool is not None:
-            pool.shutdown(cancel_futures=True)
+    run("plant", plant.compute if paper else plant_model.compute, study, cfg, ctx, progress)
     if paper:  # the paper's Table 2 readings (subsection 3.1) and claims: only the paper study has them
         run("readings", readings.compute, study, cfg, ctx, out, progress)
         out["theorem"] = dataclasses.replace(out["theorem"], subsections=(out.pop("readings"),))
@@ -196,7 +247,6 @@ def compute_study(study: Study, quick: bool = False, progress: Any = None) -> St
     # nonlinear run; numbered after the others
     run("design_space", design_space.compute, study, cfg, ctx, progress, len(order) + 1, quick)
     order.append("design_space")
-    avail = optional_sections()
     meta = {
         "package": "mpadrc",
         "version": __version__,
@@ -210,7 +260,6 @@ def compute_study(study: Study, quick: bool = False, progress: Any = None) -> St
         "machine": f"{platform.machine()} {platform.system()} {platform.release()}",
         "compute_s": time.perf_counter() - t0,
         "section_s": timings,
-        "not_included": [name for name, ok in avail.items() if not ok],
         "scenarios": {s.name: {"source": s.source, "description": s.description, "assumptions": list(s.assumptions)}
                       for s in study.scenarios},
     }

@@ -12,8 +12,9 @@ __all__ = ["Progress"]
 class Progress:
     """Stage counter drawn as ``[#####.....] compute  5/14  12.3 s  stage name``.
 
-    The work comes in phases (the report: ``compute``, then ``figures``), each with a total known when it
-    starts, so the bar never re-scales under the reader: :meth:`phase` starts the next one.
+    The total is known before the work starts and never changes under the reader.  The work may come in named
+    phases (the report: ``compute``, then ``figures``): :meth:`phase` names the next one and either keeps
+    counting towards the same total (the report, whose plan of stages covers both) or starts a count of its own.
 
     Parameters
     ----------
@@ -40,11 +41,16 @@ class Progress:
         self._last = self.t0
         self._drawn = -1.0  # time of the last count-mode redraw on a terminal (update)
 
-    def phase(self, name: str, total: int) -> None:
-        """Start the next phase, ``name``, of ``total`` stages (the count starts again at 0).
+    def phase(self, name: str, total: int | None = None) -> None:
+        """Start the next phase, ``name``.
 
-        The finished phase is drawn complete first (``done == total``), so every phase ends on its own total.
+        With ``total`` None the count and the total go on (one plan for every phase).  Otherwise the phase has
+        ``total`` stages of its own and the count starts again at 0; the finished phase is drawn complete first
+        (``done == total``), so every phase ends on its own total.
         """
+        if total is None:
+            self.phase_name = name
+            return
         self.done = min(self.done, self.total)
         self._draw(f"{self.phase_name} done", self.done)
         self.phase_name = name

@@ -20,7 +20,8 @@ import numpy as np
 
 from mpadrc.errors import InputError
 
-__all__ = ["Table", "FigureData", "Subsection", "SectionResult", "StudyResults", "slug", "fmt"]
+__all__ = ["Table", "FigureData", "Subsection", "SectionResult", "StudyResults", "StudyContext", "WorkUnits",
+           "handoff", "slug", "fmt"]
 
 
 def slug(text: str) -> str:
@@ -109,6 +110,46 @@ class FigureData:
 
 
 @dataclass(frozen=True)
+class StudyContext:
+    """What :func:`mpadrc.report.compute_study` computes before the sections and hands every one of them.
+
+    Attributes
+    ----------
+    proposal : TuningProposal or None
+        The workbench's own tuning (:func:`mpadrc.linear.proposal.propose_tuning`) when ``[tuning] propose``.
+    proposal_tuning : Tuning or None
+        That proposal as a :class:`~mpadrc.report.sections.common.Tuning` (entry ``"workbench-proposal"``).
+    proposal_scenario : str or None
+        The scenario it was designed on.
+    appendix_findings : concurrent.futures.Future or None
+        The symbolic Appendix A comparison running beside the numerics (paper study), or None to compute it
+        in place.
+    """
+
+    proposal: Any = None
+    proposal_tuning: Any = None
+    proposal_scenario: str | None = None
+    appendix_findings: Any = None
+
+
+@dataclass(frozen=True)
+class WorkUnits:
+    """A section's share of a build's progress: ``stages`` computed, ``figures`` drawn (known before the build)."""
+
+    key: str
+    stages: int
+    figures: int
+
+
+def handoff(section: SectionResult, kind: type):
+    """``section.data``, the typed record a section hands the others, checked to be a ``kind`` (a frozen dataclass
+    of the producing module)."""
+    if not isinstance(section.data, kind):
+        raise TypeError(f"section {section.key!r} hands over {type(section.data).__name__}, not {kind.__name__}")
+    return section.data
+
+
+@dataclass(frozen=True)
 class Subsection:
     """A titled part of a section, shown after the section's own text, tables and figures.
 
@@ -125,7 +166,11 @@ class Subsection:
 
 @dataclass(frozen=True)
 class SectionResult:
-    """One section: its number and title, computed paragraphs, tables and figures, and its subsections."""
+    """One section: its number and title, computed paragraphs, tables and figures, and its subsections.
+
+    ``data`` is what the section hands later sections (a frozen dataclass of its module, read by attribute
+    through :func:`handoff`), or a read-only mapping of figures of its own that no section reads.
+    """
 
     number: int
     key: str
@@ -133,7 +178,7 @@ class SectionResult:
     paragraphs: tuple[str, ...]
     tables: tuple[Table, ...]
     figures: tuple[FigureData, ...]
-    data: Mapping[str, Any] = field(default_factory=dict, repr=False)
+    data: Any = field(default_factory=dict, repr=False)
     subsections: tuple[Subsection, ...] = ()
 
     @property

@@ -7,9 +7,9 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
-from mpadrc.report.results import FigureData, SectionResult, Table
+from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits
 
-__all__ = ["compute", "campaign_path"]
+__all__ = ["compute", "plan", "campaign_path"]
 
 def _show(axes: tuple[str, ...]) -> tuple[str, ...]:
     """The metric columns shown: RMS error per axis, control noise of the last axis, saturation (the wing:
@@ -75,3 +75,8 @@ def _q_hi() -> float:
     from mpadrc.campaign import QUANTILES
 
     return QUANTILES[-1]
+
+
+def plan(study, cfg) -> WorkUnits:
+    """One stage and the distributions figure when the study names a campaign file (else none)."""
+    return WorkUnits("campaign", 1, 1) if cfg.get("campaign", "file") else WorkUnits("campaign", 0, 0)

@@ -22,11 +22,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from mpadrc.linear.readings import premise_failure
-from mpadrc.report.results import SectionResult, Table, fmt
+from mpadrc.report.results import SectionResult, Table, WorkUnits, fmt, handoff
+from mpadrc.report.sections.closed_loop import ClosedLoopData
 from mpadrc.report.sections.common import entry_type, hold_model
 from mpadrc.report.sections.common import tunings as all_tunings
+from mpadrc.report.sections.simulations import SimulationsData
+from mpadrc.report.sections.theorem import TheoremData
 
-__all__ = ["compute", "claims_section", "Claim", "VERDICTS", "HOLDS", "FAILS", "OTHER", "NOT_REPRODUCED",
+__all__ = ["compute", "plan", "claims_section", "Claim", "VERDICTS", "HOLDS", "FAILS", "OTHER", "NOT_REPRODUCED",
            "NOT_EVALUATED", "NOT_JUDGED_QUICK"]
 
 HOLDS, FAILS, OTHER, NOT_EVALUATED = "holds", "does not hold", "holds only with another tuning", "not evaluated"
@@ -94,24 +97,25 @@ def _axes(v) -> str:
 
 
 def compute(study, cfg, ctx, sections: dict, progress=None) -> SectionResult:
-    th = sections["theorem"].data["summary"]
-    cl = sections["closed_loop"].data["summary"]
-    sims = sections["simulations"]
-    runs = sims.data["runs"]
+    th = handoff(sections["theorem"], TheoremData).summary
+    loop = handoff(sections["closed_loop"], ClosedLoopData)
+    cl = loop.summary
+    sims = handoff(sections["simulations"], SimulationsData)
+    runs = sims.runs
     scen_names = [s.name for s in study.scenarios]
     tunings = {t.entry: t for t in all_tunings(study.scenarios[0], cfg, ctx)}
     table2 = next(iter(tunings))
     ratio = cfg.get("claims", "similar_tracking_ratio")
     sat_max = cfg.get("claims", "saturation_max")
     rob = cfg.get("claims", "robustness_ratio")
-    sim_entries = list(sims.data["entries"])
+    sim_entries = list(sims.entries)
     s0 = study.scenarios[0]
     pds_all = sorted((e for e in sim_entries if entry_type(s0, e) == "pd"),
                      key=lambda e: float(s0.controllers[e]["tau_d"]))
     # a PD whose computed torque (Eq. 76) used another model than the nominal one on some wing knows that wing:
     # an upper bound, kept out of the comparisons (C5-C8) and stated apart in C10
     nominal_set = s0.params_name
-    ffs = {e: [runs[(s, e)].summary.get("feedforward_params") for s in scen_names if (s, e) in runs]
+    ffs = {e: [runs[(s, e)].metrics.feedforward_params for s in scen_names if (s, e) in runs]
            for e in pds_all}
     recorded = any(v is not None for vs in ffs.values() for v in vs)
     pds = [e for e in pds_all if not (recorded and any(v not in (None, nominal_set) for v in ffs[e]))]
@@ -121,9 +125,9 @@ def compute(study, cfg, ctx, sections: dict, progress=None) -> SectionResult:
     claims: list[Claim] = []
 
     # C1: the conditions are met by Table 2 on the wing; the premise "omega0 chosen conveniently" is not
-    ok = all(th[(s, table2)]["theorem_holds_everywhere"] for s in scen_names)
-    ev = "; ".join(f"{s}: {'all hold' if th[(s, table2)]['theorem_holds_everywhere'] else 'some fail'} on "
-                   f"{th[(s, table2)]['n_points']} points" for s in scen_names)
+    ok = all(th[(s, table2)].theorem_holds_everywhere for s in scen_names)
+    ev = "; ".join(f"{s}: {'all hold' if th[(s, table2)].theorem_holds_everywhere else 'some fail'} on "
+                   f"{th[(s, table2)].n_points} points" for s in scen_names)
     t2 = tunings[table2]
     prem = []
     for scen in study.scenarios:
@@ -139,10 +143,10 @@ def compute(study, cfg, ctx, sections: dict, progress=None) -> SectionResult:
         "trajectory and over the Table 1 box, on every wing", ev, HOLDS if ok else FAILS, "theorem"))
 
     # C2: conditions => asymptotic stability
-    counter = [(s, e) for (s, e), v in th.items() if v["theorem_holds_everywhere"] and not v["stable_everywhere"]]
-    consistent = [(s, e) for (s, e), v in th.items() if v["theorem_holds_everywhere"] and v["stable_everywhere"]]
+    counter = [(s, e) for (s, e), v in th.items() if v.theorem_holds_everywhere and not v.stable_everywhere]
+    consistent = [(s, e) for (s, e), v in th.items() if v.theorem_holds_everywhere and v.stable_everywhere]
     ev = "; ".join(f"{s} {e}: conditions hold, exact loop unstable (worst max Re = "
-                   f"{fmt(th[(s, e)]['worst_max_real'])} rad/s)" for s, e in counter) or "no counterexample"
+                   f"{fmt(th[(s, e)].worst_max_real)} rad/s)" for s, e in counter) or "no counterexample"
     if consistent:
         ev += "; consistent: " + ", ".join(f"{s} {e}" for s, e in consistent)
     claims.append(Claim(
@@ -151,10 +155,8 @@ def compute(study, cfg, ctx, sections: dict, progress=None) -> SectionResult:
         "+ MP-ADRC realization, H(s) not replaced by c0) has Re < 0", ev, FAILS if counter else HOLDS, "closed_loop"))
 
     # C3: error reduced by increasing ||c0 B beta0||, at fixed omega0
-    win = sections["closed_loop"].table("closed_loop_window")
     first_beta = cfg.get("closed_loop", "window_beta_deg")[0]
-    bounded = [(s, u) for s, b, u in zip(win.column("scenario"), win.column("beta (deg)"), win.column("upper edge"),
-                                         strict=True) if b == first_beta]
+    bounded = [(w.scenario, w.upper_edge) for w in loop.windows if w.hold_deg == first_beta]
     fails = [(s, u) for s, u in bounded if u is None or u < 1e8 * 0.999]
     ev = "; ".join(f"{s}: stable only for beta0 < {fmt(u)}" if u is not None else f"{s}: no stable scalar beta0"
                    for s, u in fails) or "window unbounded above"
@@ -173,12 +175,13 @@ def compute(study, cfg, ctx, sections: dict, progress=None) -> SectionResult:
             r = runs.get((s, entry))
             if c is None or r is None:
                 return None, "not analysed and simulated"
-            sat = r.summary["saturation_fraction"]
-            ok_s = c["exact_stable"] and c["sampled_stable"] and not r.summary["diverged"] and sat <= sat_max
+            m = r.metrics
+            sat = m.saturation_fraction
+            ok_s = c.exact_stable and c.sampled_stable and not m.diverged and sat <= sat_max
             out &= ok_s
-            why.append(f"{s}: exact max Re {fmt(c['max_real'])}, sampled radius {fmt(c['spectral_radius'], 6)}, "
+            why.append(f"{s}: exact max Re {fmt(c.max_real)}, sampled radius {fmt(c.spectral_radius, 6)}, "
                        f"nonlinear saturation {100 * sat:.1f} %, worst RMS error "
-                       f"{fmt(max(r.summary['rms_error']), 3)} rad")
+                       f"{fmt(max(m.rms_error), 3)} rad")
         return out, "; ".join(why)
 
     crit4 = (f"at q0 the exact loop and the sampled loop at the scenario's Ts are stable, and the nonlinear run "
@@ -197,14 +200,14 @@ def compute(study, cfg, ctx, sections: dict, progress=None) -> SectionResult:
     def compare(mp, pd, what):
         good, why = True, []
         for s in scen_names:
-            a, b = runs[(s, mp)].summary, runs[(s, pd)].summary
+            a, b = runs[(s, mp)].metrics, runs[(s, pd)].metrics
             if what == "tracking":
-                ok_s = all(x <= ratio * y for x, y in zip(a["rms_error"], b["rms_error"], strict=True))
-                why.append(f"{s}: RMS error {_axes(a['rms_error'])} vs {_axes(b['rms_error'])} rad")
+                ok_s = all(x <= ratio * y for x, y in zip(a.rms_error, b.rms_error, strict=True))
+                why.append(f"{s}: RMS error {_axes(a.rms_error)} vs {_axes(b.rms_error)} rad")
             else:
-                ok_s = all(x < y for x, y in zip(a["control_noise"], b["control_noise"], strict=True))
-                why.append(f"{s}: control noise {_axes(a['control_noise'])} vs {_axes(b['control_noise'])} N m")
-            good &= ok_s and not a["diverged"]
+                ok_s = all(x < y for x, y in zip(a.control_noise, b.control_noise, strict=True))
+                why.append(f"{s}: control noise {_axes(a.control_noise)} vs {_axes(b.control_noise)} N m")
+            good &= ok_s and not a.diverged
         return good, "; ".join(why)
 
     pd_first = pds[0] if pds else None
@@ -238,7 +241,7 @@ def compute(study, cfg, ctx, sections: dict, progress=None) -> SectionResult:
     if len(pds) >= 2:
         ok, why = True, []
         for s in scen_names:
-            errs = [runs[(s, pd)].summary["rms_error"] for pd in pds]
+            errs = [runs[(s, pd)].metrics.rms_error for pd in pds]
             mono = all(all(b > a for a, b in zip(e1, e2, strict=True)) for e1, e2 in zip(errs, errs[1:], strict=False))
             ok &= mono
             why.append(f"{s}: worst-axis RMS error " + " -> ".join(fmt(max(e), 3) for e in errs) + " rad")
@@ -258,11 +261,11 @@ def compute(study, cfg, ctx, sections: dict, progress=None) -> SectionResult:
         own = study.scenarios[1].params_name
 
         def robust(entry):
-            a, b = runs[(s1, entry)].summary, runs[(s2, entry)].summary
-            ok_r = (not b["diverged"] and b["saturation_fraction"] <= sat_max and
-                    all(y <= rob * x for x, y in zip(a["rms_error"], b["rms_error"], strict=True)))
-            return ok_r, (f"{entry}: RMS error {_axes(a['rms_error'])} -> {_axes(b['rms_error'])} rad, saturation "
-                          f"{100 * a['saturation_fraction']:.1f} % -> {100 * b['saturation_fraction']:.1f} %")
+            a, b = runs[(s1, entry)].metrics, runs[(s2, entry)].metrics
+            ok_r = (not b.diverged and b.saturation_fraction <= sat_max and
+                    all(y <= rob * x for x, y in zip(a.rms_error, b.rms_error, strict=True)))
+            return ok_r, (f"{entry}: RMS error {_axes(a.rms_error)} -> {_axes(b.rms_error)} rad, saturation "
+                          f"{100 * a.saturation_fraction:.1f} % -> {100 * b.saturation_fraction:.1f} %")
 
         crit = (f"with the same gains, the {s2} run neither diverges nor saturates more than {100 * sat_max:g} % of "
                 f"the periods, and its RMS error is within {rob:g} x the {s1} run's on every axis")
@@ -346,3 +349,8 @@ def claims_section(claims: list[Claim], links: dict[str, str], table2: str, alte
              + ", ".join(f"{v}: {n}" for v, n in counts.items() if n) + ".",)
     return SectionResult(8, "claims", "The paper's claims", paras, (table, legend), (),
                          data={"counts": counts, "claims": tuple(claims)})
+
+
+def plan(study, cfg) -> WorkUnits:
+    """One stage (the claims draw no figure)."""
+    return WorkUnits("claims", 1, 0)

@@ -9,6 +9,11 @@ Library: :func:`mpadrc.linear.verdict`, :func:`~mpadrc.linear.stability_window`,
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+
 import numpy as np
 
 from mpadrc.controllers import mp_adrc
@@ -23,10 +28,58 @@ from mpadrc.linear import (
 )
 from mpadrc.linear.maps import stability_map
 from mpadrc.linear.rootlocus import root_locus
-from mpadrc.report.results import FigureData, SectionResult, Table, fmt
+from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
 from mpadrc.report.sections.common import beta0_text, hold_axis, hold_model, hold_points, tunings
 
-__all__ = ["compute"]
+__all__ = ["compute", "plan", "ClosedLoopSummary", "WindowRow", "ClosedLoopData"]
+
+
+@dataclass(frozen=True)
+class ClosedLoopSummary:
+    """The exact and sampled loops of one tuning on one scenario's plant at q0 (what the claims read).
+
+    ``max_real`` is the exact loop's rightmost pole (rad/s), ``spectral_radius`` the sampled loop's at the
+    scenario's Ts, ``Ts_max`` the largest stable sample time of the scan (None: unstable on the whole range).
+    """
+
+    exact_stable: bool
+    max_real: float
+    sampled_stable: bool
+    spectral_radius: float
+    theorem_holds: bool
+    eq57_stable: bool
+    Ts_max: float | None = None
+
+
+@dataclass(frozen=True)
+class WindowRow:
+    """One row of the stability window in a scalar beta0: the scenario, the hold-axis angle (deg), cond B, the
+    stable intervals as text, their lowest and highest edges (None: no stable beta0), whether the first tuning's
+    scalar beta0 lies inside."""
+
+    scenario: str
+    hold_deg: float
+    cond_B: float
+    stable_beta0: str
+    lower_edge: float | None
+    upper_edge: float | None
+    inside: bool
+
+    def row(self) -> tuple:
+        return (self.scenario, self.hold_deg, self.cond_B, self.stable_beta0, self.lower_edge, self.upper_edge,
+                self.inside)
+
+
+@dataclass(frozen=True)
+class ClosedLoopData:
+    """What section 4 hands later sections: a :class:`ClosedLoopSummary` per ``(scenario, tuning entry)`` and
+    the stability window's rows."""
+
+    summary: Mapping[tuple[str, str], ClosedLoopSummary]
+    windows: tuple[WindowRow, ...]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "summary", MappingProxyType(dict(self.summary)))
 
 
 def _intervals_text(w) -> str:
@@ -60,11 +113,10 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
                               v.exact.n_states, v.exact.stable, v.exact.max_real_part))
             form_rows.append((scen.name, entry, f"sampled, Ts = {scen.Ts:g} s", "spectral radius of the ZOH loop",
                               v.exact.n_states, v.sampled.stable, v.sampled.spectral_radius))
-            summary[(scen.name, entry)] = {"exact_stable": v.exact.stable, "max_real": v.exact.max_real_part,
-                                           "sampled_stable": v.sampled.stable,
-                                           "spectral_radius": v.sampled.spectral_radius,
-                                           "theorem_holds": v.theorem_holds,
-                                           "eq57_stable": v.polynomials["eq57"].stable}
+            summary[(scen.name, entry)] = ClosedLoopSummary(
+                exact_stable=v.exact.stable, max_real=v.exact.max_real_part, sampled_stable=v.sampled.stable,
+                spectral_radius=v.sampled.spectral_radius, theorem_holds=v.theorem_holds,
+                eq57_stable=v.polynomials["eq57"].stable)
         figs.append(FigureData(
             f"poles_{scen.name}", "Exact closed-loop poles (state space) beside the roots of det P(s) of Eq. (54)-(57) "
             f"and the exact polynomial, at q0, {scen.name} plant, for each tuning (symmetric-log axes).",
@@ -78,9 +130,10 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
             w = stability_window(lq.B, t0.p, t0.omega0, A1=lq.A1, A0=lq.A0, n_grid=cfg.get("closed_loop",
                                                                                              "window_grid"))
             windows[bdeg] = w
-            win_rows.append((scen.name, bdeg, float(np.linalg.cond(lq.B)), _intervals_text(w),
-                             w.intervals[0][0] if w.intervals else None, w.intervals[-1][1] if w.intervals else None,
-                             isinstance(t0.beta0, float) and w.contains(t0.beta0)))
+            win_rows.append(WindowRow(scen.name, bdeg, float(np.linalg.cond(lq.B)), _intervals_text(w),
+                                      w.intervals[0][0] if w.intervals else None,
+                                      w.intervals[-1][1] if w.intervals else None,
+                                      isinstance(t0.beta0, float) and w.contains(t0.beta0)))
         figs.append(FigureData(
             f"window_{scen.name}", f"Rightmost exact pole against a scalar beta0 = b I (p = {t0.p:g}, omega0 = "
             f"{t0.omega0:g}), {scen.name} plant at q = q0 with {hold_axis(scen)} varied; stable where max Re < 0.",
@@ -129,7 +182,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
                             lim.Ts_max, scen.Ts, any(a <= scen.Ts <= b for a, b in lim.stable_intervals),
                             float(np.min(lim.radius))))
             if (scen.name, name) in summary:
-                summary[(scen.name, name)]["Ts_max"] = lim.Ts_max
+                summary[(scen.name, name)] = dataclasses.replace(summary[(scen.name, name)], Ts_max=lim.Ts_max)
         figs.append(FigureData(
             f"sampled_{scen.name}", f"Spectral radius of the sampled (ZOH) loop against Ts at q0, {scen.name} plant; "
             "stable below 1.", "sampled_radius", {"limits": limits, "Ts": scen.Ts}))
@@ -162,7 +215,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
                   f"(p and omega0 of {t_first}).",
                   ("scenario", f"{hold_axis(study.scenarios[0])} (deg)", "cond B", "stable beta0", "lower edge",
                    "upper edge", ("Table 2" if cfg.get("study", "paper") else t_first) + " beta0 inside"),
-                  tuple(win_rows))
+                  tuple(w.row() for w in win_rows))
     t_ts = Table("closed_loop_Ts", f"Largest stable sample time of the sampled loop at q0, scanned on "
                  f"[{Ts_lo:g}, {Ts_hi:g}] s ('-': unstable at every Ts of the range).",
                  ("scenario", "tuning", "beta0", "Ts_max (s)", "scenario Ts (s)", "stable at scenario Ts",
@@ -181,12 +234,15 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
                     tuple(locus_rows) or (("-", None, None, "no crossing"),))
     paras = []
     for (sname, entry), v in summary.items():
-        if "exact_stable" not in v:
-            continue
-        paras.append(f"{sname}, {entry}: Eq. (57) predicts {'stable' if v['eq57_stable'] else 'unstable'}; the exact "
-                     f"loop is {'stable' if v['exact_stable'] else 'unstable'} (max Re = {fmt(v['max_real'])} rad/s), "
-                     f"the sampled loop at Ts is {'stable' if v['sampled_stable'] else 'unstable'} "
-                     f"(spectral radius {fmt(v['spectral_radius'], 6)}).")
+        paras.append(f"{sname}, {entry}: Eq. (57) predicts {'stable' if v.eq57_stable else 'unstable'}; the exact "
+                     f"loop is {'stable' if v.exact_stable else 'unstable'} (max Re = {fmt(v.max_real)} rad/s), "
+                     f"the sampled loop at Ts is {'stable' if v.sampled_stable else 'unstable'} "
+                     f"(spectral radius {fmt(v.spectral_radius, 6)}).")
     tables = (t_forms, t_win, t_ts, t_agree, t_maps, t_locus)
     return SectionResult(4, "closed_loop", "The exact closed loop", tuple(paras), tables, tuple(figs),
-                         data={"summary": summary})
+                         data=ClosedLoopData(summary, tuple(win_rows)))
+
+
+def plan(study, cfg) -> WorkUnits:
+    """One stage per scenario; poles, window, maps, root locus, sampled and approximation figures per scenario."""
+    return WorkUnits("closed_loop", len(study.scenarios), 6 * len(study.scenarios))

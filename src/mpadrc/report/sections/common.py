@@ -13,8 +13,8 @@ from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["Tuning", "tuning", "tunings", "PROPOSAL", "run_entry", "hold_model", "trajectory", "point_text",
-           "beta0_text", "hold_axis", "linearize_points", "range_grid", "plant_sweeps", "hold_points"]
+__all__ = ["Tuning", "tuning", "tunings", "n_tunings", "PROPOSAL", "run_entry", "hold_model", "trajectory",
+           "point_text", "beta0_text", "hold_axis", "linearize_points", "range_grid", "plant_sweeps", "hold_points"]
 
 #: Entry name of the workbench's proposed tuning (mpadrc.linear.proposal), when the study asks for one.
 PROPOSAL = "workbench-proposal"
@@ -50,23 +50,29 @@ def tuning(scen, entry: str) -> Tuning:
 
 
 def tunings(scen, cfg, ctx) -> list[Tuning]:
-    """The MP-ADRC tunings a study analyses: its ``[theorem] tunings`` entries, then the proposal if any."""
+    """The MP-ADRC tunings a study analyses: its ``[theorem] tunings`` entries, then the proposal if any
+    (``ctx``: the :class:`~mpadrc.report.results.StudyContext`)."""
     out = [tuning(scen, e) for e in cfg.get("theorem", "tunings")]
-    if ctx.get("proposal") is not None:
-        out.append(ctx["proposal_tuning"])
+    if ctx.proposal is not None:
+        out.append(ctx.proposal_tuning)
     return out
+
+
+def n_tunings(cfg) -> int:
+    """How many tunings :func:`tunings` gives (known before the proposal is computed)."""
+    return len(cfg.get("theorem", "tunings")) + (1 if cfg.get("tuning", "propose") else 0)
 
 
 def run_entry(scen, entry: str, ctx, duration: float):
     """Run a scenario entry, or the proposed tuning (as overrides of the scenario's first mp-adrc entry)."""
     if entry == PROPOSAL:
-        t = ctx["proposal_tuning"]
+        t = ctx.proposal_tuning
         return scen.run("mp-adrc", duration=duration, p=t.p, omega0=t.omega0, beta0=list(t.beta0))
     return scen.run(entry, duration=duration)
 
 
 def label(scen, entry: str, ctx) -> str:
-    return ctx["proposal_tuning"].label if entry == PROPOSAL else scen.label(entry)
+    return ctx.proposal_tuning.label if entry == PROPOSAL else scen.label(entry)
 
 
 def entry_type(scen, entry: str) -> str:
@@ -153,10 +159,10 @@ def plant_sweeps(scen, tun, cfg) -> dict:
     plant = scen.plant()
     names = tuple(scen.axis_names)
     Q = range_grid(plant, tuple(cfg.get("theorem", "envelope_grid")))
-    env = lw.sweep_points(Q, names, *linearize_points(plant, Q), tun.beta0_value, tun.p, tun.omega0,
+    env = lw.sweep_points(Q, names, *_linearized(plant, Q), tun.beta0_value, tun.p, tun.omega0,
                           c0=c0, kappa=kappa)
     t, q, qd, qdd = trajectory(scen, cfg.get("theorem", "trajectory_points"))
-    traj = lw.sweep_points(np.column_stack([t, q]), ("t", *names), *linearize_points(plant, q, qd, qdd),
+    traj = lw.sweep_points(np.column_stack([t, q]), ("t", *names), *_linearized(plant, q, qd, qdd),
                            tun.beta0_value, tun.p, tun.omega0, c0=c0, kappa=kappa)
     out = {"envelope": env, "trajectory": traj}
     if _has_parameter_box(plant) and scen.params_name is not None:
@@ -165,6 +171,25 @@ def plant_sweeps(scen, tun, cfg) -> dict:
             scen.params_name, cfg.get("theorem", "box_percent"), tun.beta0_value, tun.p, tun.omega0, q_points=qs,
             n_random=cfg.get("theorem", "box_random"), seed=0, c0=c0, kappa=kappa, variant=scen.variant)
     return out
+
+
+def _linearized(plant, *rows):
+    """:func:`linearize_points` of ``plant`` at ``rows`` (``q[, qd, qdd]``), once per plant and points: every tuning
+    of a scenario sweeps the same points (read-only arrays, so no caller can change the shared copy)."""
+    key = (plant, *(np.asarray(r, dtype=float).shape for r in rows), *(np.asarray(r, dtype=float).tobytes()
+                                                                        for r in rows))
+    out = _LINEARIZED.get(key)
+    if out is None:
+        out = tuple(a.copy() for a in linearize_points(plant, *rows))
+        for a in out:
+            a.setflags(write=False)
+        if len(_LINEARIZED) >= 64:
+            _LINEARIZED.clear()
+        _LINEARIZED[key] = out
+    return out
+
+
+_LINEARIZED: dict = {}
 
 
 def _has_parameter_box(plant) -> bool:

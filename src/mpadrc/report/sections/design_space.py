@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from mpadrc.report.results import FigureData, SectionResult, Table, fmt
+from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
 
-__all__ = ["SETTINGS", "compute"]
+__all__ = ["SETTINGS", "compute", "plan"]
 
 SETTINGS = {
     "full": {"Ts": (1e-6, 2e-6, 5e-6, 1e-5, 2e-5, 5e-5, 1e-4, 1e-3, 1e-2), "duration": 0.5, "transient_s": 0.25,
@@ -100,3 +100,8 @@ def compute(study, cfg, ctx, progress=None, number: int = 10, quick: bool = Fals
                        "design_space", {"space": space, "target": TARGET}),)
     return SectionResult(number, "design_space", "The design space: what a sample rate buys", paras, tuple(tables),
                          figs, data={"rate_needed": need})
+
+
+def plan(study, cfg, quick: bool = False) -> WorkUnits:
+    """One stage per sample time of the grid (:data:`SETTINGS`) and the section's figure."""
+    return WorkUnits("design_space", len(SETTINGS["quick" if quick else "full"]["Ts"]), 1)

@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 
 from mpadrc.linear import c0_from_omega, eso_frequency_response
-from mpadrc.report.results import FigureData, SectionResult, Table
-from mpadrc.report.sections.common import tunings
+from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits
+from mpadrc.report.sections.common import tuning, tunings
 
-__all__ = ["compute"]
+__all__ = ["compute", "plan"]
 
 
 def compute(study, cfg, ctx, progress=None) -> SectionResult:
@@ -17,6 +17,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
     lo, hi = cfg.get("eso", "omega_range")
     n = cfg.get("eso", "n_omega")
     figs, rows = [], []
+    lag_deg = {}  # phase of H at omega = omega0, per omega0
     ref_hz = sorted({float(f) for s in study.scenarios
                      for f in np.atleast_1d(getattr(s.reference, "frequency_hz", ()))})
     ps = sorted({t.p for s in study.scenarios for t in tunings(s, cfg, ctx)})
@@ -29,16 +30,26 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         marks += [("omega0 / 10", w0 / 10), ("omega0", w0), ("10 omega0", 10 * w0)]
         at = eso_frequency_response(w0, np.array([m[1] for m in marks]))
         for (name, w), H, E in zip(marks, at.H, at.E, strict=True):
-            rows.append((w0, name, float(w), c0_from_omega(float(w), w0), float(np.degrees(np.angle(H))),
-                         float(abs(E))))
+            phase = float(np.degrees(np.angle(H)))
+            rows.append((w0, name, float(w), c0_from_omega(float(w), w0), phase, float(abs(E))))
+            if name == "omega0":
+                lag_deg.setdefault(w0, phase)
     table = Table("eso_c0", "c0 = |H(j omega)| (Eq. 49), the phase of H and |1 - H| at the frequencies that matter.",
                   ("omega0 (rad/s)", "frequency", "omega (rad/s)", "c0 = |H|", "phase H (deg)", "|1 - H|"),
                   tuple(rows), note="c0 = (1 + (omega/omega0)^2)^(-3/2) (mpadrc.linear.c0_from_omega).")
-    first = [r for r in rows if r[1] == "omega0"][0]  # the smallest omega0
+    w_first = omegas[0]  # the smallest omega0
     paras = (
         "The paper replaces the ESO's transfer H(s) by a constant gain c0 = |H(j omega)| in (0, 1] (Eq. 49-53). "
         "Over the reference band c0 is 1 to within 1e-6; but H has a phase lag that reaches "
-        f"{first[4]:.0f} deg at omega0 = {first[0]:g} rad/s, and the approximation c0 = const drops exactly that lag "
-        "(Section 4 shows it is what decides stability).",
+        f"{lag_deg[w_first]:.0f} deg at omega0 = {w_first:g} rad/s, and the approximation c0 = const drops exactly "
+        "that lag (Section 4 shows it is what decides stability).",
     )
     return SectionResult(2, "eso", "The ESO", paras, (table,), tuple(figs))
+
+
+def plan(study, cfg) -> WorkUnits:
+    """One stage (counted by :func:`mpadrc.report.compute_study`); a Bode figure per distinct omega0 of the listed
+    tunings, one more for the proposal's (:func:`mpadrc.report.compute_study` ticks its place when the proposal
+    shares an omega0)."""
+    listed = {tuning(s, e).omega0 for s in study.scenarios for e in cfg.get("theorem", "tunings")}
+    return WorkUnits("eso", 1, len(listed) + (1 if cfg.get("tuning", "propose") else 0))

@@ -18,10 +18,10 @@ from mpadrc.controllers import mp_adrc
 from mpadrc.linear import plant_matrices
 from mpadrc.linear.frequency import loop_frequency_response, paper_error_maps
 from mpadrc.linear.margins import actuator_margins, broken_loop, margin_omega
-from mpadrc.report.results import FigureData, SectionResult, Table, fmt
+from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
 from mpadrc.report.sections.common import hold_model, tunings
 
-__all__ = ["compute"]
+__all__ = ["compute", "plan"]
 
 
 def _drawn(fm) -> dict:
@@ -117,3 +117,8 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         paras.append(f"{scen.name}, peak noise-to-torque gain (N m/rad): " + "; ".join(parts) + ".")
     return SectionResult(5, "frequency", "Frequency domain", tuple(paras), tuple(tables), tuple(figs),
                          data={"summary": summary})
+
+
+def plan(study, cfg) -> WorkUnits:
+    """One stage per scenario; error-map and noise-to-torque figures per scenario."""
+    return WorkUnits("frequency", len(study.scenarios), 2 * len(study.scenarios))

@@ -15,9 +15,9 @@ import numpy as np
 from mpadrc.params import get_parameter_set, resolve_set_name
 from mpadrc.plants.derivation import appendix_findings
 from mpadrc.plants.wing import BETA_MAX_RAD, WingModel
-from mpadrc.report.results import FigureData, SectionResult, Table, fmt
+from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
 
-__all__ = ["compute", "difference_sizes"]
+__all__ = ["compute", "plan", "difference_sizes"]
 
 _ENTRIES = (("m11", 0, 0), ("m12", 0, 1), ("m13", 0, 2), ("m22", 1, 1), ("m23", 1, 2), ("m33", 2, 2))
 
@@ -80,7 +80,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         ("set", "M11", "M22", "M33", "B11", "B22", "B33", "N_beta (N m)", "cond M"), tuple(hold_rows),
         note="At q = 0 both M and B are diagonal; gamma (about the span) is the light axis.",
     )
-    fut = ctx.get("appendix_findings")
+    fut = ctx.appendix_findings
     f = fut.result() if fut is not None else appendix_findings()
     diffs = {s: difference_sizes(s, na, nb) for s in sets}
     first = diffs[sets[0]]
@@ -132,7 +132,9 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
          ("printed N = derived N everywhere", f.printed_n_equals_derived),
          ("printed N = gradient of the yaw-pitch CoM potential", f.printed_n_is_zyx_com_gradient)),
     )
-    differing = [r[0] for r in entry_rows if r[1] is False]
+    identical = {name: f.entry_matches[name] for name, _, _ in _ENTRIES}
+    identical["N"] = f.printed_n_equals_derived
+    differing = [name for name, same in identical.items() if same is False]
     d0 = diffs[sets[0]]
     paras = (
         "The plant is Eq. (1)-(3), M(q) q'' + C q' + N = tau + tau_v, with q = [alpha, beta, gamma]. The workbench "
@@ -154,3 +156,8 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
     )
     return SectionResult(1, "plant", "The plant", paras, (t_sets, t_hold, t_entries, t_agg, t_find), (fig,),
                          data={"sets": sets})
+
+
+def plan(study, cfg) -> WorkUnits:
+    """One stage (counted by :func:`mpadrc.report.compute_study`) and the Appendix A figure."""
+    return WorkUnits("plant", 1, 1)

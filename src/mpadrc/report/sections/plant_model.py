@@ -12,10 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from mpadrc.report.results import SectionResult, Table
+from mpadrc.report.results import SectionResult, Table, WorkUnits
 from mpadrc.report.sections.common import range_grid
 
-__all__ = ["compute"]
+__all__ = ["compute", "plan"]
 
 
 def compute(study, cfg, ctx, progress=None) -> SectionResult:
@@ -65,3 +65,8 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
                     ("scenario", "points", "min eig M", "M positive definite", "max cond B", "B_ii ranges"),
                     tuple(range_rows))
     return SectionResult(1, "plant", "The plant", tuple(paras), (t_plant, t_hold, t_range), ())
+
+
+def plan(study, cfg) -> WorkUnits:
+    """One stage (counted by :func:`mpadrc.report.compute_study`), no figure."""
+    return WorkUnits("plant", 1, 0)

@@ -14,11 +14,12 @@ from __future__ import annotations
 import numpy as np
 
 from mpadrc.linear.readings import ReadingResult, premise_failure, table2_readings
-from mpadrc.report.results import FigureData, Subsection, Table, fmt
+from mpadrc.report.results import FigureData, Subsection, Table, WorkUnits, fmt, handoff
 from mpadrc.report.sections.common import hold_model, trajectory
-from mpadrc.report.sections.simulations import SimRun, envelope
+from mpadrc.report.sections.simulations import SimRun, SimulationsData, envelope
+from mpadrc.report.sections.simulations import entries as sim_entries
 
-__all__ = ["compute", "compute_readings", "readings_tables", "readings_paragraphs", "MOST_PLAUSIBLE", "TITLE"]
+__all__ = ["compute", "plan", "compute_readings", "readings_tables", "readings_paragraphs", "MOST_PLAUSIBLE", "TITLE"]
 
 #: The subsection's title (numbered by the section holding it).
 TITLE = "What Table 2 most likely meant"
@@ -149,11 +150,12 @@ def compute(study, cfg, ctx, sections: dict | None = None, progress=None) -> Sub
     design = cfg.get("tuning", "design_scenario") or study.scenarios[0].name
     scen = study.scenario(design)
     printed_entry = cfg.get("theorem", "tunings")[0]
-    if mp is not None and scen.controllers.get(printed_entry, {}).get("type") == "mp-adrc":
+    if mp is not None and _simulated(study, cfg):
         duration = cfg.get("simulation", "duration")
         dur = scen.duration if duration is None else duration
         bins = cfg.get("simulation", "plot_points")
-        sim_runs = {} if sections is None or "simulations" not in sections else sections["simulations"].data["runs"]
+        sim_runs = ({} if sections is None or "simulations" not in sections
+                    else handoff(sections["simulations"], SimulationsData).runs)
         printed = sim_runs.get((scen.name, printed_entry))
         printed_saved = printed is not None  # its numbers are already saved with section 6's figure
         if printed is None:
@@ -169,9 +171,9 @@ def compute(study, cfg, ctx, sections: dict | None = None, progress=None) -> Sub
         unit = _sim_run(scen, res, entry, f"MP-ADRC, {mp.reading.title}", bins)
         rows = []
         for run in (printed, unit):
-            s = run.summary
-            rows.append((run.entry, run.label, *s["rms_error"], *s["max_abs_error"], *s["control_noise"],
-                         s["saturation_fraction"], s["diverged"]))
+            m = run.metrics
+            rows.append((run.entry, run.label, *m.rms_error, *m.max_abs_error, *m.control_noise,
+                         m.saturation_fraction, m.diverged))
         cols = ["entry", "controller"]
         for what in ("RMS error (rad)", "max |error| (rad)", "control noise (N m)"):
             cols += [f"{what} {a}" for a in ("alpha", "beta", "gamma")]
@@ -189,13 +191,30 @@ def compute(study, cfg, ctx, sections: dict | None = None, progress=None) -> Sub
                 f"{scen.name}: {'tracking errors' if signal == 'error' else 'applied torques'} of Table 2 as printed "
                 f"({printed_entry}) beside the most plausible reading ({entry}), overlaid (min/max envelopes).",
                 "sim_compare", {"runs": both, "signal": signal}, data_refs=refs if printed_saved else {}))
-        su, sp = unit.summary, printed.summary
+        su, sp = unit.metrics, printed.metrics
         paras.append(
             f"Simulated on {scen.name} ({dur:g} s): as printed, worst-axis RMS error "
-            f"{fmt(max(sp['rms_error']), 3)} rad "
-            f"with the torque saturated {100 * sp['saturation_fraction']:.0f} % of the time; read as a unit-gain "
-            f"design, {fmt(max(su['rms_error']), 3)} rad (axes {', '.join(fmt(x, 3) for x in su['rms_error'])}) and "
-            f"{100 * su['saturation_fraction']:.0f} % saturated" + (", diverged" if su["diverged"] else "") + ". "
-            f"Metrics start after {fmt(su['transient_s'], 3)} s; a run shorter than the start-up transient (quick "
+            f"{fmt(max(sp.rms_error), 3)} rad "
+            f"with the torque saturated {100 * sp.saturation_fraction:.0f} % of the time; read as a unit-gain "
+            f"design, {fmt(max(su.rms_error), 3)} rad (axes {', '.join(fmt(x, 3) for x in su.rms_error)}) and "
+            f"{100 * su.saturation_fraction:.0f} % saturated" + (", diverged" if su.diverged else "") + ". "
+            f"Metrics start after {fmt(su.transient_s, 3)} s; a run shorter than the start-up transient (quick "
             "mode) is dominated by it.")
     return Subsection("readings", TITLE, tuple(paras), tuple(tables), tuple(figs), data={"results": results})
+
+
+def _simulated(study, cfg) -> bool:
+    """Whether :func:`compute` simulates the most plausible reading (Table 2's first tuning is an MP-ADRC entry of
+    the design scenario)."""
+    design = cfg.get("tuning", "design_scenario") or study.scenarios[0].name
+    printed_entry = cfg.get("theorem", "tunings")[0]
+    return study.scenario(design).controllers.get(printed_entry, {}).get("type") == "mp-adrc"
+
+
+def plan(study, cfg) -> WorkUnits:
+    """The readings; when simulated, the printed run (unless section 6 has it) and the most plausible one, with
+    their figure and two comparison figures."""
+    if not _simulated(study, cfg):
+        return WorkUnits("readings", 1, 0)
+    reused = cfg.get("theorem", "tunings")[0] in sim_entries(cfg)
+    return WorkUnits("readings", 2 + (0 if reused else 1), 3)

@@ -10,14 +10,18 @@ the figures, so that every drawn point is saved beside the figure.
 from __future__ import annotations
 
 import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 
-from mpadrc.report.results import FigureData, SectionResult, Table, fmt
+from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
 from mpadrc.report.sections.common import PROPOSAL, label, run_entry
 
-__all__ = ["compute", "envelope", "SimRun", "PAPER_FIGURES"]
+__all__ = ["compute", "plan", "entries", "envelope", "SimRun", "SimulationMetrics", "SimulationsData",
+           "PAPER_FIGURES"]
 
 #: The paper's figures each run corresponds to (Sec. 7; Sim 2 repeats Sim 1's set as Figs. 21-26).
 PAPER_FIGURES: dict[tuple[str, str], str] = {
@@ -45,6 +49,43 @@ def envelope(t: np.ndarray, x: np.ndarray, bins: int) -> tuple[np.ndarray, np.nd
     return tm, lo, hi
 
 
+@dataclass(frozen=True)
+class SimulationMetrics:
+    """The metrics of one run (:class:`mpadrc.sim.result.Metrics`), per axis where a tuple: a row of the metrics
+    table, and what the claims and the Table 2 readings read of a run.
+
+    Built from the run's ``Metrics`` for the table (:meth:`from_metrics`) or from its JSON summary
+    (:meth:`from_summary`, :attr:`SimRun.metrics`: non-finite values there are None, as the summary has them).
+    """
+
+    scenario: str
+    entry: str
+    rms_error: tuple[Any, ...]
+    max_abs_error: tuple[Any, ...]
+    control_noise: tuple[Any, ...]
+    total_variation_per_s: tuple[Any, ...]
+    saturation_fraction: Any
+    diverged: bool
+    transient_s: Any = None
+    feedforward_params: str | None = None
+
+    @classmethod
+    def from_metrics(cls, scenario: str, entry: str, m) -> SimulationMetrics:
+        return cls(scenario, entry, tuple(m.rms_error), tuple(m.max_abs_error), tuple(m.control_noise),
+                   tuple(m.total_variation_per_s), m.saturation_fraction, m.diverged, m.transient_s)
+
+    @classmethod
+    def from_summary(cls, scenario: str, entry: str, s: Mapping[str, Any]) -> SimulationMetrics:
+        return cls(scenario, entry, tuple(s["rms_error"]), tuple(s["max_abs_error"]), tuple(s["control_noise"]),
+                   tuple(s["total_variation_per_s"]), s["saturation_fraction"], s["diverged"], s["transient_s"],
+                   s.get("feedforward_params"))
+
+    def row(self) -> tuple:
+        """The metrics table's row (columns of :func:`compute`'s ``sim_metrics``)."""
+        return (self.scenario, self.entry, *self.rms_error, *self.max_abs_error, *self.control_noise,
+                *self.total_variation_per_s, self.saturation_fraction, self.diverged)
+
+
 @dataclass(frozen=True, eq=False)
 class SimRun:
     """One run as kept by the report: its metrics summary and the plotted min/max envelopes (``*_lo``, ``*_hi``,
@@ -64,16 +105,40 @@ class SimRun:
     tau_hi: np.ndarray
     axis_names: tuple[str, ...] = ("alpha", "beta", "gamma")
 
+    @property
+    def metrics(self) -> SimulationMetrics:
+        """The run's metrics, read from its summary."""
+        return SimulationMetrics.from_summary(self.scenario, self.entry, self.summary)
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationsData:
+    """What section 6 hands later sections: every run by ``(scenario, entry)``, the entries in order and the
+    duration (None: each scenario's own)."""
+
+    runs: Mapping[tuple[str, str], SimRun]
+    entries: tuple[str, ...]
+    duration: float | None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "runs", MappingProxyType(dict(self.runs)))
+
+
+def entries(cfg) -> list[str]:
+    """The entries every scenario runs: ``[simulation] controllers``, then the proposal when the study asks for one."""
+    return list(cfg.get("simulation", "controllers")) + ([PROPOSAL] if cfg.get("tuning", "propose") else [])
+
 
 def compute(study, cfg, ctx, progress=None) -> SectionResult:
     duration = cfg.get("simulation", "duration")  # None: each scenario's own
     bins = cfg.get("simulation", "plot_points")
     runs: dict[tuple[str, str], SimRun] = {}
-    rows, figs = [], []
-    entries = list(cfg.get("simulation", "controllers")) + ([PROPOSAL] if ctx.get("proposal") is not None else [])
+    metrics: list[SimulationMetrics] = []
+    figs = []
+    names = list(cfg.get("simulation", "controllers")) + ([PROPOSAL] if ctx.proposal is not None else [])
     warned: dict[str, str] = {}
     for scen in study.scenarios:
-        for entry in entries:
+        for entry in names:
             dur = scen.duration if duration is None else duration
             if progress is not None:
                 progress.stage(f"simulation: {scen.name} {entry} ({dur:g} s, Ts = {scen.Ts:g} s)")
@@ -90,9 +155,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
             run = SimRun(scen.name, entry, label(scen, entry, ctx), s, t, q_lo, q_hi, 0.5 * (r_lo + r_hi), e_lo, e_hi,
                          u_lo, u_hi, tuple(scen.axis_names))
             runs[(scen.name, entry)] = run
-            m = res.metrics
-            rows.append((scen.name, entry, *m.rms_error, *m.max_abs_error, *m.control_noise,
-                         *m.total_variation_per_s, m.saturation_fraction, m.diverged))
+            metrics.append(SimulationMetrics.from_metrics(scen.name, entry, res.metrics))
             paper = PAPER_FIGURES.get((scen.name, entry), "")
             figs.append(FigureData(
                 f"sim_{scen.name}_{entry}",
@@ -116,17 +179,17 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         f"Metrics of every run ({sc0.duration if duration is None else duration:g} s, Ts = {sc0.Ts:g} s): "
         "RMS and max tracking error after "
         f"the transient, control noise (RMS of the torque above {sc0.noise_cutoff_hz:g} Hz), total variation per "
-        "second, fraction of periods with an axis saturated.", tuple(cols), tuple(rows),
+        "second, fraction of periods with an axis saturated.", tuple(cols), tuple(m.row() for m in metrics),
         note="Definitions: mpadrc.sim.metrics. Scenario assumptions (reference, wind, noise level, Ts) are listed "
              "in the scenario files and in the report's front matter.")
     paras = []
     for scen in study.scenarios:
         parts = []
-        for entry in entries:
-            s = runs[(scen.name, entry)].summary
-            parts.append(f"{entry}: RMS error {fmt(max(s['rms_error']), 3)} rad (worst axis), saturated "
-                         f"{100 * s['saturation_fraction']:.0f} % of the time"
-                         + (", DIVERGED" if s["diverged"] else ""))
+        for entry in names:
+            m = runs[(scen.name, entry)].metrics
+            parts.append(f"{entry}: RMS error {fmt(max(m.rms_error), 3)} rad (worst axis), saturated "
+                         f"{100 * m.saturation_fraction:.0f} % of the time"
+                         + (", DIVERGED" if m.diverged else ""))
         paras.append(f"{scen.name} ({scen.description}): " + "; ".join(parts) + ".")
         if scen.assumptions:
             paras.append(f"{scen.name} assumptions: " + "; ".join(scen.assumptions) + ".")
@@ -134,4 +197,10 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         paras.append(f"Engine warning ({msg})")
     title = "Simulations 1 and 2" if [s.name for s in study.scenarios] == ["sim1", "sim2"] else "Simulations"
     return SectionResult(6, "simulations", title, tuple(paras), (table,), tuple(figs),
-                         data={"runs": runs, "duration": duration, "entries": entries})
+                         data=SimulationsData(runs, tuple(names), duration))
+
+
+def plan(study, cfg) -> WorkUnits:
+    """One stage and one figure per scenario and entry, and two comparison figures per scenario."""
+    n_s, n_e = len(study.scenarios), len(entries(cfg))
+    return WorkUnits("simulations", n_s * n_e, n_s * (n_e + 2))

@@ -13,16 +13,66 @@ rightmost pole at every point).
 
 from __future__ import annotations
 
+import concurrent.futures
+import concurrent.futures.process
+from collections.abc import Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+
 import numpy as np
 
 from mpadrc.linear import CONDITION_IDS, certify, corrected_theorem1, region_picture, theorem1
 from mpadrc.linear import wing as lw
 from mpadrc.linear.certificate import plant_enclosure
 from mpadrc.plants.wing import WingModel
-from mpadrc.report.results import FigureData, SectionResult, Table, fmt
-from mpadrc.report.sections.common import beta0_text, hold_model, plant_sweeps, point_text, tunings
+from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
+from mpadrc.report.sections.common import beta0_text, hold_model, n_tunings, plant_sweeps, point_text, tunings
 
-__all__ = ["compute", "sweeps"]
+__all__ = ["compute", "plan", "prefetch_enclosures", "sweeps", "TheoremSummary", "TheoremData"]
+
+
+@dataclass(frozen=True)
+class TheoremSummary:
+    """Theorem 1 for one tuning on one scenario's plant: what the claims (section 8) read.
+
+    Attributes
+    ----------
+    hold_theorem_holds : bool
+        Every printed condition holds at the hold point q0.
+    theorem_holds_everywhere : bool
+        ... at every point of every sweep (envelope, trajectory, parameter box).
+    stable_everywhere, stable_somewhere : bool
+        The exact loop is stable at every / at some point of the sweeps.
+    worst_max_real : float
+        Largest real part of the exact loop's poles over the sweeps (rad/s).
+    n_points : int
+        Points of all sweeps.
+    corrected_holds, eigenvalues_in_region : bool
+        Theorem 1 corrected at q0, and its eigenvalue condition alone.
+    certified, certificate_counterexample : bool
+        The certificate over the working range, and whether it found a counterexample.
+    """
+
+    hold_theorem_holds: bool
+    theorem_holds_everywhere: bool
+    stable_everywhere: bool
+    stable_somewhere: bool
+    worst_max_real: float
+    n_points: int
+    corrected_holds: bool
+    eigenvalues_in_region: bool
+    certified: bool
+    certificate_counterexample: bool
+
+
+@dataclass(frozen=True)
+class TheoremData:
+    """What section 3 hands later sections: one :class:`TheoremSummary` per ``(scenario, tuning entry)``."""
+
+    summary: Mapping[tuple[str, str], TheoremSummary]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "summary", MappingProxyType(dict(self.summary)))
 
 
 def _grid(half: float, n: int) -> np.ndarray:
@@ -71,6 +121,8 @@ def _certificate(scen, tun, cfg):
                    max_cells=CERTIFICATE_CELLS) if enc is not None else None
 
 
+#: The wing's symbolic inertia enclosures by (parameter set, box percent, variant): computed once per process, or
+#: a Future of one being computed by :func:`prefetch_enclosures` in a helper process
 _ENCLOSURES: dict = {}
 
 
@@ -78,9 +130,48 @@ def _enclosure(params_name, percent, variant):
     from mpadrc.linear.wing import wing_inertia_enclosure
 
     key = (params_name, float(percent), variant)
-    if key not in _ENCLOSURES:
-        _ENCLOSURES[key] = wing_inertia_enclosure(params_name, percent, variant)
-    return _ENCLOSURES[key]
+    enc = _ENCLOSURES.get(key)
+    if isinstance(enc, concurrent.futures.Future):
+        try:
+            enc = _unpacked(enc.result())
+        except (concurrent.futures.CancelledError, concurrent.futures.process.BrokenProcessPool):
+            enc = None  # the helper was stopped: compute it here
+    if enc is None:
+        enc = wing_inertia_enclosure(params_name, percent, variant)
+    _ENCLOSURES[key] = enc
+    return enc
+
+
+def _packed(params_name, percent, variant):
+    """:func:`~mpadrc.linear.wing.wing_inertia_enclosure` made picklable (in the helper process): its compiled
+    expression keeps the sympy module only to build itself."""
+    from mpadrc.linear.wing import wing_inertia_enclosure
+
+    enc = wing_inertia_enclosure(params_name, percent, variant)
+    enc.compiled.sp = None
+    return enc
+
+
+def _unpacked(enc):
+    import sympy
+
+    enc.compiled.sp = sympy
+    return enc
+
+
+def prefetch_enclosures(study, cfg, pool) -> None:
+    """Start computing, in ``pool`` (a process pool), the symbolic inertia enclosures the certificates of the
+    wing scenarios will need (sympy: seconds each, pure Python), unless this process has them already.
+
+    The enclosure is exact symbolic work, so where it runs changes no number.
+    """
+    percent = cfg.get("theorem", "box_percent")
+    for scen in study.scenarios:
+        if not isinstance(scen.plant(), WingModel):
+            continue
+        key = (scen.params_name, float(percent), scen.variant)
+        if key not in _ENCLOSURES:
+            _ENCLOSURES[key] = pool.submit(_packed, scen.params_name, percent, scen.variant)
 
 
 def compute(study, cfg, ctx, progress=None) -> SectionResult:
@@ -125,18 +216,18 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
                     w = s.worst[cid]
                     sweep_rows.append((scen.name, entry, where, s.batch.N, cid, w.margin, w.holds_everywhere,
                                        point_text(s.point_names, w.point)))
-            summary[(scen.name, entry)] = {
-                "hold_theorem_holds": th.holds,
-                "theorem_holds_everywhere": all(s.theorem_holds_everywhere for s in sw.values()),
-                "stable_everywhere": all(s.stable_everywhere for s in sw.values()),
-                "stable_somewhere": any(bool(np.any(s.batch.stable)) for s in sw.values()),
-                "worst_max_real": max(-s.worst["exact_stability"].margin for s in sw.values()),
-                "n_points": sum(s.batch.N for s in sw.values()),
-                "corrected_holds": cr.holds,
-                "eigenvalues_in_region": cr.eigenvalues_in_region,
-                "certified": cert.certified,
-                "certificate_counterexample": cert.counterexample,
-            }
+            summary[(scen.name, entry)] = TheoremSummary(
+                hold_theorem_holds=th.holds,
+                theorem_holds_everywhere=all(s.theorem_holds_everywhere for s in sw.values()),
+                stable_everywhere=all(s.stable_everywhere for s in sw.values()),
+                stable_somewhere=any(bool(np.any(s.batch.stable)) for s in sw.values()),
+                worst_max_real=max(-s.worst["exact_stability"].margin for s in sw.values()),
+                n_points=sum(s.batch.N for s in sw.values()),
+                corrected_holds=cr.holds,
+                eigenvalues_in_region=cr.eigenvalues_in_region,
+                certified=cert.certified,
+                certificate_counterexample=cert.counterexample,
+            )
         figs.append(FigureData(
             f"region_{scen.name}",
             f"The stability region K(p, omega0) of the eigenvalues of B beta0 (shaded; boundary from the "
@@ -164,11 +255,11 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
     for (sname, entry), v in summary.items():
         paras.append(
             f"{sname}, {entry}: Theorem 1 "
-            + ("holds at all" if v["theorem_holds_everywhere"] else "fails at some")
-            + f" of the {v['n_points']} points; the exact loop is "
-            + ("stable everywhere" if v["stable_everywhere"] else
-               f"unstable {'somewhere' if v['stable_somewhere'] else 'everywhere'} "
-               f"(worst max Re = {fmt(v['worst_max_real'])} rad/s)") + ".")
+            + ("holds at all" if v.theorem_holds_everywhere else "fails at some")
+            + f" of the {v.n_points} points; the exact loop is "
+            + ("stable everywhere" if v.stable_everywhere else
+               f"unstable {'somewhere' if v.stable_somewhere else 'everywhere'} "
+               f"(worst max Re = {fmt(v.worst_max_real)} rad/s)") + ".")
     t_corr = Table(
         "theorem_corrected", "Theorem 1 corrected at the hold point q0: eigenvalues and Gershgorin discs of B beta0 "
         "in the stability region K(p, omega0), the small-gain condition for A1, A0, and the scale margin (the "
@@ -189,7 +280,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
     paras.insert(0, CORRECTED)
     paras.insert(0, PRINTED if paper else PRINTED_GENERIC)
     tables = [t_cond, t_corr, t_cert, t_sweep]
-    prop = ctx.get("proposal")
+    prop = ctx.proposal
     if prop is not None:
         d = prop.as_dict()
         tables.insert(0, Table(
@@ -199,7 +290,12 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
             ("tuning", "p (rad/s)", "omega0 (rad/s)", "beta0", "label"),
             tuple((t.entry, t.p, t.omega0, beta0_text(t.beta0), t.label)
                   for t in tunings(study.scenarios[0], cfg, ctx))))
-        paras.append(f"Workbench proposal, designed on the {ctx['proposal_scenario']} {thing} at {d['n_points']} hold "
+        paras.append(f"Workbench proposal, designed on the {ctx.proposal_scenario} {thing} at {d['n_points']} hold "
                      f"points: {d['reason']} Criterion: {d['criterion']}.")
     return SectionResult(3, "theorem", "Theorem 1 for the wing", tuple(paras), tuple(tables), tuple(figs),
-                         data={"summary": summary})
+                         data=TheoremData(summary))
+
+
+def plan(study, cfg) -> WorkUnits:
+    """One stage per scenario and tuning; a region and a Gershgorin figure per scenario."""
+    return WorkUnits("theorem", len(study.scenarios) * n_tunings(cfg), 2 * len(study.scenarios))

@@ -19,11 +19,11 @@ import dataclasses
 
 import numpy as np
 
-from mpadrc.report.results import FigureData, SectionResult, Table, fmt
+from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
 from mpadrc.report.sections.common import hold_points, point_text
 from mpadrc.report.sections.simulations import envelope
 
-__all__ = ["compute"]
+__all__ = ["compute", "plan"]
 
 
 def _thin(t: np.ndarray, e: np.ndarray, bins: int) -> tuple[np.ndarray, np.ndarray]:
@@ -131,3 +131,12 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
                   for w, s in summary.items())
     return SectionResult(7, "validation", "Linear against nonlinear", paras, (t_sin, t_step, t_stab), tuple(figs),
                          data={"summary": summary})
+
+
+def plan(study, cfg) -> WorkUnits:
+    """One stage and one figure per validated wing set, or per scenario and hold point (none when disabled)."""
+    if not cfg.get("validation", "enabled"):
+        return WorkUnits("validation", 0, 0)
+    n = (len(cfg.get("validation", "wings")) if cfg.get("validation", "plant") == "wings"
+         else len(study.scenarios) * len(cfg.get("validation", "hold_beta_deg")))
+    return WorkUnits("validation", n, n)
