@@ -61,10 +61,10 @@ def test_quick_report_total_is_planned_and_fixed(tmp_path):
     bar's one total from the first tick to the last, and each part of the plan matches what was built."""
     from mpadrc.report import build_report
     from mpadrc.report.compute import plan_stages
-    from mpadrc.report.study import load_study
+    from mpadrc.report.study import load_report_study
 
     out = io.StringIO()
-    study = load_study("two-link-arm")
+    study = load_report_study("two-link-arm")
     plan = plan_stages(study, True)
     prog = Progress(plan.total, out)
     res = build_report(study, tmp_path / "rep", quick=True, progress=prog)
@@ -79,9 +79,9 @@ def test_paper_quick_report_follows_its_plan(quick_report):
     """``mpadrc report --quick`` of the paper study: the bar's total, planned from the study before any work, never
     changes and is reached stage by stage; every section drew the figures its plan counted."""
     from mpadrc.report.compute import plan_stages
-    from mpadrc.report.study import load_study
+    from mpadrc.report.study import load_report_study
 
-    plan = plan_stages(load_study(None), True)
+    plan = plan_stages(load_report_study(None), True)
     assert_one_total(_lines(io.StringIO((quick_report.parent / "progress.txt").read_text())), plan.total)
     doc = json.loads((quick_report / "report.json").read_text())
     for sec in doc["sections"]:

@@ -47,7 +47,7 @@ from mpadrc.report.sections import (
     validation,
 )
 from mpadrc.report.sections.common import PROPOSAL, Tuning, tunings
-from mpadrc.report.study import Study
+from mpadrc.report.study import ReportStudy
 
 __all__ = ["compute_study", "git_commit", "plan_stages", "StagePlan"]
 
@@ -116,7 +116,7 @@ class StagePlan:
         raise KeyError(f"no part {key!r} in the plan; has {[p.key for p in self.parts]}")
 
 
-def plan_stages(study: Study, quick: bool) -> StagePlan:
+def plan_stages(study: ReportStudy, quick: bool) -> StagePlan:
     """The build's plan of stages (see :class:`StagePlan`), from ``study`` alone (with ``[quick]`` when ``quick``).
 
     Each section module's ``plan(study, cfg)`` states its own share beside its ``compute``.
@@ -133,7 +133,7 @@ def plan_stages(study: Study, quick: bool) -> StagePlan:
     return StagePlan(tuple(parts))
 
 
-def propose(study: Study, cfg) -> dict[str, Any]:
+def propose(study: ReportStudy, cfg) -> dict[str, Any]:
     """The workbench's own tuning (:func:`mpadrc.linear.proposal.propose_tuning`) on the design scenario's plant at
     the hold points ``q0`` with its second axis at each angle of ``[tuning] points_beta_deg`` (the wing: ``(0, beta,
     0)``), sampled at that scenario's Ts."""
@@ -153,13 +153,13 @@ def propose(study: Study, cfg) -> dict[str, Any]:
     return {"proposal": prop, "proposal_tuning": tun, "proposal_scenario": name}
 
 
-def compute_study(study: Study, quick: bool = False, progress: Any = None) -> StudyResults:
+def compute_study(study: ReportStudy, quick: bool = False, progress: Any = None) -> StudyResults:
     """Compute every section of ``study`` (with ``[quick]`` applied when ``quick``).
 
     Parameters
     ----------
-    study : Study
-        A validated study (:func:`mpadrc.report.load_study`).
+    study : ReportStudy
+        A validated study (:func:`mpadrc.report.load_report_study`).
     quick : bool
         Use the ``[quick]`` sizes (tests, CI).
     progress : Progress, optional
@@ -189,7 +189,7 @@ def _stop(pool: concurrent.futures.ProcessPoolExecutor) -> None:
             p.join(3.0)
 
 
-def _compute(study: Study, quick: bool, progress: Any, pool) -> StudyResults:
+def _compute(study: ReportStudy, quick: bool, progress: Any, pool) -> StudyResults:
     from mpadrc import __version__
 
     cfg = study.config(quick)

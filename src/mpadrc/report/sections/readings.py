@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from mpadrc.controllers import controller_type
 from mpadrc.linear.readings import ReadingResult, premise_failure, table2_readings
 from mpadrc.report.results import FigureData, Subsection, Table, WorkUnits, fmt, handoff
 from mpadrc.report.sections.common import hold_model, trajectory
@@ -38,7 +39,7 @@ def compute_readings(study, cfg) -> tuple[ReadingResult, ...]:
 
     Parameters
     ----------
-    study : Study
+    study : ReportStudy
     cfg : the study's configuration (``study.config(quick)``)
     """
     na, nb, ng = cfg.get("theorem", "envelope_grid")
@@ -204,11 +205,11 @@ def compute(study, cfg, ctx, sections: dict | None = None, progress=None) -> Sub
 
 
 def _simulated(study, cfg) -> bool:
-    """Whether :func:`compute` simulates the most plausible reading (Table 2's first tuning is an MP-ADRC entry of
-    the design scenario)."""
+    """Whether :func:`compute` simulates the most plausible reading (Table 2's first tuning is an entry of a
+    modified-plant type, MP-ADRC, in the design scenario)."""
     design = cfg.get("tuning", "design_scenario") or study.scenarios[0].name
     printed_entry = cfg.get("theorem", "tunings")[0]
-    return study.scenario(design).controllers.get(printed_entry, {}).get("type") == "mp-adrc"
+    return controller_type(study.scenario(design).controllers.get(printed_entry, {}).get("type", "pd")).modified_plant
 
 
 def plan(study, cfg) -> WorkUnits:
