@@ -1,13 +1,10 @@
-"""What report sections hand each other is typed: frozen records read by attribute, tables rendered from them, and
-the symbolic enclosure computed in the helper process identical to one computed in place."""
+"""What report sections hand each other is typed: frozen records read by attribute, tables rendered from them."""
 
 from __future__ import annotations
 
 import dataclasses
 import math
-import pickle
 
-import numpy as np
 import pytest
 
 from mpadrc.report.results import SectionResult, handoff
@@ -53,21 +50,3 @@ def test_simulation_metrics_from_a_run_and_from_its_summary_agree():
     m = res.metrics
     assert a.row() == ("sim1", "pd-1e-3", *m.rms_error, *m.max_abs_error, *m.control_noise,
                        *m.total_variation_per_s, m.saturation_fraction, m.diverged)
-
-
-@pytest.mark.slow
-def test_enclosure_through_the_helper_process_is_the_same():
-    """The Theorem 1 certificate's inertia enclosure, pickled out of a helper process, encloses every box exactly as
-    the one computed in place (same compiled expression, same outward-rounded bounds, bit for bit)."""
-    from mpadrc.linear.wing import wing_inertia_enclosure
-    from mpadrc.report.sections.theorem import _packed, _unpacked
-
-    here = wing_inertia_enclosure("gouvea2023-sim1", 10.0, "derived")
-    there = _unpacked(pickle.loads(pickle.dumps(_packed("gouvea2023-sim1", 10.0, "derived"))))
-    rng = np.random.default_rng(7)
-    q = np.column_stack([rng.uniform(-3, 3, 40), rng.uniform(-1.3, 1.3, 40), rng.uniform(-1.5, 1.5, 40)])
-    lo = np.column_stack([q, np.tile(here.box_lo, (40, 1))])
-    hi = np.column_stack([q + 0.05, np.tile(here.box_hi, (40, 1))])
-    for a, b in zip(here.enclose(lo, hi), there.enclose(lo, hi), strict=True):
-        assert np.array_equal(a, b)
-    assert (here.names, here.symmetric, here.rigorous) == (there.names, there.symmetric, there.rigorous)

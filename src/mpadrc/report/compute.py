@@ -203,10 +203,7 @@ def _compute(study: ReportStudy, quick: bool, progress: Any, pool) -> StudyResul
         timings[key] = time.perf_counter() - t
 
     paper = bool(cfg.get("study", "paper"))
-    # symbolic work (sympy: seconds, pure Python) runs beside the numerics: the inertia enclosures of the Theorem 1
-    # certificates (needed first), then the Appendix A comparison (needed by section 1, computed later)
-    if pool is not None:
-        theorem.prefetch_enclosures(study, cfg, pool)
+    # the symbolic Appendix A comparison (sympy, seconds) runs beside the numerics
     ctx = StudyContext(appendix_findings=pool.submit(appendix_findings) if pool is not None else None)
     if cfg.get("tuning", "propose"):
         if progress is not None:

@@ -13,8 +13,6 @@ rightmost pole at every point).
 
 from __future__ import annotations
 
-import concurrent.futures
-import concurrent.futures.process
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -28,7 +26,7 @@ from mpadrc.plants.wing import WingModel
 from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
 from mpadrc.report.sections.common import beta0_text, hold_model, n_tunings, plant_sweeps, point_text, tunings
 
-__all__ = ["compute", "plan", "prefetch_enclosures", "sweeps", "TheoremSummary", "TheoremData"]
+__all__ = ["compute", "plan", "sweeps", "TheoremSummary", "TheoremData"]
 
 
 @dataclass(frozen=True)
@@ -121,8 +119,6 @@ def _certificate(scen, tun, cfg):
                    max_cells=CERTIFICATE_CELLS) if enc is not None else None
 
 
-#: The wing's symbolic inertia enclosures by (parameter set, box percent, variant): computed once per process, or
-#: a Future of one being computed by :func:`prefetch_enclosures` in a helper process
 _ENCLOSURES: dict = {}
 
 
@@ -130,48 +126,9 @@ def _enclosure(params_name, percent, variant):
     from mpadrc.linear.wing import wing_inertia_enclosure
 
     key = (params_name, float(percent), variant)
-    enc = _ENCLOSURES.get(key)
-    if isinstance(enc, concurrent.futures.Future):
-        try:
-            enc = _unpacked(enc.result())
-        except (concurrent.futures.CancelledError, concurrent.futures.process.BrokenProcessPool):
-            enc = None  # the helper was stopped: compute it here
-    if enc is None:
-        enc = wing_inertia_enclosure(params_name, percent, variant)
-    _ENCLOSURES[key] = enc
-    return enc
-
-
-def _packed(params_name, percent, variant):
-    """:func:`~mpadrc.linear.wing.wing_inertia_enclosure` made picklable (in the helper process): its compiled
-    expression keeps the sympy module only to build itself."""
-    from mpadrc.linear.wing import wing_inertia_enclosure
-
-    enc = wing_inertia_enclosure(params_name, percent, variant)
-    enc.compiled.sp = None
-    return enc
-
-
-def _unpacked(enc):
-    import sympy
-
-    enc.compiled.sp = sympy
-    return enc
-
-
-def prefetch_enclosures(study, cfg, pool) -> None:
-    """Start computing, in ``pool`` (a process pool), the symbolic inertia enclosures the certificates of the
-    wing scenarios will need (sympy: seconds each, pure Python), unless this process has them already.
-
-    The enclosure is exact symbolic work, so where it runs changes no number.
-    """
-    percent = cfg.get("theorem", "box_percent")
-    for scen in study.scenarios:
-        if not isinstance(scen.plant(), WingModel):
-            continue
-        key = (scen.params_name, float(percent), scen.variant)
-        if key not in _ENCLOSURES:
-            _ENCLOSURES[key] = pool.submit(_packed, scen.params_name, percent, scen.variant)
+    if key not in _ENCLOSURES:
+        _ENCLOSURES[key] = wing_inertia_enclosure(params_name, percent, variant)
+    return _ENCLOSURES[key]
 
 
 def compute(study, cfg, ctx, progress=None) -> SectionResult:
