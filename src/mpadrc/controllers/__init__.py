@@ -23,7 +23,6 @@ from mpadrc.controllers.realization import (
     DiscreteController,
     LinearController,
     SampledESOWarning,
-    as_gain_matrix,
 )
 from mpadrc.controllers.registry import (
     BuildSetting,
@@ -46,7 +45,6 @@ __all__ = [
     "MPADRCGains",
     "PDGains",
     "SampledESOWarning",
-    "as_gain_matrix",
     "augmented_pd",
     "controller_type",
     "controller_types",
