@@ -58,12 +58,12 @@ def sim1_wing():
 
 @pytest.fixture(scope="module")
 def wing_plant(sim1_wing):
-    """``(lin, P)``: the Sim 1 wing linearized while held at :data:`WING_Q0`, and its ``plant_matrices``."""
-    from mpadrc.linear import plant_matrices
+    """``(lin, P)``: the Sim 1 wing linearized while held at :data:`WING_Q0`, and ``as_linearization(lin)``."""
+    from mpadrc.linear import as_linearization
     from mpadrc.linear.wing import wing_linearization
 
     lin = wing_linearization(sim1_wing, np.array(WING_Q0))
-    return lin, plant_matrices(lin.B, lin.A1, lin.A0)
+    return lin, as_linearization(lin)
 
 
 @pytest.fixture(scope="module")

@@ -31,7 +31,7 @@ RB_TAU = 1000.0
 def _check(name, Ts, tau):
     plant = mpadrc.plant(name)
     Q = working_points(plant, 0.25)
-    pr = propose_at_rate(plant_points(plant, Q), Ts)
+    pr = propose_at_rate(plant_points(plant, Q), Ts=Ts)
     hold, step = default_step(Q.min(axis=0), Q.max(axis=0))
     return pr, validate_nonlinear(plant, pr.controller(), Ts, q_hold=hold, step=step, tau_max=tau,
                                   decay_rate=pr.decay_rate)
@@ -88,7 +88,7 @@ def test_validated_search_fixes_the_linear_rule(name, Ts, tau, linear_failure):
     assert again.validated and again.max_error == vp.validation.max_error
     for P in plant_points(plant, Q):
         for g in (0.5, 1.0, 2.0):
-            assert sampled_loop(P, mp_adrc(got.p, got.omega0, g * got.beta0, n=plant.n), Ts).spectral_radius < 1
+            assert sampled_loop(P, mp_adrc(got.p, got.omega0, g * got.beta0, n=plant.n), Ts=Ts).spectral_radius < 1
 
 
 def test_linear_rule_kept_where_it_validates():
@@ -97,7 +97,7 @@ def test_linear_rule_kept_where_it_validates():
 
     plant = mpadrc.plant("two-link-arm")
     Q = working_points(plant, 0.25)
-    pr = propose_at_rate(plant_points(plant, Q), 1e-3)
+    pr = propose_at_rate(plant_points(plant, Q), Ts=1e-3)
     vp = propose_validated(plant, 1e-3, points=Q, tau_max=ARM_TAU)
     assert vp.validated and len(vp.attempts) == 1 and vp.proposal is vp.linear
     assert (vp.proposal.p, vp.proposal.omega0, vp.proposal.k) == (pr.p, pr.omega0, pr.k)
@@ -139,7 +139,7 @@ def test_swing_metric_is_the_run_itself():
 
     plant = mpadrc.plant("two-link-arm")
     Q = working_points(plant, 0.25)
-    pr = propose_at_rate(plant_points(plant, Q), 1e-3)
+    pr = propose_at_rate(plant_points(plant, Q), Ts=1e-3)
     v = validate_nonlinear(plant, pr.controller(), 1e-3, q_hold=[0.0, 0.0], step=[0.1, -0.05],
                            tau_max=float("inf"), duration=0.5)
     res = simulate(plant, pr.controller(), ConstantReference((0.1, -0.05)), Ts=1e-3, duration=0.5)

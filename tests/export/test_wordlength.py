@@ -15,7 +15,7 @@ from mpadrc.controllers import ladrc, mp_adrc
 from mpadrc.errors import InputError
 from mpadrc.export import delta_form, innovation_form
 from mpadrc.export.wordlength import quantization_shift
-from mpadrc.linear.closed_loop import plant_matrices
+from mpadrc.linear.closed_loop import as_linearization
 from mpadrc.plants.wing import WingModel
 
 WING = WingModel.from_set("gouvea2023-sim1")
@@ -25,7 +25,7 @@ PROPOSAL_1US = (750.0, 2.5e5, [6.7650315596261414, 6.503041871554372, 0.26198968
 
 def _p0():
     lin = WING.linearize(np.zeros(3))
-    return plant_matrices(lin.B, lin.A1, lin.A0)
+    return as_linearization(lin.B, A1=lin.A1, A0=lin.A0)
 
 
 @pytest.mark.parametrize("Ts", [1e-6, 2e-4, 1e-2])

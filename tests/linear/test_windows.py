@@ -15,14 +15,14 @@ from hypothesis import strategies as st
 
 from mpadrc.controllers import mp_adrc
 from mpadrc.errors import InputError
-from mpadrc.linear import closed_loop, plant_matrices, sampled_loop, siso_window, stability_window
+from mpadrc.linear import as_linearization, closed_loop, sampled_loop, siso_window, stability_window
 from mpadrc.linear.window import SCAN_RANGE, sampled_margin
 from mpadrc.linear.wing import wing_linearization, wing_model
 
 
 def _stable(B, p, omega0, beta0_diag, A1=None, A0=None) -> bool:
     n = np.asarray(B).shape[0]
-    return closed_loop(plant_matrices(B, A1, A0), mp_adrc(p, omega0, np.asarray(beta0_diag, dtype=float), n=n)).stable
+    return closed_loop(B, mp_adrc(p, omega0, np.asarray(beta0_diag, dtype=float), n=n), A1=A1, A0=A0).stable
 
 
 def _routh_hurwitz_window(p: float, omega0: float) -> tuple[float, float]:
@@ -196,18 +196,18 @@ def test_a_plant_is_linearized_at_q():
 
 # --- sampled windows ----------------------------------------------------------------------------------------
 def test_sampled_window_affine_matrix_equals_direct_and_brackets_edges():
-    P = plant_matrices([[1000.0]])
+    P = as_linearization([[1000.0]])
     f = sampled_margin([[1000.0]], 80.0, 3e4, np.ones(1), 1e-5)
     rng = np.random.default_rng(5)
     for b in 10.0 ** rng.uniform(-2, 1.5, 4):
-        direct = sampled_loop(P, mp_adrc(80.0, 3e4, b, n=1), 1e-5).spectral_radius - 1.0
+        direct = sampled_loop(P, mp_adrc(80.0, 3e4, b, n=1), Ts=1e-5).spectral_radius - 1.0
         assert float(f(np.array([b]))[0]) == pytest.approx(direct, abs=1e-11)
     for B in (1000.0, -1000.0):
         w = stability_window([[B]], 80.0, 3e4, Ts=1e-5, n_grid=121)
         (slo, shi), = w.intervals_sampled
         s = w.direction[0]
         for b, stable in ((slo * 0.999, False), (slo * 1.001, True), (shi * 0.999, True), (shi * 1.001, False)):
-            assert sampled_loop(plant_matrices([[B]]), mp_adrc(80.0, 3e4, s * b, n=1), 1e-5).stable is stable
+            assert sampled_loop(as_linearization([[B]]), mp_adrc(80.0, 3e4, s * b, n=1), Ts=1e-5).stable is stable
         assert shi < w.intervals[0][1]  # sampling at omega0 Ts = 0.3 shrinks the upper edge
         assert w.spectral_radius.shape == w.grid.shape and w.Ts == 1e-5
 

@@ -17,7 +17,7 @@ from matplotlib.colors import same_color  # noqa: E402
 
 from mpadrc.controllers import mp_adrc  # noqa: E402
 from mpadrc.errors import InputError  # noqa: E402
-from mpadrc.linear import closed_loop, max_stable_Ts, plant_matrices, stability_region  # noqa: E402
+from mpadrc.linear import as_linearization, closed_loop, max_stable_Ts, stability_region  # noqa: E402
 from mpadrc.plotting.interactive import (  # noqa: E402
     STABLE_COLOUR,
     UNSTABLE_COLOUR,
@@ -76,7 +76,7 @@ def test_beta0_slider_moves_the_poles_as_predicted(ui) -> None:
     box.sliders["beta0"].value = 4.0
     assert dash.values["beta0"] == pytest.approx(4.0, rel=0.05)  # the slider snaps to its log step
     b = dash.values["beta0"]
-    expected = closed_loop(plant_matrices(B, A1, A0), mp_adrc(80.0, 3e4, b * np.eye(2), n=2)).poles
+    expected = closed_loop(as_linearization(B, A1=A1, A0=A0), mp_adrc(80.0, 3e4, b * np.eye(2), n=2)).poles
     drawn = _drawn_poles(dash)
     np.testing.assert_allclose(_sorted(drawn), _sorted(expected), rtol=1e-9, atol=1e-6)
     assert not np.allclose(_sorted(drawn), _sorted(before))
@@ -156,7 +156,7 @@ def test_verdict_and_colour_follow_the_nominal_poles(nominal) -> None:
     for b in (0.01, 0.1, 1.0, 10.0, 25.0, 100.0, 1000.0):
         box.sliders["beta0"].value = b
         reg = dash.state.region
-        stable = closed_loop(plant_matrices(B), mp_adrc(80.0, 3e4, dash.values["beta0"] * np.eye(2), n=2)).stable
+        stable = closed_loop(as_linearization(B), mp_adrc(80.0, 3e4, dash.values["beta0"] * np.eye(2), n=2)).stable
         assert reg.eigenvalues_in_region == stable == dash.state.exact.stable, b
         title = dash.axes[1].get_title()
         assert ("yes: stable" in title) == stable and ("NO: unstable" in title) == (not stable)
@@ -188,7 +188,7 @@ def test_beta0_and_ts_moves_reuse_K_and_the_locus(ui) -> None:
 def test_ts_slider_flips_the_sampled_verdict(ui) -> None:
     dash, box = ui
     box.sliders["beta0"].value = 1.0
-    plant = plant_matrices(B, A1, A0)
+    plant = as_linearization(B, A1=A1, A0=A0)
     ctrl = mp_adrc(dash.values["p"], dash.values["omega0"], dash.values["beta0"] * np.eye(2), n=2)
     ts_max = max_stable_Ts(plant, ctrl).Ts_max
     lo, hi = box.sliders["Ts"].min, box.sliders["Ts"].max

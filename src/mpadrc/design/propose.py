@@ -273,7 +273,7 @@ def propose_validated(
             return cache[i]
         decay, st, r, d = runnable[i]
         n = plant.n
-        ng = sampled_noise_gain(pl[0], mp_adrc(r[1], r[2], r[3] * d, n=n), Ts)
+        ng = sampled_noise_gain(pl[0], mp_adrc(r[1], r[2], r[3] * d, n=n), Ts=Ts)
         if noise_limit is not None and ng > noise_limit:
             cache[i] = None
             return None

@@ -19,7 +19,7 @@ import scipy.linalg
 from mpadrc._validate import frozen, nonnegative, positive
 from mpadrc._validate import square as as_matrix
 from mpadrc.controllers.realization import as_gain_matrix
-from mpadrc.errors import InputError
+from mpadrc.plants.protocol import COND_LIMIT, input_matrix
 
 __all__ = [
     "as_matrix",
@@ -33,17 +33,11 @@ __all__ = [
     "complex_pairs",
 ]
 
-#: B is called singular when its condition number exceeds this.
-COND_LIMIT = 1e12
+#: B is called singular when its condition number exceeds this (:data:`mpadrc.plants.protocol.COND_LIMIT`).
+COND_LIMIT = COND_LIMIT
 
-
-def as_input_matrix(value: Any, name: str = "B") -> np.ndarray:
-    """The plant input matrix B of Eq. (21): square, finite and nonsingular (Assumption 3)."""
-    B = as_matrix(value, name)
-    cond = np.linalg.cond(B)
-    if not np.isfinite(cond) or cond > COND_LIMIT:
-        raise InputError(f"{name} must be nonsingular (Assumption 3); condition number {cond:.3g}")
-    return B
+#: The plant input matrix B of Eq. (21): square, finite, nonsingular (Assumption 3); the plants' validator.
+as_input_matrix = input_matrix
 
 
 def as_beta0(value: Any, n: int, name: str = "beta0") -> np.ndarray:

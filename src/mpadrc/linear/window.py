@@ -49,9 +49,10 @@ import numpy as np
 
 from mpadrc.controllers import mp_adrc
 from mpadrc.errors import InputError
-from mpadrc.linear._checks import as_input_matrix, as_matrix, frozen, positive
+from mpadrc.linear._checks import as_input_matrix, frozen, positive
 from mpadrc.linear._scan import scan_intervals
 from mpadrc.linear.batch import closed_loop_batch
+from mpadrc.linear.plant import as_linearization
 
 __all__ = ["SCAN_RANGE", "StabilityWindow", "stability_window", "window_direction"]
 
@@ -118,28 +119,10 @@ class StabilityWindow:
 
 
 def _matrices(plant, q, A1, A0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(B, A1, A0)`` of the first argument: a Plant (at ``q``, default rest), a Linearization, or B."""
-    from mpadrc.plants.protocol import Linearization
-
-    if isinstance(plant, Linearization) or callable(getattr(plant, "linearize", None)):
-        if A1 is not None or A0 is not None:
-            raise InputError("A1 and A0 are given only with a matrix B, not with a plant or a Linearization")
-        if isinstance(plant, Linearization):
-            if q is not None:
-                raise InputError("q is given only with a Plant (a Linearization has its own point)")
-            lin = plant
-        else:
-            lin = plant.linearize(np.zeros(int(plant.n)) if q is None else np.asarray(q, dtype=float))
-        B = as_input_matrix(lin.B, "the plant's B")
-        n = B.shape[0]
-        return B, as_matrix(lin.A1, "A1", n), as_matrix(lin.A0, "A0", n)
-    if q is not None:
-        raise InputError("q is given only with a Plant, not with a matrix B")
-    B = as_input_matrix(plant)
-    n = B.shape[0]
-    A1m = np.zeros((n, n)) if A1 is None else as_matrix(A1, "A1", n)
-    A0m = np.zeros((n, n)) if A0 is None else as_matrix(A0, "A0", n)
-    return B, A1m, A0m
+    """``(B, A1, A0)`` of the first argument: a Plant (at ``q``, default rest), a Linearization, or B
+    (:func:`mpadrc.linear.as_linearization`)."""
+    lin = as_linearization(plant, q=q, A1=A1, A0=A0)
+    return lin.B, lin.A1, lin.A0
 
 
 def window_direction(B, direction=None) -> tuple[str, tuple[np.ndarray, ...], str | None]:
@@ -200,12 +183,10 @@ def sampled_margin(B, p: float, omega0: float, direction, Ts: float, *, A1=None,
 
     Uses the exact affine dependence of the loop matrix on b (module docstring).
     """
-    from mpadrc.linear.closed_loop import plant_matrices
     from mpadrc.linear.sampled import _discrete_matrix
 
-    Bm, A1m, A0m = _matrices(B, None, A1, A0)
-    n = Bm.shape[0]
-    P = plant_matrices(Bm, A1m, A0m)
+    P = as_linearization(B, A1=A1, A0=A0)
+    n = P.n
     d = np.asarray(direction, dtype=float)
     M0 = _discrete_matrix(P, mp_adrc(p, omega0, 0.0 * d, n=n), Ts)
     M1 = _discrete_matrix(P, mp_adrc(p, omega0, d, n=n), Ts) - M0

@@ -280,9 +280,9 @@ class TuningDashboard:
                  b_range: tuple[float, float] = (1e-3, 1e4), n_locus: int = 16, n_omega: int = 120) -> None:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-        from mpadrc.linear import plant_matrices
+        from mpadrc.linear import as_linearization
 
-        self.plant = plant_matrices(B, A1, A0)
+        self.plant = as_linearization(B, A1=A1, A0=A0)
         n = self.plant.n
         self.direction = np.ones(n) if direction is None else np.asarray(direction, dtype=float)
         if self.direction.shape != (n,) or not np.all(np.isfinite(self.direction)) or np.any(self.direction <= 0):
@@ -341,10 +341,9 @@ class TuningDashboard:
         if key not in self._locus:
             if len(self._locus) >= 8:
                 self._locus.pop(next(iter(self._locus)))
-            A1, A0 = self.plant.A1, self.plant.A0
-            self._locus[key] = root_locus(self.plant.B, "beta0", np.geomspace(*self.b_range, self.n_locus),
-                                          p=key[0], omega0=key[1], direction=self.direction, A1=A1, A0=A0,
-                                          max_refine=1, rtol=3e-4)
+            self._locus[key] = root_locus(self.plant, key[0], key[1], parameter="beta0",
+                                          values=np.geomspace(*self.b_range, self.n_locus),
+                                          direction=self.direction, max_refine=1, rtol=3e-4)
         return self._locus[key]
 
     def verdict(self):
@@ -353,8 +352,7 @@ class TuningDashboard:
         from mpadrc.linear import verdict
 
         v = self.values
-        return verdict(self.plant.B, v["beta0"] * np.diag(self.direction), v["p"], v["omega0"], A1=self.plant.A1,
-                       A0=self.plant.A0, Ts=v["Ts"])
+        return verdict(self.plant, v["p"], v["omega0"], v["beta0"] * np.diag(self.direction), Ts=v["Ts"])
 
     def beta0_matrix(self) -> np.ndarray:
         """beta0 = b diag(direction) at the current b."""
@@ -443,13 +441,13 @@ class TuningDashboard:
                 step = self._step(exact)
                 region = region_panel(self.plant.B @ self.beta0_matrix(), v["p"], v["omega0"], self.region_cache)
                 self._draw_region(region)
-                fr = loop_frequency_response(self.plant, ctrl, np.geomspace(1e-1, 10 * v["omega0"], self.n_omega))
+                fr = loop_frequency_response(self.plant, ctrl, omega=np.geomspace(1e-1, 10 * v["omega0"], self.n_omega))
                 self._draw_sigma(fr)
                 done += ["loop", "region", "sigma", "step"]
             else:
                 exact, step, region = self.state.exact, self.state.step, self.state.region
             try:
-                samp = sampled_loop(self.plant, self._ctrl, v["Ts"])
+                samp = sampled_loop(self.plant, self._ctrl, Ts=v["Ts"])
             except InputError as e:  # a Ts too long for the controller's fastest mode to be resolved
                 samp, self._sampled_note = None, str(e).split(";")[0]
             done.append("sampled")
