@@ -46,7 +46,7 @@ def test_every_generic_section_and_none_of_the_paper(arm_report: Path) -> None:
 @pytest.mark.slow
 def test_the_text_names_the_plant_not_the_paper(arm_report: Path) -> None:
     """A non-paper study's report says nothing of the wing or the paper's tables (the paper study's text keeps them:
-    ``tests/test_report.py::test_paper_text_keeps_the_paper``)."""
+    ``tests/report/test_report.py::test_paper_text_keeps_the_paper``)."""
     text = (arm_report / "report.md").read_text()
     for word in ("wing", "Table 2", "Table 1", "Appendix"):
         hits = [line for line in text.splitlines() if word.lower() in line.lower()]

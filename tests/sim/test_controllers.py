@@ -174,7 +174,7 @@ def test_zoh_matches_python_control_c2d(make):
     """Differential test: our expm ZOH against control.c2d(..., 'zoh') (scipy).
 
     (MP-ADRC with the clamp rule: the back-calculation rule folds a gain into Ad, Bd; its own test is
-    tests/test_anti_windup.py.)"""
+    tests/controllers/test_anti_windup.py.)"""
     ctrl = make()
     Ts = 1e-6
     d = ctrl.discretize(Ts)

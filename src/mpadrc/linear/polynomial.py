@@ -13,7 +13,7 @@ multiplying by ``s`` gives ``P(s) X = s G + c0 B beta0 (s+p)^2 X*`` with
 * Eq. (57): ``(sI + c0 B beta0)(sI + pI)^2``, roots ``eig(-c0 B beta0)`` and ``-p`` (2n times).
 
 The *exact* polynomial replaces c0 by the ESO's H(s) = omega0^3/(s+omega0)^3,
-which is what the realization implements (tests/test_controllers.py pins
+which is what the realization implements (tests/sim/test_controllers.py pins
 ``U = -H(s) beta0 (s+p)^2/s (Y - R)``); multiplying by (s+omega0)^3:
 
 ``P_exact(s) = (s + omega0)^3 (s^3 I + A1 s^2 + A0 s) + omega0^3 B beta0 (s + p)^2`` (degree 6).

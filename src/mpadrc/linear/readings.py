@@ -7,7 +7,7 @@ reading as the SI gains it implies, then evaluates the exact continuous loop (pl
 points and along the reference, MP-ADRC of Eq. 25-43) with the library's sweep functions
 (:func:`mpadrc.linear.wing.linearize_points`, :func:`mpadrc.linear.wing.sweep_points`).
 
-How each reading becomes SI gains (derivations, each tested in ``tests/test_readings.py``):
+How each reading becomes SI gains (derivations, each tested in ``tests/linear/test_readings.py``):
 
 * **beta0 multiplies B^-1** (``beta0(q) = 5000 B(q)^-1``): MP-ADRC's output gain sits at its input
   (``Z = beta0 E + tau_f``, Eq. 27; ESO and law do not contain it), so the controller is ``g(s) beta0`` with a

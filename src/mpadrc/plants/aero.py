@@ -6,7 +6,7 @@ quasi-steady drag model driven by the wind ``V_i = [V_ix, V_iy, V_iz]``.  In
 the available text that expression is too damaged to transcribe (minus signs,
 fraction bars and sub-scripts are lost), so this module implements a
 quasi-steady blade-element model of the same flat plate instead, derived from
-first principles and verified by the tests in ``tests/test_aero.py``.
+first principles and verified by the tests in ``tests/plants/test_aero.py``.
 
 Model
 -----

@@ -1,7 +1,7 @@
 """The exact closed loop: a SISO loop derived by hand, two assemblies, scaled vs unscaled.
 
 SISO derivation (B = b, A1 = A0 = 0).  The realization satisfies
-U = -H(s) beta0 (s+p)^2/s (Y - R) with H = w0^3/(s+w0)^3 (tests/test_controllers.py), and the
+U = -H(s) beta0 (s+p)^2/s (Y - R) with H = w0^3/(s+w0)^3 (tests/sim/test_controllers.py), and the
 plant is s^2 Y = b U.  So with k = b beta0,
 
     s^3 (s + w0)^3 + k w0^3 (s + p)^2 = 0,

@@ -5,7 +5,7 @@ b = (1352.1, 1406.6, 34913.6) for Sim 1 (gamma: the plate's small chord-wise ine
 A1 = 0 (no aerodynamic damping at zero flow) and A0 only couples alpha and gamma (gravity).  With
 beta0 = 5000 I the loop gains k_i = b_i beta0 are ~7e6 .. 1.7e8, and for each axis the SISO
 loop s^3 (s+w0)^3 + k w0^3 (s+p)^2 is stable only for k in (k_lo, k_hi) = w0 (0.001355, 0.8778)
-(Routh-Hurwitz, tests/test_linear_closed_loop.py), i.e. k < 2.6e4: the exact loop is unstable,
+(Routh-Hurwitz, tests/linear/test_linear_closed_loop.py), i.e. k < 2.6e4: the exact loop is unstable,
 with the rightmost poles those of the gamma axis (A0 ~ 1e3 moves them by < 1e-9 relative).
 The stability window in a scalar beta0 is (k_lo/b_min, k_hi/b_max), the lower edge moved slightly
 by the A0 coupling.  Every Theorem 1 condition holds (ratios 8e4 .. 8e5 >> 10): the theorem's

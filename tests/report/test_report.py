@@ -169,7 +169,7 @@ def test_claims_table(report: Path) -> None:
     assert c2["verdict"] == "does not hold"
     # quick mode never contradicts the full study: the linear claims are judged on the same criteria (and agree
     # with the committed full report), the simulation claims abstain
-    committed = Path(__file__).parents[1] / "reports" / "paper" / "data" / "claims.csv"
+    committed = Path(__file__).parents[2] / "reports" / "paper" / "data" / "claims.csv"
     full = {r["id"]: r["verdict"] for r in _csv(committed)}
     for r in rows:
         if r["id"] in ("C1", "C2", "C3"):
