@@ -54,16 +54,18 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
     n_samples = res.runs_total // max(len(res.summary.groups), 1)
     if d.get("distribution") == "nominal":
         drawn = f"the nominal plant {d.get('params_set') or ''}, per-run seeds".replace("  ", " ")
-    elif d.get("distribution") == "normal":
-        drawn = f"normal, {d.get('std_percent')} % std of {d.get('params_set')}'s span, chord, mass"
-    else:
-        drawn = f"{d.get('distribution')} +/- {d.get('percent')} % of {d.get('params_set')}'s span, chord, mass"
+    else:  # the parameters the study varies ([parameters] vary), not a fixed list: any plant's own names
+        varied = ", ".join(d.get("vary") or ())
+        if d.get("distribution") == "normal":
+            drawn = f"normal, {d.get('std_percent')} % std of {d.get('params_set')}'s {varied}"
+        else:
+            drawn = f"{d.get('distribution')} +/- {d.get('percent')} % of {d.get('params_set')}'s {varied}"
     table = Table("campaign_summary", f"Campaign {res.name!r}: {n_samples} Monte Carlo samples per configuration "
                   f"({drawn}; {d.get('duration')} s runs, Ts = {d.get('Ts')} s): fractions and the median / upper "
                   "quantile of the metrics.", tuple(cols), tuple(rows),
                   note=f"Campaign file: {campaign_path(study, cfg).name}; mpadrc.campaign.run_campaign.")
     figs = [FigureData("campaign_distributions", "Distributions of the metrics per configuration over the campaign's "
-                       "runs (mpadrc.plotting.campaign.plot_distributions; diverged runs counted under each box).",
+                       "runs (mpadrc.plotting.distributions_plot; diverged runs counted under each box).",
                        "campaign_distributions", {"result": res})]
     paras = (f"{res.name}: {d.get('description', '')}.",)
     return SectionResult(9, "campaign", "Robustness campaign", paras, (table,), tuple(figs),
