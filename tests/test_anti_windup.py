@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from mpadrc.controllers import Actuator, SampledESOWarning, mp_adrc
-from mpadrc.linear.closed_loop import as_linearization
+from mpadrc.linear.loop import as_linearization
 from mpadrc.linear.sampled import sampled_loop
 from mpadrc.sim.engine import simulate
 from mpadrc.sim.references import ConstantReference

@@ -41,8 +41,8 @@ PENDING = {
     "mpadrc.linear.certificate.SymbolicInertia.enclose",
     "mpadrc.linear.certificate.plant_enclosure",
     # mpadrc.linear.closed_loop
-    "mpadrc.linear.closed_loop.ClosedLoop.ss",
-    "mpadrc.linear.closed_loop.plant_ss",
+    "mpadrc.linear.loop.ClosedLoop.ss",
+    "mpadrc.linear.loop.plant_ss",
     # mpadrc.linear.eso
     "mpadrc.linear.eso.eso_error_ss",
     # mpadrc.linear.frequency
@@ -50,7 +50,7 @@ PENDING = {
     "mpadrc.linear.frequency.paper_error_maps",
     "mpadrc.linear.frequency.sampled_frequency_response",
     # mpadrc.linear.gershgorin
-    "mpadrc.linear.gershgorin.GershgorinResult.contains",
+    "mpadrc.linear.discs.GershgorinResult.contains",
     # mpadrc.linear.maps
     "mpadrc.linear.maps.stability_map",
     # mpadrc.linear.margins
@@ -87,8 +87,8 @@ PENDING = {
     "mpadrc.linear.tuning.siso_window",
     "mpadrc.linear.tuning.window_sweep",
     # mpadrc.linear.verdict
-    "mpadrc.linear.verdict.Verdict.as_dict",
-    "mpadrc.linear.verdict.verdict",
+    "mpadrc.linear.summary.Verdict.as_dict",
+    "mpadrc.linear.summary.verdict",
     # mpadrc.linear.window
     "mpadrc.linear.window.StabilityWindow.contains",
     # mpadrc.plotting.tuning
@@ -180,7 +180,7 @@ def faults() -> dict[str, str]:
 def test_the_walk_sees_the_public_api():
     """The walk reaches the functions and classes a user is shown (so the other tests cannot pass on nothing)."""
     objects = _public_objects()
-    for name in ("mpadrc.sim.engine.simulate", "mpadrc.controllers.mp_adrc.mp_adrc",
+    for name in ("mpadrc.sim.engine.simulate", "mpadrc.controllers.modified_plant.mp_adrc",
                  "mpadrc.plants.wing.WingModel", "mpadrc.report.build.build_report"):
         assert name in objects
     assert sum(inspect.isfunction(o) for o in objects.values()) > 100

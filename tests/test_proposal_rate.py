@@ -10,7 +10,7 @@ import pytest
 
 from mpadrc.cli import main
 from mpadrc.controllers import Actuator, SampledESOWarning, mp_adrc
-from mpadrc.linear.closed_loop import as_linearization
+from mpadrc.linear.loop import as_linearization
 from mpadrc.linear.proposal import (
     LAMBDA_TS_MAX,
     box_points,

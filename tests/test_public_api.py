@@ -107,3 +107,27 @@ def test_sim_exports_what_it_owns():
     assert not {"reference_kernel", "wind_kernel", "REF_CONSTANT", "WIND_NONE"} & set(sim.__all__)
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
         sim.nope  # noqa: B018
+
+
+def _submodules(package):
+    """(qualified name, short name, parent package) of every submodule under ``package``, recursively."""
+    import pkgutil
+
+    for info in pkgutil.iter_modules(package.__path__, package.__name__ + "."):
+        if info.name.endswith(".__main__"):  # running it is the command line, not a library module
+            continue
+        mod = importlib.import_module(info.name)
+        yield info.name, info.name.rsplit(".", 1)[1], package
+        if info.ispkg:
+            yield from _submodules(mod)
+
+
+def test_no_submodule_is_shadowed_by_a_package_attribute():
+    """``import mpadrc.x.y as m`` gives the module y: no package binds a function (or anything not a module) to
+    the name of one of its submodules (``mpadrc.linear.closed_loop`` was the function of that name)."""
+    import types
+
+    found = list(_submodules(mpadrc))
+    assert "mpadrc.linear.loop" in {q for q, _, _ in found} and len(found) > 50
+    shadowed = [q for q, short, parent in found if not isinstance(getattr(parent, short), types.ModuleType)]
+    assert not shadowed, shadowed

@@ -15,7 +15,7 @@ from mpadrc.controllers import ladrc, mp_adrc
 from mpadrc.errors import InputError
 from mpadrc.export import delta_form, innovation_form
 from mpadrc.export.wordlength import quantization_shift
-from mpadrc.linear.closed_loop import as_linearization
+from mpadrc.linear.loop import as_linearization
 from mpadrc.plants.wing import WingModel
 
 WING = WingModel.from_set("gouvea2023-sim1")

@@ -12,7 +12,7 @@ import sympy as sp
 
 from mpadrc.controllers import mp_adrc
 from mpadrc.linear import as_linearization, closed_loop, sampled_loop
-from mpadrc.linear.closed_loop import closed_controller
+from mpadrc.linear.loop import closed_controller
 from mpadrc.linear.region import (
     real_window_closed_form,
     stability_region,

@@ -9,8 +9,8 @@
 """
 
 from mpadrc.controllers.actuator import ANTI_WINDUP_RULES, Actuator
-from mpadrc.controllers.ladrc import LADRCGains, ladrc
-from mpadrc.controllers.mp_adrc import (
+from mpadrc.controllers.linear_adrc import LADRCGains, ladrc
+from mpadrc.controllers.modified_plant import (
     MPADRCGains,
     eso_gains,
     expanded_observer_polynomial,

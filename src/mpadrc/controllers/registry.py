@@ -91,13 +91,13 @@ def _aw(setting: BuildSetting) -> dict[str, Any]:
 
 
 def _mp_adrc(g: Mapping[str, Any], s: BuildSetting):
-    from mpadrc.controllers.mp_adrc import mp_adrc
+    from mpadrc.controllers.modified_plant import mp_adrc
 
     return mp_adrc(g["p"], g["omega0"], g["beta0"], n=s.n, form=g.get("form", "canonical"), **_aw(s))
 
 
 def _ladrc(g: Mapping[str, Any], s: BuildSetting):
-    from mpadrc.controllers.ladrc import ladrc
+    from mpadrc.controllers.linear_adrc import ladrc
 
     B_hat = g.get("B_hat", "nominal")
     if isinstance(B_hat, str):

@@ -182,7 +182,7 @@ def design_space(
         ``{name: (p, omega0, beta0)}`` fixed designs to evaluate (sampled radius, float32) at every rate.
     progress : callable(str), optional
     """
-    from mpadrc.linear.closed_loop import as_linearization
+    from mpadrc.linear.loop import as_linearization
     from mpadrc.linear.sampled import sampled_loop
     from mpadrc.sim.engine import simulate
 

@@ -6,16 +6,16 @@
 * :mod:`~mpadrc.linear.eso` — H(s) (Eq. 48), its error transfer (Eq. 47), c0 (Eq. 49).
 * :mod:`~mpadrc.linear.polynomial` — P(s) (Eq. 54), its approximations (55)-(57) and the
   exact degree-6 polynomial; roots by block-companion linearization.
-* :mod:`~mpadrc.linear.gershgorin` — discs of c0 B beta0 and a diagonal beta0 that clears the axis.
+* :mod:`~mpadrc.linear.discs` — discs of c0 B beta0 and a diagonal beta0 that clears the axis.
 * :mod:`~mpadrc.linear.theorem` — every condition of Theorem 1 (signs restored), and the corrected theorem.
 * :mod:`~mpadrc.linear.region` — the stability region K(p, omega0[, Ts]) of the eigenvalues of B beta0.
 * :mod:`~mpadrc.linear.certificate` — the corrected condition certified over a plant's working range.
-* :mod:`~mpadrc.linear.closed_loop` — the exact continuous loop (plant Eq. 21 + any controller).
+* :mod:`~mpadrc.linear.loop` — the exact continuous loop (plant Eq. 21 + any controller).
 * :mod:`~mpadrc.linear.sampled` — the sampled-data loop and the largest stable Ts.
 * :mod:`~mpadrc.linear.batch` — conditions and exact poles for stacks of B.
 * :mod:`~mpadrc.linear.window` — every stable interval of beta0 along a direction (scalar, per-axis,
   any), continuous and sampled: :func:`stability_window`.
-* :mod:`~mpadrc.linear.verdict` — all of the above for one B (what ``mpadrc theorem`` prints).
+* :mod:`~mpadrc.linear.summary` — all of the above for one B (what ``mpadrc theorem`` prints).
 * :mod:`~mpadrc.linear.wing` — the same over the wing's envelope, trajectory, parameter box.
 * :mod:`~mpadrc.linear.tuning` — the SISO window in closed form, windows against omega0 and p.
 * :mod:`~mpadrc.linear.maps` — largest real part over (beta0, omega0) / (beta0, p) with Theorem 1's region.
@@ -37,7 +37,7 @@ from mpadrc.linear.certificate import (
     certify,
     plant_enclosure,
 )
-from mpadrc.linear.closed_loop import (
+from mpadrc.linear.loop import (
     ClosedLoop,
     closed_loop,
     closed_loop_interconnect,
@@ -61,7 +61,7 @@ from mpadrc.linear.frequency import (
     paper_error_maps,
     sampled_frequency_response,
 )
-from mpadrc.linear.gershgorin import (
+from mpadrc.linear.discs import (
     Beta0Design,
     GershgorinResult,
     diagonal_beta0,
@@ -107,7 +107,7 @@ from mpadrc.linear.theorem import (
     theorem1,
 )
 from mpadrc.linear.tuning import WindowSweep, siso_window, window_sweep
-from mpadrc.linear.verdict import Verdict, verdict
+from mpadrc.linear.summary import Verdict, verdict
 from mpadrc.linear.window import StabilityWindow, stability_window
 
 __all__ = [

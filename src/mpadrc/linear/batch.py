@@ -2,7 +2,7 @@
 
 Used over a grid of the wing's working envelope (:mod:`mpadrc.linear.wing`).
 Every quantity is the one of :func:`mpadrc.linear.theorem.theorem1` and
-:func:`mpadrc.linear.closed_loop.closed_loop`, computed on stacks:
+:func:`mpadrc.linear.loop.closed_loop`, computed on stacks:
 
 * singular values of the stacked ``c0 B beta0`` (``np.linalg.svd`` on
   ``(N, n, n)``), eigenvalues of ``c0 B beta0``;
@@ -23,7 +23,7 @@ import numpy as np
 from mpadrc.controllers import LinearController, mp_adrc
 from mpadrc.errors import InputError
 from mpadrc.linear._checks import as_beta0, frozen, positive
-from mpadrc.linear.closed_loop import closed_loop
+from mpadrc.linear.loop import closed_loop
 from mpadrc.linear.theorem import DEFAULT_KAPPA
 
 __all__ = ["CONDITION_IDS", "BatchResult", "theorem1_batch", "closed_loop_batch", "as_stack"]

@@ -601,7 +601,7 @@ def certify(plant, p: float, omega0: float, beta0, *, q_lo=None, q_hi=None, init
                 failing = CertificateCell(_floats(clo), _floats(chi), math.nan, False,
                                           "eigenvalues of B beta0 at the cell's centre outside K")
                 from mpadrc.controllers import mp_adrc
-                from mpadrc.linear.closed_loop import closed_loop
+                from mpadrc.linear.loop import closed_loop
 
                 loop = closed_loop(Bc, mp_adrc(p, omega0, b0, n=n))
                 cmr = loop.max_real_part
@@ -621,7 +621,7 @@ def certify(plant, p: float, omega0: float, beta0, *, q_lo=None, q_hi=None, init
                                           "the Gershgorin discs of B beta0 at the cell's centre leave K "
                                           "(eigenvalues inside)")
                 from mpadrc.controllers import mp_adrc
-                from mpadrc.linear.closed_loop import closed_loop
+                from mpadrc.linear.loop import closed_loop
 
                 loop = closed_loop(Bc, mp_adrc(p, omega0, b0, n=n))
                 cmr, counter = loop.max_real_part, not loop.stable
@@ -648,7 +648,7 @@ def certify(plant, p: float, omega0: float, beta0, *, q_lo=None, q_hi=None, init
             if depth >= max_depth or n_done >= max_cells:
                 failing = CertificateCell(_floats(clo), _floats(chi), dB, False, why)
                 from mpadrc.controllers import mp_adrc
-                from mpadrc.linear.closed_loop import closed_loop
+                from mpadrc.linear.loop import closed_loop
 
                 loop = closed_loop(Bc, mp_adrc(p, omega0, b0, n=n))
                 cmr, counter = loop.max_real_part, not loop.stable

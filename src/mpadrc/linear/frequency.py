@@ -2,7 +2,7 @@
 
 Everything is evaluated in state space by batched complex linear solves,
 ``C (j omega I - A)^-1 B + D`` for a vector of frequencies
-(:func:`mpadrc.linear.closed_loop.frequency_response`); no MIMO transfer
+(:func:`mpadrc.linear.loop.frequency_response`); no MIMO transfer
 function is ever formed.  :func:`frequency_response_mp`
 evaluates the same expression in multiprecision (mpmath, 40 digits by
 default) at a few points, so a double-precision map can be checked.
@@ -44,7 +44,7 @@ import numpy as np
 from mpadrc.controllers import LinearController
 from mpadrc.errors import InputError
 from mpadrc.linear._checks import as_beta0, frozen, positive
-from mpadrc.linear.closed_loop import (
+from mpadrc.linear.loop import (
     closed_controller,
     closed_loop,
     frequency_response,

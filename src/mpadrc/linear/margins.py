@@ -68,7 +68,7 @@ import scipy.optimize
 from mpadrc.controllers import LinearController
 from mpadrc.errors import InputError
 from mpadrc.linear._checks import frozen
-from mpadrc.linear.closed_loop import _checked_ctrl, closed_controller
+from mpadrc.linear.loop import _checked_ctrl, closed_controller
 from mpadrc.linear.plant import as_linearization
 
 __all__ = [

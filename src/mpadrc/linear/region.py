@@ -500,7 +500,7 @@ def region_picture(K, region: StabilityRegion, label: str = "", *, n_r: int = 12
     n_r, n_theta : int
         Resolution of the membership map.
     """
-    from mpadrc.linear.gershgorin import gershgorin
+    from mpadrc.linear.discs import gershgorin
 
     g = gershgorin(K)
     ev_in = bool(np.all(region.contains(g.eigenvalues)))

@@ -32,7 +32,7 @@ import scipy.optimize
 from mpadrc.controllers import mp_adrc
 from mpadrc.errors import InputError
 from mpadrc.linear._checks import frozen, positive
-from mpadrc.linear.closed_loop import closed_loop
+from mpadrc.linear.loop import closed_loop
 from mpadrc.linear.plant import as_linearization
 from mpadrc.linear.tuning import beta0_direction
 

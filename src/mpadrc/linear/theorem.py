@@ -20,7 +20,7 @@ the assumption allows).  "``>>``" holds when ``lhs/rhs >= kappa``
 (default 10); a zero right side makes the ratio infinite.
 
 These conditions justify the *approximations* (54) -> (57); they are not a
-proof that the exact loop is stable (see :mod:`mpadrc.linear.closed_loop`
+proof that the exact loop is stable (see :mod:`mpadrc.linear.loop`
 for that, and docs/theorem1.md for the Table 2 case where they disagree).
 """
 
@@ -34,7 +34,7 @@ import numpy as np
 from mpadrc.errors import InputError
 from mpadrc.linear._checks import as_beta0, frozen, nonnegative, positive
 from mpadrc.linear.eso import DEFAULT_C0, c0_from_omega
-from mpadrc.linear.gershgorin import GershgorinResult, gershgorin
+from mpadrc.linear.discs import GershgorinResult, gershgorin
 from mpadrc.linear.plant import as_linearization
 
 __all__ = [
@@ -440,7 +440,7 @@ def nominal_disturbance_gain(plant, p: float, omega0: float, beta0, *, q=None, A
     :func:`mpadrc.linear.as_linearization`; its ``A1``, ``A0`` enter only ``[A0 A1]``.
     """
     from mpadrc.controllers import mp_adrc
-    from mpadrc.linear.closed_loop import closed_loop
+    from mpadrc.linear.loop import closed_loop
 
     lin = as_linearization(plant, q=q, A1=A1, A0=A0)
     Bm, A1m, A0m = lin.B, lin.A1, lin.A0

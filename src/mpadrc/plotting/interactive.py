@@ -63,7 +63,7 @@ class StepResponse:
 
 
 def step_response(loop, t_end: float, n_points: int = 400, axis: int = 0) -> StepResponse:
-    """Exact step response of a :class:`~mpadrc.linear.closed_loop.ClosedLoop` (inputs ``r, r_dot, r_ddot,
+    """Exact step response of a :class:`~mpadrc.linear.loop.ClosedLoop` (inputs ``r, r_dot, r_ddot,
     g``) to a unit step in ``r[axis]``, from rest.
 
     Exact at the grid points: one step of the zero-order hold of a constant input, ``expm([[A, B], [0, 0]] dt)``
@@ -219,7 +219,7 @@ def _log_range(mags: list[float]) -> tuple[float, float]:
 def region_panel(K, p: float, omega0: float, cache: RegionCache) -> RegionPanel:
     """The :class:`RegionPanel` of the loop matrix ``K`` (= B beta0) at p, omega0."""
     from mpadrc.linear import stability_region
-    from mpadrc.linear.gershgorin import gershgorin
+    from mpadrc.linear.discs import gershgorin
 
     region = stability_region(p, omega0)
     g = gershgorin(K)

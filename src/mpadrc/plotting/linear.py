@@ -49,7 +49,7 @@ _POINT_DISC_LIN = 2e-3
 def gershgorin_plot(result, ax: Axes | None = None, *, families: tuple[str, ...] = ("rows", "columns"),
                     scale: str = "auto", legend: bool = True) -> Plot:
     """Draw the Gershgorin discs (rows and/or columns) and eigenvalues of a
-    :class:`~mpadrc.linear.gershgorin.GershgorinResult` (or a ``Theorem1Result``).
+    :class:`~mpadrc.linear.discs.GershgorinResult` (or a ``Theorem1Result``).
 
     Parameters
     ----------
@@ -146,7 +146,7 @@ def poles_plot(result, ax: Axes | None = None, *, forms: tuple[str, ...] | None 
     Parameters
     ----------
     result : Verdict
-        A :class:`~mpadrc.linear.verdict.Verdict`.
+        A :class:`~mpadrc.linear.summary.Verdict`.
     ax : Axes, optional
         Default: pyplot's current axes.
     forms : tuple of str, optional

@@ -15,7 +15,7 @@ import numpy as np
 
 from mpadrc.controllers import mp_adrc
 from mpadrc.linear._checks import complex_pairs
-from mpadrc.linear.closed_loop import ClosedLoop, closed_loop
+from mpadrc.linear.loop import ClosedLoop, closed_loop
 from mpadrc.linear.plant import as_linearization
 from mpadrc.linear.polynomial import MatrixPolynomial, closed_loop_polynomials
 from mpadrc.linear.sampled import SampledLoop, sampled_loop
