@@ -85,7 +85,6 @@ PENDING = {
     # mpadrc.linear.tuning
     "mpadrc.linear.tuning.WindowSweep.edges",
     "mpadrc.linear.tuning.siso_window",
-    "mpadrc.linear.tuning.window_sweep",
     # mpadrc.linear.verdict
     "mpadrc.linear.summary.Verdict.as_dict",
     "mpadrc.linear.summary.verdict",

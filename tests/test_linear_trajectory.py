@@ -16,7 +16,7 @@ def test_trajectory_sweep_matches_pointwise_exact_loops():
     t = np.linspace(0.0, 0.25, 9)  # one flapping period at 4 Hz
     sig = default_flapping().evaluate(t)
     beta0 = [2.42, 2.32, 0.094]
-    sweep = sweep_trajectory(wing, t, sig.r, sig.r_dot, sig.r_ddot, beta0, 80.0, 3e5)
+    sweep = sweep_trajectory(wing, 80.0, 3e5, beta0, t=t, q=sig.r, qd=sig.r_dot, qdd=sig.r_ddot)
     assert sweep.points.shape == (9, 4) and sweep.point_names == ("t", "alpha", "beta", "gamma")
     max_re = []
     holds = []

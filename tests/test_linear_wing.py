@@ -66,14 +66,14 @@ def test_table2_sim1_pinned_numbers():
 
 def test_envelope_and_parameter_box_worst_cases():
     wing = wing_model("sim1")
-    s = sweep_envelope(wing, BETA0, P_, W0, alpha=[0.0, 1.0], beta=np.deg2rad([-80.0, 0.0, 80.0]),
+    s = sweep_envelope(wing, P_, W0, BETA0, alpha=[0.0, 1.0], beta=np.deg2rad([-80.0, 0.0, 80.0]),
                        gamma=[0.0, 0.5])
     assert s.points.shape == (12, 3)
     assert s.theorem_holds_everywhere and not s.stable_everywhere
     worst = s.worst["exact_stability"]
     assert worst.margin == pytest.approx(-np.max(s.batch.max_real_part))
     assert worst.point == tuple(s.points[worst.index])
-    box = sweep_parameter_box("sim1", 10.0, BETA0, P_, W0)
+    box = sweep_parameter_box("sim1", P_, W0, BETA0, percent=10.0)
     assert box.points.shape == (9, 6)
     assert not box.stable_everywhere
     # the worst gamma-axis inertia is the lightest, narrowest plate: m and C at -10 %

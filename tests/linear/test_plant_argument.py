@@ -141,6 +141,11 @@ PLANT_TUNING = {
     "root_locus": ("p", "omega0", "beta0"),
     "stability_map": ("p", "omega0"),
     "stability_window": ("p", "omega0"),
+    "window_sweep": ("p", "omega0"),
+    "sweep_points": ("p", "omega0", "beta0"),
+    "sweep_envelope": ("p", "omega0", "beta0"),
+    "sweep_trajectory": ("p", "omega0", "beta0"),
+    "sweep_parameter_box": ("p", "omega0", "beta0"),
     "gershgorin_c0Bbeta0": ("beta0",),
     "diagonal_beta0": (),
     "propose_tuning": (),
@@ -149,16 +154,16 @@ PLANT_TUNING = {
     "plant_ss": ("name",),
 }
 #: a stack of B matrices (not one plant) comes first
-STACKS = {"closed_loop_batch", "theorem1_batch"}
+STACKS = {"closed_loop_batch", "theorem1_batch", "sweep_points"}
+#: the wing sweeps take the wing (or the name of its parameter set) first and build its local models themselves
+WING = {"sweep_envelope": "wing", "sweep_trajectory": "wing", "sweep_parameter_box": "set_name"}
 #: no plant: a state-space utility, the ESO or region of a tuning alone, or a result
 NO_PLANT = {"frequency_response", "frequency_response_mp", "siso_margins", "hinf_norm",
             "gershgorin", "eso_error_ss", "eso_estimation_ss", "eso_frequency_response", "c0_from_omega",
             "resolve_c0", "stability_region", "region_picture", "real_window_closed_form", "upper_edge_limit",
             "upper_edge_series", "siso_window", "loop_margins"}
 #: builders of plants (Linearizations at points of a wing), not analyses
-BUILDERS = {"wing_plants"}
-#: the window sweep (linear/tuning.py) takes a B first and the tuning by keyword, outside this list
-WINDOWS = {"window_sweep"}
+BUILDERS = {"wing_plants", "wing_linearization"}
 
 
 def _functions():
@@ -167,7 +172,7 @@ def _functions():
 
 def test_every_public_function_is_classified():
     names = set(_functions())
-    known = set(PLANT_CONTROLLER) | set(PLANT_TUNING) | NO_PLANT | BUILDERS | WINDOWS
+    known = set(PLANT_CONTROLLER) | set(PLANT_TUNING) | NO_PLANT | BUILDERS
     assert names - known == set(), "classify the new function(s) here"
     assert known - names == set()
 
@@ -175,7 +180,7 @@ def test_every_public_function_is_classified():
 @pytest.mark.parametrize("name", sorted(set(PLANT_CONTROLLER) | set(PLANT_TUNING)))
 def test_plant_first_then_controller_or_tuning_then_keywords(name):
     params = list(inspect.signature(getattr(L, name)).parameters.values())
-    first = "B" if name in STACKS else "plant"
+    first = "B" if name in STACKS else WING.get(name, "plant")
     assert params[0].name == first and params[0].kind is inspect.Parameter.POSITIONAL_OR_KEYWORD
     positional = [p.name for p in params if p.kind is inspect.Parameter.POSITIONAL_OR_KEYWORD]
     if name in PLANT_CONTROLLER:
@@ -184,7 +189,7 @@ def test_plant_first_then_controller_or_tuning_then_keywords(name):
         assert positional == [first, *PLANT_TUNING[name]]
     rest = params[len(positional):]
     assert all(p.kind in (inspect.Parameter.KEYWORD_ONLY, inspect.Parameter.VAR_KEYWORD) for p in rest)
-    if name not in STACKS and name not in ("certify", "plant_enclosure", "propose_tuning"):
+    if name not in STACKS and name not in WING and name not in ("certify", "plant_enclosure", "propose_tuning"):
         assert "q" in {p.name for p in rest}, "a Plant is linearized at q="
 
 

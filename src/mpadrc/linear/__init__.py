@@ -109,6 +109,15 @@ from mpadrc.linear.theorem import (
 from mpadrc.linear.tuning import WindowSweep, siso_window, window_sweep
 from mpadrc.linear.summary import Verdict, verdict
 from mpadrc.linear.window import StabilityWindow, stability_window
+from mpadrc.linear.wing import (
+    WingSweep,
+    WorstCase,
+    sweep_envelope,
+    sweep_parameter_box,
+    sweep_points,
+    sweep_trajectory,
+    wing_linearization,
+)
 
 __all__ = [
     "plant_enclosure",
@@ -195,4 +204,11 @@ __all__ = [
     "verdict",
     "window_sweep",
     "wing_plants",
+    "WingSweep",
+    "WorstCase",
+    "sweep_envelope",
+    "sweep_parameter_box",
+    "sweep_points",
+    "sweep_trajectory",
+    "wing_linearization",
 ]

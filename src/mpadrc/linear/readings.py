@@ -336,8 +336,9 @@ def _stacks(name, wing, q0, envelope, reference) -> _Stacks:
 def _sweep(reading: Reading, A1, A0, B, points, names):
     if reading.beta0_inverse_B is not None:
         Bp = np.broadcast_to(np.eye(B.shape[1]), B.shape).copy()
-        return lw.sweep_points(points, names, A1, A0, Bp, reading.beta0_inverse_B, reading.p, reading.omega0)
-    return lw.sweep_points(points, names, A1, A0, B, reading.beta0, reading.p, reading.omega0)
+        return lw.sweep_points(Bp, reading.p, reading.omega0, reading.beta0_inverse_B, A1=A1, A0=A0, points=points,
+                               point_names=names)
+    return lw.sweep_points(B, reading.p, reading.omega0, reading.beta0, A1=A1, A0=A0, points=points, point_names=names)
 
 
 def _loop_gain(reading: Reading, B: np.ndarray) -> np.ndarray:

@@ -127,12 +127,13 @@ class WindowSweep:
 
 
 def window_sweep(
-    B,
-    *,
+    plant,
     p: float | None = None,
     omega0: float | None = None,
+    *,
     values,
     parameter: str,
+    q=None,
     A1=None,
     A0=None,
     direction=None,
@@ -144,6 +145,23 @@ def window_sweep(
     """:func:`~mpadrc.linear.window.stability_window` at each of ``values`` of ``parameter``.
 
     ``"omega0"``: p fixed; ``"p"``: omega0 fixed.
+
+    Parameters
+    ----------
+    plant : Plant, Linearization or array_like (n, n)
+        Plant of Eq. (21) (:func:`mpadrc.linear.as_linearization`; ``q``, ``A1``, ``A0`` likewise).
+    p, omega0 : float, optional
+        MP-ADRC tuning (rad/s): the one not swept is required, the swept one is ignored.
+    values : array_like
+        The values (> 0, rad/s) of ``parameter``.
+    parameter : {"omega0", "p"}
+        Which tuning parameter ``values`` sets.
+    q : array_like, optional
+        Operating point at which a Plant is linearized.
+    A1, A0 : array_like (n, n), optional
+        Velocity and position matrices of Eq. (21) with a bare B (default zero).
+    direction, Ts, scan, n_grid, rtol
+        As in :func:`~mpadrc.linear.window.stability_window` (``Ts`` in s).
     """
     if parameter not in ("omega0", "p"):
         raise InputError(f"parameter must be 'omega0' or 'p', got {parameter!r}")
@@ -155,6 +173,6 @@ def window_sweep(
     wins = []
     for v in vals:
         pp, ww = (fixed, v) if parameter == "omega0" else (v, fixed)
-        wins.append(stability_window(B, pp, ww, A1=A1, A0=A0, direction=direction, Ts=Ts, scan=scan,
+        wins.append(stability_window(plant, pp, ww, q=q, A1=A1, A0=A0, direction=direction, Ts=Ts, scan=scan,
                                      n_grid=n_grid, rtol=rtol))
     return WindowSweep(parameter=parameter, values=frozen(vals), windows=tuple(wins))

@@ -64,7 +64,26 @@ def hold_torque(wing, q, qd=(0.0, 0.0, 0.0), qdd=(0.0, 0.0, 0.0), wind=(0.0, 0.0
 
 
 def wing_linearization(wing, q, qd=(0.0, 0.0, 0.0), qdd=(0.0, 0.0, 0.0), wind=(0.0, 0.0, 0.0)):
-    """The wing's local Eq. (21) model at ``(q, qd)`` with the torque that gives ``qdd`` (default hold)."""
+    """The wing's local Eq. (21) model at ``(q, qd)`` with the torque that gives ``qdd`` (default hold).
+
+    Parameters
+    ----------
+    wing : WingModel
+        The wing (:func:`wing_model`).
+    q : array_like (3,)
+        Joint angles (rad).
+    qd : array_like (3,)
+        Joint rates (rad/s).
+    qdd : array_like (3,)
+        The acceleration the held torque produces (rad/s^2; zero: hold).
+    wind : array_like (3,)
+        Wind velocity (world axes, m/s).
+
+    Returns
+    -------
+    Linearization
+        ``A1``, ``A0``, ``B`` of Eq. (21) at that point (:class:`~mpadrc.plants.protocol.Linearization`).
+    """
     tau0 = hold_torque(wing, q, qd, qdd, wind)
     return wing.linearization(q, qd, tau0, wind)
 
@@ -145,19 +164,39 @@ def linearize_points(wing, q, qd=None, qdd=None, wind=(0.0, 0.0, 0.0)):
 
 
 def sweep_points(
-    points: np.ndarray,
-    point_names: tuple[str, ...],
-    A1: np.ndarray,
-    A0: np.ndarray,
     B: np.ndarray,
-    beta0,
     p: float,
     omega0: float,
+    beta0,
     *,
+    A1: np.ndarray | None = None,
+    A0: np.ndarray | None = None,
+    points: np.ndarray,
+    point_names: tuple[str, ...],
     c0: float = 1.0,
     kappa: float = DEFAULT_KAPPA,
 ) -> WingSweep:
-    """Evaluate stacks of local models (already computed) and find the worst cases."""
+    """Evaluate stacks of local models (already computed) and find the worst cases.
+
+    Parameters
+    ----------
+    B : ndarray (N, n, n)
+        Input matrices of the local models of Eq. (21), one per point.
+    p, omega0 : float
+        MP-ADRC tuning (rad/s): controller pole ``p`` and observer bandwidth ``omega0``.
+    beta0 : float or ndarray (n,) or (n, n)
+        The input-gain estimate of MP-ADRC (a scalar is ``beta0 I``).
+    A1, A0 : ndarray (N, n, n), optional
+        Velocity and position matrices of Eq. (21) at each point (default zero).
+    points : ndarray (N, k)
+        The coordinates of each point (they only label the worst cases).
+    point_names : tuple of str
+        Names of the ``k`` columns of ``points``.
+    c0 : float
+        ``c0`` of Eq. (49) in Theorem 1's conditions.
+    kappa : float
+        The factor of Theorem 1's "much greater than" conditions (:data:`~mpadrc.linear.theorem.DEFAULT_KAPPA`).
+    """
     batch = theorem1_batch(B, p, omega0, beta0, A1=A1, A0=A0, c0=c0, kappa=kappa)
     pts = frozen(np.atleast_2d(points))
     return WingSweep(points=pts, point_names=tuple(point_names), batch=batch, worst=_worst(pts, batch))
@@ -165,9 +204,9 @@ def sweep_points(
 
 def sweep_envelope(
     wing,
-    beta0,
     p: float,
     omega0: float,
+    beta0,
     *,
     alpha=None,
     beta=None,
@@ -180,6 +219,19 @@ def sweep_envelope(
     Defaults: 9 points each, alpha in [-pi, pi], beta in [-80, 80] deg (the
     envelope edge ``|beta| <= 80 deg``), gamma in [-pi/2, pi/2]; the alpha
     and gamma ranges are a choice (the paper gives none).
+
+    Parameters
+    ----------
+    wing : WingModel
+        The wing (:func:`wing_model`).
+    p, omega0 : float
+        MP-ADRC tuning (rad/s).
+    beta0 : float or ndarray (3,) or (3, 3)
+        The input-gain estimate of MP-ADRC.
+    alpha, beta, gamma : array_like, optional
+        Grids of the three joint angles (rad); defaults above.
+    c0, kappa : float
+        As in :func:`sweep_points`.
     """
     alpha = np.linspace(-np.pi, np.pi, 9) if alpha is None else alpha
     beta = np.deg2rad(np.linspace(-80.0, 80.0, 9)) if beta is None else beta
@@ -189,41 +241,61 @@ def sweep_envelope(
         raise InputError("alpha, beta, gamma must be non-empty finite arrays")
     Q = np.stack(np.meshgrid(*grids, indexing="ij"), axis=-1).reshape(-1, 3)
     A1, A0, B = linearize_points(wing, Q)
-    return sweep_points(Q, ("alpha", "beta", "gamma"), A1, A0, B, beta0, p, omega0, c0=c0, kappa=kappa)
+    return sweep_points(B, p, omega0, beta0, A1=A1, A0=A0, points=Q, point_names=("alpha", "beta", "gamma"),
+                        c0=c0, kappa=kappa)
 
 
 def sweep_trajectory(
     wing,
+    p: float,
+    omega0: float,
+    beta0,
+    *,
     t,
     q,
     qd,
     qdd,
-    beta0,
-    p: float,
-    omega0: float,
-    *,
     wind=(0.0, 0.0, 0.0),
     c0: float = 1.0,
     kappa: float = DEFAULT_KAPPA,
 ) -> WingSweep:
     """Along a reference trajectory ``q(t)``: local models at ``(q, qd)`` with the computed torque
-    giving ``qdd`` (arrays (N, 3); ``t`` (N,) only labels the points)."""
+    giving ``qdd`` (arrays (N, 3); ``t`` (N,) only labels the points).
+
+    Parameters
+    ----------
+    wing : WingModel
+        The wing (:func:`wing_model`).
+    p, omega0 : float
+        MP-ADRC tuning (rad/s).
+    beta0 : float or ndarray (3,) or (3, 3)
+        The input-gain estimate of MP-ADRC.
+    t : array_like (N,)
+        Times of the points (s).
+    q, qd, qdd : array_like (N, 3)
+        Reference angles (rad), rates (rad/s) and accelerations (rad/s^2).
+    wind : array_like (3,)
+        Wind velocity (world axes, m/s).
+    c0, kappa : float
+        As in :func:`sweep_points`.
+    """
     t = np.asarray(t, dtype=float).ravel()
     q = np.atleast_2d(np.asarray(q, dtype=float))
     if t.shape[0] != q.shape[0]:
         raise InputError(f"t must have one entry per row of q, got {t.shape[0]} and {q.shape[0]}")
     A1, A0, B = linearize_points(wing, q, qd, qdd, wind)
     pts = np.column_stack([t, q])
-    return sweep_points(pts, ("t", "alpha", "beta", "gamma"), A1, A0, B, beta0, p, omega0, c0=c0, kappa=kappa)
+    return sweep_points(B, p, omega0, beta0, A1=A1, A0=A0, points=pts, point_names=("t", "alpha", "beta", "gamma"),
+                        c0=c0, kappa=kappa)
 
 
 def sweep_parameter_box(
     set_name: str,
-    percent: float,
-    beta0,
     p: float,
     omega0: float,
+    beta0,
     *,
+    percent: float,
     q_points=((0.0, 0.0, 0.0),),
     n_random: int = 0,
     seed: int = 0,
@@ -232,7 +304,29 @@ def sweep_parameter_box(
     variant: str = "derived",
 ) -> WingSweep:
     """Table 1 values (wing mass, chord, span) +/- ``percent`` %: the 8 corners, the centre and
-    ``n_random`` seeded uniform samples, each at every hold point of ``q_points``."""
+    ``n_random`` seeded uniform samples, each at every hold point of ``q_points``.
+
+    Parameters
+    ----------
+    set_name : str
+        ``"sim1"``, ``"sim2"`` or a full parameter-set name (:data:`WING_SETS`).
+    p, omega0 : float
+        MP-ADRC tuning (rad/s).
+    beta0 : float or ndarray (3,) or (3, 3)
+        The input-gain estimate of MP-ADRC.
+    percent : float
+        Half-width of the box, in percent of each Table 1 value (0 < percent < 100).
+    q_points : sequence of (3,)
+        Hold points ``q`` (rad) at which every parameter set is linearized.
+    n_random : int
+        Number of seeded uniform samples inside the box, beside the corners and centre.
+    seed : int
+        Seed of those samples (:func:`numpy.random.default_rng`).
+    c0, kappa : float
+        As in :func:`sweep_points`.
+    variant : str
+        Model variant of :class:`~mpadrc.plants.wing.WingModel` (``"derived"`` or ``"appendix-a"``).
+    """
     from mpadrc.params import get_parameter_set
     from mpadrc.plants.wing import WingModel
 
@@ -257,8 +351,9 @@ def sweep_parameter_box(
         Bs.append(B)
         pts.extend([(m, C, l, *qq) for qq in Qs])
     return sweep_points(
-        np.asarray(pts), ("wing_mass_kg", "chord_m", "span_m", "alpha", "beta", "gamma"),
-        np.concatenate(A1s), np.concatenate(A0s), np.concatenate(Bs), beta0, p, omega0, c0=c0, kappa=kappa,
+        np.concatenate(Bs), p, omega0, beta0, A1=np.concatenate(A1s), A0=np.concatenate(A0s),
+        points=np.asarray(pts), point_names=("wing_mass_kg", "chord_m", "span_m", "alpha", "beta", "gamma"),
+        c0=c0, kappa=kappa,
     )
 
 

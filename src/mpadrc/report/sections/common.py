@@ -159,17 +159,19 @@ def plant_sweeps(scen, tun, cfg) -> dict:
     plant = scen.plant()
     names = tuple(scen.axis_names)
     Q = range_grid(plant, tuple(cfg.get("theorem", "envelope_grid")))
-    env = lw.sweep_points(Q, names, *_linearized(plant, Q), tun.beta0_value, tun.p, tun.omega0,
+    A1, A0, B = _linearized(plant, Q)
+    env = lw.sweep_points(B, tun.p, tun.omega0, tun.beta0_value, A1=A1, A0=A0, points=Q, point_names=names,
                           c0=c0, kappa=kappa)
     t, q, qd, qdd = trajectory(scen, cfg.get("theorem", "trajectory_points"))
-    traj = lw.sweep_points(np.column_stack([t, q]), ("t", *names), *_linearized(plant, q, qd, qdd),
-                           tun.beta0_value, tun.p, tun.omega0, c0=c0, kappa=kappa)
+    A1, A0, B = _linearized(plant, q, qd, qdd)
+    traj = lw.sweep_points(B, tun.p, tun.omega0, tun.beta0_value, A1=A1, A0=A0, points=np.column_stack([t, q]),
+                           point_names=("t", *names), c0=c0, kappa=kappa)
     out = {"envelope": env, "trajectory": traj}
     if _has_parameter_box(plant) and scen.params_name is not None:
         qs = hold_points(scen, np.deg2rad(cfg.get("theorem", "box_beta_deg")))
         out["parameter box"] = lw.sweep_parameter_box(
-            scen.params_name, cfg.get("theorem", "box_percent"), tun.beta0_value, tun.p, tun.omega0, q_points=qs,
-            n_random=cfg.get("theorem", "box_random"), seed=0, c0=c0, kappa=kappa, variant=scen.variant)
+            scen.params_name, tun.p, tun.omega0, tun.beta0_value, percent=cfg.get("theorem", "box_percent"),
+            q_points=qs, n_random=cfg.get("theorem", "box_random"), seed=0, c0=c0, kappa=kappa, variant=scen.variant)
     return out
 
 
