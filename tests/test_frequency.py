@@ -12,8 +12,8 @@ from mpadrc.linear import (
     paper_error_maps,
     sampled_frequency_response,
 )
-from mpadrc.linear.loop import frequency_response
 from mpadrc.linear.frequency import loop_state_space
+from mpadrc.linear.loop import frequency_response
 
 # wing_plant: the Sim 1 wing held at (0.1, 0.2, 0.05) rad and its plant matrices (tests/conftest.py)
 

@@ -37,12 +37,12 @@ from mpadrc.linear.certificate import (
     certify,
     plant_enclosure,
 )
-from mpadrc.linear.loop import (
-    ClosedLoop,
-    closed_loop,
-    closed_loop_interconnect,
-    frequency_response,
-    plant_ss,
+from mpadrc.linear.discs import (
+    Beta0Design,
+    GershgorinResult,
+    diagonal_beta0,
+    gershgorin,
+    gershgorin_c0Bbeta0,
 )
 from mpadrc.linear.eso import (
     DEFAULT_C0,
@@ -61,12 +61,12 @@ from mpadrc.linear.frequency import (
     paper_error_maps,
     sampled_frequency_response,
 )
-from mpadrc.linear.discs import (
-    Beta0Design,
-    GershgorinResult,
-    diagonal_beta0,
-    gershgorin,
-    gershgorin_c0Bbeta0,
+from mpadrc.linear.loop import (
+    ClosedLoop,
+    closed_loop,
+    closed_loop_interconnect,
+    frequency_response,
+    plant_ss,
 )
 from mpadrc.linear.maps import StabilityMap, stability_map
 from mpadrc.linear.margins import (
@@ -95,6 +95,7 @@ from mpadrc.linear.region import (
 )
 from mpadrc.linear.rootlocus import Crossing, RootLocus, root_locus
 from mpadrc.linear.sampled import SampledLimit, SampledLoop, max_stable_Ts, sampled_loop
+from mpadrc.linear.summary import Verdict, verdict
 from mpadrc.linear.theorem import (
     DEFAULT_KAPPA,
     Condition,
@@ -107,7 +108,6 @@ from mpadrc.linear.theorem import (
     theorem1,
 )
 from mpadrc.linear.tuning import WindowSweep, siso_window, window_sweep
-from mpadrc.linear.summary import Verdict, verdict
 from mpadrc.linear.window import StabilityWindow, stability_window
 from mpadrc.linear.wing import (
     WingSweep,

@@ -65,8 +65,8 @@ import numpy as np
 from mpadrc import _validate as _v
 from mpadrc.controllers import Actuator, mp_adrc
 from mpadrc.errors import InputError
-from mpadrc.linear.loop import as_linearization, closed_loop
 from mpadrc.linear.frequency import loop_frequency_response, sampled_frequency_response
+from mpadrc.linear.loop import as_linearization, closed_loop
 from mpadrc.linear.sampled import sampled_loop
 from mpadrc.linear.window import stability_window
 from mpadrc.linear.wing import wing_linearization, wing_model
