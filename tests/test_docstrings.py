@@ -19,94 +19,6 @@ import pytest
 PACKAGES = ("mpadrc", "mpadrc.campaign", "mpadrc.cli", "mpadrc.config", "mpadrc.controllers", "mpadrc.design",
             "mpadrc.export", "mpadrc.linear", "mpadrc.plants", "mpadrc.plotting", "mpadrc.report", "mpadrc.sim")
 
-#: Modules whose docstrings are being rewritten elsewhere at the time of writing: their undocumented
-#: parameters are listed in PENDING below (and only theirs).
-PENDING_MODULES = re.compile(r"^mpadrc\.(linear\.|cli\.(theorem|tune)\.|plotting\.tuning\.|"
-                             r"report\.(compute|progress|results|build|sections)\.)")
-
-#: Known faults, by qualified name, in the modules of PENDING_MODULES only.  Remove a name once its docstring
-#: names every parameter: the test fails while a name here is already fully documented, so the set only shrinks.
-PENDING = {
-    # mpadrc.linear.batch
-    "mpadrc.linear.batch.closed_loop_batch",
-    "mpadrc.linear.batch.theorem1_batch",
-    # mpadrc.linear.certificate
-    "mpadrc.linear.certificate.Certificate.as_dict",
-    "mpadrc.linear.certificate.ConstantInertia.enclose",
-    "mpadrc.linear.certificate.ConstantInertia.inertia",
-    "mpadrc.linear.certificate.SampledLipschitzInertia.create",
-    "mpadrc.linear.certificate.SampledLipschitzInertia.enclose",
-    "mpadrc.linear.certificate.SampledLipschitzInertia.inertia",
-    "mpadrc.linear.certificate.SymbolicInertia.create",
-    "mpadrc.linear.certificate.SymbolicInertia.enclose",
-    "mpadrc.linear.certificate.plant_enclosure",
-    # mpadrc.linear.closed_loop
-    "mpadrc.linear.loop.ClosedLoop.ss",
-    "mpadrc.linear.loop.plant_ss",
-    # mpadrc.linear.eso
-    "mpadrc.linear.eso.eso_error_ss",
-    # mpadrc.linear.frequency
-    "mpadrc.linear.frequency.loop_frequency_response",
-    "mpadrc.linear.frequency.paper_error_maps",
-    "mpadrc.linear.frequency.sampled_frequency_response",
-    # mpadrc.linear.gershgorin
-    "mpadrc.linear.discs.GershgorinResult.contains",
-    # mpadrc.linear.maps
-    "mpadrc.linear.maps.stability_map",
-    # mpadrc.linear.margins
-    "mpadrc.linear.margins.actuator_margins",
-    "mpadrc.linear.margins.broken_loop",
-    "mpadrc.linear.margins.loop_margins",
-    "mpadrc.linear.margins.siso_margins",
-    # mpadrc.linear.polynomial
-    "mpadrc.linear.polynomial.closed_loop_polynomials",
-    # mpadrc.linear.proposal
-    "mpadrc.linear.proposal.TuningProposal.as_dict",
-    "mpadrc.linear.proposal.propose_tuning",
-    # mpadrc.linear.region
-    "mpadrc.linear.region.StabilityRegion.boundary",
-    "mpadrc.linear.region.StabilityRegion.contains",
-    "mpadrc.linear.region.StabilityRegion.disc_inside",
-    "mpadrc.linear.region.StabilityRegion.disc_scale_interval",
-    "mpadrc.linear.region.StabilityRegion.membership",
-    "mpadrc.linear.region.StabilityRegion.scale_interval",
-    "mpadrc.linear.region.upper_edge_series",
-    # mpadrc.linear.rootlocus
-    "mpadrc.linear.rootlocus.root_locus",
-    # mpadrc.linear.sampled
-    "mpadrc.linear.sampled.max_stable_Ts",
-    "mpadrc.linear.sampled.sampled_loop",
-    # mpadrc.linear.theorem
-    "mpadrc.linear.theorem.Condition.as_dict",
-    "mpadrc.linear.theorem.CorrectedTheorem1Result.as_dict",
-    "mpadrc.linear.theorem.Theorem1Result.condition",
-    "mpadrc.linear.theorem.nominal_disturbance_gain",
-    "mpadrc.linear.theorem.resolve_c0",
-    # mpadrc.linear.tuning
-    "mpadrc.linear.tuning.WindowSweep.edges",
-    "mpadrc.linear.tuning.siso_window",
-    # mpadrc.linear.verdict
-    "mpadrc.linear.summary.Verdict.as_dict",
-    "mpadrc.linear.summary.verdict",
-    # mpadrc.linear.window
-    "mpadrc.linear.window.StabilityWindow.contains",
-    # mpadrc.plotting.tuning
-    "mpadrc.plotting.tuning.stability_map_plot",
-    "mpadrc.plotting.tuning.stability_window_plot",
-    "mpadrc.plotting.tuning.window_sweep_plot",
-    # mpadrc.report.build
-    "mpadrc.report.build.build_report",
-    # mpadrc.report.results
-    "mpadrc.report.results.SectionResult.subsection",
-    "mpadrc.report.results.SectionResult.subsection_heading",
-    "mpadrc.report.results.SectionResult.table",
-    "mpadrc.report.results.StudyResults.section",
-    "mpadrc.report.results.StudyResults.table",
-    "mpadrc.report.results.Table.as_dict",
-    "mpadrc.report.results.Table.column",
-}
-
-
 def _public_objects() -> dict[str, object]:
     """Qualified name -> public function or class, over the ``__all__`` of every package."""
     out = {}
@@ -197,15 +109,4 @@ def test_the_check_catches_an_unnamed_parameter():
 
 
 def test_every_public_function_and_class_is_documented(faults):
-    left = {k: v for k, v in faults.items() if k not in PENDING}
-    assert not left, "\n".join(f"{k}: {v}" for k, v in sorted(left.items()))
-
-
-def test_pending_lists_only_the_modules_being_rewritten():
-    assert not [q for q in PENDING if not PENDING_MODULES.match(q)]
-
-
-def test_pending_shrinks(faults):
-    """A name in PENDING that is now fully documented (or gone) must leave PENDING."""
-    done = sorted(PENDING - set(faults))
-    assert not done, "documented now, remove from PENDING: " + ", ".join(done)
+    assert not faults, "\n".join(f"{k}: {v}" for k, v in sorted(faults.items()))

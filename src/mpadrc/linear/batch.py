@@ -98,6 +98,17 @@ def closed_loop_batch(
 
     ``B`` is a stack ``(N, n, n)`` (not one plant, so not :func:`mpadrc.linear.as_linearization`);
     the controller second, as everywhere.
+
+    Parameters
+    ----------
+    B : ndarray (N, n, n)
+        Input matrices of Eq. (21), one plant per entry.
+    ctrl : LinearController
+        The controller (``mp_adrc``, ``ladrc``, ``augmented_pd``), the same for every plant.
+    A1, A0 : ndarray (N, n, n) or (n, n), optional
+        Velocity and position matrices of Eq. (21) (default zero).
+    keep_poles : bool
+        Also return every pole (else ``None`` in their place).
     """
     Bs = as_stack(B, "B")
     N, n = Bs.shape[0], Bs.shape[1]
@@ -145,8 +156,17 @@ def theorem1_batch(
     beta0 : scalar, list or (n, n)
         One tuning for all.
     A1, A0 : (N, n, n) or (n, n), optional
+        Velocity and position matrices of Eq. (21) (default zero).
+    c0 : float
+        The ESO gain of Eq. (49) in the conditions.
+    kappa : float
+        Factor that "much greater than" means (default 10).
+    M0, M1 : float, optional
+        Bounds of Assumption 2, as in :func:`~mpadrc.linear.theorem.theorem1`; default computed per plant.
     exact : bool
         Also compute the exact closed-loop poles (default True).
+    keep_poles : bool
+        Keep every exact pole in the result, not only the largest real part.
     """
     Bs = as_stack(B, "B")
     N, n = Bs.shape[0], Bs.shape[1]

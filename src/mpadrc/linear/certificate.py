@@ -235,6 +235,18 @@ class SymbolicInertia:
 
     @classmethod
     def create(cls, M, q, params: dict) -> SymbolicInertia:
+        """Compile a symbolic inertia matrix for interval enclosures.
+
+        Parameters
+        ----------
+        M : sympy Matrix (n, n)
+            The inertia matrix in the symbols ``q`` and those of ``params``.
+        q : sequence of n sympy symbols
+            The coordinates.
+        params : dict
+            Symbol -> a number (fixed) or a pair ``(lo, hi)`` (an uncertain parameter, which becomes a
+            coordinate of the certificate's cells after ``q``).
+        """
         import sympy as sp
 
         M = sp.Matrix(M)
@@ -259,7 +271,8 @@ class SymbolicInertia:
                    box_lo=frozen(lo), box_hi=frozen(hi), depends=frozen(depends, bool), symmetric=symmetric)
 
     def enclose(self, lo: np.ndarray, hi: np.ndarray):
-        """``(M_c, R, contrib)``: ``|M(z) - M_c| <= R`` entrywise for every z in each box (arrays (N, n, n)),
+        """``(M_c, R, contrib)``: ``|M(z) - M_c| <= R`` entrywise for every z in each box ``[lo, hi]``
+        (``lo``, ``hi`` (N, n_coords); ``M_c``, ``R`` (N, n, n)),
         ``M_c = M(z_c)`` at the box's centre.
 
         ``R`` is the smaller of two rigorous bounds: the mean-value form
@@ -308,12 +321,12 @@ class ConstantInertia:
         return bool(np.array_equal(self.M, np.asarray(self.M).T))
 
     def enclose(self, lo, hi):
-        """``(M, 0, None)`` for every box."""
+        """``(M, 0, None)`` for every box ``[lo, hi]`` (arrays (N, n_coords) of the boxes' corners)."""
         N = np.atleast_2d(lo).shape[0]
         return np.broadcast_to(self.M, (N, *self.M.shape)).copy(), np.zeros((N, *self.M.shape)), None
 
     def inertia(self, z):
-        """The constant M."""
+        """The constant M (whatever the point ``z``)."""
         return np.array(self.M)
 
 
@@ -334,6 +347,19 @@ class SampledLipschitzInertia:
 
     @classmethod
     def create(cls, fn, q_lo, q_hi, *, points: int = 9, safety: float = 2.0) -> SampledLipschitzInertia:
+        """Estimate the Lipschitz matrices of ``fn`` over the box ``[q_lo, q_hi]``.
+
+        Parameters
+        ----------
+        fn : callable
+            ``q -> M(q)``, the plant's inertia (``(n, n)`` for a point of ``q``).
+        q_lo, q_hi : array_like (n_coords,)
+            Corners of the working range of ``q`` (the plant's units, rad for angles).
+        points : int
+            Grid points per coordinate at which central differences are taken.
+        safety : float
+            Factor on the largest sampled difference quotient.
+        """
         q_lo, q_hi = np.asarray(q_lo, float), np.asarray(q_hi, float)
         nq = q_lo.size
         grids = np.meshgrid(*[np.linspace(a, b, points) for a, b in zip(q_lo, q_hi, strict=True)], indexing="ij")
@@ -352,7 +378,8 @@ class SampledLipschitzInertia:
                    depends=frozen(np.any(L > 0, axis=(1, 2)), bool), symmetric=sym)
 
     def enclose(self, lo, hi):
-        """``(M(z_c), sum_k L_k h_k, contrib)`` (estimated)."""
+        """``(M(z_c), sum_k L_k h_k, contrib)`` (estimated) for each box ``[lo, hi]`` (arrays (N, n_coords)),
+        ``z_c`` its centre and ``h_k`` its half-widths."""
         lo, hi = np.atleast_2d(lo), np.atleast_2d(hi)
         c = 0.5 * (lo + hi)
         h = 0.5 * (hi - lo)
@@ -362,14 +389,23 @@ class SampledLipschitzInertia:
         return mids, rad, contrib
 
     def inertia(self, z):
-        """M at one point."""
+        """M at one point ``z`` (n_coords,)."""
         return np.asarray(self.fn(z))
 
 
 def plant_enclosure(plant, *, param_box: dict | None = None):
     """The best enclosure available for a plant of the protocol: constant for a LinearPlant (B square), else
     :class:`SampledLipschitzInertia` over ``plant.working_range`` (not rigorous; a symbolic model gives a
-    rigorous :class:`SymbolicInertia`)."""
+    rigorous :class:`SymbolicInertia`).
+
+    Parameters
+    ----------
+    plant : Plant
+        A plant of the protocol (a LinearPlant, or one with ``inertia(q)`` and ``working_range``).
+    param_box : dict, optional
+        Uncertain parameters; refused (InputError) here, since ``inertia(q)`` alone has none: build a
+        :class:`SymbolicInertia` for a parameter box.
+    """
     B = getattr(plant, "B", None)
     if B is not None and not callable(B) and np.ndim(B) == 2 and np.shape(B)[0] == np.shape(B)[1]:
         return ConstantInertia(M=frozen(np.linalg.inv(np.asarray(B, float))),
@@ -446,6 +482,7 @@ class Certificate:
     scan_worst_max_real_part: float | None = None
 
     def as_dict(self) -> dict:
+        """The certificate as plain JSON values (lists, floats, None)."""
         f = None if self.failing is None else {"lo": list(self.failing.lo), "hi": list(self.failing.hi),
                                                  "dB": self.failing.dB, "reason": self.failing.reason}
         return {"certified": self.certified, "rigorous": self.rigorous, "enclosure": self.enclosure,

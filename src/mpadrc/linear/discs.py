@@ -79,7 +79,8 @@ class GershgorinResult:
         return bool(np.all(self.eigenvalues.real > 0.0))
 
     def contains(self, z: complex, family: str = "rows", rtol: float = 1e-9) -> bool:
-        """Whether ``z`` lies in the union of the discs of ``family`` (with a relative tolerance)."""
+        """Whether ``z`` lies in the union of the discs of ``family`` (``"rows"`` or ``"columns"``), with the
+        tolerance ``rtol`` relative to the discs' size (largest centre modulus plus largest radius)."""
         if family == "rows":
             c, r = self.row_centers, self.row_radii
         elif family == "columns":

@@ -64,7 +64,8 @@ def eso_estimation_ss(omega0: float) -> control.StateSpace:
 
 
 def eso_error_ss(omega0: float) -> control.StateSpace:
-    """The estimation error transfer 1 - H(s) from Omega to E_Omega (Eq. 47)."""
+    """The estimation error transfer 1 - H(s) from Omega to E_Omega (Eq. 47), ``omega0`` the ESO
+    bandwidth (rad/s, Eq. 39)."""
     A, B, C = _cascade(omega0)
     return control.ss(A, B, -C, [[1.0]], inputs=["omega"], outputs=["e_omega"], name="1-H")
 

@@ -222,6 +222,8 @@ def loop_frequency_response(
         the nominal plant's part of ``error_from_reference``).
     omega : array, optional
         Frequencies in rad/s (default :func:`default_omega`).
+    label : str, optional
+        Legend label of the maps (default the controller's name).
 
     Examples
     --------
@@ -277,8 +279,20 @@ def sampled_frequency_response(
     what :func:`mpadrc.sim.simulate` on the linear plant reproduces exactly,
     and the honest linear prediction for a sampled run.  ``omega`` must stay
     below the Nyquist frequency ``pi / Ts``.  ``error_from_disturbance`` is
-    not defined here (G is not sampled) and is left out.  ``plant`` as in
-    :func:`mpadrc.linear.as_linearization`.
+    not defined here (G is not sampled) and is left out.
+
+    Parameters
+    ----------
+    plant : Plant, Linearization or (n, n) B
+        See :func:`mpadrc.linear.as_linearization` (``q``, ``A1``, ``A0`` likewise).
+    ctrl : LinearController
+        The controller, sampled with a zero-order hold at ``Ts``.
+    Ts : float
+        Sample period, s.
+    omega : array, optional
+        Frequencies in rad/s, below ``pi / Ts`` (default :func:`default_omega`).
+    label : str, optional
+        Legend label of the maps (default the controller's name).
     """
     plant = as_linearization(plant, q=q, A1=A1, A0=A0)
     Ts = positive(Ts, "Ts")
@@ -336,7 +350,18 @@ def paper_error_maps(
     * ``"eq60"``: the printed Eq. (60): ``E/X* = (sI + K)^-1 K - I``,
       ``E/G = P_57(s)^-1 s`` with ``P_57 = (sI + K)(sI + pI)^2`` (Eq. 57).
 
-    ``plant`` as in :func:`mpadrc.linear.as_linearization`.
+    Parameters
+    ----------
+    plant : Plant, Linearization or (n, n) B
+        See :func:`mpadrc.linear.as_linearization` (``q``, ``A1``, ``A0`` likewise).
+    p, omega0 : float
+        Filter pole (Eq. 26) and ESO bandwidth (Eq. 39), rad/s.
+    beta0 : scalar, list of n, or (n, n)
+        Output gain of Eq. (27).
+    omega : array, optional
+        Frequencies in rad/s (default :func:`default_omega`).
+    c0 : float
+        The ESO gain of Eq. (49) in the approximate forms.
     """
     lin = as_linearization(plant, q=q, A1=A1, A0=A0)
     Bm, A1m, A0m = lin.B, lin.A1, lin.A0

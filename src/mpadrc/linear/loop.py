@@ -50,9 +50,10 @@ __all__ = [
 def plant_ss(plant, name: str = "plant", *, q=None, A1=None, A0=None) -> control.StateSpace:
     """The plant of Eq. (21) as a named StateSpace: inputs ``tau[i], g[i]``, outputs ``y[i]``.
 
-    ``plant`` as in :func:`as_linearization`; the matrices are
+    ``plant`` as in :func:`as_linearization` (``q``, ``A1``, ``A0`` likewise); the matrices are
     :meth:`Linearization.ss(labels="indexed", disturbance=True)
-    <mpadrc.plants.protocol.Linearization.ss>`.
+    <mpadrc.plants.protocol.Linearization.ss>`; ``name`` is the system's name (what
+    ``control.interconnect`` shows).
     """
     lin = as_linearization(plant, q=q, A1=A1, A0=A0)
     return lin.ss(labels="indexed", disturbance=True, name=name)
@@ -120,6 +121,7 @@ class ClosedLoop:
         return self.A.shape[0]
 
     def ss(self) -> control.StateSpace:
+        """The loop as a python-control StateSpace, with its input, output and state names."""
         return control.ss(
             self.A, self.B, self.C, self.D,
             inputs=list(self.input_names), outputs=list(self.output_names),

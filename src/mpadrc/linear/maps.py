@@ -119,6 +119,8 @@ def stability_map(
     c0, omega_c0 : float, optional
         c0 directly, or the frequency at which ``c0 = |H(j omega_c0)|``
         (Eq. 49); default c0 = 1 (docs/theorem1.md).
+    kappa : float
+        Factor that "much greater than" means in Theorem 1's conditions (default 10).
     """
     lin = as_linearization(plant, q=q, A1=A1, A0=A0)
     Bm, A1m, A0m, n = lin.B, lin.A1, lin.A0, lin.n

@@ -127,7 +127,8 @@ def broken_loop(plant, ctrl: LinearController, *, q=None, A1=None, A0=None) -> B
     States ``[X, X', x_c]``; ``A = [[Ap, 0], [Bc_y Cp, Ac]]``, ``B = [Bp; 0]``,
     ``C = [Du_y Cp, Cu]`` (controller with ``u_applied = u``).  ``closed()``
     reproduces :attr:`ClosedLoop.A` exactly.  ``plant`` as in
-    :func:`mpadrc.linear.as_linearization`.
+    :func:`mpadrc.linear.as_linearization` (``q``, ``A1``, ``A0`` likewise); ``ctrl`` the controller
+    (a LinearController).
     """
     lin = as_linearization(plant, q=q, A1=A1, A0=A0)
     n = lin.n
@@ -230,8 +231,8 @@ def siso_margins(A, B, C, D=None, omega=None, *, sign: float = 1.0) -> SisoMargi
     """Margins of ``l(s) = sign * (C (sI - A)^-1 B + D)`` in negative feedback ``1 + l``.
 
     Grid values are refined by Brent's method on the exact evaluation
-    (each a linear solve).  Use ``sign=-1`` for a :class:`BrokenLoop`
-    (``l = -C (sI - A)^-1 B``).
+    (each a linear solve) from the grid ``omega`` (rad/s; default :func:`margin_omega` of ``A``).  Use
+    ``sign=-1`` for a :class:`BrokenLoop` (``l = -C (sI - A)^-1 B``).
     """
     A = np.asarray(A, dtype=float)
     B = np.asarray(B, dtype=float).reshape(A.shape[0], 1)
@@ -556,7 +557,11 @@ class ActuatorMargins:
 
 
 def loop_margins(loop: BrokenLoop, omega=None, *, mu_points: int = 200) -> ActuatorMargins:
-    """Margins of a :class:`BrokenLoop` (any negative-feedback loop ``I + L`` in state space)."""
+    """Margins of a :class:`BrokenLoop` (any negative-feedback loop ``I + L`` in state space).
+
+    ``omega``: frequencies in rad/s (default :func:`margin_omega` of the closed loop); ``mu_points`` as in
+    :func:`multiloop_disk_margin`.
+    """
     w = margin_omega(loop.closed()) if omega is None else np.asarray(omega, dtype=float).ravel()
     loops = tuple(siso_margins(lp.A, lp.B, lp.C, omega=w, sign=-1.0)
                   for lp in (loop.one_open(i) for i in range(loop.n)))
@@ -579,7 +584,16 @@ def actuator_margins(plant, ctrl: LinearController, *, omega=None, mu_points: in
                      q=None, A1=None, A0=None) -> ActuatorMargins:
     """Loop-at-a-time and multiloop disk margins of the exact loop at the plant input.
 
-    ``plant`` as in :func:`mpadrc.linear.as_linearization`.
+    Parameters
+    ----------
+    plant : Plant, Linearization or (n, n) B
+        See :func:`mpadrc.linear.as_linearization` (``q``, ``A1``, ``A0`` likewise).
+    ctrl : LinearController
+        The controller.
+    omega : array, optional
+        Frequencies in rad/s (default :func:`margin_omega` of the loop).
+    mu_points : int
+        As in :func:`multiloop_disk_margin`.
 
     Examples
     --------

@@ -211,6 +211,10 @@ def matrix_polynomial(
 def closed_loop_polynomials(
     plant, p: float, omega0: float, beta0, *, q=None, A1=None, A0=None, c0: float = 1.0
 ) -> dict[str, MatrixPolynomial]:
-    """Every form of :data:`FORMS`, keyed by form name (arguments of :func:`matrix_polynomial`)."""
+    """Every form of :data:`FORMS`, keyed by form name (Eq. 54-57 and the exact one).
+
+    ``plant``, ``p``, ``omega0``, ``beta0``, ``q``, ``A1``, ``A0`` and ``c0`` are the arguments of
+    :func:`matrix_polynomial`, the same for every form.
+    """
     lin = as_linearization(plant, q=q, A1=A1, A0=A0)
     return {f: matrix_polynomial(lin, p, omega0, beta0, form=f, c0=c0) for f in FORMS}

@@ -110,6 +110,7 @@ class TuningProposal:
     candidates: tuple[TuningCandidate, ...]
 
     def as_dict(self) -> dict:
+        """The proposal as plain JSON values, its candidates counted (not listed)."""
         return {
             "beta0": [float(x) for x in self.beta0], "p": self.p, "omega0": self.omega0, "k": self.k,
             "decay_rate": self.decay_rate, "sampled_radius": self.sampled_radius,
@@ -199,6 +200,11 @@ def propose_tuning(
         ``0.3/Ts`` rad/s, log spaced).
     n_k : int
         Loop gains per (p, omega0).
+    nominal : int
+        Index of the operating point that sets ``diag(1/B_ii)``.
+    omega_noise : array, optional
+        Frequencies (rad/s) on which the torque-from-noise peak is taken (default a grid up to the
+        Nyquist frequency ``pi / Ts``).
     """
     pl = _as_plants(plant)
     Ts = positive(Ts, "Ts")

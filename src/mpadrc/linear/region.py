@@ -91,7 +91,8 @@ def upper_edge_limit() -> float:
 
 
 def upper_edge_series(p_over_omega0: float) -> float:
-    """First-order expansion of the upper real edge of K over omega0: ``8/9 - (112/27) p/omega0``.
+    """First-order expansion of the upper real edge of K over omega0: ``8/9 - (112/27) p/omega0``, at the ratio
+    ``p_over_omega0`` (``p / omega0``).
 
     Source: the larger root of the quadratic ``Q(kappa)`` of the module docstring expanded in pi
     (derived with sympy in tests/linear/test_region.py).
@@ -144,7 +145,7 @@ class StabilityRegion:
 
     # ------------------------------------------------------------------ membership
     def membership(self, lam) -> RegionMembership:
-        """Decide ``lambda in K`` for an array of complex points (see :class:`RegionMembership`)."""
+        """Decide ``lambda in K`` for ``lam``, an array of complex points (see :class:`RegionMembership`)."""
         z = np.atleast_1d(np.asarray(lam, dtype=complex)).ravel()
         if not np.all(np.isfinite(z)):
             raise InputError("lambda must be finite")
@@ -153,7 +154,7 @@ class StabilityRegion:
         return self._membership_continuous(z)
 
     def contains(self, lam) -> np.ndarray:
-        """Boolean array: decided inside K."""
+        """Boolean array: decided inside K, for each complex point of ``lam`` (as :meth:`membership`)."""
         return self.membership(lam).inside
 
     def _membership_continuous(self, z: np.ndarray) -> RegionMembership:
@@ -216,7 +217,7 @@ class StabilityRegion:
         return np.concatenate([lam, np.conj(lam)])
 
     def boundary(self, n: int = 4001) -> np.ndarray:
-        """Points of the boundary curve (the image of the imaginary axis / unit circle), w >= 0 half;
+        """``n`` points of the boundary curve (the image of the imaginary axis / unit circle), w >= 0 half;
         the other half is its complex conjugate."""
         if self.sampled:
             th = np.concatenate([np.geomspace(1e-7, 1.0, n // 2, endpoint=False), np.linspace(1.0, np.pi, n - n // 2)])
@@ -314,8 +315,8 @@ class StabilityRegion:
         return self.ray_intervals(1.0)
 
     def scale_interval(self, points) -> tuple[float, float] | None:
-        """The interval of scales t containing 1 with ``t * lambda_i`` in K for every point
-        (None if some point is not in K)."""
+        """The interval of scales t containing 1 with ``t * lambda_i`` in K for every point ``lambda_i`` of
+        ``points`` (complex; None if some point is not in K)."""
         z = np.atleast_1d(np.asarray(points, dtype=complex)).ravel()
         lo, hi = 0.0, math.inf
         for zi in z:
@@ -372,7 +373,8 @@ class StabilityRegion:
 
     def disc_inside(self, center: complex, radius: float, rtol: float = 1e-9) -> bool:
         """Whether the closed disc ``|lambda - center| <= radius`` lies in K: its centre is in K and it does
-        not meet the boundary curve (K is a union of the curve's complementary components)."""
+        not meet the boundary curve (K is a union of the curve's complementary components): its
+        :meth:`disc_clearance` (relative to ``|center| + radius``) exceeds ``rtol``."""
         if not bool(self.contains(center)[0]):
             return False
         return self.disc_clearance(center, radius) > rtol
@@ -382,7 +384,19 @@ class StabilityRegion:
     ) -> tuple[float, float] | None:
         """Scales t (an interval containing 1) with every disc ``t * D(c_i, r_i)`` inside K; None if a disc
         at t = 1 is not.  Bisection on each side (the scaled disc family is not assumed monotone: the
-        interval is the connected one found by a geometric scan then bisected)."""
+        interval is the connected one found by a geometric scan then bisected).
+
+        Parameters
+        ----------
+        centers : array_like of complex
+            Centres ``c_i`` of the discs (e.g. the Gershgorin discs of ``B beta0``).
+        radii : array_like of float
+            Their radii ``r_i``.
+        t_max : float
+            The scan stops at ``t_max`` upward and ``1 / t_max`` downward (then that end is returned).
+        rtol : float
+            Bisection to ``|log(t_bad / t_good)| <= rtol``.
+        """
         cs = np.atleast_1d(np.asarray(centers, dtype=complex))
         rs = np.atleast_1d(np.asarray(radii, dtype=float))
 

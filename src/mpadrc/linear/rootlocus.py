@@ -134,6 +134,18 @@ def root_locus(
         Held fixed when omega0 or p is swept (required then; refused in a beta0 sweep, which scales ``direction``).
     direction
         See :func:`mpadrc.linear.tuning.beta0_direction` (beta0 sweeps only; refused otherwise).
+    max_step : float
+        Largest relative move of a branch between two points before the step is subdivided.
+    max_refine : int
+        How many times a step may be subdivided.
+    rtol : float
+        Relative width (log scale) to which an imaginary-axis crossing is bisected.
+    max_step : float
+        Largest relative move of a branch between two points before the step is subdivided.
+    max_refine : int
+        How many times a step may be subdivided.
+    rtol : float
+        Relative width (log scale) to which an imaginary-axis crossing is bisected.
 
     Raises
     ------

@@ -104,7 +104,7 @@ def sampled_loop(plant, ctrl: LinearController, *, Ts: float, q=None, A1=None, A
     """The sampled-data loop at ``Ts`` (s) and its spectral radius.
 
     ``plant`` as in :func:`mpadrc.linear.as_linearization` (``q``, ``A1``,
-    ``A0`` likewise).
+    ``A0`` likewise); ``ctrl`` the controller (a LinearController), sampled with a zero-order hold.
 
     Examples
     --------
@@ -165,7 +165,18 @@ def max_stable_Ts(
 ) -> SampledLimit:
     """Scan ``Ts`` on a log grid over ``[Ts_lo, Ts_hi]`` and bisect every stability transition (``scan_intervals``).
 
-    ``plant`` as in :func:`mpadrc.linear.as_linearization`.
+    Parameters
+    ----------
+    plant : Plant, Linearization or (n, n) B
+        See :func:`mpadrc.linear.as_linearization` (``q``, ``A1``, ``A0`` likewise).
+    ctrl : LinearController
+        The controller, sampled with a zero-order hold.
+    Ts_lo, Ts_hi : float
+        The range of sample periods scanned, s.
+    n_grid : int
+        Points of the log grid.
+    rtol : float
+        Relative width to which each transition is bisected.
     """
     plant = as_linearization(plant, q=q, A1=A1, A0=A0)
     lo, hi = positive(Ts_lo, "Ts_lo"), positive(Ts_hi, "Ts_hi")

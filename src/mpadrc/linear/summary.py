@@ -43,6 +43,7 @@ class Verdict:
         return self.theorem.holds == self.exact.stable
 
     def as_dict(self) -> dict:
+        """The verdict as plain JSON values (what ``mpadrc theorem --json`` prints)."""
         t, g = self.theorem, self.theorem.gershgorin
         out = {
             "n": int(t.B.shape[0]),
@@ -115,6 +116,40 @@ def verdict(
 ) -> Verdict:
     """Theorem 1 (with the arguments of :func:`theorem1`), the exact MP-ADRC loop and, with ``Ts``, the
     sampled-data loop.
+
+    Parameters
+    ----------
+    plant : Plant, Linearization or (n, n) B
+        The plant of Eq. (21) (:func:`mpadrc.linear.as_linearization`; ``q``, ``A1``, ``A0`` likewise).
+    p, omega0 : float
+        Filter pole (Eq. 26) and ESO bandwidth (Eq. 39), rad/s.
+    beta0 : scalar, list of n, or (n, n)
+        Output gain of Eq. (27).
+    c0, omega : float, optional
+        c0 directly, or the frequency (rad/s) at which c0 = |H(j omega)| (Eq. 49); neither: c0 = 1.
+    kappa : float
+        Factor that "much greater than" means (default 10).
+    M0, M1, Mb : float, optional
+        Bounds of Assumption 2; default computed.
+    Ts : float, optional
+        Sample period (s) of the sampled-data loop; None: continuous only.
+
+    Parameters
+    ----------
+    plant : Plant, Linearization or (n, n) B
+        The plant of Eq. (21) (:func:`mpadrc.linear.as_linearization`; ``q``, ``A1``, ``A0`` likewise).
+    p, omega0 : float
+        Filter pole (Eq. 26) and ESO bandwidth (Eq. 39), rad/s.
+    beta0 : scalar, list of n, or (n, n)
+        Output gain of Eq. (27).
+    c0, omega : float, optional
+        c0 directly, or the frequency (rad/s) at which c0 = |H(j omega)| (Eq. 49); neither: c0 = 1.
+    kappa : float
+        Factor that "much greater than" means (default 10).
+    M0, M1, Mb : float, optional
+        Bounds of Assumption 2; default computed.
+    Ts : float, optional
+        Sample period (s) of the sampled-data loop; None: continuous only.
 
     Examples
     --------

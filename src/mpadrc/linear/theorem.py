@@ -33,8 +33,8 @@ import numpy as np
 
 from mpadrc.errors import InputError
 from mpadrc.linear._checks import as_beta0, frozen, nonnegative, positive
-from mpadrc.linear.eso import DEFAULT_C0, c0_from_omega
 from mpadrc.linear.discs import GershgorinResult, gershgorin
+from mpadrc.linear.eso import DEFAULT_C0, c0_from_omega
 from mpadrc.linear.plant import as_linearization
 
 __all__ = [
@@ -63,6 +63,8 @@ class Condition:
     relation: str = ">>"
 
     def as_dict(self) -> dict:
+        """The condition as plain JSON values (a non-finite number as None)."""
+
         def num(x):
             return None if x is None or not math.isfinite(x) else float(x)
 
@@ -131,6 +133,7 @@ class Theorem1Result:
         return self.gershgorin.eigenvalues
 
     def condition(self, cid: str) -> Condition:
+        """The condition or assumption with id ``cid`` (InputError when there is none)."""
         for c in self.conditions + self.assumptions:
             if c.id == cid:
                 return c
@@ -145,7 +148,8 @@ def _validated(plant, p, omega0, beta0, q, A1, A0):
 
 
 def resolve_c0(omega0: float, *, c0: float | None = None, omega: float | None = None) -> tuple[float, str]:
-    """The c0 of Eq. (49): given, from ``omega``, or the default H(0) = 1."""
+    """The c0 of Eq. (49) and where it came from: given, ``|H(j omega)|`` for the ESO of bandwidth ``omega0``
+    (rad/s), or the default H(0) = 1."""
     if c0 is not None and omega is not None:
         raise InputError("give either c0 or omega, not both")
     if c0 is not None:
@@ -382,6 +386,8 @@ class CorrectedTheorem1Result:
         return self.discs_in_region and self.small_gain_holds
 
     def as_dict(self) -> dict:
+        """The corrected theorem's result as plain JSON values (an unbounded interval end as None)."""
+
         def iv(x):
             return None if x is None else [float(x[0]), float(x[1]) if math.isfinite(x[1]) else None]
 
@@ -437,7 +443,8 @@ def nominal_disturbance_gain(plant, p: float, omega0: float, beta0, *, q=None, A
 
     T: from the disturbance acceleration ``g`` (Eq. 21's G input) to the plant states ``[x, x']``, computed
     in state space from :func:`mpadrc.linear.closed_loop` (no transfer functions).  ``plant`` as in
-    :func:`mpadrc.linear.as_linearization`; its ``A1``, ``A0`` enter only ``[A0 A1]``.
+    :func:`mpadrc.linear.as_linearization` (``q``, ``A1``, ``A0`` likewise); its ``A1``, ``A0`` enter only
+    ``[A0 A1]``.  ``p``, ``omega0`` (rad/s) and ``beta0``: the MP-ADRC tuning (Eq. 26, 39, 27).
     """
     from mpadrc.controllers import mp_adrc
     from mpadrc.linear.loop import closed_loop

@@ -85,7 +85,8 @@ def _plant(B, A1, A0):
 
 
 def siso_window(p: float, omega0: float) -> tuple[float, float]:
-    """The closed-form window ``(k_-, k_+)`` of the SISO loop gain ``k = b beta0`` (module docstring)."""
+    """The closed-form window ``(k_-, k_+)`` of the SISO loop gain ``k = b beta0`` (module docstring) for the
+    filter pole ``p`` and ESO bandwidth ``omega0`` (rad/s); ``(nan, nan)`` when there is none."""
     p, omega0 = positive(p, "p"), positive(omega0, "omega0")
     pi = p / omega0
     a = 2.0 * (3.0 - 2.0 * pi) ** 2
@@ -117,7 +118,7 @@ class WindowSweep:
     windows: tuple[StabilityWindow, ...]
 
     def edges(self, *, sampled: bool = False) -> list[tuple[float, float, float]]:
-        """``(value, low, high)`` for every interval at every value."""
+        """``(value, low, high)`` for every interval at every value (of the sampled loop when ``sampled``)."""
         out = []
         for v, w in zip(self.values, self.windows, strict=True):
             ivs = w.intervals_sampled if sampled else w.intervals

@@ -107,7 +107,7 @@ class StabilityWindow:
     alternative: str | None = None
 
     def contains(self, b: float, *, sampled: bool = False) -> bool:
-        """Whether the scale ``b`` lies in an (open) interval."""
+        """Whether the scale ``b`` lies in an (open) interval (of the sampled loop when ``sampled``)."""
         ivs = self.intervals_sampled if sampled else self.intervals
         if ivs is None:
             raise InputError("no sampled window: give Ts")

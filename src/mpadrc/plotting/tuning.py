@@ -100,7 +100,8 @@ def stability_map_plot(result, ax: Axes | None = None, *, colorbar: bool = True)
 
     Colour: ``sign(max Re) log10(1 + |max Re|)`` (blue stable, red unstable);
     black line: the exact stability boundary (max Re = 0); hatched: where
-    every Theorem 1 condition holds.
+    every Theorem 1 condition holds.  ``result``: the map; ``ax``: the axes to draw on (default pyplot's
+    current figure); ``colorbar``: add a colour bar.
     """
     ax = _axes(ax)
     X, Y = np.meshgrid(result.b, result.values)
@@ -132,7 +133,8 @@ def stability_window_plot(result, ax: Axes | None = None) -> Plot:
     """The scan of a :class:`~mpadrc.linear.window.StabilityWindow`: max Re vs b, stable intervals shaded.
 
     With a sampled window, ``log10(spectral radius) / Ts`` (the equivalent
-    continuous rate) is drawn too and its intervals shaded in a second colour.
+    continuous rate) is drawn too and its intervals shaded in a second colour.  ``result``: the window;
+    ``ax``: the axes to draw on (default pyplot's current figure).
     """
     ax = _axes(ax)
     b = np.asarray(result.grid)
@@ -157,7 +159,8 @@ def stability_window_plot(result, ax: Axes | None = None) -> Plot:
 
 @styled
 def window_sweep_plot(result, ax: Axes | None = None) -> Plot:
-    """Stable intervals of b against omega0 or p (a :class:`~mpadrc.linear.tuning.WindowSweep`)."""
+    """Stable intervals of b against omega0 or p (``result``, a :class:`~mpadrc.linear.tuning.WindowSweep`) on
+    ``ax`` (default pyplot's current figure)."""
     ax = _axes(ax)
     out: dict = {"continuous": [], "sampled": []}
     for v, w in zip(result.values, result.windows, strict=True):

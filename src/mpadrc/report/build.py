@@ -44,6 +44,8 @@ def build_report(study: str | Path | ReportStudy | None = None, out: str | Path 
                  progress: bool | Any = True) -> BuildResult:
     """Build a report: ``study`` (a path, or None for the paper study) into ``out`` (default ``reports/paper``).
 
+    ``quick``: the study's ``[quick]`` settings (smaller grids and shorter runs, for a fast check).
+
     ``progress``: True draws a bar on stderr whose total is the study's plan of stages
     (:func:`~mpadrc.report.compute.plan_stages`: computing and drawing), False none, or a
     :class:`~mpadrc.report.progress.Progress` of the caller's (sized with that plan's ``total``).

@@ -72,10 +72,12 @@ class Table:
                 raise InputError(f"table {self.id!r}: a row has {len(r)} cells for {len(self.columns)} columns")
 
     def column(self, name: str) -> list[Any]:
+        """The values of the column called ``name``, one per row."""
         i = self.columns.index(name)
         return [r[i] for r in self.rows]
 
     def as_dict(self) -> dict[str, Any]:
+        """The table as plain values: id, caption, columns, rows (lists), note."""
         return {"id": self.id, "caption": self.caption, "columns": list(self.columns),
                 "rows": [list(r) for r in self.rows], "note": self.note}
 
@@ -190,7 +192,7 @@ class SectionResult:
         return slug(self.heading)
 
     def subsection_heading(self, sub: Subsection) -> str:
-        """``"<number>.<i> <title>"``, ``i`` counting this section's subsections from 1."""
+        """``"<number>.<i> <title>"`` of the subsection ``sub``, ``i`` counting this section's subsections from 1."""
         return f"{self.number}.{self.subsections.index(sub) + 1} {sub.title}"
 
     @property
@@ -204,12 +206,14 @@ class SectionResult:
         return self.figures + tuple(f for sub in self.subsections for f in sub.figures)
 
     def subsection(self, key: str) -> Subsection:
+        """The subsection with key ``key`` (KeyError naming the keys there are)."""
         for sub in self.subsections:
             if sub.key == key:
                 return sub
         raise KeyError(f"section {self.key!r} has no subsection {key!r}; has {[s.key for s in self.subsections]}")
 
     def table(self, table_id: str) -> Table:
+        """The table with id ``table_id``, in this section or its subsections (KeyError if none)."""
         for t in self.all_tables:
             if t.id == table_id:
                 return t
@@ -225,12 +229,14 @@ class StudyResults:
     sections: tuple[SectionResult, ...]
 
     def section(self, key: str) -> SectionResult:
+        """The section with key ``key`` (KeyError naming the keys there are)."""
         for s in self.sections:
             if s.key == key:
                 return s
         raise KeyError(f"no section {key!r}; have {[s.key for s in self.sections]}")
 
     def table(self, table_id: str) -> Table:
+        """The table with id ``table_id`` in any section (KeyError if none)."""
         for s in self.sections:
             for t in s.all_tables:
                 if t.id == table_id:
