@@ -145,3 +145,22 @@ def test_generic_sweeps_equal_the_wing_sweeps_to_the_bit() -> None:
 def test_plant_override_of_the_paper_study_is_refused() -> None:
     with pytest.raises(ConfigError, match=r"^plant: the paper study"):
         load_report_study("paper", plant="two-link-arm")
+
+
+def test_envelope_grid_defaults_to_one_count_for_every_axis() -> None:
+    """Left out, ``[theorem] envelope_grid`` is 9 points on every axis of whatever plant the study has (not the
+    wing's three counts); one integer means the same as a list of n equal counts."""
+    from mpadrc.report.sections.common import range_grid
+
+    d = copy.deepcopy(_arm_study())
+    d["theorem"].pop("envelope_grid")
+    d.get("quick", {}).get("theorem", {}).pop("envelope_grid", None)
+    st = ReportStudy.from_dict(d, source=str(analysis_dir() / "two-link-arm.toml"))
+    plant = st.scenarios[0].plant()
+    assert st.base["theorem"]["envelope_grid"] == 9
+    Q = range_grid(plant, 9)
+    assert Q.shape == (81, 2)
+    np.testing.assert_array_equal(Q, range_grid(plant, (9, 9)))
+    d["theorem"]["envelope_grid"] = 5
+    assert ReportStudy.from_dict(d, source=str(analysis_dir() / "two-link-arm.toml")).base["theorem"][
+        "envelope_grid"] == 5

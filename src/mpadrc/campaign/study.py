@@ -297,7 +297,9 @@ class CampaignStudy:
 
         if dist != "nominal" and not plant_parameters(scenario.plant(set_name)):
             raise InputError(f"[parameters] distribution: the plant {scenario.plant_spec.label!r} has no "
-                             "numeric parameters to draw; use distribution = \"nominal\" "
+                             "numeric parameters to draw (a plant carries them as `params`: "
+                             "MechanicalPlant.from_symbolic's params, a dataclass plant's params; from_functions "
+                             "plants have none); use distribution = \"nominal\" "
                              "(the samples then vary the wind and noise seeds, and the gain grids)")
         percent = std_percent = None
         if dist == "box":

@@ -83,7 +83,8 @@ _FIELDS: dict[str, dict[str, sc_.Field]] = {
     },
     "theorem": {
         "tunings": sc_.list_of(sc_.string(nonempty=True), ["mp-adrc"], distinct=True),
-        "envelope_grid": sc_.list_of(sc_.integer(low=1), [9, 9, 9], doc="points per axis, one per axis"),
+        "envelope_grid": sc_.list_of(sc_.integer(low=1), 9, scalar=True,
+                                     doc="points per axis: one count for every axis, or one per axis"),
         "trajectory_points": sc_.integer(41, low=2),
         "box_percent": sc_.positive(10.0, high=100.0, high_open=True),
         "box_beta_deg": sc_.list_of(sc_.number(), [0.0, 80.0, -80.0], doc=_DEG),
@@ -308,9 +309,10 @@ class ReportStudy:
                                      f"scenario {scen.name!r}, got {mode_duration}")
         for scen in scenarios:
             for mode in (base, {**base, **{s: {**base[s], **v} for s, v in quick.items()}}):
-                if len(mode["theorem"]["envelope_grid"]) != scen.n:
+                grid = mode["theorem"]["envelope_grid"]
+                if isinstance(grid, (list, tuple)) and len(grid) != scen.n:
                     raise InputError(f"[theorem] envelope_grid: needs {scen.n} counts (one per axis of scenario "
-                                     f"{scen.name!r}'s plant), got {list(mode['theorem']['envelope_grid'])}")
+                                     f"{scen.name!r}'s plant), got {list(grid)}")
         for scen in scenarios:  # hold-point angles inside every plant's working range (the wing: |beta| <= 80 deg)
             k = 1 if scen.n > 1 else 0
             wr = scen.plant().working_range

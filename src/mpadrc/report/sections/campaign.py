@@ -56,10 +56,11 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         drawn = f"the nominal plant {d.get('params_set') or ''}, per-run seeds".replace("  ", " ")
     else:  # the parameters the study varies ([parameters] vary), not a fixed list: any plant's own names
         varied = ", ".join(d.get("vary") or ())
+        whose = f"{d['params_set']}'s" if d.get("params_set") else "the plant's"  # a factory plant has no set name
         if d.get("distribution") == "normal":
-            drawn = f"normal, {d.get('std_percent')} % std of {d.get('params_set')}'s {varied}"
+            drawn = f"normal, {d.get('std_percent')} % std of {whose} {varied}"
         else:
-            drawn = f"{d.get('distribution')} +/- {d.get('percent')} % of {d.get('params_set')}'s {varied}"
+            drawn = f"{d.get('distribution')} +/- {d.get('percent')} % of {whose} {varied}"
     table = Table("campaign_summary", f"Campaign {res.name!r}: {n_samples} Monte Carlo samples per configuration "
                   f"({drawn}; {d.get('duration')} s runs, Ts = {d.get('Ts')} s): fractions and the median / upper "
                   "quantile of the metrics.", tuple(cols), tuple(rows),

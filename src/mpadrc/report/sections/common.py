@@ -151,14 +151,15 @@ def plant_sweeps(scen, tun, cfg) -> dict:
     Returns ``{"envelope": sweep, "trajectory": sweep}`` (:class:`mpadrc.linear.wing.WingSweep` results of
     :func:`mpadrc.linear.wing.sweep_points`, which is plant-generic), plus ``"parameter box"`` for a plant with
     a Table 1-type parameter box (the wing).  The envelope is ``plant.working_range`` on the
-    ``[theorem] envelope_grid`` (one count per axis).
+    ``[theorem] envelope_grid`` (one count for every axis, or one per axis).
     """
     from mpadrc.linear import wing as lw
 
     kappa, c0 = cfg.get("study", "kappa"), cfg.get("study", "c0")
     plant = scen.plant()
     names = tuple(scen.axis_names)
-    Q = range_grid(plant, tuple(cfg.get("theorem", "envelope_grid")))
+    grid = cfg.get("theorem", "envelope_grid")  # one count for every axis, or one per axis
+    Q = range_grid(plant, grid if np.isscalar(grid) else tuple(grid))
     A1, A0, B = _linearized(plant, Q)
     env = lw.sweep_points(B, tun.p, tun.omega0, tun.beta0_value, A1=A1, A0=A0, points=Q, point_names=names,
                           c0=c0, kappa=kappa)

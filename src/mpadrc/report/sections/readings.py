@@ -42,7 +42,8 @@ def compute_readings(study, cfg) -> tuple[ReadingResult, ...]:
     study : ReportStudy
     cfg : the study's configuration (``study.config(quick)``)
     """
-    na, nb, ng = cfg.get("theorem", "envelope_grid")
+    grid = cfg.get("theorem", "envelope_grid")
+    na, nb, ng = (grid,) * 3 if np.isscalar(grid) else grid
     env = (_grid(np.pi, na), _grid(np.deg2rad(80.0), nb), _grid(np.pi / 2, ng))
     wings = {s.name: s.wing() for s in study.scenarios}
     refs = {s.name: trajectory(s, cfg.get("theorem", "trajectory_points")) for s in study.scenarios}
