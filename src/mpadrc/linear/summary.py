@@ -134,23 +134,6 @@ def verdict(
     Ts : float, optional
         Sample period (s) of the sampled-data loop; None: continuous only.
 
-    Parameters
-    ----------
-    plant : Plant, Linearization or (n, n) B
-        The plant of Eq. (21) (:func:`mpadrc.linear.as_linearization`; ``q``, ``A1``, ``A0`` likewise).
-    p, omega0 : float
-        Filter pole (Eq. 26) and ESO bandwidth (Eq. 39), rad/s.
-    beta0 : scalar, list of n, or (n, n)
-        Output gain of Eq. (27).
-    c0, omega : float, optional
-        c0 directly, or the frequency (rad/s) at which c0 = |H(j omega)| (Eq. 49); neither: c0 = 1.
-    kappa : float
-        Factor that "much greater than" means (default 10).
-    M0, M1, Mb : float, optional
-        Bounds of Assumption 2; default computed.
-    Ts : float, optional
-        Sample period (s) of the sampled-data loop; None: continuous only.
-
     Examples
     --------
     >>> v = verdict([[1400.0]], 80.0, 3e4, 5000.0)
