@@ -243,6 +243,15 @@ def stop_children(timeout: float = 3.0) -> list[int]:
     for p in procs:
         with contextlib.suppress(OSError, ValueError):
             p.join(timeout)
+    # Let each ProcessPoolExecutor's manager thread see its dead workers and close its wake-up pipe before
+    # the interpreter exits: CPython 3.11's atexit hook (concurrent.futures.process._python_exit) writes to
+    # that pipe unlocked, and racing the thread's close it printed "OSError: [Errno 9] Bad file descriptor"
+    # with a traceback after an interrupted build's one-line message.
+    import threading
+
+    for t in threading.enumerate():
+        if type(t).__name__ == "_ExecutorManagerThread" and t is not threading.current_thread():
+            t.join(timeout)
     return [p.pid for p in procs if p.pid is not None]
 
 
