@@ -498,6 +498,13 @@ class RegionPicture:
         return self.rows_in_region or self.cols_in_region
 
 
+def log_range(mags) -> tuple[float, float]:
+    """The radial range ``(r_min, r_max)`` of a log-polar picture: whole decades at least 30x beyond the smallest
+    and the largest of the positive, finite magnitudes ``mags`` (eigenvalues, disc extents, window edges)."""
+    m = [float(x) for x in mags if 0 < x < math.inf]
+    return 10.0 ** math.floor(math.log10(min(m) / 30.0)), 10.0 ** math.ceil(math.log10(max(m) * 30.0))
+
+
 def region_picture(K, region: StabilityRegion, label: str = "", *, n_r: int = 120, n_theta: int = 121
                    ) -> RegionPicture:
     """Collect K's boundary, a log-polar membership map and the eigenvalues/discs of the loop matrix ``K``
@@ -524,8 +531,7 @@ def region_picture(K, region: StabilityRegion, label: str = "", *, n_r: int = 12
     mags = [abs(z) for z in g.eigenvalues if z != 0] + [a for w in win for a in w if 0 < a < math.inf]
     mags += [abs(c) + r for c, r in zip(g.row_centers, g.row_radii, strict=True)]
     mags += [abs(c) + r for c, r in zip(g.col_centers, g.col_radii, strict=True)]
-    r_min = 10.0 ** math.floor(math.log10(min(mags) / 30.0))
-    r_max = 10.0 ** math.ceil(math.log10(max(mags) * 30.0))
+    r_min, r_max = log_range(mags)
     bnd = region.boundary()
     rr = np.geomspace(r_min, r_max, int(n_r))
     th = np.linspace(-np.pi, np.pi, int(n_theta))

@@ -210,16 +210,11 @@ class RegionPanel:
         return self.rows_in_region or self.cols_in_region
 
 
-def _log_range(mags: list[float]) -> tuple[float, float]:
-    """Decades ``(r_min, r_max)`` 30x beyond the given magnitudes (the rule of :func:`mpadrc.linear.region_picture`)."""
-    m = [x for x in mags if 0 < x < math.inf]
-    return 10.0 ** math.floor(math.log10(min(m) / 30.0)), 10.0 ** math.ceil(math.log10(max(m) * 30.0))
-
-
 def region_panel(K, p: float, omega0: float, cache: RegionCache) -> RegionPanel:
     """The :class:`RegionPanel` of the loop matrix ``K`` (= B beta0) at p, omega0."""
     from mpadrc.linear import stability_region
     from mpadrc.linear.discs import gershgorin
+    from mpadrc.linear.region import log_range
 
     region = stability_region(p, omega0)
     g = gershgorin(K)
@@ -231,7 +226,7 @@ def region_panel(K, p: float, omega0: float, cache: RegionCache) -> RegionPanel:
     mags = [abs(z) for z in g.eigenvalues] + [a for w in win for a in w]
     mags += [abs(c) + r for c, r in zip(g.row_centers, g.row_radii, strict=True)]
     mags += [abs(c) + r for c, r in zip(g.col_centers, g.col_radii, strict=True)]
-    r_min, r_max = _log_range(mags)
+    r_min, r_max = log_range(mags)
     return RegionPanel(p=p, omega0=omega0, K=g.matrix, boundary=np.concatenate([half, np.conj(half[::-1])]),
                        real_window=win, eigenvalues=g.eigenvalues, eigenvalue_margins=mem.margin,
                        row_centers=g.row_centers, row_radii=g.row_radii, col_centers=g.col_centers,
