@@ -267,6 +267,28 @@ class LinearController:
                 K[j, a] = g
         return K
 
+    def fold_windup(self, A: np.ndarray, B: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(A, B)`` with the back-calculation ``x += K (u_applied - u)`` folded in (``u = C_u x + D_u w``).
+
+        Parameters
+        ----------
+        A, B : numpy.ndarray
+            State and input matrices of this realization's layout (continuous, or sampled ``Ad, Bd``).
+        K : numpy.ndarray (n_states, n)
+            The tracking gain: :meth:`windup_gain` for one period, or ``windup_rate`` on the
+            ``windup_tracking`` entries for the continuous loop.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``A - K C_u`` and ``B - K D_u`` with ``+K`` on the ``u_applied`` columns.
+        """
+        n = self.n
+        A = A - K @ self.C[:n]
+        B = B - K @ self.D[:n]
+        B[:, 4 * n:] += K
+        return A, B
+
     def discretize(self, Ts: float, method: str = "zoh", *, warn: bool = True) -> DiscreteController:
         """Sample the controller at period ``Ts``.
 
@@ -293,11 +315,7 @@ class LinearController:
             Ad = np.eye(ns) + Ts * self.A
             Bd = Ts * self.B
         if self.windup_tracking:
-            n = self.n
-            K = self.windup_gain(Ts, method)
-            Ad = Ad - K @ self.C[:n]
-            Bd = Bd - K @ self.D[:n]
-            Bd[:, 4 * n:] += K
+            Ad, Bd = self.fold_windup(Ad, Bd, self.windup_gain(Ts, method))
         message = self.coarse_sampling(Ts, method) if warn else ""
         if message:
             warnings.warn(message, SampledESOWarning, stacklevel=2)

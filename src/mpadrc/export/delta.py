@@ -73,10 +73,7 @@ def delta_form(ctrl: LinearController, Ts: float) -> DeltaForm:
     n = ctrl.n
     Delta, Bd = ctrl.A @ Gamma, Gamma @ ctrl.B
     if ctrl.windup_tracking:  # the back-calculation rule, folded in as LinearController.discretize does
-        K = ctrl.windup_gain(Ts)
-        Delta = Delta - K @ ctrl.C[:n]
-        Bd = Bd - K @ ctrl.D[:n]
-        Bd[:, 4 * n:] += K
+        Delta, Bd = ctrl.fold_windup(Delta, Bd, ctrl.windup_gain(Ts))
     return DeltaForm(Delta=_v.frozen(Delta), Bd=_v.frozen(Bd),
                      Cu=_v.frozen(ctrl.C[:n]), Du=_v.frozen(ctrl.D[:n]), Ts=Ts, controller=ctrl)
 

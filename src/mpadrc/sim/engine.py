@@ -438,14 +438,10 @@ def _continuous_windup(ctrl: LinearController) -> tuple[np.ndarray, np.ndarray]:
     A, B = np.array(ctrl.A, dtype=float), np.array(ctrl.B, dtype=float)
     if not ctrl.windup_tracking:
         return A, B
-    n = ctrl.n
-    K = np.zeros((ctrl.n_states, n))
+    K = np.zeros((ctrl.n_states, ctrl.n))
     for j, a in ctrl.windup_tracking:
         K[j, a] = ctrl.windup_rate
-    A -= K @ ctrl.C[:n]
-    B -= K @ ctrl.D[:n]
-    B[:, 4 * n:] += K
-    return A, B
+    return ctrl.fold_windup(A, B, K)  # the same folding as discretize's, with the continuous rate
 
 
 def simulate_continuous(
