@@ -32,15 +32,15 @@ from mpadrc.campaign import (  # noqa: E402
     run_campaign,
     run_one,
 )
-from mpadrc.config import analysis_dir  # noqa: E402
+from mpadrc.config import analysis_dir, bundled_file  # noqa: E402
 
 ROOT = analysis_dir()  # the bundled files (package data)
 
 
 def throughput(runs: int, repeats: int) -> tuple[float, float]:
     """Median runs/s with 1 and with 2 workers; the two pools alternate so both see the same machine load."""
-    study = load_campaign_study(ROOT / "campaign-sim1.toml").with_runs(runs)
-    warm = load_campaign_study(ROOT / "campaign-quick.toml")
+    study = load_campaign_study(bundled_file("campaign-sim1")).with_runs(runs)
+    warm = load_campaign_study(bundled_file("campaign-quick"))
     rates: dict[int, list[float]] = {1: [], 2: []}
     with LocalBackend(1) as be1, LocalBackend(2) as be2:
         for be in (be1, be2):
@@ -61,7 +61,7 @@ def dask_overhead(n: int, repeats: int) -> tuple[float, float, float]:
 
     from mpadrc.campaign import DaskBackend
 
-    quick = load_campaign_study(ROOT / "campaign-quick.toml")
+    quick = load_campaign_study(bundled_file("campaign-quick"))
     study = replace(quick, duration=10 * quick.Ts).with_runs(max(1, n // quick.configurations_per_sample))
     ctx, specs = context_for(study), plan_runs(study)
     direct, piped, lat = [], [], []
@@ -102,7 +102,7 @@ def main() -> None:
         "(other jobs on the machine lower every figure)"
     )
     r1, r2 = throughput(a.runs, a.repeats)
-    st = load_campaign_study(ROOT / "campaign-sim1.toml")
+    st = load_campaign_study(bundled_file("campaign-sim1"))
     print(
         f"\nthroughput, campaign-sim1 ({2 * a.runs} runs of {st.duration * 1e3:g} ms at Ts = {st.Ts * 1e6:g} us), "
         f"median of {a.repeats}"

@@ -3,7 +3,7 @@
 Run ``python benchmarks/bench_certify.py [--baseline REF]``.  The case of docs/theorem1.md ("Certified over the
 working range"): :func:`mpadrc.linear.certify` of the workbench tuning (``analysis/sim1.toml``,
 ``[controllers.mp-adrc-workbench]``: p = 80, omega0 = 3e5, beta0 = diag(2.42, 2.32, 0.094)) on the nominal
-Sim 1 wing (:func:`mpadrc.linear.wing.wing_inertia_enclosure`), alpha in [-pi, pi], |beta| <= 45 deg,
+Sim 1 wing (:func:`mpadrc_gouvea2023.wing.wing_inertia_enclosure`), alpha in [-pi, pi], |beta| <= 45 deg,
 gamma in [-pi/2, pi/2], budget 100 000 cells.
 
 Both runs happen here, one after the other, each in a fresh interpreter: the baseline is the ``src`` tree of
@@ -30,7 +30,7 @@ CASE = r"""
 import json, math, time
 import numpy as np
 from mpadrc.linear import certify
-from mpadrc.linear.wing import wing_inertia_enclosure
+from mpadrc_gouvea2023.wing import wing_inertia_enclosure
 enc = wing_inertia_enclosure("sim1")
 b = math.radians(45.0)
 t0 = time.perf_counter()

@@ -59,6 +59,13 @@ A, B, H, R = MASS - XUD, MASS - YVD, MASS - ZWD, IZ - NRD
 DL = (8.0, 12.0, 15.0, 2.0)  # linear drag
 DQ = (20.0, 45.0, 50.0, 4.0)  # quadratic drag
 NET = 2.0  # W - B (N)
+
+
+def _range():
+    """The working box: 5 m either way in x and y, 0 to 10 m deep, a turn in yaw (metre axes have no default)."""
+    from mpadrc.plants import WorkingRange
+
+    return WorkingRange(np.array([-5.0, -5.0, 0.0, -np.pi]), np.array([5.0, 5.0, 10.0, np.pi]))
 '''
 
 _FUNCTIONS = (
@@ -114,7 +121,7 @@ def make():
     options = {"cache": False} if os.environ.get("BENCH_NO_CACHE") else {}
     return MechanicalPlant.from_functions(
         4, inertia=inertia, coriolis=coriolis, gravity=gravity, external=drag, name="auv",
-        axis_names=("x", "y", "z", "psi"), axis_units=("m", "m", "m", "rad"), **options
+        axis_names=("x", "y", "z", "psi"), axis_units=("m", "m", "m", "rad"), working_range=_range(), **options
     )
 """
 )
@@ -144,7 +151,7 @@ def make():
                 -DL[3] * qd[3] - DQ[3] * sp.Abs(qd[3]) * qd[3]]
 
     return MechanicalPlant.from_symbolic(q, M, net * z, params={a: A, b: B, h: H, r: R, net: NET}, external=drag,
-                                         name="auv", axis_units=("m", "m", "m", "rad"))
+                                         name="auv", axis_units=("m", "m", "m", "rad"), working_range=_range())
 """
 )
 

@@ -31,7 +31,7 @@ import numpy as np  # noqa: E402
 
 from mpadrc.controllers import mp_adrc  # noqa: E402
 from mpadrc.linear import as_linearization, closed_loop, theorem1, theorem1_batch  # noqa: E402
-from mpadrc.linear.wing import wing_model  # noqa: E402
+from mpadrc_gouvea2023.wing import wing_model  # noqa: E402
 
 P, W0, BETA0 = 80.0, 3e4, 5000.0
 REPEATS = 5

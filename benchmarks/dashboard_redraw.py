@@ -21,8 +21,8 @@ import numpy as np
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 
-from mpadrc.linear.wing import wing_linearization, wing_model  # noqa: E402
 from mpadrc.plotting.interactive import TuningDashboard  # noqa: E402
+from mpadrc_gouvea2023.wing import wing_linearization, wing_model  # noqa: E402
 
 START = {"p": 80.0, "omega0": 3e4, "beta0": 1.0, "Ts": 1e-6}
 TARGET_S = 1.0

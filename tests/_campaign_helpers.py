@@ -6,10 +6,10 @@ import copy
 import os
 import tomllib
 
-from mpadrc.config import analysis_dir
+from mpadrc.config import analysis_dir, bundled_file
 
 ANALYSIS = analysis_dir()  # the bundled files (package data)
-QUICK = ANALYSIS / "campaign-quick.toml"
+QUICK = bundled_file("campaign-quick")
 IS_QUICK = os.environ.get("MPADRC_QUICK") == "1"
 
 

@@ -13,4 +13,8 @@ PACKAGES: tuple[str, ...] = (
     "mpadrc.plotting",
     "mpadrc.report",
     "mpadrc.sim",
+    "mpadrc_gouvea2023.wing",
+    "mpadrc_gouvea2023.readings",
+    "mpadrc_gouvea2023.report",
+    "mpadrc_gouvea2023.validation",
 )

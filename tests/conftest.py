@@ -49,7 +49,7 @@ def pytest_report_header(config):
 IS_QUICK = os.environ.get("MPADRC_QUICK") == "1"
 
 #: An attitude off every symmetry of the wing (rad), so B and A0 are coupled: the hold point of the
-#: linear tests (the same as ``mpadrc.sim.validation.DEFAULT_Q0``).
+#: linear tests (the same as ``mpadrc_gouvea2023.validation.SETUP.q0``).
 WING_Q0 = (0.1, 0.2, 0.05)
 
 
@@ -72,7 +72,9 @@ def bundled_toml(analysis_dir):
     """``bundled_toml("sim1")``: a fresh dict of the bundled file ``sim1.toml`` (a copy each call)."""
 
     def read(name: str) -> dict:
-        return copy.deepcopy(tomllib.loads((analysis_dir / f"{name}.toml").read_text(encoding="utf-8")))
+        from mpadrc.config import bundled_file
+
+        return copy.deepcopy(tomllib.loads(bundled_file(name).read_text(encoding="utf-8")))
 
     return read
 
@@ -89,7 +91,7 @@ def sim1_wing():
 def wing_plant(sim1_wing):
     """``(lin, P)``: the Sim 1 wing linearized while held at :data:`WING_Q0`, and ``as_linearization(lin)``."""
     from mpadrc.linear import as_linearization
-    from mpadrc.linear.wing import wing_linearization
+    from mpadrc_gouvea2023.wing import wing_linearization
 
     lin = wing_linearization(sim1_wing, np.array(WING_Q0))
     return lin, as_linearization(lin)

@@ -26,6 +26,7 @@ RANK = {
     "errors": 0,
     "_validate": 1,
     "_procs": 1,
+    "_cache": 1,
     "_forkserver_preload": 2,
     "params": 2,
     "plants": 3,
@@ -115,7 +116,7 @@ def test_every_unit_has_a_rank():
 
 def test_the_parser_sees_imports():
     """Known imports are found (so the next test cannot pass on nothing)."""
-    assert "plants" in {u for _, u, _ in imports(SRC / "linear" / "wing.py")}
+    assert "plants" in {u for _, u, _ in imports(SRC / "linear" / "plant.py")}
     assert ("_validate", False) in {(u, lazy) for _, u, lazy in imports(SRC / "params.py")}
     assert ("plotting", True) in {(u, lazy) for _, u, lazy in imports(SRC / "sim" / "result.py")}
 
@@ -140,3 +141,56 @@ def test_nothing_below_plotting_imports_matplotlib(path):
     names = [a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names]
     names += [n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module]
     assert not [n for n in names if n.split(".")[0] == "matplotlib"]
+
+
+# ------------------------------------------------------------------ the study package beside the core
+STUDY = Path(mpadrc.__file__).resolve().parent.parent / "mpadrc_gouvea2023"
+STUDY_FILES = sorted(STUDY.rglob("*.py"))
+
+
+def _mpadrc_imports(path: Path):
+    """(line, module, names) of every ``mpadrc...`` import of the file (names None for ``import x``)."""
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            yield node.lineno, node.module, [a.name for a in node.names]
+        elif isinstance(node, ast.Import):
+            for a in node.names:
+                yield node.lineno, a.name, None
+
+
+def test_the_core_never_imports_the_study():
+    """The core knows no paper: no module of ``mpadrc`` imports the paper study's package (a study is found
+    through the entry point ``mpadrc.studies`` and a study file's ``[study] extension``, by name)."""
+    assert STUDY_FILES, "the study package is where the layout says"
+    found = [
+        f"{p.relative_to(SRC)}:{line}"
+        for p in FILES
+        for line, mod, _ in _mpadrc_imports(p)
+        if mod.split(".")[0] == "mpadrc_gouvea2023"
+    ]
+    assert not found, found
+
+
+def test_the_study_uses_the_public_api_only():
+    """Every name the study imports from the core is public: no module path with a leading underscore, and each
+    name listed in its module's ``__all__`` (or a public submodule)."""
+    import importlib
+    import importlib.util
+
+    bad = []
+    for p in STUDY_FILES:
+        for line, mod, names in _mpadrc_imports(p):
+            if mod.split(".")[0] != "mpadrc":
+                continue
+            where = f"{p.relative_to(STUDY.parent)}:{line} {mod}"
+            if any(part.startswith("_") for part in mod.split(".")):
+                bad.append(f"{where} (private module)")
+                continue
+            m = importlib.import_module(mod)
+            for n in names or ():
+                public = n in getattr(m, "__all__", ()) or (
+                    not n.startswith("_") and hasattr(m, "__path__") and importlib.util.find_spec(f"{mod}.{n}")
+                )
+                if not public:
+                    bad.append(f"{where}: {n}")
+    assert not bad, "\n".join(bad)

@@ -67,7 +67,7 @@ SCRIPT = textwrap.dedent(r"""
     v = lin.verdict(B, 80.0, 3e4, [7.4, 7.1, 0.29], Ts=1e-6, A0=np.diag([1.0, -2.0, 3.0]))
     add(v.exact.poles, v.sampled.eigenvalues, *[m.roots for m in v.polynomials.values()])
     plant = lin.as_linearization(B)
-    ic = lin.closed_loop_interconnect(plant, mp_adrc(80.0, 3e4, 5000.0, n=3))
+    ic = lin.loop.closed_loop_interconnect(plant, mp_adrc(80.0, 3e4, 5000.0, n=3))
     add(ic.A, ic.B, ic.C, ic.D)
     ctrl = mp_adrc(80.0, 3e4, 5000.0, n=3)
     d = ctrl.discretize(1e-6, "zoh")

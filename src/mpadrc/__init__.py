@@ -22,7 +22,6 @@ _LAZY: dict[str, str] = {
     "parameter_sets": "mpadrc.params",
     "get_parameter_set": "mpadrc.params",
     "WingModel": "mpadrc.plants.wing",
-    "GenericPlant": "mpadrc.plants.generic",
     "LinearPlant": "mpadrc.plants.linear",
     "MechanicalPlant": "mpadrc.plants.mechanical",
     "plant": "mpadrc.plants.registry",

@@ -13,7 +13,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from _campaign_helpers import ANALYSIS, quick_dict, study
+from _campaign_helpers import quick_dict, study
 
 from mpadrc.campaign import (
     QUANTILES,
@@ -26,9 +26,10 @@ from mpadrc.campaign import (
     run_campaign,
     summarize,
 )
-from mpadrc.campaign.records import METRIC_COLUMNS, RunRecord
+from mpadrc.campaign.records import RunRecord, metric_columns
 from mpadrc.campaign.store import JOURNAL, read_journal
 from mpadrc.cli import main
+from mpadrc.config import bundled_file
 
 
 def bits(records) -> list[str]:
@@ -53,14 +54,15 @@ def test_reference_run_is_complete_ordered_and_sane(reference, quick):
         assert r.status == "ok"
         assert r.note == "" or r.note.startswith("coarse sampling: ") and "fastest controller mode" in r.note, r.note
         assert r.linear_stable is True and r.linear_trusted and r.linear_max_real_part < 0
-        assert all(math.isfinite(r.metric(c)) for c in METRIC_COLUMNS)
+        assert all(math.isfinite(r.metric(c)) for c in metric_columns(r.axes))
         assert r.steps == round(quick.duration / quick.Ts)
     # common random numbers: the configurations of one sample share the wing and the seeds
     first = reference.records[:3]
-    assert len({(r.span_m, r.wind_seed, r.noise_seed) for r in first}) == 1
+    assert len({(r.parameters, r.wind_seed, r.noise_seed) for r in first}) == 1
+    assert [k for k, _ in first[0].parameters] == ["span_m", "chord_m", "wing_mass_kg"]  # the wing's own names
     assert len({r.wind_seed for r in reference.records}) == 3
     # the grid point changes the run
-    assert first[0].rms_error != first[1].rms_error
+    assert first[0].metrics.rms_error != first[1].metrics.rms_error
 
 
 def test_rerun_in_this_process_is_bit_identical(reference, quick):
@@ -73,7 +75,7 @@ def test_cli_local_pool_equals_this_process_then_resume_runs_nothing(reference, 
         [
             "sweep",
             "--study",
-            str(ANALYSIS / "campaign-quick.toml"),
+            str(bundled_file("campaign-quick")),
             "--workers",
             "2",
             "--out",
@@ -99,7 +101,7 @@ def test_cli_local_pool_equals_this_process_then_resume_runs_nothing(reference, 
         [
             "sweep",
             "--study",
-            str(ANALYSIS / "campaign-quick.toml"),
+            str(bundled_file("campaign-quick")),
             "--out",
             str(out),
             "--resume",
@@ -193,15 +195,26 @@ def test_csv_holds_every_value_exactly(reference, tmp_path):
     rows = list(csv.DictReader(io.StringIO(reference.csv())))
     assert [int(r["index"]) for r in rows] == list(range(9))
     for row, rec in zip(rows, reference.records, strict=True):
-        for c in METRIC_COLUMNS:
+        for c in metric_columns(rec.axes):
             assert float(row[c]) == rec.metric(c)
+        for k, v in rec.parameters:
+            assert float(row[f"param.{k}"]) == v
+        assert float(row["transient_s"]) == rec.metrics.transient_s
         assert float(row["linear_max_real_part"]) == rec.linear_max_real_part
         assert row["status"] == "ok" and row["linear_stable"] == "true"
-    assert rows[0]["gain_beta0_scale"] == "0.5" and rows[2]["gain_beta0_scale"] == ""
+    assert rows[0]["gain.beta0_scale"] == "0.5" and rows[2]["gain.beta0_scale"] == ""
+    assert list(rows[0])[5:10] == [
+        "gain.beta0_scale",
+        "param.span_m",
+        "param.chord_m",
+        "param.wing_mass_kg",
+        "wind_seed",
+    ]
+    assert "rms_error.alpha" in rows[0] and "rms_error.gamma" in rows[0]
 
 
 def _nosat_study(tmp_path) -> CampaignStudy:
-    src = (ANALYSIS / "sim1.toml").read_text().replace("tau_max = 30.0", "tau_max = 1.0e6")
+    src = bundled_file("sim1").read_text().replace("tau_max = 30.0", "tau_max = 1.0e6")
     (tmp_path / "nosat.toml").write_text(src)
     d = quick_dict()
     # Ts = 1 us: the paper's PD is then an unstable sampled loop (stable only below ~0.23 us), and without
@@ -217,19 +230,19 @@ def test_divergence_is_reported_with_its_time_never_as_a_silent_nan(tmp_path):
     res = run_campaign(_nosat_study(tmp_path), workers=0, out=tmp_path / "o")
     mp, pd = res.records
     for r in (mp, pd):
-        assert r.status == "diverged" and r.diverged
-        assert r.divergence_time is not None and 0 < r.divergence_time < 0.005
+        assert r.status == "diverged" and r.metrics.diverged
+        assert r.metrics.divergence_time is not None and 0 < r.metrics.divergence_time < 0.005
         assert "diverged at t =" in r.note and "not finite" in r.note
-        assert math.isnan(r.rms_error[0])
+        assert math.isnan(r.metrics.rms_error[0])
     assert mp.linear_stable is False and mp.linear_max_real_part > 1e4  # Table 2 gains: unstable loop
     assert pd.linear_stable is True and pd.sampled_stable is False  # stable continuous, unstable at 1 us
     g = res.summary.groups["mp-adrc"]
-    assert g.n_diverged == 1 and g.first_divergence_time == mp.divergence_time
-    assert g.metrics["rms_error_beta"].quantiles is None and g.metrics["rms_error_beta"].n_excluded == 1
+    assert g.n_diverged == 1 and g.first_divergence_time == mp.metrics.divergence_time
+    assert g.metrics["rms_error.beta"].quantiles is None and g.metrics["rms_error.beta"].n_excluded == 1
     row = next(csv.DictReader(io.StringIO((tmp_path / "o" / "results.csv").read_text())))
-    assert row["rms_error_beta"] == "nan" and row["note"] and row["divergence_time"] != ""
+    assert row["rms_error.beta"] == "nan" and row["note"] and row["divergence_time"] != ""
     summ = json.loads((tmp_path / "o" / "summary.json").read_text())  # strict JSON, nulls explained by counts
-    assert summ["groups"]["mp-adrc"]["metrics"]["rms_error_beta"]["q50"] is None
+    assert summ["groups"]["mp-adrc"]["metrics"]["rms_error.beta"]["q50"] is None
 
 
 def test_ill_conditioned_and_failing_runs_are_statuses(monkeypatch, quick):
@@ -243,7 +256,7 @@ def test_ill_conditioned_and_failing_runs_are_statuses(monkeypatch, quick):
     for r in res.records:
         assert r.status == "ill-conditioned" and r.linear_stable is None
         assert r.B_condition is not None and r.B_condition > 1 and "condition number" in r.note
-        assert math.isfinite(r.rms_error[1])  # the simulation itself ran
+        assert math.isfinite(r.metrics.rms_error[1])  # the simulation itself ran
     monkeypatch.undo()
 
     import mpadrc.sim.scenario
@@ -254,6 +267,7 @@ def test_ill_conditioned_and_failing_runs_are_statuses(monkeypatch, quick):
     monkeypatch.setattr(mpadrc.sim.scenario.Scenario, "run", boom)
     res = run_campaign(quick, workers=0, runs=1)
     assert all(r.status == "error" and r.note == "RuntimeError: simulated failure" for r in res.records)
+    assert all(r.axes == ("alpha", "beta", "gamma") and math.isnan(r.metric("rms_error.beta")) for r in res.records)
     assert all(g.n_error == g.n for g in res.summary.groups.values())
 
 
@@ -261,18 +275,28 @@ def test_summary_quantiles_match_numpy_on_known_data(reference):
     rng = np.random.default_rng(3)
     base = reference.records[0]
     values = rng.lognormal(size=(41, 3))
-    recs = [replace(base, index=i, rms_error=tuple(values[i]), saturation_fraction=float(i) / 40) for i in range(41)]
-    recs.append(replace(base, index=41, status="diverged", rms_error=(math.nan,) * 3))
-    recs.append(replace(base, index=42, rms_error=(math.inf, 1.0, 1.0), linear_stable=False))
+
+    def with_metrics(**kw):
+        return replace(base.metrics, **kw)
+
+    def at(i):
+        return replace(base.spec, index=i)
+
+    recs = [
+        replace(base, spec=at(i), metrics=with_metrics(rms_error=tuple(values[i]), saturation_fraction=float(i) / 40))
+        for i in range(41)
+    ]
+    recs.append(replace(base, spec=at(41), status="diverged", metrics=with_metrics(rms_error=(math.nan,) * 3)))
+    recs.append(replace(base, spec=at(42), metrics=with_metrics(rms_error=(math.inf, 1.0, 1.0)), linear_stable=False))
     s = summarize(recs, runs_total=50)
     g = s.groups[base.configuration]
-    m = g.metrics["rms_error_alpha"]
+    m = g.metrics["rms_error.alpha"]
     np.testing.assert_array_equal(m.quantiles, np.quantile(values[:, 0], QUANTILES))
     assert m.mean == np.mean(values[:, 0]) and m.n_finite == 41 and m.n_excluded == 2
-    beta = g.metrics["rms_error_beta"]
+    beta = g.metrics["rms_error.beta"]
     np.testing.assert_array_equal(beta.quantiles, np.quantile(np.append(values[:, 1], 1.0), QUANTILES))
     sat = g.metrics["saturation_fraction"]
-    expected = np.quantile(np.append(np.arange(41) / 40, base.saturation_fraction), QUANTILES)
+    expected = np.quantile(np.append(np.arange(41) / 40, base.metrics.saturation_fraction), QUANTILES)
     np.testing.assert_array_equal(sat.quantiles, expected)
     assert g.n == 43 and g.n_diverged == 1 and g.fraction_stable == 42 / 43  # the diverged copy keeps a stable verdict
     assert not s.complete and s.as_dict()["runs_total"] == 50
@@ -336,8 +360,8 @@ def test_cli_text_table_shows_the_summary_to_4_digits_with_units(reference):
         for k, axis in enumerate(axes):
             med, q95 = toks[2 * k : 2 * k + 2]
             for tok, v in (
-                (med, g.metrics[f"rms_error_{axis}"].quantiles[2]),
-                (q95, g.metrics[f"rms_error_{axis}"].quantiles[4]),
+                (med, g.metrics[f"rms_error.{axis}"].quantiles[2]),
+                (q95, g.metrics[f"rms_error.{axis}"].quantiles[4]),
             ):
                 assert abs(float(tok) - v) <= 5e-4 * abs(v) * (1 + 1e-12), (name, axis, tok, v)
                 assert len(tok.split("e")[0].lstrip("-").replace(".", "").lstrip("0")) <= 4

@@ -17,16 +17,17 @@ import textwrap
 import time
 
 import pytest
-from _proc_helpers import ROOT, TreeWatch, env, send, start, wait_for
+from _proc_helpers import TreeWatch, env, send, start, wait_for
 
 from mpadrc._procs import pid_alive, remove_stale, temp_name
 from mpadrc.campaign import run_campaign
 from mpadrc.campaign.store import pyarrow_available
 from mpadrc.cli import main
+from mpadrc.config import bundled_file
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads the process tree in /proc")
 
-STUDY = ROOT / "analysis" / "campaign-quick.toml"
+STUDY = bundled_file("campaign-quick")
 RUNS = 12  # samples: 3 configurations each, 36 runs (the signal comes after at most 6: 30 remain)
 EXIT = {signal.SIGINT: 130, signal.SIGTERM: 143, signal.SIGKILL: -signal.SIGKILL}
 
@@ -273,7 +274,7 @@ def test_sweep_without_out_writes_to_sweeps_name_and_says_so_first(tmp_path, mon
     # metrics start)
     assert err[0].startswith("mpadrc sweep: writing campaign 'quick' in sweeps/quick/; metrics from 0.0004 s")
     assert sorted(p.name for p in (tmp_path / "sweeps" / "quick").iterdir()) == sorted(
-        ["runs.jsonl", "runs.lock", "results.csv", "summary.json"]
+        ["runs.jsonl", "results.csv", "summary.json"]  # no runs.lock: removed when the sweep ended
         + (["results.parquet"] if pyarrow_available() else [])
     )
     assert sorted(p.name for p in tmp_path.iterdir()) == ["sweeps"]  # nothing else in the working directory

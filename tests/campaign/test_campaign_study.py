@@ -11,6 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from mpadrc.campaign import CampaignStudy, draw_sample, load_campaign_study, plan_runs
+from mpadrc.config import bundled_file
 
 
 def _reject(d, *needles):
@@ -27,7 +28,7 @@ def test_bundled_studies_load():
     q = load_campaign_study("quick")
     assert q.controllers == ("mp-adrc-workbench", "pd-1e-4")
     assert q.total_runs == 3 * 3
-    s = load_campaign_study(ANALYSIS / "campaign-sim1.toml")
+    s = load_campaign_study(bundled_file("campaign-sim1"))
     assert s.percent == 10.0 and s.distribution == "box" and 200 <= s.total_runs <= 500
     assert s.duration < s.scenario.duration  # short runs
 
@@ -127,7 +128,7 @@ def test_unknown_and_missing_sections():
 
 
 def test_per_run_seeds_need_a_seeded_profile(tmp_path):
-    src = (ANALYSIS / "sim1.toml").read_text()
+    src = bundled_file("sim1").read_text()
     start, end = src.index("[noise]"), src.index("[controllers.mp-adrc]")
     (tmp_path / "quiet.toml").write_text(src[:start] + src[end:])
     d = quick_dict()
@@ -179,21 +180,22 @@ def test_seeds_per_sample_do_not_depend_on_the_number_of_samples():
     rng = np.random.default_rng(child)
     u = rng.uniform(-1.0, 1.0, 3)
     smp = draw_sample(s3, 2)
-    assert smp.span_m == pytest.approx(0.279 * (1 + 0.1 * u[0]), rel=1e-15)
+    assert smp.parameters[0][0] == "span_m"
+    assert smp.parameters[0][1] == pytest.approx(0.279 * (1 + 0.1 * u[0]), rel=1e-15)
 
 
 def test_box_and_normal_draws_stay_in_their_bounds():
     d = quick_dict()
     d["campaign"]["runs"] = 200
     s = CampaignStudy.from_dict(d, base_dir=ANALYSIS)
-    spans = np.array([draw_sample(s, i).span_m for i in range(200)])
+    spans = np.array([dict(draw_sample(s, i).parameters)["span_m"] for i in range(200)])
     assert np.all(np.abs(spans / 0.279 - 1) <= 0.1 + 1e-15)
     d["parameters"] = {"distribution": "normal", "std_percent": 5.0, "vary": ["wing_mass"]}
     s = CampaignStudy.from_dict(d, base_dir=ANALYSIS)
-    masses = np.array([draw_sample(s, i).wing_mass_kg for i in range(200)])
+    masses = np.array([dict(draw_sample(s, i).parameters)["wing_mass_kg"] for i in range(200)])
     assert np.all(np.abs(masses / 0.0274 - 1) <= 0.15 + 1e-12)
     assert 0.03 < np.std(masses / 0.0274) < 0.07
-    assert all(draw_sample(s, i).span_m == 0.279 for i in range(5))  # not varied
+    assert all([k for k, _ in draw_sample(s, i).parameters] == ["wing_mass_kg"] for i in range(5))  # not varied
 
 
 _VALUES = st.one_of(
@@ -301,5 +303,6 @@ def test_the_chosen_window_is_the_one_the_runs_use():
         spec.controller, plant=plant, Ts=s.Ts, duration=s.duration, transient_s=0.001, **_overrides(scen, spec)
     )
     assert res.metrics.transient_s == 0.001
-    assert rec.rms_error == tuple(float(x) for x in res.metrics.rms_error)
-    assert rec.rms_error != default.rms_error
+    assert rec.metrics.rms_error == tuple(float(x) for x in res.metrics.rms_error)
+    assert rec.metrics.transient_s == 0.001
+    assert rec.metrics.rms_error != default.metrics.rms_error

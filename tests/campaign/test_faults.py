@@ -18,21 +18,22 @@ import textwrap
 import time
 
 import pytest
-from _campaign_helpers import ANALYSIS
 from _proc_helpers import env, start, wait_for
 
 from mpadrc.campaign import load_campaign_study, run_campaign
 from mpadrc.campaign import runner as runner_mod
 from mpadrc.campaign import store as store_mod
 from mpadrc.campaign.backends import InlineBackend
+from mpadrc.campaign.plan import RunSpec
 from mpadrc.campaign.records import AXIS_METRICS, RunRecord
 from mpadrc.campaign.store import JOURNAL, LOCK_FILE, read_journal
 from mpadrc.cli import main
+from mpadrc.config import bundled_file
 from mpadrc.errors import InputError
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="POSIX signals, flock and /proc")
 
-STUDY = ANALYSIS / "campaign-quick.toml"
+STUDY = bundled_file("campaign-quick")
 RUNS = 2  # samples: 3 configurations each, 6 runs
 ARGS = ["--study", str(STUDY), "--runs", str(RUNS), "--no-plots", "--no-progress"]
 
@@ -84,7 +85,17 @@ def _set(key, value):
 
 def _double_key(d):  # the same metric given twice in one object: JSON allows it, the last would win
     text = json.dumps(d)
-    return (text[:-1] + ', "rms_error": ' + json.dumps([2 * x for x in d["rms_error"]]) + "}").encode()
+    twice = '"metrics": {"rms_error": ' + json.dumps([2 * x for x in d["metrics"]["rms_error"]]) + ", "
+    assert text.count('"metrics": {') == 1
+    return text.replace('"metrics": {', twice).encode()
+
+
+def _metric(name, fn):
+    return lambda d: {**d, "metrics": {**d["metrics"], name: fn(d["metrics"][name])}}
+
+
+def _parameter(name, fn):
+    return lambda d: {**d, "parameters": {**d["parameters"], name: fn(d["parameters"][name])}}
 
 
 def _not_utf8(d):
@@ -95,9 +106,27 @@ TAMPER = {  # what the fault trials did -> the words of the refusal
     "index-moved": (_set("index", 5), "run 5 has sample = 0, its plan 1"),
     "index-negative": (_set("index", -1), "index: expected an integer >= 0, got -1"),
     "steps-not-a-number": (_set("steps", "many"), "steps: expected an integer >= 0, got 'many'"),
-    "unknown-controller": (_set("controller", "pd-typo"), "has controller = 'pd-typo', its plan"),
+    "unknown-controller": (
+        lambda d: {
+            **d,
+            "controller": "pd-typo",
+            "configuration": d["configuration"].replace(d["controller"], "pd-typo"),
+        },
+        "has controller = 'pd-typo', its plan",
+    ),
+    "controller-without-its-label": (
+        _set("controller", "pd-typo"),
+        "configuration: 'mp-adrc-workbench beta0_scale=1' is not that of its controller and grid point",
+    ),
+    "configuration-changed": (_set("configuration", "pd-1e-4"), "configuration: 'pd-1e-4' is not that of"),
     "metric-twice": (_double_key, "the key 'rms_error' is given twice"),
-    "metric-doubled-length": (lambda d: {**d, "rms_error": d["rms_error"] * 2}, "rms_error: expected 3 numbers"),
+    "metric-doubled-length": (_metric("rms_error", lambda v: v * 2), "metrics.rms_error: expected 3 numbers"),
+    "metric-not-a-number": (_metric("saturation_fraction", str), "metrics.saturation_fraction: expected a number"),
+    "parameter-changed": (_parameter("span_m", lambda v: v * 1.01), "has parameter span_m = "),
+    "parameter-removed": (
+        lambda d: {**d, "parameters": {}},
+        "has the parameters [], its plan ['chord_m', 'span_m', 'wing_mass_kg']",
+    ),
     "status-unknown": (_set("status", "fine"), "status: expected one of ok, diverged"),
     "seed-changed": (lambda d: {**d, "wind_seed": d["wind_seed"] + 1}, "has wind_seed = "),
     "not-utf8": (_not_utf8, "not UTF-8 text"),
@@ -139,10 +168,14 @@ def test_every_record_field_is_type_checked():
     """The table of field types covers every field of RunRecord (a new field cannot escape the check)."""
     from dataclasses import fields
 
-    from mpadrc.campaign.records import _FIELD_KINDS
+    from mpadrc.campaign.records import _FIELD_KINDS, _JOURNAL_KEYS, _METRIC_KINDS
+    from mpadrc.sim.result import Metrics
 
-    checked = set(_FIELD_KINDS) | set(AXIS_METRICS) | {"axes", "gains", "parameters"}
-    assert checked == {f.name for f in fields(RunRecord)}
+    checked = set(_FIELD_KINDS) | {"axes", "gains", "parameters", "metrics"}
+    assert checked == set(_JOURNAL_KEYS)  # every key of a journal line
+    own = {f.name for f in fields(RunRecord)} - {"spec"}  # the record's own fields, and the plan's
+    assert own | {f.name for f in fields(RunSpec)} | {"configuration"} == checked
+    assert set(_METRIC_KINDS) | set(AXIS_METRICS) == {f.name for f in fields(Metrics)}
 
 
 # ------------------------------------------------------------------ the journal header (item 5)
@@ -184,7 +217,7 @@ def test_a_failed_header_write_leaves_no_journal(tmp_path, monkeypatch, referenc
     with pytest.raises(OSError):
         run_campaign(STUDY, workers=0, runs=RUNS, out=out)
     monkeypatch.setattr(store_mod.os, "fsync", real)
-    assert sorted(p.name for p in out.iterdir()) == [LOCK_FILE]  # no journal, no temporary file
+    assert sorted(p.name for p in out.iterdir()) == []  # no journal, no temporary file, no lock left
     run_campaign(STUDY, workers=0, runs=RUNS, out=out)  # a new campaign, not a resume: the folder is clean
     assert (out / "results.csv").read_bytes() == reference
 
@@ -294,9 +327,56 @@ def test_a_folder_in_use_is_refused_naming_the_pid(tmp_path, capsys, inline, ref
     finally:
         holder.kill()
         holder.wait(timeout=10)
-    # the holder is gone (killed: the kernel released its lock): the next resume runs
+    # the holder is gone (killed: the kernel released its lock, its file stays): the next resume runs
+    assert (out / LOCK_FILE).read_text() == f"{holder.pid}\n"
     assert main(["sweep", *ARGS, "--workers", "1", "--out", str(out), "--resume"]) == 0
     assert (out / "results.csv").read_bytes() == reference
+    assert not (out / LOCK_FILE).exists()  # and a finished sweep leaves no lock file
+
+
+def test_a_finished_or_interrupted_campaign_leaves_no_lock_file(tmp_path, reference):
+    """runs.lock exists while the folder is written (with the writer's pid) and is gone afterwards."""
+    from mpadrc.campaign.store import lock_folder
+
+    out = tmp_path / "c"
+    run_campaign(STUDY, workers=0, runs=RUNS, out=out)
+    assert (out / "results.csv").read_bytes() == reference and not (out / LOCK_FILE).exists()
+    with pytest.raises(KeyboardInterrupt), lock_folder(out):
+        assert (out / LOCK_FILE).read_text() == f"{os.getpid()}\n"
+        raise KeyboardInterrupt
+    assert not (out / LOCK_FILE).exists()
+    with lock_folder(out), lock_folder(out):  # re-entrant: the inner block does not remove it
+        pass
+    assert not (out / LOCK_FILE).exists()
+
+
+def test_a_lock_file_removed_while_it_is_locked_is_taken_again(tmp_path, monkeypatch):
+    """The holder removes runs.lock before it unlocks: a process that opened the old file and then got its lock
+    holds the lock of a file no one else sees, so it opens the path again (same inode as the path, checked)."""
+    import fcntl
+
+    out = tmp_path / "c"
+    out.mkdir()
+    calls = []
+    real = fcntl.flock
+
+    class Racing:
+        LOCK_EX, LOCK_NB, LOCK_UN = fcntl.LOCK_EX, fcntl.LOCK_NB, fcntl.LOCK_UN
+
+        @staticmethod
+        def flock(fd, op):
+            calls.append(os.fstat(fd).st_ino)
+            if len(calls) == 1:  # the holder lets go between our open and our flock: unlinks, another creates
+                (out / LOCK_FILE).unlink()
+                (out / LOCK_FILE).write_text("")
+            return real(fd, op)
+
+    fd = store_mod._acquire(Racing, out / LOCK_FILE, out, "--out")
+    try:
+        assert len(calls) == 2 and calls[0] != calls[1]
+        assert os.fstat(fd).st_ino == os.stat(out / LOCK_FILE).st_ino == calls[1]
+    finally:
+        os.close(fd)
 
 
 @pytest.mark.slow

@@ -38,9 +38,9 @@ def test_a_grid_over_the_drive_bandwidth_runs_each_point_with_its_actuator():
     assert all(
         math.isnan(g.fraction_stable) and math.isnan(g.fraction_sampled_stable) for g in res.summary.groups.values()
     )
-    assert recs[0].rms_error != recs[1].rms_error  # the two bandwidths gave two runs
+    assert recs[0].metrics.rms_error != recs[1].metrics.rms_error  # the two bandwidths gave two runs
     row = recs[0].row(res.grid_keys)
-    assert row["gain_actuator_bandwidth"] == 50.0
+    assert row["gain.actuator_bandwidth"] == 50.0
 
 
 def test_loop_grid_keys_are_in_every_grid_table_and_checked():

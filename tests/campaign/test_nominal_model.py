@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import math
 import tomllib
 
 import numpy as np
@@ -13,25 +12,25 @@ import pytest
 
 from mpadrc.campaign import CampaignStudy, load_campaign_study, plan_runs
 from mpadrc.campaign.execute import context_for, run_one, sampled_plant
-from mpadrc.config import analysis_dir
+from mpadrc.config import analysis_dir, bundled_file
 from mpadrc.errors import ConfigError
 
 
 def _quick() -> dict:
-    return tomllib.loads((analysis_dir() / "campaign-quick.toml").read_text())
+    return tomllib.loads((bundled_file("campaign-quick")).read_text())
 
 
 def test_pd_on_a_sampled_wing_uses_the_nominal_model():
     d = _quick()
     d["campaign"].update(runs=1, duration=4.0e-5)
-    study = CampaignStudy.from_dict(d, base_dir=analysis_dir())
+    study = CampaignStudy.from_dict(d, base_dir=bundled_file("campaign-quick").parent)
     spec = next(s for s in plan_runs(study) if s.controller == "pd-1e-4")
-    assert not math.isnan(spec.span_m)
+    assert [k for k, _ in spec.parameters] == ["span_m", "chord_m", "wing_mass_kg"]
     rec = run_one(context_for(study), spec)
     assert rec.status in ("ok", "ill-conditioned"), rec.note
     scen = study.scenario
     wing = sampled_plant(scen.plant(study.params_set), spec)
-    assert wing.params.span_m == spec.span_m and wing.params != scen.plant().params
+    assert wing.params.span_m == dict(spec.parameters)["span_m"] and wing.params != scen.plant().params
     changes = {}
     if spec.wind_seed is not None:
         changes["wind"] = dataclasses.replace(scen.wind, seed=spec.wind_seed)
@@ -40,7 +39,7 @@ def test_pd_on_a_sampled_wing_uses_the_nominal_model():
     run_scen = dataclasses.replace(scen, **changes)
     nominal = run_scen.run("pd-1e-4", plant=wing, Ts=study.Ts, duration=study.duration)
     assert nominal.meta["feedforward_params"] == "gouvea2023-sim1"
-    np.testing.assert_array_equal(rec.rms_error, nominal.metrics.rms_error)  # the campaign ran exactly this
+    np.testing.assert_array_equal(rec.metrics.rms_error, nominal.metrics.rms_error)  # the campaign ran exactly this
     from mpadrc.sim.engine import simulate
 
     exact = simulate(
@@ -61,17 +60,16 @@ def test_pd_on_a_sampled_wing_uses_the_nominal_model():
 
 def test_arm_campaign_samples_seeds_only_and_names_its_axes():
     study = load_campaign_study("two-link-arm-campaign")
-    assert study.nominal_parameters() is None
+    assert study.vary == () and set(study.nominal_parameters()) >= {"m1", "l1"}
     specs = plan_runs(study.with_runs(2))
-    assert all(math.isnan(s.span_m) for s in specs)
+    assert all(s.parameters == () for s in specs)  # distribution = "nominal": only the seeds vary
     assert len({s.noise_seed for s in specs}) == 2  # one fresh seed per sample
     d = tomllib.loads((analysis_dir() / "two-link-arm-campaign.toml").read_text())
     bad = copy.deepcopy(d)
     bad["parameters"] = {"distribution": "box", "percent": 10.0}
     with pytest.raises(
         ConfigError,
-        match=r"^\[parameters\] vary: the plant 'two-link-arm kelly2005-pelican' "
-        r"has no span, chord, wing_mass \(the default\)",
+        match=r"^\[parameters\] vary: name the parameters of the plant 'two-link-arm kelly2005-pelican' to vary",
     ):
         CampaignStudy.from_dict(bad, base_dir=analysis_dir())
     bad = copy.deepcopy(d)
@@ -81,5 +79,6 @@ def test_arm_campaign_samples_seeds_only_and_names_its_axes():
     d["campaign"].update(runs=1, duration=2.0e-3)
     short = CampaignStudy.from_dict(d, base_dir=analysis_dir())
     rec = run_one(context_for(short), plan_runs(short)[0])
-    assert rec.axes == ("shoulder", "elbow") and len(rec.rms_error) == 2
-    assert set(rec.row()) >= {"rms_error_shoulder", "rms_error_elbow"}
+    assert rec.axes == ("shoulder", "elbow") and len(rec.metrics.rms_error) == 2
+    assert set(rec.row()) >= {"rms_error.shoulder", "rms_error.elbow"}
+    assert rec.metric("rms_error.elbow") == rec.metrics.rms_error[1]

@@ -13,9 +13,10 @@ from pathlib import Path
 import pytest
 
 from mpadrc.cli import main
+from mpadrc.config import bundled_file
 
 ROOT = Path(__file__).resolve().parents[2]
-CAMPAIGN_QUICK = ROOT / "src" / "mpadrc" / "analysis" / "campaign-quick.toml"
+CAMPAIGN_QUICK = bundled_file("campaign-quick")
 
 THEOREM = ["theorem", "--B", "[[2000.0]]", "--p", "80"]
 WINDOW = "[1e-19, 1e+19]"
@@ -150,7 +151,7 @@ def test_a_non_utf8_json_file_is_one_line(capsys, here):
 
 def test_a_scenario_with_a_singular_beta0_names_the_key(capsys, here):
     """A scenario's MP-ADRC entry with beta0 = 0 (Z of Eq. 27 sees no error) is refused when it is built."""
-    src = (ROOT / "src" / "mpadrc" / "analysis" / "sim1.toml").read_text()
+    src = bundled_file("sim1").read_text()
     text = re.sub(r"^beta0 = 5000.0$", "beta0 = 0.0", src, count=1, flags=re.M)
     (here / "s.toml").write_text(text)
     from mpadrc.errors import InputError

@@ -26,7 +26,9 @@ MP = ["--controller", "mp-adrc", "--p", "80", "--omega0", "3000", "--beta0", "[0
         (
             [
                 "tune",
-                "--wing",
+                "--plant",
+                "wing",
+                "--params",
                 "sim1",
                 "--Ts",
                 "1e-5",

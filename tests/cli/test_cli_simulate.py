@@ -86,3 +86,77 @@ def test_bad_arguments_exit_2_with_one_line(argv, needle, capsys):
     assert main(argv) == 2
     out, err = capsys.readouterr()
     assert out == "" and len(err.strip().splitlines()) == 1 and needle in err
+
+
+_ELEMENTS = """
+[actuator]
+tau_max = [150.0, 15.0]
+anti_windup = "clamp"
+delay = [1, 0]
+bandwidth = 800.0
+rate_limit = [2.0e4, 3.0e3]
+bits = 12
+
+[sensor]
+resolution = 1.0e-4
+"""
+
+
+def test_simulate_echoes_the_actuator_and_sensor_it_ran_with(capsys, tmp_path):
+    """The JSON names every actuator and sensor element of the run (None: off), equal to the scenario's
+    Actuator/Sensor (and to the engine's record of the elements that are on); ``--tau-max`` replaces the limit
+    only; the text lists the elements that are on, in the plant's units."""
+    import re
+    import tomllib
+
+    from mpadrc.config import analysis_dir
+
+    doc = (analysis_dir() / "two-link-arm-sim.toml").read_text()
+    assert "actuator" in tomllib.loads(doc)
+    path = tmp_path / "arm.toml"
+    body = re.sub(r"(?ms)^\[actuator\].*?(?=^\[)", "", doc)  # the bundled file without its [actuator]
+    path.write_text(body + _ELEMENTS)
+    argv = ["simulate", "--scenario", str(path), "--controller", "mp-adrc", "--duration", "0.01", "--no-progress"]
+    d = run_json(capsys, [*argv, "--json"])
+    assert d["actuator"] == {
+        "tau_max": [150.0, 15.0],
+        "anti_windup": "clamp",
+        "delay": [1, 0],
+        "bandwidth": 800.0,
+        "rate_limit": [2.0e4, 3.0e3],
+        "bits": 12,
+        "resolution": None,
+    }
+    assert d["sensor"] == {"resolution": 1e-4}
+    scen = load_scenario(path)
+    on = {k: v for k, v in d["actuator"].items() if k not in ("tau_max", "anti_windup") and v is not None}
+    assert on == scen.actuator.loop_elements() == scen.run("mp-adrc", duration=0.01).meta["actuator"]
+    d = run_json(capsys, [*argv, "--json", "--tau-max", "[100, 10]"])
+    assert d["actuator"]["tau_max"] == [100.0, 10.0] and d["actuator"]["delay"] == [1, 0]
+    assert d["actuator"]["bits"] == 12 and d["sensor"]["resolution"] == 1e-4
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert (
+        "actuator               tau_max [150, 15] N m, anti-windup clamp, delay [1, 0] periods, converter 12 bits"
+        in out
+    )
+    assert "rate limit [20000, 3000] N m/s, lag bandwidth 800 rad/s" in out
+    assert "sensor                 resolution 1e-04 rad" in out
+
+
+def test_simulate_without_loop_elements_echoes_them_off(capsys):
+    d = run_json(capsys, ["simulate", "--scenario", "sim1", "--controller", "pd-1e-3", "--duration", "0.002", "--json"])
+    assert d["actuator"] == {
+        "tau_max": 30.0,
+        "anti_windup": "back-calculation",
+        "delay": 0,
+        "bandwidth": None,
+        "rate_limit": None,
+        "bits": None,
+        "resolution": None,
+    }
+    assert d["sensor"] == {"resolution": None}
+    argv = ["simulate", "--plant", "two-link-arm", "--controller", "pd", "--Kp", "[400,300]", "--Kv", "[40,30]"]
+    d = run_json(capsys, [*argv, "--tau-d", "5e-3", "--Ts", "1e-4", "--duration", "0.01", "--tau-max", "50", "--json"])
+    assert d["actuator"]["tau_max"] == 50.0 and d["actuator"]["anti_windup"] is None and d["actuator"]["delay"] == 0
+    assert d["sensor"] == {"resolution": None}

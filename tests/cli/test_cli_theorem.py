@@ -44,9 +44,10 @@ def test_exit_zero_when_theorem_fails_and_c0_options(capsys):
 
 
 def test_wing_path_and_window(capsys):
-    rc, d = run_json(capsys, BASE + ["--wing", "sim1", "--q", "0,0,0", "--window"])
+    rc, d = run_json(capsys, BASE + ["--plant", "wing", "--params", "sim1", "--q", "0,0,0", "--window"])
     assert rc == 0
-    assert d["source"]["kind"] == "wing" and d["exact"]["stable"] is False
+    assert d["source"]["kind"] == "plant" and d["source"]["plant"] == "wing" and d["exact"]["stable"] is False
+    assert d["source"]["params"] == "gouvea2023-sim1" and "variant" not in d["source"]
     ((lo, hi),) = d["window"]["intervals"]
     assert 0.03 < lo < 0.031 and 0.75 < hi < 0.76
 
@@ -76,9 +77,11 @@ def test_table_output(capsys):
         (["--B", B3, "--omega0", "abc"], "--omega0 must be a number"),
         (["--B", B3, "--Ts", "0"], "--Ts must be > 0"),
         (["--B", B3, "--c0", "1.5"], "c0 must be in"),
-        (["--wing", "sim1"], "--wing needs --q"),
-        (["--wing", "sim1", "--q", "0,0"], "--q must have 3 values"),
-        (["--B", B3, "--q", "0,0,0"], "--q is only meaningful with --wing"),
+        (["--plant", "wing", "--params", "sim1", "--q", "0,0"], "--q must have 3 values"),
+        (["--plant", "wing", "--params", "sim3", "--q", "0,0,0"], "sim3"),
+        (["--plant", "wing", "--variant", "printed"], "unknown variant 'printed'"),
+        (["--B", B3, "--q", "0,0,0"], "--q is only meaningful with --plant"),
+        (["--B", B3, "--variant", "derived"], "--variant needs --plant"),
     ],
 )
 def test_bad_input_exit_2_one_line(capsys, extra, match):
@@ -92,9 +95,8 @@ def test_bad_input_exit_2_one_line(capsys, extra, match):
 @pytest.mark.parametrize(
     "argv",
     [
-        ["theorem", "--p", "80", "--omega0", "3e4", "--beta0", "1"],  # neither --B nor --wing
-        ["theorem", "--B", "[[1]]", "--wing", "sim1", "--p", "80", "--omega0", "3e4", "--beta0", "1"],
-        ["theorem", "--wing", "sim3", "--q", "0,0,0", "--p", "80", "--omega0", "3e4", "--beta0", "1"],
+        ["theorem", "--p", "80", "--omega0", "3e4", "--beta0", "1"],  # neither --B nor --plant
+        ["theorem", "--B", "[[1]]", "--plant", "wing", "--p", "80", "--omega0", "3e4", "--beta0", "1"],
         ["theorem", "--B", "[[1]]", "--p", "80", "--omega0", "3e4", "--beta0", "1", "--omega", "1", "--c0", "1"],
     ],
 )
@@ -103,3 +105,43 @@ def test_argparse_errors_exit_2(capsys, argv):
         main(argv)
     assert exc.value.code == 2
     assert capsys.readouterr().err.count("\n") == 1
+
+
+def test_wing_is_refused_the_plant_route_names_it(capsys):
+    """There is no ``--wing``: argparse refuses it (exit 2, one line on stderr); ``--plant wing --params SET``
+    gives the library's numbers (:func:`mpadrc.linear.verdict` and :func:`mpadrc.linear.theorem1` on
+    ``mpadrc.plant("wing", SET).linearize(q)``, passed whole rather than as the CLI's B, A1, A0)."""
+    import mpadrc
+    from mpadrc.linear import theorem1, verdict
+
+    for argv, message in (
+        (["--wing", "sim2", "--q", "0,0.3,0"], "one of the arguments --B --plant --B-lo is required"),
+        (["--plant", "wing", "--wing", "sim2", "--q", "0,0.3,0"], "unrecognized arguments: --wing sim2"),
+    ):
+        with pytest.raises(SystemExit) as exc:
+            main(BASE + argv)
+        err = capsys.readouterr().err
+        assert exc.value.code == 2 and err.count("\n") == 1 and message in err, err
+    rc, d = run_json(capsys, BASE + ["--plant", "wing", "--params", "sim2", "--q", "0,0.3,0", "--Ts", "1e-5"])
+    assert rc == 0
+    assert d["source"] == {
+        "kind": "plant",
+        "plant": "wing",
+        "params": "gouvea2023-sim2",
+        "q": [0.0, 0.3, 0.0],
+        "qd": [0.0, 0.0, 0.0],
+        "operating_point": "hold (qdd = 0)",
+    }
+    lin = mpadrc.plant("wing", "sim2").linearize([0.0, 0.3, 0.0])
+    t = theorem1(lin, 80.0, 3e4, 5000.0)
+    assert [(c["id"], c["lhs"], c["rhs"], c["holds"]) for c in d["conditions"]] == [
+        (c.id, c.lhs, c.rhs, c.holds) for c in t.conditions
+    ]
+    assert d["theorem_holds"] is t.holds
+    v = verdict(lin, 80.0, 3e4, 5000.0, Ts=1e-5)
+    assert d["exact"]["max_real_part"] == v.exact.max_real_part
+    assert d["exact"]["status"] == v.exact.stability.status == "fails"  # the wing at 5000 is proved unstable
+    assert d["exact"]["poles"] == [[z.real, z.imag] for z in v.exact.poles]
+    assert v.sampled is not None
+    assert d["sampled"]["spectral_radius"] == v.sampled.spectral_radius
+    assert d["sampled"]["status"] == v.sampled.stability.status

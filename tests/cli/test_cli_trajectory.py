@@ -36,8 +36,8 @@ beta0 = [50.0, 25.0]
 GOOD = """
 [reference]
 kind = "quintic"
-start_rad = 0.0
-goal_rad = [0.1, -0.2]
+start = 0.0
+goal = [0.1, -0.2]
 duration_s = [0.5, 0.8]
 t0_s = 0.2
 v_max = 1.0
@@ -65,21 +65,21 @@ def test_a_quintic_scenario_runs_and_tracks(tmp_path, capsys):
     "reference, needle",
     [
         (GOOD.replace("duration_s", "duraton_s"), "[reference] duraton_s: unknown key"),
-        (GOOD.replace("[0.1, -0.2]", "[0.1, -0.2, 0.3]"), "[reference] goal_rad: must have 2 entries"),
+        (GOOD.replace("[0.1, -0.2]", "[0.1, -0.2, 0.3]"), "[reference] goal: must have 2 entries"),
         (GOOD.replace("v_max = 1.0", "v_max = 0.1"), "[reference] QuinticReference leaves the limits: axis 0"),
         (GOOD + "check_working_range = true\n", "above q_hi = 0.0"),  # a LinearPlant's range is the point 0
         (
-            '[reference]\nkind = "waypoints"\npoints_rad = [0.0, 1.0, 0.0]\nstart_times_s = [1.0, 0.5]\n'
+            '[reference]\nkind = "waypoints"\npoints = [0.0, 1.0, 0.0]\nstart_times_s = [1.0, 0.5]\n'
             "durations_s = [0.4, 0.4]\n",
             "[reference] start_times_s: entries must be increasing",
         ),
         (
-            '[reference]\nkind = "waypoints"\npoints_rad = [0.0, [1.0, 2.0]]\nstart_times_s = [0.0]\n'
+            '[reference]\nkind = "waypoints"\npoints = [0.0, [1.0, 2.0]]\nstart_times_s = [0.0]\n'
             "durations_s = [[0.4, 0.4, 0.4]]\n",
             "[reference] durations_s[0]: must have 2 entries",
         ),
-        ('[reference]\nkind = "minimum-jerk"\npoints_rad = [0.0, 1.0]\n', "minimum-jerk needs v_max or a_max"),
-        ('[reference]\nkind = "minimum-jerk"\npoints_rad = 1.0\na_max = 2.0\n', "[reference] points_rad: must be"),
+        ('[reference]\nkind = "minimum-jerk"\npoints = [0.0, 1.0]\n', "minimum-jerk needs v_max or a_max"),
+        ('[reference]\nkind = "minimum-jerk"\npoints = 1.0\na_max = 2.0\n', "[reference] points: must be"),
     ],
 )
 def test_bad_trajectory_files_exit_2_with_one_line(tmp_path, capsys, reference, needle):

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from mpadrc.cli import main
-from mpadrc.linear import siso_window
+from mpadrc.linear.tuning import siso_window
 
 
 def _json(capsys, argv):
@@ -30,7 +30,9 @@ def test_json_wing_sampled_per_axis_and_margins(capsys):
         capsys,
         [
             "tune",
-            "--wing",
+            "--plant",
+            "wing",
+            "--params",
             "sim1",
             "--q",
             "0,0,0",
@@ -98,7 +100,8 @@ def test_table_output_and_plot_dir(capsys, tmp_path):
         (["--B", "[[1000]]", "--p", "80", "--omega0", "x"], "--omega0"),
         (["--B", "[[1000]]", "--p", "80", "--omega0", "3e4", "--beta0-range", "5,1"], "--beta0-range"),
         (["--B", "[[1000]]", "--p", "80", "--omega0", "3e4", "--Ts", "0"], "--Ts"),
-        (["--wing", "sim1", "--p", "80", "--omega0", "3e4"], "--q"),
+        (["--plant", "wing", "--params", "sim1", "--q", "0,0", "--p", "80", "--omega0", "3e4"], "--q"),
+        (["--B", "[[1000]]", "--p", "80", "--omega0", "3e4", "--variant", "derived"], "--variant needs --plant"),
         (["--B", "[[1000]]", "--p", "80", "--omega0", "3e4", "--propose"], "--Ts"),
         (["--B", "[[1000]]", "--p", "80", "--omega0", "3e4", "--A1", "[[1,2],[3,4]]"], "--A1"),
     ],
@@ -107,6 +110,19 @@ def test_bad_input_exits_2_with_one_line(capsys, argv, word):
     assert main(["tune", *argv]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and word in err[0]
+
+
+def test_wing_flag_is_refused_with_one_line(capsys):
+    """There is no ``--wing``: the wing is ``--plant wing --params SET``."""
+    gains = ["--q", "0,0,0", "--p", "80", "--omega0", "3e4"]
+    for argv, message in (
+        (["--wing", "sim1", *gains], "one of the arguments --B --plant is required"),
+        (["--plant", "wing", "--wing", "sim1", *gains], "unrecognized arguments: --wing sim1"),
+    ):
+        with pytest.raises(SystemExit) as exc:
+            main(["tune", *argv])
+        err = capsys.readouterr().err
+        assert exc.value.code == 2 and err.count("\n") == 1 and message in err, err
 
 
 def test_plot_dir_validated_before_computing(capsys, tmp_path):
@@ -271,3 +287,55 @@ def test_plot_dir_with_ts_draws_the_sampled_loop_up_to_nyquist(capsys, tmp_path)
     m = sbl.frequency_map()
     assert m.omega.max() < sbl.nyquist and "1 samples late" in m.label
     np.testing.assert_allclose(m.sigma[:, 0], np.abs(sbl.L(m.omega)[:, 0, 0]), rtol=1e-12)
+
+
+SPRING = """import numpy as np
+import mpadrc
+from mpadrc.plants import WorkingRange
+
+
+def make():
+    # a 2 kg slide on an 8 N/m spring: x'' = -4 x + tau / 2, so B = 0.5, A0 = 4, A1 = 0 everywhere
+    return mpadrc.MechanicalPlant.from_functions(
+        1, inertia=lambda q: 2.0 * np.eye(1), coriolis=lambda q, qd: np.zeros((1, 1)),
+        gravity=lambda q: 8.0 * q, potential=lambda q: 4.0 * q[0] ** 2, name="spring-slide",
+        axis_names=("x",), axis_units=("m",),
+        working_range=WorkingRange(np.array([0.0]), np.array([0.2])))
+"""
+
+
+def test_plant_without_propose_is_its_hold_model(capsys, tmp_path):
+    """``--plant FILE.py:FACTORY`` with ``--p``/``--omega0``: the windows, evaluation and proposal of the plant's
+    hold model, the same as ``--B``/``--A0`` of that model (differential); q defaults to the working range's
+    centre; the text is in the plant's units (m, N), not rad and N m."""
+    (tmp_path / "slide.py").write_text(SPRING)
+    common = ["--p", "20", "--omega0", "400", "--Ts", "1e-3", "--beta0", "100", "--propose", "--json"]
+    mine = _json(capsys, ["tune", "--plant", f"{tmp_path / 'slide.py'}:make", *common])
+    ref = _json(capsys, ["tune", "--B", "[[0.5]]", "--A0", "[[4.0]]", *common])
+    src = mine.pop("source")
+    assert src["kind"] == "plant" and src["axis_units"] == ["m"] and src["axis_names"] == ["x"]
+    assert src["q"] == [0.1] and src["q_source"] == "the centre of the plant's working range"
+    ref.pop("source")
+    assert mine == ref
+    assert mine["evaluation"]["status"] == "holds" and mine["evaluation"]["sampled"]["status"] == "holds"
+    assert main(["tune", "--plant", f"{tmp_path / 'slide.py'}:make", *common[:-1], "--q", "0.2"]) == 0
+    out = capsys.readouterr().out
+    assert "source plant" in out and "q = [0.2] m (--q)" in out
+    assert re.search(r"noise peak \S+ N per m", out)
+    assert "N m" not in out and re.search(r"\brad\b(?!/s)", out) is None
+    assert main(["tune", "--plant", f"{tmp_path / 'slide.py'}:make", *common[:4], "--q", "0.1,0.2"]) == 2
+    assert "--q" in capsys.readouterr().err
+
+
+def test_registered_plant_without_propose_matches_its_linearization(capsys):
+    """``--plant two-link-arm --q ...``: the windows of the arm's hold model at q (mpadrc.plant(...).linearize)."""
+    import mpadrc
+
+    lin = mpadrc.plant("two-link-arm").linearize(np.array([0.3, -0.5]))
+    common = ["--p", "20", "--omega0", "300", "--Ts", "1e-3", "--direction", "per-axis", "--json"]
+    mine = _json(capsys, ["tune", "--plant", "two-link-arm", "--q", "0.3,-0.5", *common])
+    mats = [json.dumps(np.asarray(M).tolist()) for M in (lin.B, lin.A1, lin.A0)]
+    ref = _json(capsys, ["tune", "--B", mats[0], "--A1", mats[1], "--A0", mats[2], *common])
+    assert mine["source"]["axis_units"] == ["rad", "rad"] and mine["source"]["q"] == [0.3, -0.5]
+    mine.pop("source"), ref.pop("source")
+    assert mine == ref and mine["per_axis_window_sampled"]

@@ -17,9 +17,8 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from mpadrc.config import bundled_file, study_dirs
 from mpadrc.errors import InputError
-
-ANALYSIS = Path(__file__).resolve().parents[2] / "src" / "mpadrc" / "analysis"
 
 EXTREMES = [1e-320, 5e-324, 1e300, 1.7e308, -0.0, -1e300, 0.0, -1.0, True, "x" * 10_000, "a\x00b", [], [1e300, 1e300]]
 
@@ -98,7 +97,7 @@ def _set(data, path, value):
 
 CASES = []
 for _kind, _name in FILES.items():
-    _data = tomllib.loads((ANALYSIS / _name).read_text())
+    _data = tomllib.loads(bundled_file(Path(_name).stem).read_text())
     CASES += [(_kind, p) for p in _leaves(_data)]
 
 
@@ -112,10 +111,10 @@ def test_every_file_has_numeric_keys():
 @given(case=st.sampled_from(CASES), value=st.sampled_from(EXTREMES))
 def test_an_extreme_value_in_a_key_loads_or_names_the_key(case, value, tmp_path_factory):
     kind, path = case
-    data = tomllib.loads((ANALYSIS / FILES[kind]).read_text())
+    data = tomllib.loads(bundled_file(Path(FILES[kind]).stem).read_text())
     _set(data, path, value)
     folder = tmp_path_factory.mktemp("f")
-    for other in ANALYSIS.glob("*.toml"):  # the files a study names relative to its own folder
+    for other in (f for d in study_dirs() for f in d.glob("*.toml")):  # the files a study names beside it
         shutil.copy(other, folder / other.name)
     f = folder / FILES[kind]
     f.write_text(_dump(data))

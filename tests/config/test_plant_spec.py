@@ -12,9 +12,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import mpadrc
-from mpadrc.config import analysis_dir, bundled_file, bundled_names
+from mpadrc.config import analysis_dir, bundled_file, bundled_names, study_dirs
 from mpadrc.config.plant_spec import PLANT_KEYS, parse_plant, plant_from_spec
-from mpadrc.errors import ConfigError
+from mpadrc.errors import ConfigError, InputError
 from mpadrc.sim.scenario import Scenario, load_scenario, with_plant
 
 ARM_FACTORY = """
@@ -58,8 +58,12 @@ def test_bundled_files_are_package_data_one_copy_each():
     ):
         assert n in names
         path = bundled_file(n)
-        assert path is not None and path.parent == analysis_dir()
+        # the core's examples in mpadrc/analysis, the paper's files in its study package (entry point)
+        home = analysis_dir() if n.startswith("two-link-arm") else study_dirs()[1]
+        assert path is not None and path.parent == home
     assert analysis_dir().parts[-2:] == ("mpadrc", "analysis")  # inside the package, not beside src/
+    assert study_dirs()[1].parts[-2:] == ("mpadrc_gouvea2023", "study")
+    assert not any(analysis_dir().glob("sim*.toml")) and not any(analysis_dir().glob("paper*.toml"))
     assert bundled_file("no-such-file") is None and bundled_file("sim1.toml") is None and bundled_file("a/b") is None
 
 
@@ -107,7 +111,7 @@ def test_scenario_for_the_arm_has_n_vectors():
 
 
 def test_legacy_wing_keys_still_work():
-    data = tomllib.loads((analysis_dir() / "sim2.toml").read_text())
+    data = tomllib.loads((bundled_file("sim2")).read_text())
     table = data.pop("plant")
     data["scenario"].update(params="sim2", variant=table["variant"])
     legacy = Scenario.from_dict(data)
@@ -138,12 +142,10 @@ def test_with_plant_replaces_the_plant_and_keeps_the_rest(tmp_path):
     assert out["plant"]["factory"].endswith("arm.py:make_plant")
     assert Scenario.from_dict(out).n == 2
     assert (
-        Scenario.from_dict(
-            with_plant(tomllib.loads((analysis_dir() / "sim1.toml").read_text()), params="sim2")
-        ).params_name
+        Scenario.from_dict(with_plant(tomllib.loads((bundled_file("sim1")).read_text()), params="sim2")).params_name
         == "gouvea2023-sim2"
     )
-    wing_file = tomllib.loads((analysis_dir() / "sim1.toml").read_text())
+    wing_file = tomllib.loads((bundled_file("sim1")).read_text())
     with pytest.raises(ConfigError, match=r"^\[wind\] kind: the plant 'linear n=2' has no wind input"):
         Scenario.from_dict(with_plant(wing_file, LINEAR))
     wing_file.pop("wind")
@@ -189,8 +191,8 @@ BAD_ARM_SCENARIO = [
     (lambda d: d["actuator"].update(tau_max=[1.0, 2.0, 3.0]), r"^\[actuator\] tau_max: must have 2 entries"),
     (lambda d: d["actuator"].update(tau_max=[1.0, -2.0]), r"^\[actuator\] tau_max\[1\]: must be finite and > 0"),
     (lambda d: d["actuator"].pop("tau_max"), r"^\[actuator\] tau_max: required"),
-    (lambda d: d["noise"].update(std_rad=[1e-5, 1e-5, 1e-5]), r"^\[noise\] std_rad: must have 2 entries"),
-    (lambda d: d["reference"].update(amplitude_rad=[0.1]), r"^\[reference\] amplitude_rad: must have 2 entries"),
+    (lambda d: d["noise"].update(std=[1e-5, 1e-5, 1e-5]), r"^\[noise\] std: must have 2 entries"),
+    (lambda d: d["reference"].update(amplitude=[0.1]), r"^\[reference\] amplitude: must have 2 entries"),
     (lambda d: d.update(reference={"kind": "default-flapping"}), r"^\[reference\] kind: default-flapping is the wing"),
     (
         lambda d: d.update(wind={"kind": "constant", "velocity_m_s": [1.0, 0.0, 0.0]}),
@@ -303,3 +305,22 @@ def test_an_exception_inside_mpadrc_called_by_a_factory_is_not_disguised_as_inpu
     )
     with pytest.raises(ZeroDivisionError, match="a bug inside mpadrc"):
         parse_plant({"factory": "ok.py:make"}, base_dir=tmp_path).build()
+
+
+def test_a_bundled_name_offered_twice_is_refused_naming_both(tmp_path, monkeypatch):
+    """A name in two study folders (a second study package, or a stale copy of the paper's files left in an old
+    build's mpadrc/analysis) is never taken silently from the first folder: InputError naming both files."""
+    import mpadrc.config as c
+
+    own = tmp_path / "own"
+    own.mkdir()
+    (own / "sim1.toml").write_text("")
+    (own / "only-mine.toml").write_text("")
+    paper = bundled_file("sim1").parent
+    monkeypatch.setattr(c, "study_dirs", lambda: (c.analysis_dir(), own, paper))
+    with pytest.raises(
+        InputError, match=r"^bundled name 'sim1' is offered by more than one folder: .*own/sim1\.toml, "
+    ):
+        c.bundled_file("sim1")
+    assert c.bundled_file("only-mine") == own / "only-mine.toml"
+    assert c.bundled_file("two-link-arm") == c.analysis_dir() / "two-link-arm.toml"

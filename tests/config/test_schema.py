@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from mpadrc.campaign.study import CampaignStudy, campaign_schema
-from mpadrc.config import analysis_dir
+from mpadrc.config import analysis_dir, bundled_file
 from mpadrc.config import schema as sc
 from mpadrc.errors import ConfigError
 from mpadrc.report.study import ReportStudy, report_schema
@@ -149,7 +149,7 @@ def _scenario(section, key, value):
 
 
 def _campaign(section, key, value):
-    d = tomllib.loads((ANALYSIS / "campaign-quick.toml").read_text())
+    d = tomllib.loads(bundled_file("campaign-quick").read_text())
     d.setdefault(section, {})[key] = value
     return lambda: CampaignStudy.from_dict(d, base_dir=ANALYSIS)
 
@@ -186,7 +186,7 @@ def test_unknown_keys_sections_and_choices_read_the_same_in_every_file():
     assert _msg(_campaign("parameters", "distribution", "cauchy")) == (
         "[parameters] distribution: unknown 'cauchy'; valid: box, normal, nominal"
     )
-    assert _msg(_report("validation", "plant", "arm")) == "[validation] plant: unknown 'arm'; valid: wings, scenarios"
+    assert _msg(_report("validation", "plant", "arm")) == "[validation] plant: unknown 'arm'; valid: scenarios, study"
     # an entry of a list is named by its index in every file
     assert _msg(_scenario("actuator", "tau_max", [1.0, -2.0])).startswith("[actuator] tau_max[1]: must be finite")
     assert _msg(_campaign("campaign", "controllers", ["pd-1e-4", 3])) == (

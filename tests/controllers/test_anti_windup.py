@@ -14,7 +14,7 @@ from mpadrc.sim.engine import simulate
 from mpadrc.sim.references import ConstantReference
 from mpadrc.sim.scenario import load_scenario
 
-WORKBENCH = (80.0, 3e5, [2.42, 2.32, 0.094])  # analysis/sim1.toml, [controllers.mp-adrc-workbench]
+WORKBENCH = (80.0, 3e5, [2.42, 2.32, 0.094])  # paper/sim1.toml, [controllers.mp-adrc-workbench]
 
 
 @pytest.mark.parametrize("method", ["zoh", "euler"])
@@ -48,7 +48,7 @@ def test_linear_analysis_unchanged():
 
 
 def _max_error(anti_windup, reference, tau_max=30.0, duration=0.03):
-    wing = load_scenario("sim1").wing()
+    wing = load_scenario("sim1").plant()
     ctrl = mp_adrc(*WORKBENCH, anti_windup=anti_windup)
     res = simulate(wing, ctrl, reference, Ts=2e-7, duration=duration, actuator=Actuator(tau_max))
     assert not res.metrics.diverged

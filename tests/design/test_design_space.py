@@ -7,6 +7,7 @@ import math
 import pytest
 
 from mpadrc.design.space import DesignPoint, DesignSpace, rate_needed
+from mpadrc.sim.result import Metrics
 
 
 def _pt(Ts, err, rank=0, noise=1.0):
@@ -19,11 +20,21 @@ def _pt(Ts, err, rank=0, noise=1.0):
         radius_worst=0.9,
         decay_rate=1.0,
         noise_gain=1.0,
-        rms_error=(err,),
+        metrics=Metrics(
+            rms_error=(err,),
+            max_abs_error=(0.3,),
+            max_abs_torque=(1.0,),
+            control_noise=(noise,),
+            total_variation_per_s=(1.0,),
+            saturation_fraction=0.0,
+            diverged=False,
+            divergence_time=None,
+            divergence_reason="",
+            transient_s=0.0,
+            noise_cutoff_hz=1.0,
+        ),
         max_error=(0.3,),
         initial_error=(0.3,),
-        control_noise=(noise,),
-        diverged=False,
         shift_direct=0.0,
         shift_delta=0.0,
         stable_direct=True,
@@ -76,7 +87,7 @@ def test_section_quick(monkeypatch):
     monkeypatch.setitem(
         sec.SETTINGS, "quick", {"Ts": (1e-6, 1e-4), "duration": 0.3, "transient_s": 0.15, "noise_fractions": ()}
     )
-    study = load_report_study("analysis/paper.toml")
+    study = load_report_study("paper")
     res = sec.compute(study, study.config(True), {}, None, quick=True)
     need = res.data["rate_needed"]
     assert need["Ts_grid"] == 1e-6

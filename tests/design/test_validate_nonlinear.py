@@ -261,7 +261,7 @@ def test_cli_reports_the_nonlinear_check(capsys, tmp_path):
     assert main(["tune", "--B", "[[1000]]", "--Ts", "1e-3", "--propose"]) == 0
     assert "not run: --B gives no nonlinear plant" in capsys.readouterr().out
     assert main(["tune", "--B", "[[1000]]", "--Ts", "1e-3", "--propose", "--tau-max", "5"]) == 2
-    assert "--tau-max needs --wing or --plant" in capsys.readouterr().err
+    assert "--tau-max needs --plant" in capsys.readouterr().err
 
 
 @pytest.mark.slow

@@ -92,7 +92,9 @@ def _compile(folder, prefix):
                 "[0.15,0.14,0.006]",
                 "--tau-d",
                 "1e-3",
-                "--wing",
+                "--plant",
+                "wing",
+                "--params",
                 "sim1",
                 "--Ts",
                 "1e-4",
@@ -200,7 +202,7 @@ def test_export_writes_compilable_files(tmp_path, capsys, argv, prefix):
         (MP[:-2], "--tau-max is required"),
         (
             ["--controller", "pd", "--Kp", "1", "--Kv", "1", "--tau-d", "1e-3", "--Ts", "1e-3", "--tau-max", "30"],
-            "give --wing",
+            "give --plant",
         ),
         (MP + ["--Kp", "3"], "--Kp does not apply"),
         (
@@ -275,6 +277,16 @@ def test_bad_input_exits_2_and_writes_nothing(tmp_path, capsys, argv, message):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and message in err, err
     assert not out.exists()
+
+
+def test_the_wing_is_a_plant_like_any_other(tmp_path, capsys):
+    """``--plant wing --params SET`` names the wing; there is no ``--wing`` beside it."""
+    pd = ["--controller", "pd", "--Kp", "1", "--Kv", "1", "--tau-d", "1e-3", "--Ts", "1e-3", "--tau-max", "30"]
+    with pytest.raises(SystemExit) as exc:
+        main(["export", *pd, "--wing", "sim1", "--out", str(tmp_path / "c")])
+    assert exc.value.code == 2 and "unrecognized arguments: --wing" in capsys.readouterr().err
+    assert main(["export", *pd, "--plant", "wing", "--params", "sim2", "--out", str(tmp_path / "c")]) == 0
+    assert "gouvea2023-sim2" in (tmp_path / "c" / "mpadrc.h").read_text()
 
 
 def test_unwritable_or_missing_folder_exits_2(tmp_path, capsys):
@@ -394,7 +406,8 @@ def test_header_units_come_from_the_plants_axes(tmp_path, capsys):
         "import numpy as np\nimport mpadrc\n\n\ndef make():\n"
         "    return mpadrc.MechanicalPlant.from_functions(2, inertia=lambda q: np.eye(2),\n"
         "        coriolis=lambda q, qd: np.zeros((2, 2)), gravity=lambda q: np.zeros(2), name='rp',\n"
-        "        axis_names=('theta', 'r'), axis_units=('rad', 'm'))\n"
+        "        axis_names=('theta', 'r'), axis_units=('rad', 'm'),\n"
+        "        working_range=mpadrc.plants.WorkingRange(np.array([-3.0, 0.1]), np.array([3.0, 0.9])))\n"
     )
     argv = ["export", "--plant", f"{tmp_path / 'rp.py'}:make", "--controller", "mp-adrc", "--p", "20"]
     argv += ["--omega0", "400", "--beta0", "[40,40]", "--Ts", "5e-4", "--tau-max", "[20,30]", "--prefix", "rp"]

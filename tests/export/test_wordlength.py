@@ -19,7 +19,7 @@ from mpadrc.linear.loop import as_linearization
 from mpadrc.plants.wing import WingModel
 
 WING = WingModel.from_set("gouvea2023-sim1")
-WORKBENCH = (80.0, 3e5, [2.42, 2.32, 0.094])  # analysis/sim1.toml, [controllers.mp-adrc-workbench]
+WORKBENCH = (80.0, 3e5, [2.42, 2.32, 0.094])  # paper/sim1.toml, [controllers.mp-adrc-workbench]
 PROPOSAL_1US = (750.0, 2.5e5, [6.7650315596261414, 6.503041871554372, 0.26198968807176815])  # study, 1 us, rank 0
 
 

@@ -20,7 +20,7 @@ from mpadrc.linear.certificate import (
     plant_enclosure,
 )
 from mpadrc.linear.region import stability_region
-from mpadrc.linear.wing import wing_inertia_enclosure, wing_model
+from mpadrc_gouvea2023.wing import wing_inertia_enclosure, wing_model
 
 WB = [2.42, 2.32, 0.094]  # the workbench tuning's beta0 (p = 80, omega0 = 3e5)
 
@@ -92,8 +92,8 @@ def test_table2_counterexample_on_the_envelope(wing_box):
 def test_workbench_tuning_counterexample_at_large_beta(wing_box):
     """The workbench tuning (designed at |beta| <= 30 deg) is not stable on the whole envelope: the certificate
     stops at a cell whose centre has an unstable exact loop, which we re-check independently."""
-    from mpadrc.linear.wing import wing_linearization
     from mpadrc.plants.wing import WORKING_RANGE
+    from mpadrc_gouvea2023.wing import wing_linearization
 
     c = certify(wing_box, 80.0, 3e5, WB, q_lo=WORKING_RANGE.q_lo, q_hi=WORKING_RANGE.q_hi)
     assert not c.certified and c.counterexample

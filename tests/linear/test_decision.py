@@ -4,7 +4,8 @@ import math
 
 import pytest
 
-from mpadrc.linear import Decision, all_of, any_of
+from mpadrc.linear import Decision
+from mpadrc.linear.decision import all_of, any_of
 
 
 def test_statuses_and_their_obligations():

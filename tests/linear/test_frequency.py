@@ -6,14 +6,9 @@ import numpy as np
 import pytest
 
 from mpadrc.controllers import augmented_pd, ladrc, mp_adrc
-from mpadrc.linear import (
-    frequency_response_mp,
-    loop_frequency_response,
-    paper_error_maps,
-    sampled_frequency_response,
-)
-from mpadrc.linear.frequency import loop_state_space
-from mpadrc.linear.loop import frequency_response
+from mpadrc.linear import loop_frequency_response, paper_error_maps, sampled_frequency_response
+from mpadrc.linear.frequency import loop_state_space, transfer_matrices_mp
+from mpadrc.linear.loop import transfer_matrices
 
 # wing_plant: the Sim 1 wing held at (0.1, 0.2, 0.05) rad and its plant matrices (tests/conftest.py)
 
@@ -35,8 +30,8 @@ def test_batched_solves_equal_multiprecision(wing_plant):
     om = 10.0 ** rng.uniform(0, 6, 3)
     for ctrl in (mp_adrc(80.0, 3e4, 300.0 / np.diag(lin.B)), augmented_pd(4096.0, 89.6, 1e-4, n=3)):
         ls = loop_state_space(P, ctrl)
-        H = frequency_response(ls.A, ls.B, ls.C, ls.D, om)
-        Hm = frequency_response_mp(ls.A, ls.B, ls.C, ls.D, om, dps=40)
+        H = transfer_matrices(ls.A, ls.B, ls.C, ls.D, om)
+        Hm = transfer_matrices_mp(ls.A, ls.B, ls.C, ls.D, om, dps=40)
         assert np.max(np.abs(H - Hm)) <= 1e-9 * np.max(np.abs(Hm))
 
 

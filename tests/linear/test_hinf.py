@@ -22,15 +22,8 @@ from mpmath import mp
 import mpadrc.linear.hinf as H
 from mpadrc.controllers import mp_adrc
 from mpadrc.errors import InputError
-from mpadrc.linear import (
-    as_linearization,
-    closed_loop,
-    hinf_bound,
-    hinf_norm,
-    nominal_disturbance_gain,
-    small_gain_decision,
-    stability_region,
-)
+from mpadrc.linear import as_linearization, closed_loop, hinf_bound, small_gain_decision, stability_region
+from mpadrc.linear.theorem import hinf_norm, nominal_disturbance_gain
 
 
 # --------------------------------------------------------------------------------------------- mpmath reference

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from mpadrc.controllers import mp_adrc
-from mpadrc.linear import CONDITION_IDS, as_linearization, closed_loop, theorem1, theorem1_batch
+from mpadrc.linear import as_linearization, closed_loop, theorem1, theorem1_batch
+from mpadrc.linear.batch import CONDITION_IDS
 
 
 def test_batch_equals_per_matrix():

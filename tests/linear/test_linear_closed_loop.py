@@ -25,13 +25,9 @@ import numpy as np
 import pytest
 
 from mpadrc.controllers import augmented_pd, ladrc, mp_adrc
-from mpadrc.linear import (
-    as_linearization,
-    closed_loop,
-    closed_loop_interconnect,
-    frequency_response,
-    matrix_polynomial,
-)
+from mpadrc.linear import as_linearization, closed_loop
+from mpadrc.linear.loop import closed_loop_interconnect, transfer_matrices
+from mpadrc.linear.polynomial import matrix_polynomial
 from mpadrc.plants.protocol import Linearization
 
 P_, W0 = 80.0, 3e4
@@ -110,8 +106,8 @@ def test_interconnect_and_direct_assembly_agree(name):
     scale = np.max(np.abs(direct.poles))
     match(np.linalg.eigvals(ic.A), direct.poles, 1e-6 * scale)
     w = np.array([0.5, 30.0, 500.0, 2e4, 3e5])
-    a = direct.frequency_response(w)
-    b = frequency_response(ic.A, ic.B, ic.C, ic.D, w)
+    a = direct.transfer_matrices(w)
+    b = transfer_matrices(ic.A, ic.B, ic.C, ic.D, w)
     np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-12 * np.abs(a).max())
 
 
@@ -124,7 +120,7 @@ def test_scaled_and_unscaled_controller_give_the_same_loop():
     )
     a, b = closed_loop(plant, ctrl), closed_loop(plant, raw)
     w = np.array([1.0, 80.0, 1e3, 3e4, 1e6])
-    Fa, Fb = a.frequency_response(w), b.frequency_response(w)
+    Fa, Fb = a.transfer_matrices(w), b.transfer_matrices(w)
     np.testing.assert_allclose(Fa, Fb, rtol=1e-7, atol=1e-9 * np.abs(Fa).max())
     match(b.poles, a.poles, 1e-5 * np.max(np.abs(a.poles)))
     # the scaled loop is better conditioned

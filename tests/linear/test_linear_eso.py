@@ -7,14 +7,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mpadrc.linear import (
-    DEFAULT_C0,
-    c0_from_omega,
-    eso_error_ss,
-    eso_estimation_ss,
-    eso_frequency_response,
-    frequency_response,
-)
+from mpadrc.linear import DEFAULT_C0, eso_frequency_response
+from mpadrc.linear.eso import c0_from_omega, eso_error_ss, eso_estimation_ss
+from mpadrc.linear.loop import transfer_matrices
 from mpadrc.linear.polynomial import polynomial_roots
 
 
@@ -26,7 +21,7 @@ def test_H_poles_dc_gain_and_closed_form(w0):
     assert abs(complex(H(0)) - 1.0) < 1e-14
     for w in (0.0, 0.1 * w0, w0, 30 * w0):
         s = 1j * w
-        got = frequency_response(H.A, H.B, H.C, H.D, [w])[0, 0, 0]
+        got = transfer_matrices(H.A, H.B, H.C, H.D, [w])[0, 0, 0]
         assert got == pytest.approx(w0**3 / (s + w0) ** 3, rel=1e-12, abs=1e-15)
 
 
@@ -37,7 +32,7 @@ def test_error_transfer_is_eq47():
     for w in (1.0, 1e3, 3e4, 1e6):
         s = 1j * w
         want = (s**3 + 3 * w0 * s**2 + 3 * w0**2 * s) / (s + w0) ** 3
-        got = frequency_response(E.A, E.B, E.C, E.D, [w])[0, 0, 0]
+        got = transfer_matrices(E.A, E.B, E.C, E.D, [w])[0, 0, 0]
         assert got == pytest.approx(want, rel=1e-10)
     assert abs(complex(E(0))) < 1e-14
 

@@ -10,7 +10,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from mpadrc.linear import diagonal_beta0, gershgorin, gershgorin_c0Bbeta0
+from mpadrc.linear.discs import diagonal_beta0, gershgorin, gershgorin_c0Bbeta0
 
 finite = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False)
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mpadrc.linear import closed_loop_polynomials, matrix_polynomial
+from mpadrc.linear import closed_loop_polynomials
+from mpadrc.linear.polynomial import matrix_polynomial
 
 B = np.array([[1300.0, 60.0, -20.0], [40.0, 1500.0, 30.0], [-10.0, 25.0, 2000.0]])
 A1 = np.array([[3.0, 0.5, 0.0], [0.1, 2.0, 0.0], [0.0, 0.3, 1.0]])

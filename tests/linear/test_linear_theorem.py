@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mpadrc.linear import c0_from_omega, theorem1
+from mpadrc.linear import theorem1
+from mpadrc.linear.eso import c0_from_omega
 
 B = np.diag([1000.0, 2000.0, 4000.0])
 A0 = np.array([[0.0, 0.0, -30.0], [0.0, 0.0, 0.0], [-40.0, 0.0, 0.0]])

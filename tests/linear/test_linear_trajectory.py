@@ -7,8 +7,8 @@ import numpy as np
 import mpadrc
 from mpadrc.controllers import mp_adrc
 from mpadrc.linear import as_linearization, closed_loop, theorem1
-from mpadrc.linear.wing import sweep_trajectory, wing_linearization
 from mpadrc.sim.references import default_flapping
+from mpadrc_gouvea2023.wing import sweep_trajectory, wing_linearization
 
 
 def test_trajectory_sweep_matches_pointwise_exact_loops():

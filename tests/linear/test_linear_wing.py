@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from mpadrc.linear import stability_window, verdict
-from mpadrc.linear.wing import sweep_envelope, sweep_parameter_box, wing_linearization, wing_model
+from mpadrc_gouvea2023.wing import sweep_envelope, sweep_parameter_box, wing_linearization, wing_model
 
 P_, W0, BETA0 = 80.0, 3e4, 5000.0
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from mpadrc.controllers import augmented_pd, mp_adrc
-from mpadrc.linear import BrokenLoop, actuator_margins, broken_loop, closed_loop, loop_margins
-from mpadrc.linear.margins import disk_margin_from_alpha, multiloop_disk_margin, siso_margins
+from mpadrc.linear import actuator_margins, broken_loop, closed_loop, loop_margins
+from mpadrc.linear.margins import BrokenLoop, disk_margin_from_alpha, multiloop_disk_margin, siso_margins
 
 
 def test_textbook_third_order_loop():

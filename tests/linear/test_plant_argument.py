@@ -17,6 +17,7 @@ import pytest
 
 import mpadrc
 import mpadrc.linear as L
+import mpadrc.linear.loop as loop_mod
 from mpadrc.controllers import augmented_pd, mp_adrc
 from mpadrc.errors import InputError
 from mpadrc.plants.linear import LinearPlant
@@ -124,17 +125,17 @@ def test_ss_is_the_hand_built_block(n):
         sd = lin.ss(labels=labels, disturbance=True)
         np.testing.assert_array_equal(sd.B, np.hstack([Bt, np.vstack([Z, I])]))
     # the names the loops wire by (control.interconnect) are those plant_ss always had
-    P = L.plant_ss(lin)
+    P = loop_mod.plant_ss(lin)
     assert P.input_labels == [f"tau[{i}]" for i in range(n)] + [f"g[{i}]" for i in range(n)]
     assert P.output_labels == [f"y[{i}]" for i in range(n)]
     assert P.state_labels == [f"x[{i}]" for i in range(n)] + [f"x_dot[{i}]" for i in range(n)]
     assert P.name == "plant"
     ctrl = mp_adrc(P_, W0, 0.3 / np.diag(lin.B), n=n)
-    ic = L.closed_loop_interconnect(lin, ctrl)  # wired by those names; same transfer as the direct assembly
+    ic = loop_mod.closed_loop_interconnect(lin, ctrl)  # wired by those names; same transfer as the direct assembly
     loop = L.closed_loop(lin, ctrl)
     w = np.array([1.0, 1e2, 1e4])
     np.testing.assert_allclose(
-        L.frequency_response(ic.A, ic.B, ic.C, ic.D, w), loop.frequency_response(w), rtol=1e-8, atol=1e-12
+        loop_mod.transfer_matrices(ic.A, ic.B, ic.C, ic.D, w), loop.transfer_matrices(w), rtol=1e-8, atol=1e-12
     )
     with pytest.raises(InputError, match="labels"):
         lin.ss(labels="names")
@@ -144,7 +145,6 @@ def test_ss_is_the_hand_built_block(n):
 #: plant, controller, then keywords only
 PLANT_CONTROLLER = (
     "closed_loop",
-    "closed_loop_interconnect",
     "sampled_loop",
     "max_stable_Ts",
     "max_stable_delay",
@@ -161,61 +161,35 @@ PLANT_TUNING = {
     "theorem1": ("p", "omega0", "beta0"),
     "corrected_theorem1": ("p", "omega0", "beta0"),
     "verdict": ("p", "omega0", "beta0"),
-    "nominal_disturbance_gain": ("p", "omega0", "beta0"),
     "small_gain_decision": ("p", "omega0", "beta0"),
     "theorem1_batch": ("p", "omega0", "beta0"),
     "closed_loop_polynomials": ("p", "omega0", "beta0"),
-    "matrix_polynomial": ("p", "omega0", "beta0"),
     "paper_error_maps": ("p", "omega0", "beta0"),
     "certify": ("p", "omega0", "beta0"),
-    "root_locus": ("p", "omega0", "beta0"),
+    "gain_locus": ("p", "omega0", "beta0"),
     "stability_map": ("p", "omega0"),
     "stability_window": ("p", "omega0"),
     "window_sweep": ("p", "omega0"),
     "sweep_points": ("p", "omega0", "beta0"),
-    "sweep_envelope": ("p", "omega0", "beta0"),
-    "sweep_trajectory": ("p", "omega0", "beta0"),
-    "sweep_parameter_box": ("p", "omega0", "beta0"),
-    "gershgorin_c0Bbeta0": ("beta0",),
-    "diagonal_beta0": (),
     "propose_tuning": (),
     "plant_enclosure": (),
     "as_linearization": (),
-    "plant_ss": ("name",),
 }
 #: a stack of B matrices (not one plant) comes first
 STACKS = {"closed_loop_batch", "theorem1_batch", "sweep_points"}
-#: the wing sweeps take the wing (or the name of its parameter set) first and build its local models themselves
-WING = {"sweep_envelope": "wing", "sweep_trajectory": "wing", "sweep_parameter_box": "set_name"}
 #: no plant: a state-space utility, the ESO or region of a tuning alone, or a result
 NO_PLANT = {
-    "frequency_response",
-    "frequency_response_mp",
-    "siso_margins",
-    "hinf_norm",
     "hinf_bound",
-    "gershgorin",
-    "eso_error_ss",
-    "eso_estimation_ss",
     "eso_frequency_response",
-    "c0_from_omega",
-    "resolve_c0",
     "stability_region",
-    "region_picture",
-    "real_window_closed_form",
-    "upper_edge_limit",
-    "upper_edge_series",
-    "siso_window",
     "loop_margins",
-    "all_of",
-    "any_of",
     "limit_cycle",
     "circle_criterion",
 }
 #: a set of plants given by interval bounds of B (no single plant to coerce)
 NO_PLANT |= {"certify_set", "interval_box"}
-#: builders of plants (Linearizations at points of a wing), not analyses
-BUILDERS = {"wing_plants", "wing_linearization"}
+#: builders of the local models of a plant at a set of points, not analyses
+BUILDERS = {"linearize_points"}
 
 
 def _functions():
@@ -232,7 +206,7 @@ def test_every_public_function_is_classified():
 @pytest.mark.parametrize("name", sorted(set(PLANT_CONTROLLER) | set(PLANT_TUNING)))
 def test_plant_first_then_controller_or_tuning_then_keywords(name):
     params = list(inspect.signature(getattr(L, name)).parameters.values())
-    first = "B" if name in STACKS else WING.get(name, "plant")
+    first = "B" if name in STACKS else "plant"
     assert params[0].name == first and params[0].kind is inspect.Parameter.POSITIONAL_OR_KEYWORD
     positional = [p.name for p in params if p.kind is inspect.Parameter.POSITIONAL_OR_KEYWORD]
     if name in PLANT_CONTROLLER:
@@ -241,15 +215,17 @@ def test_plant_first_then_controller_or_tuning_then_keywords(name):
         assert positional == [first, *PLANT_TUNING[name]]
     rest = params[len(positional) :]
     assert all(p.kind in (inspect.Parameter.KEYWORD_ONLY, inspect.Parameter.VAR_KEYWORD) for p in rest)
-    if name not in STACKS and name not in WING and name not in ("certify", "plant_enclosure", "propose_tuning"):
+    if name not in STACKS and name not in ("certify", "plant_enclosure", "propose_tuning"):
         assert "q" in {p.name for p in rest}, "a Plant is linearized at q="
 
 
 @pytest.mark.parametrize(
     "fn, tuning",
     [
-        ("mpadrc.linear.readings:premise_failure", ("p", "omega0", "beta0")),
-        ("mpadrc.linear.readings:pd_modes", ("Kp", "Kv")),
+        ("mpadrc_gouvea2023.readings:premise_failure", ("p", "omega0", "beta0")),
+        ("mpadrc_gouvea2023.readings:pd_modes", ("Kp", "Kv")),
+        ("mpadrc.linear.theorem:nominal_disturbance_gain", ("p", "omega0", "beta0")),
+        ("mpadrc.linear.polynomial:matrix_polynomial", ("p", "omega0", "beta0")),
         ("mpadrc.linear.proposal:propose_at_rate", ()),
         ("mpadrc.linear.proposal:propose_front", ()),
         ("mpadrc.linear.proposal:sampled_noise_gain", ("ctrl",)),

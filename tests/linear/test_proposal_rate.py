@@ -143,7 +143,7 @@ def test_cli_propose_json_and_text(capsys):
         (["--B", "[[1000]]", "--propose"], "--propose needs --Ts"),
         (["--B", "[[1000]]", "--propose", "--Ts", "1e-3", "--p", "3"], "--p and --omega0"),
         (["--B", "[[1000]]", "--propose", "--Ts", "0"], "--Ts must be > 0"),
-        (["--B", "[[1000]]", "--propose", "--Ts", "1e-3", "--q-lo=0"], "need --wing or --plant"),
+        (["--B", "[[1000]]", "--propose", "--Ts", "1e-3", "--q-lo=0"], "need --plant"),
         (["--plant", "nope", "--propose", "--Ts", "1e-3"], "nope"),
         (["--B", "[[1000]]"], "--p and --omega0 are required"),
     ],

@@ -1,4 +1,4 @@
-"""Readings of Table 2 (mpadrc.linear.readings): the derivations behind each mapping, checked on the exact loop."""
+"""Readings of Table 2 (mpadrc_gouvea2023.readings): the derivations behind each mapping, checked on the exact loop."""
 
 from __future__ import annotations
 
@@ -8,7 +8,8 @@ import pytest
 from mpadrc.controllers import mp_adrc
 from mpadrc.errors import InputError
 from mpadrc.linear import as_linearization, closed_loop
-from mpadrc.linear.readings import (
+from mpadrc.linear.tuning import siso_window
+from mpadrc_gouvea2023.readings import (
     TABLE2,
     Reading,
     pd_modes,
@@ -16,8 +17,7 @@ from mpadrc.linear.readings import (
     table2_readings,
     table2_readings_defs,
 )
-from mpadrc.linear.tuning import siso_window
-from mpadrc.linear.wing import wing_linearization, wing_model
+from mpadrc_gouvea2023.wing import wing_linearization, wing_model
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,6 @@ from mpadrc.controllers import mp_adrc
 from mpadrc.linear import as_linearization, closed_loop, sampled_loop
 from mpadrc.linear.loop import closed_controller
 from mpadrc.linear.region import (
-    real_window_closed_form,
     stability_region,
     upper_edge_limit,
     upper_edge_series,
@@ -88,8 +87,10 @@ def test_schur_triangularization_of_the_matrix_polynomial():
 def test_real_window_equals_the_existing_window():
     K = stability_region(80.0, 3e4)
     ((lo, hi),) = K.real_window()
+    from mpadrc.linear.tuning import siso_window
+
     assert lo == pytest.approx(40.6, abs=0.05) and hi == pytest.approx(2.63e4, rel=2e-3)
-    lo2, hi2 = real_window_closed_form(80.0, 3e4)
+    lo2, hi2 = siso_window(80.0, 3e4)  # the closed form of the one-axis window
     assert lo == pytest.approx(lo2, rel=1e-9) and hi == pytest.approx(hi2, rel=1e-9)
     # and against the bisected window of the exact loop (linear/window.py)
     from mpadrc.linear import stability_window

@@ -10,7 +10,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from mpadrc.linear import region_picture, stability_region  # noqa: E402
+from mpadrc.linear import stability_region  # noqa: E402
+from mpadrc.linear.region import region_picture
 from mpadrc.plotting import region_plot  # noqa: E402
 from mpadrc.plotting.region import log_polar, region_panels  # noqa: E402
 

@@ -99,7 +99,7 @@ def test_the_sampled_G_is_the_interconnection_of_the_named_blocks():
     plant's torque and the controller's u_applied, on a coupled two-axis plant with damping and stiffness."""
     import control
 
-    from mpadrc.linear import plant_ss
+    from mpadrc.linear.loop import plant_ss
 
     plant = LinearPlant(A1=[[0.0, 0.0], [0.0, 1.0]], A0=[[2.0, 0.5], [0.0, 0.0]], B=[[1000.0, 200.0], [200.0, 500.0]])
     ctrl = mp_adrc(80.0, 3e4, [0.3, 0.5])

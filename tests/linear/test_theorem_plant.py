@@ -72,9 +72,9 @@ def test_plant_with_params_and_a_factory_file(capsys, tmp_path):
         (["--plant", "two-link-arm", "--q", "1,2,3"], "--q must have 2 values"),
         (["--plant", "two-link-arm", "--q", "1,x"], "--q"),
         (["--plant", "two-link-arm", "--B", "[[1]]"], "not allowed with"),
-        (["--plant", "two-link-arm", "--wing", "sim1"], "not allowed with"),
+        (["--plant", "two-link-arm", "--wing", "sim1"], "unrecognized arguments: --wing"),
         (["--B", "[[1]]", "--params", "x"], "--params needs --plant"),
-        (["--B", "[[1]]", "--q", "0"], "--q is only meaningful with --wing or --plant"),
+        (["--B", "[[1]]", "--q", "0"], "--q is only meaningful with --plant"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(capsys, argv, match):

@@ -12,16 +12,15 @@ from mpadrc.controllers import mp_adrc
 from mpadrc.linear import (
     as_linearization,
     closed_loop,
+    gain_locus,
     propose_tuning,
-    root_locus,
     sampled_loop,
-    siso_window,
     stability_map,
     stability_window,
     window_sweep,
 )
-from mpadrc.linear.tuning import scan_intervals
-from mpadrc.linear.wing import wing_linearization, wing_model
+from mpadrc.linear.tuning import scan_intervals, siso_window
+from mpadrc_gouvea2023.wing import wing_linearization, wing_model
 
 
 def test_scan_finds_every_interval():
@@ -68,7 +67,7 @@ def test_map_agrees_with_pointwise_poles_and_theorem():
 
 def test_root_locus_tracks_and_crossings_match_window():
     lin = wing_linearization(wing_model("sim1"), np.zeros(3))
-    rl = root_locus(lin, 80.0, 3e4, parameter="beta0", values=np.geomspace(1e-2, 10.0, 40))
+    rl = gain_locus(lin, 80.0, 3e4, parameter="beta0", values=np.geomspace(1e-2, 10.0, 40))
     P = as_linearization(lin)
     # branches are the pointwise poles, reordered
     for k in (0, len(rl.values) // 2, -1):
@@ -87,7 +86,7 @@ def test_root_locus_tracks_and_crossings_match_window():
 
 
 def test_root_locus_in_omega0_and_p():
-    rl = root_locus([[1000.0]], parameter="omega0", values=np.geomspace(3e3, 3e5, 30), p=80.0, beta0=10.0)
+    rl = gain_locus([[1000.0]], parameter="omega0", values=np.geomspace(3e3, 3e5, 30), p=80.0, beta0=10.0)
     P = as_linearization([[1000.0]])
     for c in rl.crossings:
         assert closed_loop(P, mp_adrc(80.0, c.value * (1 + 1e-5), 10.0, n=1)).stable is (c.direction < 0)
@@ -95,10 +94,10 @@ def test_root_locus_in_omega0_and_p():
     assert len(rl.crossings) == 1 and rl.crossings[0].direction < 0  # k = 1e4 > k_+(3e3)
     # the crossing is where k = 1e4 meets the closed-form upper edge k_+(omega0)
     assert siso_window(80.0, rl.crossings[0].value)[1] == pytest.approx(1e4, rel=1e-6)
-    rp = root_locus([[1000.0]], parameter="p", values=np.geomspace(1.0, 3e3, 30), omega0=3e4, beta0=0.3)
+    rp = gain_locus([[1000.0]], parameter="p", values=np.geomspace(1.0, 3e3, 30), omega0=3e4, beta0=0.3)
     assert rp.branches.shape[1] == 8
     with pytest.raises(ValueError, match="beta0"):
-        root_locus([[1.0]], parameter="p", values=[1.0, 2.0], omega0=3e4)
+        gain_locus([[1.0]], parameter="p", values=[1.0, 2.0], omega0=3e4)
 
 
 @pytest.mark.parametrize(
@@ -113,7 +112,7 @@ def test_root_locus_beta0_sweep_needs_p_omega0_and_refuses_beta0(kw, match):
     from mpadrc.errors import InputError
 
     with pytest.raises(InputError, match=match):
-        root_locus([[1000.0]], parameter="beta0", values=[1.0, 2.0], **kw)
+        gain_locus([[1000.0]], parameter="beta0", values=[1.0, 2.0], **kw)
 
 
 @pytest.mark.parametrize(
@@ -129,12 +128,12 @@ def test_root_locus_refuses_what_the_sweep_would_ignore(par, kw, match):
     from mpadrc.errors import InputError
 
     with pytest.raises(InputError, match=match):
-        root_locus([[1000.0]], parameter=par, values=[1e3, 2e3], **kw)
+        gain_locus([[1000.0]], parameter=par, values=[1e3, 2e3], **kw)
 
 
 def test_proposal_meets_its_constraints():
     wing = wing_model("sim1")
-    from mpadrc.linear import wing_plants
+    from mpadrc_gouvea2023.wing import wing_plants
 
     plants = wing_plants(wing, [[0.0, 0.0, 0.0], [0.2, 0.3, 0.1]])
     pr = propose_tuning(
@@ -164,3 +163,16 @@ def test_proposal_meets_its_constraints():
     )
     with pytest.raises(ValueError, match="gain_margin"):
         propose_tuning(plants, Ts=1e-5, gain_margin=0.5)
+
+
+def test_the_proposals_criterion_gives_the_noise_peak_in_the_plants_units():
+    """With the plant's units the noise peak is said in effort per position (N/m for a metre axis); without them,
+    per unit of sensor noise: never the wing's N m/rad for another plant."""
+    from mpadrc.linear import propose_tuning
+
+    kw = dict(Ts=1e-3, p_values=[10.0, 20.0], omega0_values=[200.0, 400.0], n_k=3)
+    with_units = propose_tuning([[2.0]], units=("m", "N"), **kw)
+    bare = propose_tuning([[2.0]], **kw)
+    assert "noise-to-effort peak" in with_units.reason and " N/m." in with_units.reason
+    assert "per unit of sensor noise" in bare.reason and "N m" not in bare.reason
+    assert with_units.reason.replace(" N/m.", " per unit of sensor noise.") == bare.reason

@@ -15,9 +15,10 @@ from hypothesis import strategies as st
 
 from mpadrc.controllers import mp_adrc
 from mpadrc.errors import InputError
-from mpadrc.linear import as_linearization, closed_loop, sampled_loop, siso_window, stability_window
+from mpadrc.linear import as_linearization, closed_loop, sampled_loop, stability_window
+from mpadrc.linear.tuning import siso_window
 from mpadrc.linear.window import SCAN_RANGE, sampled_margin
-from mpadrc.linear.wing import wing_linearization, wing_model
+from mpadrc_gouvea2023.wing import wing_linearization, wing_model
 
 
 def _stable(B, p, omega0, beta0_diag, A1=None, A0=None) -> bool:
@@ -43,7 +44,7 @@ def _routh_hurwitz_window(p: float, omega0: float) -> tuple[float, float]:
 # Recorded from the code before the merge (commit b0c4ca2, `linear/window.py:stability_window` with n_grid = 481
 # and `linear/tuning.py:beta0_window` with n_grid = 241) in this session by
 #   PYTHONPATH=src python -c "import numpy as np; from mpadrc.linear import stability_window as sw, beta0_window as bw;
-#     from mpadrc.linear.wing import wing_linearization as wl, wing_model as wm; L = wl(wm('sim1'), np.zeros(3));
+#     from mpadrc_gouvea2023.wing import wing_linearization as wl, wing_model as wm; L = wl(wm('sim1'), np.zeros(3));
 #     print(sw(L.B, 80.0, 3e4, A1=L.A1, A0=L.A0).intervals, bw(L.B, 80.0, 3e4, A1=L.A1, A0=L.A0).intervals);
 #     w = bw(L.B, 80.0, 3e4, A1=L.A1, A0=L.A0, direction='per-axis', Ts=1e-6); print(w.intervals, w.intervals_sampled);
 #     print(bw([[1000.0]], 80.0, 3e4).intervals, sw([[-1000.0]], 80.0, 3e4, sign=-1).intervals);

@@ -23,7 +23,7 @@ from mpadrc.plotting.interactive import (  # noqa: E402
     UNSTABLE_COLOUR,
     RegionCache,
     TuningDashboard,
-    step_response,
+    loop_step_response,
 )
 
 pytest.importorskip("ipywidgets")
@@ -260,5 +260,5 @@ def test_step_response_of_a_first_order_loop() -> None:
         C = np.array([[1.0]])
         D = np.zeros((1, 4))
 
-    st = step_response(Loop(), 1.0, 101)
+    st = loop_step_response(Loop(), 1.0, 101)
     np.testing.assert_allclose(st.y[:, 0], 1.0 - np.exp(-5.0 * st.t), rtol=1e-12, atol=1e-14)

@@ -125,6 +125,7 @@ def potential(q):
 plant = mpadrc.MechanicalPlant.from_functions(
     3, inertia=inertia, coriolis=coriolis, gravity=gravity, potential=potential, name="cart-rotor-tilt",
     axis_names=("x", "rotor", "tilt"), axis_units=("m", "rad", "rad"),
+    working_range=mpadrc.plants.WorkingRange(np.array([-0.5, -np.pi, -np.pi]), np.array([0.5, np.pi, np.pi])),
 )
 SYMBOLIC = None
 

@@ -292,13 +292,23 @@ def test_an_uncapturable_value_compiles_in_memory_and_says_why(cache):
     assert not list(cache.glob("plants/mpadrc_fplant_*.py"))
 
 
-def test_a_cache_folder_that_cannot_be_written_compiles_in_memory(tmp_path, monkeypatch):
+def test_a_cache_folder_that_cannot_be_written_falls_back_then_compiles_in_memory(tmp_path, monkeypatch):
+    import tempfile
+
     blocker = tmp_path / "not-a-folder"
     blocker.write_text("")
     monkeypatch.setenv("MPADRC_CACHE_DIR", str(blocker))
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "tmp"))
+    (tmp_path / "tmp").mkdir()
     plant = MechanicalPlant.from_functions(2, inertia=af.inertia, coriolis=af.coriolis, gravity=af.gravity, name="ro")
+    # the one cache's rule: the temporary folder when the root cannot be written
+    assert plant.compiled and plant.module_path is not None
+    assert plant.module_path.parent.parent.name.startswith("mpadrc-") and plant.module_path.parent.name == "plants"
+    (tmp_path / "tmp2").write_text("")  # and when that cannot be made either: compiled in memory, saying why
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "tmp2"))
+    plant = MechanicalPlant.from_functions(2, inertia=af.inertia, coriolis=af.coriolis, gravity=af.gravity, name="ro2")
     assert plant.compiled and plant.module_path is None
-    assert plant.cache_reason.startswith(f"not cached: cannot write {blocker / 'plants'}"), plant.cache_reason
+    assert plant.cache_reason.startswith("not cached: cannot write"), plant.cache_reason
 
 
 def test_the_python_fallback_is_unchanged(cache):

@@ -1,4 +1,4 @@
-"""LinearPlant (GenericPlant): the plant class of Eq. (21), x'' = -A1 x' - A0 x + G(t) + B tau."""
+"""LinearPlant: the plant class of Eq. (21), x'' = -A1 x' - A0 x + G(t) + B tau."""
 
 from __future__ import annotations
 
@@ -9,7 +9,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import mpadrc
-from mpadrc.plants.generic import GenericPlant, Linearization
+from mpadrc.plants.linear import LinearPlant
+from mpadrc.plants.protocol import Linearization
 
 
 def _random_plant(rng, n, p, g="const"):
@@ -17,7 +18,7 @@ def _random_plant(rng, n, p, g="const"):
     A0 = rng.normal(size=(n, n))
     B = rng.normal(size=(n, p))
     G = rng.normal(size=n) if g == "const" else (lambda t: np.sin(t) * np.arange(1.0, n + 1))
-    return GenericPlant(A1=A1, A0=A0, B=B, G=G)
+    return LinearPlant(A1=A1, A0=A0, B=B, G=G)
 
 
 @settings(max_examples=30, deadline=None, derandomize=True)
@@ -26,7 +27,7 @@ def test_linearization_reproduces_matrices_exactly(n, p, seed):
     rng = np.random.default_rng(seed)
     plant = _random_plant(rng, n, p)
     x, xd, tau = rng.normal(size=n), rng.normal(size=n), rng.normal(size=p)
-    lin = plant.linearization(x, xd, tau)
+    lin = plant.linearize(x, xd, tau)
     np.testing.assert_array_equal(lin.A1, plant.A1)
     np.testing.assert_array_equal(lin.A0, plant.A0)
     np.testing.assert_array_equal(lin.B, plant.B)
@@ -46,7 +47,7 @@ def test_acceleration_is_equation_21_and_linear():
     t = 0.7
     expect = -plant.A1 @ xd - plant.A0 @ x + np.sin(t) * np.arange(1.0, 4.0) + plant.B @ tau
     np.testing.assert_allclose(plant.acceleration(x, xd, tau, t), expect, rtol=1e-15)
-    lin = plant.linearization(x, xd, tau, t)
+    lin = plant.linearize(x, xd, tau, t)
     np.testing.assert_allclose(lin.xdd0, expect, rtol=1e-15)
     # affine model exact everywhere (not only at the point)
     x2, xd2, tau2 = rng.normal(size=3), rng.normal(size=3), rng.normal(size=2)
@@ -60,12 +61,12 @@ def test_wing_linearization_has_the_same_result_type():
     lin = wing.linearization([0.1, 0.2, 0.3], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
     assert isinstance(lin, Linearization) and lin.n == 3 and lin.method == "complex-step"
     # the wing's local model can be wrapped in the generic class
-    plant = GenericPlant(A1=lin.A1, A0=lin.A0, B=lin.B, G=lin.G)
+    plant = LinearPlant(A1=lin.A1, A0=lin.A0, B=lin.B, G=lin.G)
     np.testing.assert_allclose(plant.acceleration(lin.x0, lin.xd0, lin.tau0), lin.xdd0, rtol=1e-10, atol=1e-10)
 
 
 def test_zero_disturbance_by_default_and_immutable():
-    plant = GenericPlant(A1=[[1.0]], A0=[[4.0]], B=[[2.0]])
+    plant = LinearPlant(A1=[[1.0]], A0=[[4.0]], B=[[2.0]])
     assert plant.n == 1 and plant.p == 1
     np.testing.assert_array_equal(plant.disturbance(3.0), [0.0])
     assert plant.acceleration([1.0], [0.0], [0.5]).tolist() == [-3.0]
@@ -86,11 +87,11 @@ def test_zero_disturbance_by_default_and_immutable():
 )
 def test_bad_construction(kwargs, match):
     with pytest.raises(ValueError, match=match):
-        GenericPlant(**kwargs)
+        LinearPlant(**kwargs)
 
 
 def test_bad_call_arguments():
-    plant = GenericPlant(A1=np.eye(2), A0=np.eye(2), B=np.ones((2, 1)), G=lambda t: np.array([t, np.nan]))
+    plant = LinearPlant(A1=np.eye(2), A0=np.eye(2), B=np.ones((2, 1)), G=lambda t: np.array([t, np.nan]))
     with pytest.raises(ValueError, match="^q must have shape"):
         plant.acceleration([1.0], [0.0, 0.0], [0.0])
     with pytest.raises(ValueError, match="^tau must have shape"):

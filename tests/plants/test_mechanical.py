@@ -255,3 +255,36 @@ def test_plants_pickle_by_recipe(tmp_path, arm_symbolic, arm_functions):
     assert not got["hit"] and got["m2"] == 3.0
     np.testing.assert_array_equal(got["out"], _kernel_accel(heavy, q, qd, tau)[1])
     assert list((tmp_path / "plants").glob("mpadrc_plant_*.py"))
+
+
+def _slide(**kw):
+    """A revolute and a prismatic axis (r), unit masses, no forces."""
+    return MechanicalPlant.from_functions(
+        2,
+        inertia=lambda q: np.eye(2),
+        coriolis=lambda q, qd: np.zeros((2, 2)),
+        gravity=lambda q: np.zeros(2),
+        name="rp",
+        axis_names=("theta", "r"),
+        **kw,
+    )
+
+
+def test_a_metre_axis_needs_its_working_range():
+    """The default [-pi, pi] is a turn: kept when every axis is in rad, refused (naming the argument and the
+    axis) for an axis in m, for both constructors; a given range is kept as it is."""
+    with pytest.raises(InputError, match=r"^working_range: required, axis 1 \(r\) is in 'm', not an angle"):
+        _slide(axis_units=("rad", "m"))
+    with pytest.raises(InputError, match=r"^working_range: required, axis 0 \(theta\) is in 'deg'"):
+        _slide(axis_units="deg")
+    x = sp.symbols("x", real=True)
+    with pytest.raises(InputError, match=r"^working_range: required, axis 0 \(x\) is in 'm'"):
+        MechanicalPlant.from_symbolic([x], sp.Matrix([[2]]), 0, params={}, name="slide", axis_units=("m",))
+    wr = mpadrc.plants.WorkingRange(np.array([-1.0, 0.2]), np.array([1.0, 0.8]))
+    plant = _slide(axis_units=("rad", "m"), working_range=wr)
+    assert plant.working_range is wr and plant.axis_units == ("rad", "m")
+    rev = _slide()  # every axis in rad: the stated default, a full turn on each
+    np.testing.assert_array_equal(rev.working_range.q_lo, [-np.pi, -np.pi])
+    np.testing.assert_array_equal(rev.working_range.q_hi, [np.pi, np.pi])
+    sym = MechanicalPlant.from_symbolic([x], sp.Matrix([[2]]), 0, params={}, name="turn")
+    np.testing.assert_array_equal(sym.working_range.q_hi, [np.pi])

@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from mpadrc.errors import InputError
-from mpadrc.plants.generic import Linearization as OldName
 from mpadrc.plants.protocol import Linearization, PlantKernel, WorkingRange, state_matrix
 
 
@@ -25,10 +24,6 @@ def _lin(n=2, p=2, axis_names=None):
     )
 
 
-def test_old_import_path_is_the_same_class():
-    assert OldName is Linearization
-
-
 def test_ss_is_the_second_order_block_named_after_the_axes():
     lin = _lin(axis_names=("shoulder", "elbow"))
     sys = lin.ss()
@@ -39,8 +34,19 @@ def test_ss_is_the_second_order_block_named_after_the_axes():
     assert sys.output_labels == ["shoulder", "elbow"]
     assert sys.input_labels == ["tau_shoulder", "tau_elbow"]
     assert sys.state_labels == ["shoulder", "elbow", "shoulder_d", "elbow_d"]
-    np.testing.assert_array_equal(lin.statespace().A, sys.A)
     np.testing.assert_array_equal(lin.A, state_matrix(lin.A1, lin.A0))
+
+
+def test_one_name_for_each_plant_concept():
+    """The linear plant is ``LinearPlant`` and the StateSpace of a linearization is ``ss()``: no second name."""
+    import mpadrc
+    import mpadrc.plants
+
+    assert not hasattr(Linearization, "statespace")
+    for module in (mpadrc, mpadrc.plants):
+        assert "GenericPlant" not in module.__all__
+        with pytest.raises(AttributeError):
+            module.GenericPlant  # noqa: B018
 
 
 def test_default_axis_names_and_non_square_inputs():

@@ -137,6 +137,9 @@ def test_campaign_figures_are_written(quick_study, tmp_path) -> None:
     assert [p.name for p in files] == ["distributions.png", *(f"stability-{e}.png" for e in grids)]
     assert all(p.stat().st_size > 0 for p in files)
     fig = FIGURES["campaign_distributions"]({"result": res})
-    from mpadrc.plotting.campaign import DEFAULT_METRICS
+    from mpadrc.campaign.records import axes_of
+    from mpadrc.plotting.campaign import default_metrics
 
-    assert isinstance(fig, Figure) and len(fig.axes) == len(DEFAULT_METRICS)  # one panel per metric
+    metrics = default_metrics(axes_of(res.records))
+    assert metrics == ("rms_error.alpha", "rms_error.beta", "rms_error.gamma", "control_noise.beta")
+    assert isinstance(fig, Figure) and len(fig.axes) == len(metrics)  # one panel per metric

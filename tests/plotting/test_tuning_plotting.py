@@ -14,9 +14,9 @@ from mpadrc.controllers import mp_adrc  # noqa: E402
 from mpadrc.linear import (  # noqa: E402
     actuator_margins,
     as_linearization,
+    gain_locus,
     loop_frequency_response,
     paper_error_maps,
-    root_locus,
     stability_map,
     stability_window,
     window_sweep,
@@ -26,8 +26,8 @@ from mpadrc.linear import (  # noqa: E402
 def test_every_plot_returns_artists():
     B = [[1000.0]]
     P = as_linearization(B)
-    rl = root_locus(B, parameter="beta0", values=np.geomspace(1e-3, 100.0, 15), p=80.0, omega0=3e4, max_refine=1)
-    out = plotting.root_locus_plot(rl, ax=Figure().add_subplot())
+    rl = gain_locus(B, parameter="beta0", values=np.geomspace(1e-3, 100.0, 15), p=80.0, omega0=3e4, max_refine=1)
+    out = plotting.gain_locus_plot(rl, ax=Figure().add_subplot())
     assert len(out["branches"]) == 8 and len(out["crossings"]) == 2 * len(rl.crossings) > 0
     m = stability_map(B, b_values=np.geomspace(1e-3, 100.0, 8), parameter="omega0", values=[1e4, 3e4, 1e5], p=80.0)
     out = plotting.stability_map_plot(m, ax=Figure().add_subplot())
@@ -42,8 +42,8 @@ def test_every_plot_returns_artists():
     assert plotting.sigma_plot([fr["torque_from_noise"], fr["error_from_reference"]], ax=Figure().add_subplot())[
         "lines"
     ]
-    assert plotting.bode_plot(fr["error_from_reference"], fig=Figure())["magnitude"]
+    assert plotting.frequency_map_plot(fr["error_from_reference"], ax=Figure().subplots(2, 1))["magnitude"]
     pe = paper_error_maps(B, 80.0, 3e4, 0.3, omega=om)
-    assert len(plotting.error_map_plot(pe, fig=Figure(), exact_ss=fr)["reference"]) == 3
+    assert len(plotting.error_map_plot(pe, ax=Figure().subplots(1, 2), exact_ss=fr)["reference"]) == 3
     am = actuator_margins(P, c, mu_points=10)
-    assert plotting.margins_plot(am, fig=Figure())["loops"]
+    assert plotting.margins_plot(am, ax=Figure().subplots(1, 2))["loops"]

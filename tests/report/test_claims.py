@@ -1,4 +1,4 @@
-"""Claims (mpadrc.report.sections.claims): typed rows, the verdict vocabulary, quick mode never judging what its runs
+"""Claims (mpadrc_gouvea2023.report.claims): typed rows, the verdict vocabulary, quick mode never judging what its runs
 cannot support, and C10's criterion reading the PD's feed-forward model from the runs."""
 
 from __future__ import annotations
@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mpadrc.report.sections import claims as cl
+from mpadrc_gouvea2023.report import claims as cl
 
 
 def _claim(cid, verdict, section="simulations", **kw):

@@ -61,10 +61,10 @@ tau_max = 0.5
 
 [reference]
 kind = "constant"
-value_rad = [0.3]
+value = [0.3]
 
 [noise]
-std_rad = 1.0e-5
+std = 1.0e-5
 seed = 1
 
 [controllers.mp-adrc]
@@ -125,13 +125,13 @@ tau_max = [20.0, 50.0]
 
 [reference]
 kind = "sinusoid"
-amplitude_rad = [0.3, 0.1]
+amplitude = [0.3, 0.1]
 frequency_hz = [1.0, 2.0]
 phase_rad = [0.0, 0.0]
-offset_rad = [0.0, 0.5]
+offset = [0.0, 0.5]
 
 [noise]
-std_rad = 1.0e-5
+std = 1.0e-5
 seed = 1
 
 [controllers.mp-adrc]
@@ -322,13 +322,13 @@ PAPER_CONFIG = {
             "min_window_s": 0.2,
             "omega0": None,
             "p": None,
-            "plant": "wings",
+            "plant": "study",
             "settle_s": 0.3,
             "step_fit_window": [0.1, 0.3],
             "step_rad": None,
             "step_tolerance": 0.1,
             "tolerance": 0.05,
-            "wings": ["sim1", "sim2"],
+            "cases": ["sim1", "sim2"],
         },
     },
     "quick": {
@@ -402,13 +402,13 @@ PAPER_CONFIG = {
             "min_window_s": 0.1,
             "omega0": None,
             "p": None,
-            "plant": "wings",
+            "plant": "study",
             "settle_s": 0.15,
             "step_fit_window": [0.08, 0.16],
             "step_rad": None,
             "step_tolerance": 0.1,
             "tolerance": 0.05,
-            "wings": ["sim1"],
+            "cases": ["sim1"],
         },
     },
 }
@@ -440,7 +440,6 @@ ARM_DERIVED = {
     "frequency": {"omega_range": [0.01, 1e5], "marks_hz": [0.5, 1.0], "noise_hz": [10.0, 100.0, 1000.0]},
     "simulation": {"controllers": ["mp-adrc", "pd", "ladrc"]},
     "validation": {
-        "plant": "scenarios",
         "hold_beta_deg": [45.0],
         "k": 479.0,
         "p": 160.0,
@@ -462,6 +461,7 @@ def test_arm_study_moves_only_the_wing_box() -> None:
         for key, value in keys.items():
             assert json.loads(json.dumps(cfg.as_dict()[section][key])) == value, (section, key)
     assert list(cfg.get("theorem", "box_beta_deg")) == [0.0, 180.0, -180.0]  # q0 and the ends of [-pi, pi]
+    assert cfg.get("validation", "plant") == "scenarios"  # the schema's default (a study's own cases: "study")
 
 
 # --------------------------------------------------------------------------- derived defaults
@@ -599,11 +599,11 @@ def _check_design_space_trends(folder: Path) -> None:
     decay = [float(r["decay (1/s)"]) for t in ts for r in rows if float(r["Ts (s)"]) == t and r["rank"] == "0"]
     text = sec["paragraphs"][1]
     space = json.loads((folder / "data" / "design_space.json").read_text())["data"]["space"]
-    if not any(p["diverged"] for p in space["points"]):  # the table's rows are the figure's candidates
+    if not any(p["metrics"]["diverged"] for p in space["points"]):  # the table's rows are the figure's candidates
         assert _direction(text, "rms tracking error") == _expected(_slope(ts, best)), (text, ts, best)
     assert _direction(text, "slowest decay rate") == _expected(_slope(ts, decay)), (text, ts, decay)
     cap = sec["figures"][0]["caption"]
-    n_ok = sum(1 for p in space["points"] if not p["diverged"])
+    n_ok = sum(1 for p in space["points"] if not p["metrics"]["diverged"])
     assert "validated" not in cap and ("non-diverged" in cap or n_ok == 0)
 
 

@@ -78,7 +78,7 @@ def test_numbers_are_the_plants(arm_report: Path) -> None:
     sim = _csv(arm_report, "sim_metrics")
     assert {"RMS error (rad) shoulder", "RMS error (rad) elbow"} <= set(sim[0])
     camp = _csv(arm_report, "campaign_summary")
-    assert any(c.startswith("rms_error_elbow") for c in camp[0])
+    assert any(c.startswith("rms_error.elbow") for c in camp[0])
 
 
 @pytest.mark.slow
@@ -128,7 +128,11 @@ def _arm_study() -> dict:
         (lambda d: d["validation"].update(step_rad=[1e-3]), r"^\[validation\] step_rad: needs 2 entries"),
         (
             lambda d: d["validation"].update(plant="arm"),
-            r"^\[validation\] plant: unknown 'arm'; valid: wings, scenarios",
+            r"^\[validation\] plant: unknown 'arm'; valid: scenarios, study",
+        ),
+        (
+            lambda d: (d["validation"].update(plant="study"), d["validation"].pop("frequencies_hz")),
+            r'^\[validation\] frequencies_hz: required when plant = "study" \(nothing is derived for it\)',
         ),
         (
             lambda d: d["validation"].update(hold_beta_deg=[200.0]),
@@ -141,6 +145,74 @@ def test_bad_generic_study_values_name_the_key(edit, match) -> None:
     edit(d)
     with pytest.raises(ConfigError, match=match):
         ReportStudy.from_dict(d, source=str(analysis_dir() / "two-link-arm.toml"))
+
+
+def _study_cases(**extra) -> ReportStudy:
+    d = copy.deepcopy(_arm_study())
+    d["validation"].update(
+        plant="study", frequencies_hz=[7.0], settle_s=1.0, min_window_s=0.3, step_fit_window=[0.2, 0.5], **extra
+    )
+    return ReportStudy.from_dict(d, source=str(analysis_dir() / "two-link-arm.toml"))
+
+
+def test_study_cases_need_the_extensions_validation_hook() -> None:
+    from mpadrc.report.sections import validation
+
+    st = _study_cases()
+    with pytest.raises(
+        ConfigError, match=r'^\[validation\] plant = "study": the study\'s extension .* no validation hook'
+    ):
+        validation.plan(st, st.config(False))
+
+
+def test_the_validation_section_runs_the_extensions_cases() -> None:
+    """``plant = "study"``: the section runs the hook's cases (here one Eq. (21) plant, n = 1, with an actuator
+    limit far above its torque and notes of its own) with the study's shared ``[validation]`` keys, and takes the
+    tables' wording and the driven-axis labels from the plan."""
+    from functools import partial
+    from types import SimpleNamespace
+
+    from mpadrc.controllers import Actuator
+    from mpadrc.plants.linear import LinearPlant
+    from mpadrc.report.extension import ReportExtension, ValidationCase, ValidationPlan
+    from mpadrc.report.sections import validation
+    from mpadrc.sim.validation import validate_sinusoids, validate_stability, validate_step
+
+    plant = LinearPlant(A1=np.array([[0.1]]), A0=np.array([[2.0]]), B=np.array([[0.8]]))
+    common = {"plant": plant, "q0": (0.0,), "p": 50.0, "omega0": 2000.0, "Ts": 1e-5}
+    seen = []
+
+    def hook(study, cfg):
+        seen.append(list(cfg.get("validation", "cases")))
+        case = ValidationCase(
+            label="own",
+            key="own_0",
+            where="its own plant",
+            at="q0 = 0",
+            sinusoids=partial(
+                validate_sinusoids, **common, k=100.0, amplitude_rad=1e-3, actuator=Actuator(1e3), notes="mine"
+            ),
+            step=partial(validate_step, **common, k=100.0, step_rad=1e-3),
+            stability=partial(validate_stability, **common, step_rad=1e-4),
+            axis_labels=("x",),
+        )
+        return ValidationPlan((case,), column="case", amplitude="a tiny one", note="set up by the study")
+
+    st = _study_cases(cases=["own"])
+    cfg = st.config(False)
+    res = validation.compute(st, cfg, SimpleNamespace(extension=ReportExtension(validation=hook)))
+    assert seen == [["own"]]
+    sin, step, stab = res.tables
+    assert sin.columns[0] == step.columns[0] == stab.columns[0] == "case"
+    assert sin.note == "set up by the study" and "(a tiny one)" in sin.caption
+    assert [r[:3] for r in sin.rows] == [("own", 7.0, "x")]
+    (fig,) = res.figures
+    assert fig.id == "validation_own_0" and "on its own plant at q0 = 0:" in fig.caption
+    sv = fig.data["sinusoids"]
+    assert sv.notes == "mine" and sv.tolerance == cfg.get("validation", "tolerance")
+    assert sv.max_rel_error < 1e-5  # a linear plant is its own prediction; the limit is never reached
+    assert fig.data["step"].fit_window == (0.2, 0.5)
+    assert res.data["summary"]["own"]["stability_passed"]
 
 
 def test_validation_gain_left_out_is_derived_from_the_design() -> None:
@@ -165,17 +237,21 @@ def test_plant_override_reaches_the_scenarios_and_the_campaign() -> None:
 
 
 def test_generic_sweeps_equal_the_wing_sweeps_to_the_bit() -> None:
-    """The plant-generic sweeps of the report (working range, trajectory) give the wing exactly the local models
-    of mpadrc.linear.wing (the paper study's numbers do not move)."""
-    from mpadrc.linear import wing as lw
-    from mpadrc.report.sections.common import linearize_points, range_grid, trajectory
+    """The core's plant-generic local models (working range, trajectory) give the wing exactly those of the
+    paper study's wing module, the hold torque M (q'' - q''_free) at every point (its numbers do not move)."""
+    from mpadrc.linear import linearize_points
+    from mpadrc.report.sections.common import range_grid, trajectory
     from mpadrc.sim.scenario import load_scenario
+    from mpadrc_gouvea2023.wing import wing_linearization
 
     scen = load_scenario("sim2")
     wing = scen.plant()
     t, q, qd, qdd = trajectory(scen, 9)
-    for a, b in zip(linearize_points(wing, q, qd, qdd), lw.linearize_points(wing, q, qd, qdd), strict=True):
-        np.testing.assert_array_equal(a, b)
+    A1, A0, B = linearize_points(wing, q, qd, qdd)
+    for i in range(q.shape[0]):
+        lin = wing_linearization(wing, q[i], qd[i], qdd[i])
+        for a, b in zip((A1[i], A0[i], B[i]), (lin.A1, lin.A0, lin.B), strict=True):
+            np.testing.assert_array_equal(a, b)
     Q = range_grid(wing, (3, 3, 3))
     grids = (
         np.linspace(-np.pi, np.pi, 3),

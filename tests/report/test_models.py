@@ -10,11 +10,13 @@ import pytest
 
 from mpadrc import WingModel
 from mpadrc.linear import verdict
-from mpadrc.linear.readings import table2_readings
 from mpadrc.report import load_report_study
-from mpadrc.report.sections import readings as rd
+from mpadrc.report.results import StudyContext
 from mpadrc.report.sections import theorem as th
 from mpadrc.report.sections.common import tuning
+from mpadrc_gouvea2023.readings import table2_readings
+from mpadrc_gouvea2023.report import EXTENSION
+from mpadrc_gouvea2023.report import readings as rd
 
 VARIANTS = ("derived", "appendix-a")
 
@@ -34,7 +36,8 @@ def test_theorem_models_match_a_direct_computation(study):
     cfg = study.config(quick=True)
     scen = study.scenario("sim1")
     tun = tuning(scen, "mp-adrc-workbench")
-    found = {v: th.model_findings(scen, tun, cfg, v) for v in VARIANTS}
+    ctx = StudyContext(extension=EXTENSION)  # the paper study's extension encloses the wing's M
+    found = {v: th.model_findings(scen, tun, cfg, v, ctx) for v in VARIANTS}
     for v, m in found.items():
         wing = WingModel.from_set("gouvea2023-sim1", variant=v)
         Q = wing.working_range.grid(tuple(cfg.get("theorem", "envelope_grid")))

@@ -137,8 +137,8 @@ def test_table2_readings_sit_inside_theorem_1(report: Path) -> None:
 def test_numbers_equal_the_library(report: Path) -> None:
     from mpadrc import WingModel
     from mpadrc.linear import stability_window, theorem1, verdict
-    from mpadrc.linear.wing import wing_linearization
     from mpadrc.sim.scenario import load_scenario
+    from mpadrc_gouvea2023.wing import wing_linearization
 
     cfg = load_report_study().config(quick=True)
     data = report / "data"
@@ -177,8 +177,8 @@ def test_numbers_equal_the_library(report: Path) -> None:
 
 def test_claims_table(report: Path) -> None:
     rows = _csv(report / "data" / "claims.csv")
-    from mpadrc.report.sections.claims import NOT_JUDGED_QUICK as VERDICTS_QUICK
-    from mpadrc.report.sections.claims import VERDICTS
+    from mpadrc_gouvea2023.report.claims import NOT_JUDGED_QUICK as VERDICTS_QUICK
+    from mpadrc_gouvea2023.report.claims import VERDICTS
 
     assert {r["verdict"] for r in rows} <= set(VERDICTS)
     assert {r["id"] for r in rows} >= {"C1", "C2", "C3", "C4", "C5", "C6", "C7", "C8", "C9", "C10"}

@@ -29,7 +29,7 @@ def test_mathematics(plain: str, html: str) -> None:
     "kept",
     [
         "sigma_Lambda1c0Bbeta0_M0",
-        "mpadrc.linear.c0_from_omega",
+        "mpadrc.linear.eso.c0_from_omega",
         "gouvea2023-sim1",
         "mp-adrc-workbench",
         "eq54",

@@ -49,7 +49,7 @@ def two_axis_plant():
     return mpadrc.LinearPlant(A1=A1, A0=A0, B=B)
 
 
-REF2 = SinusoidReference(amplitude_rad=(0.1, 0.05), frequency_hz=(3.0, 5.0), phase_rad=(0.0, 1.0))
+REF2 = SinusoidReference(amplitude=(0.1, 0.05), frequency_hz=(3.0, 5.0), phase_rad=(0.0, 1.0))
 
 
 # ------------------------------------------------------------------ everything off

@@ -26,7 +26,7 @@ def generic_plant():
     A1 = np.array([[2.0, 0.3, 0.0], [0.1, 1.5, 0.2], [0.0, 0.4, 1.0]])
     A0 = np.array([[9.0, 1.0, 0.0], [0.5, 4.0, 0.3], [0.0, 0.2, 6.0]])
     B = np.array([[1300.0, 50.0, -20.0], [40.0, 1400.0, 30.0], [-10.0, 30.0, 1100.0]])
-    return mpadrc.GenericPlant(A1=A1, A0=A0, B=B)
+    return mpadrc.LinearPlant(A1=A1, A0=A0, B=B)
 
 
 def discrete_loop(plant, dctrl, Ts):
@@ -69,10 +69,10 @@ def test_engine_matches_discrete_linear_loop(make):
     Ts = 2e-5
     ctrl = make()
     ref = SinusoidReference(
-        amplitude_rad=(0.1, 0.05, 0.08),
+        amplitude=(0.1, 0.05, 0.08),
         frequency_hz=(2.0, 3.0, 5.0),
         phase_rad=(0.0, 1.0, 2.0),
-        offset_rad=(0.0, 0.01, -0.02),
+        offset=(0.0, 0.01, -0.02),
     )
     if ctrl.name == "ladrc":  # feeds r_dot, r_ddot too; use a constant reference
         ref = ConstantReference((0.1, -0.05, 0.02))
@@ -92,7 +92,7 @@ def test_engine_matches_discrete_linear_loop(make):
 def test_sampled_controller_is_its_zoh_discretization(make):
     """Frozen plant (B = 0): the engine's torque for input y = noise equals forced_response of
     the ZOH-discretized controller, so both have the same frequency response."""
-    plant = mpadrc.GenericPlant(A1=np.zeros((3, 3)), A0=np.zeros((3, 3)), B=np.zeros((3, 3)))
+    plant = mpadrc.LinearPlant(A1=np.zeros((3, 3)), A0=np.zeros((3, 3)), B=np.zeros((3, 3)))
     ctrl = make()
     if ctrl.feedforward:
         ctrl = augmented_pd(4096.0, 89.6, 1e-4, n=3, feedforward=False)
@@ -128,10 +128,10 @@ def test_continuous_engine_matches_solve_ivp_on_the_wing():
     wing = wing_noaero()
     ctrl = mp_adrc(20.0, 3000.0, 0.05, n=3)
     ref = SinusoidReference(
-        amplitude_rad=(0.05, 0.1, 0.05),
+        amplitude=(0.05, 0.1, 0.05),
         frequency_hz=(4.0, 4.0, 4.0),
         phase_rad=(0.0, 0.5, 1.0),
-        offset_rad=(0.0, 0.0, 0.0),
+        offset=(0.0, 0.0, 0.0),
     )
     T = 0.05
     run = simulate_continuous(wing, ctrl, ref, h=2e-5, duration=T, actuator=NOSAT, record_every=50)
@@ -153,10 +153,10 @@ def test_rk4_converges_at_fourth_order():
     wing = wing_noaero()
     ctrl = mp_adrc(20.0, 3000.0, 0.05, n=3)
     ref = SinusoidReference(
-        amplitude_rad=(0.05, 0.1, 0.05),
+        amplitude=(0.05, 0.1, 0.05),
         frequency_hz=(4.0, 4.0, 4.0),
         phase_rad=(0.0, 0.5, 1.0),
-        offset_rad=(0.0, 0.0, 0.0),
+        offset=(0.0, 0.0, 0.0),
     )
     T = 0.02
     runs = {
@@ -303,7 +303,7 @@ def test_continuous_loop_clamps_like_the_sampled_loop():
 
 
 def _two_axis_plant():
-    return mpadrc.GenericPlant(A1=np.diag([1.0, 2.0]), A0=np.diag([4.0, 1.0]), B=[[2.0, 0.3], [0.1, 1.5]])
+    return mpadrc.LinearPlant(A1=np.diag([1.0, 2.0]), A0=np.diag([4.0, 1.0]), B=[[2.0, 0.3], [0.1, 1.5]])
 
 
 def test_continuous_back_calculation_is_the_sampled_rule_as_Ts_goes_to_zero():
@@ -367,7 +367,7 @@ def test_run_length_and_bounds_are_checked_before_anything(kwargs, match, recwar
 
 def test_generic_plant_of_two_axes_runs_exactly():
     """n = 2 on Eq. (21): the engine is the exact sampled loop (round-off), as for n = 3."""
-    plant = mpadrc.GenericPlant(A1=np.diag([1.0, 2.0]), A0=np.diag([4.0, 1.0]), B=[[2.0, 0.3], [0.1, 1.5]])
+    plant = mpadrc.LinearPlant(A1=np.diag([1.0, 2.0]), A0=np.diag([4.0, 1.0]), B=[[2.0, 0.3], [0.1, 1.5]])
     Ts = 1e-4
     ctrl = augmented_pd([40.0, 30.0], [4.0, 3.0], 1e-2, feedforward=False)
     ref = ConstantReference((0.1, -0.05))
@@ -393,7 +393,7 @@ def test_linear_plant_feedforward_tracks_exactly_with_known_g():
     started on a constant reference, the PD with zero feedback gains keeps the error at round-off (without
     the -G term the plant drifts away at once)."""
     base = generic_plant()
-    plant = mpadrc.GenericPlant(A1=base.A1, A0=base.A0, B=base.B, G=[3.0, -2.0, 1.0])
+    plant = mpadrc.LinearPlant(A1=base.A1, A0=base.A0, B=base.B, G=[3.0, -2.0, 1.0])
     ref = ConstantReference((0.1, -0.05, 0.02))
     res = simulate(
         plant, augmented_pd(0.0, 0.0, 1e-3, n=3), ref, Ts=1e-5, duration=0.05, actuator=NOSAT, q0=[0.1, -0.05, 0.02]

@@ -291,7 +291,7 @@ def test_six_axis_linear_plant_simulates_and_settles():
     B = np.diag(rng.uniform(1.0, 3.0, n)) + 0.1 * rng.standard_normal((n, n))
     A0 = np.diag(rng.uniform(0.0, 4.0, n))
     A1 = np.diag(rng.uniform(0.1, 1.0, n))
-    plant = mpadrc.GenericPlant(A1=A1, A0=A0, B=B)
+    plant = mpadrc.LinearPlant(A1=A1, A0=A0, B=B)
     target = np.linspace(-0.3, 0.3, n)
     ctrl = ladrc(B, 400.0, omega_c=20.0)
     res = simulate(
@@ -331,7 +331,7 @@ def test_wind_is_refused_by_a_plant_without_aerodynamics():
     "kwargs, match",
     [
         (dict(actuator=Actuator([1.0, 2.0, 3.0])), "tau_max has 3 entries, the plant has 2"),
-        (dict(noise=WhiteNoise((1e-3, 1e-3, 1e-3))), "std_rad has 3 entries"),
+        (dict(noise=WhiteNoise((1e-3, 1e-3, 1e-3))), "std has 3 entries"),
         (dict(q0=[0.0]), "q0 must be 2"),
         (dict(q_bound=[1.0, 2.0, 3.0]), "q_bound"),
         (dict(reference=ConstantReference((0.1, 0.2, 0.3))), "ConstantReference has 3 axes"),
@@ -351,18 +351,18 @@ def test_a_controller_of_another_n_is_refused():
 
 def test_loop_module_is_keyed_by_kernel_code_across_processes():
     """The generated module's key depends on the kernel's code only, so another process finds the same file."""
-    kern = mpadrc.GenericPlant(A1=np.eye(2), A0=np.eye(2), B=np.eye(2)).kernel()
+    kern = mpadrc.LinearPlant(A1=np.eye(2), A0=np.eye(2), B=np.eye(2)).kernel()
     key = _compile.code_fingerprint(kern.accel, kern.computed_torque)
     code = (
         "import numpy as np, mpadrc; from mpadrc.sim import _compile;"
-        "k = mpadrc.GenericPlant(A1=3*np.eye(4), A0=np.eye(4), B=2*np.eye(4)).kernel();"
+        "k = mpadrc.LinearPlant(A1=3*np.eye(4), A0=np.eye(4), B=2*np.eye(4)).kernel();"
         "print(_compile.code_fingerprint(k.accel, k.computed_torque))"
     )
     other = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
     assert other == key  # other parameters and n: same code, same compiled loop
     assert key != _compile.code_fingerprint(_pendulum_accel, _pendulum_ct)
     simulate(
-        mpadrc.GenericPlant(A1=np.eye(2), A0=np.eye(2), B=np.eye(2)),
+        mpadrc.LinearPlant(A1=np.eye(2), A0=np.eye(2), B=np.eye(2)),
         mp_adrc(20.0, 400.0, [1.0, 1.0]),
         Ts=1e-4,
         duration=2e-4,
@@ -451,7 +451,7 @@ def _generic3():
     A1 = np.array([[2.0, 0.3, 0.0], [0.1, 1.5, 0.2], [0.0, 0.4, 1.0]])
     A0 = np.array([[9.0, 1.0, 0.0], [0.5, 4.0, 0.3], [0.0, 0.2, 6.0]])
     B = np.array([[1300.0, 50.0, -20.0], [40.0, 1400.0, 30.0], [-10.0, 30.0, 1100.0]])
-    return mpadrc.GenericPlant(A1=A1, A0=A0, B=B, G=[0.5, -0.2, 0.1])
+    return mpadrc.LinearPlant(A1=A1, A0=A0, B=B, G=[0.5, -0.2, 0.1])
 
 
 def _linear_cases():

@@ -165,7 +165,7 @@ def test_callable_reference_table_kernel():
 
 def test_default_flapping_is_as_documented():
     ref = default_flapping()
-    assert max(abs(a) for a in ref.amplitude_rad) <= 0.6
+    assert max(abs(a) for a in ref.amplitude) <= 0.6
     assert ref.frequency_hz == (8.0, 4.0, 4.0)
     sig = ref.evaluate(0.0)
     np.testing.assert_allclose(sig.r[0], [0.0, 0.0, 0.3], atol=1e-15)
@@ -180,12 +180,12 @@ def test_default_flapping_is_as_documented():
     [
         (lambda: SinusoidReference((0.1, 0.2), 1.0).kernel_spec(n=3), "SinusoidReference has 2 axes"),
         (lambda: SinusoidReference(0.1, -1.0), "frequency_hz"),
-        (lambda: SinusoidReference(np.nan, 1.0), "amplitude_rad"),
+        (lambda: SinusoidReference(np.nan, 1.0), "amplitude"),
         (lambda: SinusoidReference(0.1, 1.0, phase_rad=np.inf), "phase_rad"),
-        (lambda: SinusoidReference(0.1, 1.0, offset_rad=[[0.0] * 3]), "offset_rad"),
+        (lambda: SinusoidReference(0.1, 1.0, offset=[[0.0] * 3]), "offset"),
         (lambda: SinusoidReference((0.1, 0.2), (1.0, 1.0, 1.0)), "different lengths"),
         (lambda: ConstantReference((0.0, 0.0)).kernel_spec(n=3), "ConstantReference has 2 axes"),
-        (lambda: ConstantReference(()), "value_rad"),
+        (lambda: ConstantReference(()), "value"),
         (lambda: CallableReference(3.0), "r"),
         (lambda: CallableReference(_sine, r_dot=1.0), "r_dot"),
         (lambda: CallableReference(_sine, fd_step_s=0.0), "fd_step_s"),

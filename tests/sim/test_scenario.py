@@ -7,14 +7,14 @@ import tomllib
 import numpy as np
 import pytest
 
-from mpadrc.config import analysis_dir
+from mpadrc.config import analysis_dir, bundled_file
 from mpadrc.sim.scenario import Scenario, load_scenario
 
 ANALYSIS = analysis_dir()  # the bundled files (package data)
 
 
 def raw(name: str = "sim1") -> dict:
-    return tomllib.loads((ANALYSIS / f"{name}.toml").read_text())
+    return tomllib.loads(bundled_file(name).read_text())
 
 
 @pytest.mark.parametrize("name, params", [("sim1", "gouvea2023-sim1"), ("sim2", "gouvea2023-sim2")])
@@ -28,7 +28,7 @@ def test_paper_scenarios_load_with_table_values(name, params):
         assert (s.controllers[k]["Kp"], s.controllers[k]["Kv"]) == (4096.0, 89.6)
     assert s.actuator.tau_max == 30.0
     assert s.assumptions, "what the paper only shows in figures must be listed"
-    wing = s.wing()
+    wing = s.plant()
     assert wing.params.span_m == {"sim1": 0.279, "sim2": 0.140}[name]
 
 
@@ -49,7 +49,7 @@ def test_ladrc_nominal_b_comes_from_sim1_in_both_scenarios():
         (lambda d: d["controllers"]["mp-adrc"].update(bet0=1.0), r"\[controllers.mp-adrc\] bet0: unknown key"),
         (lambda d: d["controllers"]["mp-adrc"].update(beta0=[1.0, 2.0]), r"beta0"),
         (lambda d: d.update(extra={}), r"\[extra\]: unknown section"),
-        (lambda d: d["noise"].update(std_rad=-1.0), r"std_rad"),
+        (lambda d: d["noise"].update(std=-1.0), r"\[noise\] std: must be finite and >= 0"),
         (lambda d: d["reference"].update(kind="square"), r"\[reference\] kind: unknown 'square'"),
         (lambda d: d["aero"].update(span_points=0), r"\[aero\]"),
         (lambda d: d["actuator"].update(anti_windup="maybe"), r"\[actuator\] anti_windup"),
@@ -63,6 +63,40 @@ def test_bad_files_are_rejected_naming_the_key(edit, match):
         Scenario.from_dict(data)
 
 
+OLD_UNIT_KEYS = [
+    ("noise", {}, "std_rad", 1e-5),
+    ("reference", {"kind": "constant"}, "value_rad", 0.0),
+    ("reference", {"kind": "sinusoid", "frequency_hz": 1.0}, "amplitude_rad", 0.1),
+    ("reference", {"kind": "sinusoid", "frequency_hz": 1.0, "amplitude": 0.1}, "offset_rad", 0.0),
+    ("reference", {"kind": "quintic", "goal": 0.1, "duration_s": 0.1}, "start_rad", 0.0),
+    ("reference", {"kind": "quintic", "start": 0.0, "duration_s": 0.1}, "goal_rad", 0.1),
+    ("reference", {"kind": "minimum-jerk", "v_max": 1.0}, "points_rad", [0.0, 0.1]),
+    ("reference", {"kind": "waypoints", "start_times_s": [0.0], "durations_s": [0.1]}, "points_rad", [0.0, 0.1]),
+]
+
+
+@pytest.mark.parametrize("section, base, old, value", OLD_UNIT_KEYS)
+def test_the_unit_named_keys_are_unknown_keys(section, base, old, value):
+    """The position keys carry no unit (they are in each axis' own: rad or m): ``std_rad``, ``value_rad``, ...
+    are unknown keys, the schema's usual error with the valid ones listed (no alias)."""
+    data = raw()
+    data[section] = {**base, old: value}
+    new = old.removesuffix("_rad")
+    with pytest.raises(ValueError, match=rf"^\[{section}\] {old}: unknown key; valid: .*\b{new}\b"):
+        Scenario.from_dict(data)
+
+
+def test_bundled_scenarios_keep_their_values_under_the_unit_neutral_keys():
+    """The bundled files' references and noise, read through the renamed keys: the values of the study."""
+    arm = load_scenario("two-link-arm-sim")
+    assert arm.reference.amplitude == (0.8, 0.6) and arm.reference.offset == (0.0, 0.0)
+    assert arm.reference.phase_rad == (0.0, 1.5707963267948966)
+    assert load_scenario("rigid-body-sim").reference.value == (0.3925, 0.175, 0.3925)
+    for name in ("sim1", "sim2", "two-link-arm-sim", "rigid-body-sim"):
+        s = load_scenario(name)
+        assert s.noise.std == (1e-5,) * s.n, name
+
+
 def test_run_uses_scenario_values_and_overrides():
     s = load_scenario("sim1")
     res = s.run("mp-adrc", duration=2e-4, beta0=0.3)
@@ -72,6 +106,14 @@ def test_run_uses_scenario_values_and_overrides():
         s.controller("mp-adrc", tau_d=1e-3)
     with pytest.raises(ValueError, match="no controller 'foo'"):
         s.controller("foo")
+
+
+def test_the_plant_is_reached_by_one_name():
+    """``Scenario.plant()`` and ``run(plant=)``: the paper's scenarios have no wing-named second route."""
+    import inspect
+
+    assert not hasattr(Scenario, "wing")
+    assert "wing" not in inspect.signature(Scenario.run).parameters
 
 
 def test_missing_file_is_a_value_error(tmp_path):

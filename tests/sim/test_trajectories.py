@@ -277,17 +277,17 @@ def test_waypoints_hold_and_dwell():
         ({"start_times_s": [0.0, 0.0]}, "strictly increasing"),
         ({"start_times_s": [1.0, 0.5]}, "strictly increasing"),
         ({"start_times_s": [0.0, 1.5]}, "segment 0 of axis 0 ends at 2 s, after segment 1 starts"),
-        ({"start_times_s": [0.0]}, "points_rad has 3 waypoints; 1 start times need 2"),
+        ({"start_times_s": [0.0]}, "points has 3 waypoints; 1 start times need 2"),
         ({"durations_s": [2.0]}, "durations_s has 1 entries; 2 start times need 2"),
         ({"durations_s": [0.0, 1.0]}, "segment 0 moves axis 0 by 1 in zero time"),
         ({"durations_s": [-1.0, 1.0]}, "durations must be >= 0"),
-        ({"points_rad": [[0.0, 1.0], [1.0, 2.0, 3.0], 0.0]}, "different lengths"),
-        ({"points_rad": []}, "non-empty list"),
-        ({"points_rad": [0.0, float("nan"), 1.0]}, "finite"),
+        ({"points": [[0.0, 1.0], [1.0, 2.0, 3.0], 0.0]}, "different lengths"),
+        ({"points": []}, "non-empty list"),
+        ({"points": [0.0, float("nan"), 1.0]}, "finite"),
     ],
 )
 def test_bad_waypoints_are_input_errors(kwargs, match):
-    base = {"points_rad": [0.0, 1.0, -1.0], "start_times_s": [0.0, 3.0], "durations_s": [2.0, 2.0]}
+    base = {"points": [0.0, 1.0, -1.0], "start_times_s": [0.0, 3.0], "durations_s": [2.0, 2.0]}
     with pytest.raises(InputError, match=match):
         WaypointReference(**(base | kwargs))
 
@@ -361,7 +361,7 @@ def test_limits_check_other_references_and_refuse_callables():
     with pytest.raises(InputError, match="peak acceleration"):
         limits.check(SinusoidReference(0.5, 3.0), 2)  # 0.5 (6 pi)^2 = 177
     with pytest.raises(InputError, match="goes down to -1.5"):
-        limits.check(SinusoidReference(1.0, 0.1, offset_rad=-0.5))
+        limits.check(SinusoidReference(1.0, 0.1, offset=-0.5))
     from mpadrc.sim.references import CallableReference
 
     with pytest.raises(InputError, match="no closed-form envelope"):

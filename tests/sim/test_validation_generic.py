@@ -61,10 +61,7 @@ def test_linear_plant_matches_its_own_prediction_to_fit_accuracy(n) -> None:
     """On an Eq. (21) plant the 'nonlinear' run is the linear loop itself, so what is left is the transient at
     the end of the settling time: the slowest loop pole here is about -18 rad/s, and after 1 s (e^-18 ~ 1.5e-8)
     the fit agrees with the sampled maps to far better than the 5 % tolerance (measured: 2e-7 for n = 4)."""
-    rng = np.random.default_rng(n)
-    M = rng.normal(size=(n, n))
-    B = np.linalg.inv(np.eye(n) + 0.1 * M @ M.T)
-    plant = LinearPlant(A1=0.1 * np.eye(n), A0=2.0 * np.eye(n) + 0.1 * rng.normal(size=(n, n)), B=B)
+    plant = _linear_plant(n)
     v = validate_sinusoids(
         plant=plant,
         q0=np.zeros(n),
@@ -82,8 +79,8 @@ def test_linear_plant_matches_its_own_prediction_to_fit_accuracy(n) -> None:
 
 
 def test_a_plant_object_needs_its_own_settings(arm) -> None:
-    with pytest.raises(InputError, match=r"validate_sinusoids: k must be given for a plant object"):
-        validate_sinusoids(
+    with pytest.raises(TypeError, match=r"missing 1 required keyword-only argument: 'k'"):
+        validate_sinusoids(  # type: ignore[call-arg]
             plant=arm,
             q0=(0.0, 0.0),
             frequencies_hz=(3.0,),
@@ -94,14 +91,52 @@ def test_a_plant_object_needs_its_own_settings(arm) -> None:
             settle_s=0.1,
             min_window_s=0.1,
         )
-    with pytest.raises(InputError, match=r"validate_step: fit_window must be given"):
-        validate_step(plant=arm, step_rad=1e-3, **ARM)
     with pytest.raises(InputError, match=r"step_rad must be a finite scalar or 2-vector"):
         validate_stability(plant=arm, q0=ARM["q0"], p=160.0, omega0=3000.0, Ts=1e-5, step_rad=(1e-4, 1e-4, 1e-4))
     with pytest.raises(InputError, match=r"q0 must be a finite scalar or 2-vector"):
         validate_step(plant=arm, step_rad=1e-3, fit_window=(0.1, 0.2), **{**ARM, "q0": (0.1, 0.2, 0.05)})
-    with pytest.raises(InputError, match=r"plant must be a wing set name or a plant"):
-        validate_step(plant=3.0)
+    with pytest.raises(InputError, match=r"fit_window must be 0 < start < end"):
+        validate_step(plant=arm, step_rad=1e-3, fit_window=(0.2, 0.1), **ARM)
+    # a wing set name is no plant: the wing's set-up is the paper study's (mpadrc_gouvea2023.validation)
+    with pytest.raises(InputError, match=r"plant must be a plant of the plant protocol .*got str"):
+        validate_step(plant="sim1", step_rad=1e-3, fit_window=(0.1, 0.2), **{**ARM, "q0": (0.1, 0.2, 0.05)})
+    with pytest.raises(InputError, match=r"actuator must be None or a mpadrc.controllers.Actuator, got float"):
+        validate_step(plant=arm, step_rad=1e-3, fit_window=(0.1, 0.2), actuator=30.0, **ARM)
+
+
+def _linear_plant(n: int) -> LinearPlant:
+    rng = np.random.default_rng(n)
+    M = rng.normal(size=(n, n))
+    B = np.linalg.inv(np.eye(n) + 0.1 * M @ M.T)
+    return LinearPlant(A1=0.1 * np.eye(n), A0=2.0 * np.eye(n) + 0.1 * rng.normal(size=(n, n)), B=B)
+
+
+def test_an_actuator_limit_below_the_drive_torque_breaks_the_linear_prediction() -> None:
+    """The actuator reaches the runs: on a linear plant (its own prediction to 1e-5 without a limit, the test
+    above) a limit at a tenth of the largest predicted torque amplitude clips the drive, and the fitted
+    amplitudes leave the linear maps; a limit ten times above it changes nothing (to the fit's accuracy)."""
+    plant = _linear_plant(1)
+    args = dict(
+        plant=plant,
+        q0=np.zeros(1),
+        frequencies_hz=(7.0,),
+        amplitude_rad=1e-3,
+        k=100.0,
+        p=50.0,
+        omega0=2000.0,
+        Ts=1e-5,
+        settle_s=1.0,
+        min_window_s=0.3,
+    )
+    free = validate_sinusoids(**args)
+    tau = float(np.max(np.abs(free.points[0].torque_lin)))
+    assert "no actuator limit" in free.notes
+    high = validate_sinusoids(**args, actuator=mpadrc.controllers.Actuator(10.0 * tau))
+    low = validate_sinusoids(**args, actuator=mpadrc.controllers.Actuator(0.1 * tau))
+    assert free.max_rel_error < 1e-5 and high.max_rel_error < 1e-5, (free.max_rel_error, high.max_rel_error)
+    assert low.max_rel_error > 0.5 and not low.passed, low.max_rel_error
+    assert "the actuator Actuator(tau_max=" in low.notes
+    assert validate_sinusoids(**args, notes="given").notes == "given"
 
 
 def test_a_second_harmonic_in_the_same_run_is_rejected(arm) -> None:

@@ -1,7 +1,7 @@
-"""Robustness campaigns: many runs over uncertain wings, seeds and gain grids, locally or on Dask.
+"""Robustness campaigns: many runs over uncertain plants, seeds and gain grids, locally or on Dask.
 
 A study file (:mod:`~mpadrc.campaign.study`) names a scenario, controllers,
-a distribution of the wing's span, chord and mass around a Table 1 set,
+a distribution of the plant's parameters around a parameter set,
 wind and noise seeds per run and grids over the gains.  Each run
 (:func:`~mpadrc.campaign.execute.run_one`) yields its metrics and the exact
 linear verdict at the scenario's hold point; :func:`run_campaign` runs them
@@ -28,14 +28,13 @@ from mpadrc.campaign.backends import (
 from mpadrc.campaign.execute import RunContext, context_for, run_one
 from mpadrc.campaign.plan import RunSpec, Sample, draw_sample, plan_runs
 from mpadrc.campaign.progress import ProgressBar
-from mpadrc.campaign.records import AXES, METRIC_COLUMNS, STATUSES, RunRecord
+from mpadrc.campaign.records import STATUSES, RunRecord, metric_columns
 from mpadrc.campaign.runner import CampaignResult, load_campaign, run_campaign
 from mpadrc.campaign.store import read_journal
 from mpadrc.campaign.study import CampaignStudy, grid_keys, load_campaign_study, study_path
 from mpadrc.campaign.summary import QUANTILES, CampaignSummary, GroupSummary, MetricSummary, summarize
 
 __all__ = [
-    "AXES",
     "Backend",
     "CampaignResult",
     "CampaignSummary",
@@ -43,7 +42,6 @@ __all__ = [
     "GroupSummary",
     "InlineBackend",
     "LocalBackend",
-    "METRIC_COLUMNS",
     "MetricSummary",
     "ProgressBar",
     "QUANTILES",
@@ -60,6 +58,7 @@ __all__ = [
     "load_campaign",
     "grid_keys",
     "load_campaign_study",
+    "metric_columns",
     "plan_runs",
     "read_journal",
     "run_campaign",

@@ -1,7 +1,7 @@
 """One campaign run, as a pure function of plain data (the same on a local process and a Dask worker).
 
 :func:`run_one` takes a :class:`RunContext` (the scenario's file contents,
-the per-run duration and period, the Table 1 set) and a
+the per-run duration and period, the parameter set, the plant's axis names) and a
 :class:`~mpadrc.campaign.plan.RunSpec`, and returns a
 :class:`~mpadrc.campaign.records.RunRecord`.  It reads no file and no
 global state apart from a per-process cache of the validated scenario, so
@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from mpadrc.campaign.plan import RunSpec, configuration_label
-from mpadrc.campaign.records import AXIS_METRICS, RunRecord, nan_note
+from mpadrc.campaign.plan import RunSpec
+from mpadrc.campaign.records import AXIS_METRICS, RunRecord, nan_metrics, nan_note, run_metrics
 from mpadrc.errors import InputError
 
 __all__ = ["RunContext", "run_one", "context_for"]
@@ -42,9 +42,11 @@ class RunContext:
     scenario_source : str
         For messages only.
     params_set : str
-        The Table 1 set the wings are drawn around.
+        The parameter set the samples are drawn around.
     duration, Ts : float
         Run length and controller period, s.
+    axes : tuple of str
+        The plant's axis names (what every record, an error's too, names its per-axis metrics by).
     transient_s : float or None
         ``[campaign] transient_s``; None: the scenario's rule (:func:`mpadrc.sim.scenario.metrics_start`).
     """
@@ -55,6 +57,7 @@ class RunContext:
     params_set: str
     duration: float
     Ts: float
+    axes: tuple[str, ...]
     transient_s: float | None = None
 
 
@@ -68,6 +71,7 @@ def context_for(study: Any) -> RunContext:
         params_set=study.params_set,
         duration=study.duration,
         Ts=study.Ts,
+        axes=tuple(study.scenario.axis_names),
         transient_s=study.transient_s,
     )
 
@@ -150,38 +154,16 @@ def run_one(ctx: RunContext, spec: RunSpec) -> RunRecord:
         Status ``"error"`` (message in ``note``) if anything raised; the
         campaign goes on.
     """
-    base: dict[str, Any] = {
-        "index": spec.index,
-        "sample": spec.sample,
-        "controller": spec.controller,
-        "controller_type": spec.controller_type,
-        "configuration": configuration_label(spec.controller, spec.gains),
-        "gains": spec.gains,
-        "span_m": spec.span_m,
-        "chord_m": spec.chord_m,
-        "wing_mass_kg": spec.wing_mass_kg,
-        "wind_seed": spec.wind_seed,
-        "noise_seed": spec.noise_seed,
-        "parameters": spec.parameters,
-    }
+    base: dict[str, Any] = {"spec": spec, "axes": ctx.axes}
     try:
         return _run(ctx, spec, base)
     except Exception as exc:  # noqa: BLE001 - a failing case is a result, not a crash of the campaign
-        nan3 = (math.nan,) * len(_axes(ctx))
         msg = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
         return RunRecord(
             **base,
             status="error",
             note=f"{type(exc).__name__}: {msg}",
-            rms_error=nan3,
-            max_abs_error=nan3,
-            max_abs_torque=nan3,
-            control_noise=nan3,
-            total_variation_per_s=nan3,
-            saturation_fraction=math.nan,
-            diverged=False,
-            divergence_time=None,
-            divergence_reason="",
+            metrics=nan_metrics(len(ctx.axes)),
             steps=0,
             linear_stable=None,
             linear_max_real_part=None,
@@ -191,25 +173,14 @@ def run_one(ctx: RunContext, spec: RunSpec) -> RunRecord:
             linear_trusted=False,
             sampled_stable=None,
             sampled_spectral_radius=None,
-            axes=_axes(ctx),
         )
-
-
-def _axes(ctx: RunContext) -> tuple[str, ...]:
-    """The plant's axis names (the wing's when the scenario itself cannot be built)."""
-    try:
-        return _scenario(ctx).axis_names
-    except Exception:  # noqa: BLE001 - the scenario failed: the error record keeps the default axes
-        from mpadrc.campaign.records import AXES
-
-        return AXES
 
 
 def with_parameters(nominal: Any, changes: Mapping[str, float]) -> Any:
     """``nominal`` rebuilt with other values of some of its numeric parameters (names of
-    :func:`~mpadrc.campaign.plan.plant_parameters`' fields).
+    :func:`~mpadrc.campaign.plan.plant_parameters`).
 
-    * ``params`` a dataclass (the wing's :class:`~mpadrc.params.WingParams`): ``dataclasses.replace`` of the plant
+    * ``params`` a dataclass (e.g. :class:`~mpadrc.params.WingParams`): ``dataclasses.replace`` of the plant
       with ``params.with_changes(...)`` (or ``dataclasses.replace`` of ``params``).
     * a plant with ``with_params`` (:meth:`mpadrc.plants.mechanical.MechanicalPlant.with_params`, the two-link arm,
       the rigid body, a factory's mechanical plant): ``nominal.with_params(changes)``; the compiled kernel takes the
@@ -243,12 +214,9 @@ def with_parameters(nominal: Any, changes: Mapping[str, float]) -> Any:
 
 
 def sampled_plant(nominal: Any, spec: RunSpec) -> Any:
-    """The plant of a Monte Carlo sample: ``nominal`` with the sample's parameters (the wing's span, chord and wing
-    mass, and ``spec.parameters``), or ``nominal`` itself when the sample varies only the seeds."""
-    changes = dict(spec.parameters)
-    if not math.isnan(spec.span_m):
-        changes.update(span_m=spec.span_m, chord_m=spec.chord_m, wing_mass_kg=spec.wing_mass_kg)
-    return with_parameters(nominal, changes)
+    """The plant of a Monte Carlo sample: ``nominal`` with the sample's parameters (``spec.parameters``), or
+    ``nominal`` itself when the sample varies only the seeds."""
+    return with_parameters(nominal, dict(spec.parameters))
 
 
 def _run(ctx: RunContext, spec: RunSpec, base: dict[str, Any]) -> RunRecord:
@@ -275,8 +243,8 @@ def _run(ctx: RunContext, spec: RunSpec, base: dict[str, Any]) -> RunRecord:
     why_linear = lin.pop("_why")
     coarse = ctrl.coarse_sampling(ctx.Ts, scen.method)
     coarse = f"coarse sampling: {coarse}" if coarse else ""
-    values: dict[str, Any] = {name: tuple(float(x) for x in getattr(m, name)) for name in AXIS_METRICS}
-    values["saturation_fraction"] = float(m.saturation_fraction)
+    metrics = run_metrics(m)
+    values: dict[str, Any] = {name: getattr(metrics, name) for name in (*AXIS_METRICS, "saturation_fraction")}
     divergence = ""
     if m.diverged:
         divergence = (
@@ -304,11 +272,7 @@ def _run(ctx: RunContext, spec: RunSpec, base: dict[str, Any]) -> RunRecord:
         **base,
         status=status,
         note="; ".join(dict.fromkeys(notes)),
-        **values,
-        diverged=bool(m.diverged),
-        divergence_time=None if m.divergence_time is None else float(m.divergence_time),
-        divergence_reason=str(m.divergence_reason) if m.diverged else "",
+        metrics=metrics,
         steps=int(res.meta["steps"]),
         **lin,
-        axes=scen.axis_names,
     )

@@ -8,11 +8,11 @@ on which process or machine runs it.  Each stream draws, always in this
 order: 3 uniforms on [-1, 1], 3 standard normals, the wind seed, the noise
 seed, then ``K - 3`` more uniforms and ``K - 3`` more normals when the plant
 has ``K > 3`` numeric parameters (:func:`plant_parameters`).  Parameter ``j``
-of the plant (in the order of :func:`plant_parameters`: for the wing span,
-chord and wing mass first) owns uniform ``j`` and normal ``j`` whether it is
+of the plant (in the order of :func:`plant_parameters`: the plant's own
+order of its parameters) owns uniform ``j`` and normal ``j`` whether it is
 varied or not, so the draws of a parameter do not depend on which others are
-varied, and the wing's draws are those of the first three slots.  The
-distribution then uses the draws it needs.  Run indices go sample-major:
+varied.  The distribution then uses the draws it needs, and the sample
+records the varied parameters by the plant's own names.  Run indices go sample-major:
 sample 0 with every controller and grid point, then sample 1, ...
 """
 
@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from mpadrc.campaign.study import VARY_NAMES, CampaignStudy
+from mpadrc.campaign.study import CampaignStudy
 from mpadrc.errors import InputError
 
 __all__ = ["RunSpec", "Sample", "draw_sample", "plan_runs", "plant_parameters", "resolve_vary", "SEED_HIGH"]
@@ -34,8 +34,6 @@ __all__ = ["RunSpec", "Sample", "draw_sample", "plan_runs", "plant_parameters", 
 #: Per-run wind and noise seeds are drawn in ``[0, SEED_HIGH)``.
 SEED_HIGH = 2**31 - 1
 _TRUNCATE_STD = 3.0
-#: The wing's parameters recorded in their own fields (``span_m``, ``chord_m``, ``wing_mass_kg``).
-_WING_FIELDS = tuple(VARY_NAMES.values())
 
 
 def _numeric(value: Any) -> bool:
@@ -46,42 +44,48 @@ def _numeric(value: Any) -> bool:
     )
 
 
-def plant_parameters(plant: Any) -> dict[str, tuple[str, float]]:
-    """``{vary name: (parameter, nominal value)}`` of a plant's numeric parameters, in draw-slot order.
+def plant_parameters(plant: Any) -> dict[str, float]:
+    """``{name: nominal value}`` of a plant's numeric parameters, by the plant's own names, in draw-slot order.
 
-    * The wing (``params`` a :class:`~mpadrc.params.WingParams`): ``span``, ``chord``, ``wing_mass``
-      (:data:`~mpadrc.campaign.study.VARY_NAMES`), then its other numeric fields by field name
-      (``ornithopter_mass_kg``, ``gravity_m_s2``); ``span_m`` ... are accepted as well (:func:`resolve_vary`).
     * A plant whose ``params`` is a mapping (a :class:`~mpadrc.plants.mechanical.MechanicalPlant`: the
       two-link arm's ``m1, l1, ...``, the rigid body's ``Jxx, ...``; a factory plant): its numeric entries.
-    * A plant whose ``params`` is another dataclass: its numeric fields.
+    * A plant whose ``params`` is a dataclass (e.g. :class:`~mpadrc.params.WingParams`): its numeric fields, in
+      field order.
     * Anything else: ``{}`` (its samples vary only the seeds).
     """
     params = getattr(plant, "params", None)
     if params is None:
         return {}
     if isinstance(params, Mapping):
-        return {str(k): (str(k), float(v)) for k, v in params.items() if _numeric(v)}
+        return {str(k): float(v) for k, v in params.items() if _numeric(v)}
     if not dataclasses.is_dataclass(params):
         return {}
-    out: dict[str, tuple[str, float]] = {}
-    if all(hasattr(params, f) for f in _WING_FIELDS):
-        out = {name: (fld, float(getattr(params, fld))) for name, fld in VARY_NAMES.items()}
-    for f in dataclasses.fields(params):
-        v = getattr(params, f.name)
-        if f.name not in _WING_FIELDS and _numeric(v):
-            out[f.name] = (f.name, float(v))
-    return out
+    return {
+        f.name: float(getattr(params, f.name)) for f in dataclasses.fields(params) if _numeric(getattr(params, f.name))
+    }
+
+
+def _stem(name: str) -> str:
+    """A parameter's name without its unit suffix (the part after the last underscore): ``mass_kg`` -> ``mass``."""
+    head, sep, _ = name.rpartition("_")
+    return head if sep and head else name
 
 
 def resolve_vary(names: Sequence[Any], plant: Any, where: str = "[parameters] vary") -> tuple[str, ...]:
-    """The ``vary`` names as :func:`plant_parameters` keys, in slot order (InputError for an unknown or repeated
-    name, listing the valid ones; the wing's ``span_m`` is read as ``span``, and so on)."""
+    """The ``vary`` names as :func:`plant_parameters` names, in slot order.
+
+    A name is a parameter's name, or that name without its unit suffix when no other parameter shares that
+    stem (:func:`_stem`: ``mass`` reads as ``mass_kg``, ``arm_length`` as ``arm_length_m``).  InputError for an
+    unknown or repeated name, listing the valid ones.
+    """
     table = plant_parameters(plant)
-    by_field = {fld: name for name, (fld, _) in table.items()}
+    stems: dict[str, list[str]] = {}
+    for k in table:
+        stems.setdefault(_stem(k), []).append(k)
+    by_stem = {st: ks[0] for st, ks in stems.items() if len(ks) == 1 and st not in table}
     chosen: list[str] = []
     for i, v in enumerate(names):
-        key = v if v in table else by_field.get(v) if isinstance(v, str) else None
+        key = v if v in table else by_stem.get(v) if isinstance(v, str) else None
         if key is None:
             valid = ", ".join(table) if table else "none (the plant has no numeric parameters)"
             raise InputError(f"{where}[{i}]: unknown parameter {v!r}; valid: {valid}")
@@ -93,18 +97,15 @@ def resolve_vary(names: Sequence[Any], plant: Any, where: str = "[parameters] va
 
 @dataclass(frozen=True)
 class Sample:
-    """One Monte Carlo draw: a plant's parameters and the seeds of its wind and noise.
+    """One Monte Carlo draw: the plant's varied parameters and the seeds of its wind and noise.
 
-    ``span_m``, ``chord_m``, ``wing_mass_kg``: the wing's (NaN for a plant without them); ``parameters``: the
-    other varied parameters, ``((name, value), ...)`` in slot order (empty for the wing's default study)."""
+    ``parameters``: the varied parameters by the plant's own names, ``((name, value), ...)`` in slot order
+    (empty when the samples vary only the seeds)."""
 
     sample: int
-    span_m: float
-    chord_m: float
-    wing_mass_kg: float
+    parameters: tuple[tuple[str, float], ...]
     wind_seed: int | None
     noise_seed: int | None
-    parameters: tuple[tuple[str, float], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -122,12 +123,10 @@ class RunSpec:
     controller_type : str
     gains : tuple of (str, value)
         The grid point (``()`` without a grid); ``beta0`` values are tuples.
-    span_m, chord_m, wing_mass_kg : float
-        The wing of this sample (NaN for a plant without them).
+    parameters : tuple of (str, float)
+        The sample's varied parameters (:attr:`Sample.parameters`).
     wind_seed, noise_seed : int or None
         ``None``: the scenario's own (``[seeds] ... = "scenario"``, or no seeded profile).
-    parameters : tuple of (str, float)
-        The sample's other varied parameters (:attr:`Sample.parameters`).
     """
 
     index: int
@@ -135,12 +134,9 @@ class RunSpec:
     controller: str
     controller_type: str
     gains: tuple[tuple[str, Any], ...]
-    span_m: float
-    chord_m: float
-    wing_mass_kg: float
+    parameters: tuple[tuple[str, float], ...]
     wind_seed: int | None
     noise_seed: int | None
-    parameters: tuple[tuple[str, float], ...] = ()
 
     @property
     def configuration(self) -> str:
@@ -168,32 +164,24 @@ def draw_sample(study: CampaignStudy, sample: int) -> Sample:
     if len(table) > 3:  # the slots past the first three, drawn after the seeds (those stay as they were)
         u = np.concatenate([u, rng.uniform(-1.0, 1.0, len(table) - 3)])
         z = np.concatenate([z, np.clip(rng.standard_normal(len(table) - 3), -_TRUNCATE_STD, _TRUNCATE_STD)])
-    values: dict[str, float] = {}
-    for j, (name, (fld, nominal)) in enumerate(table.items()):
-        rel = 0.0
-        if name in study.vary:
-            if study.distribution == "box":
-                assert study.percent is not None  # the study sets percent for a box distribution
-                rel = study.percent / 100.0 * u[j]
-            elif study.distribution == "normal":
-                assert study.std_percent is not None  # the study sets std_percent for a normal distribution
-                rel = study.std_percent / 100.0 * z[j]
-        values[fld] = float(nominal * (1.0 + rel)) if rel else nominal
-    others = tuple(
-        (fld, values[fld])
-        for name, (fld, _) in table.items()
-        if name in study.vary and fld not in _WING_FIELDS and study.distribution != "nominal"
-    )
+    drawn: list[tuple[str, float]] = []
+    for j, (name, nominal) in enumerate(table.items()):
+        if name not in study.vary or study.distribution == "nominal":
+            continue
+        if study.distribution == "box":
+            assert study.percent is not None  # the study sets percent for a box distribution
+            rel = study.percent / 100.0 * u[j]
+        else:
+            assert study.std_percent is not None  # the study sets std_percent for a normal distribution
+            rel = study.std_percent / 100.0 * z[j]
+        drawn.append((name, float(nominal * (1.0 + rel)) if rel else nominal))
     per_run_wind = study.wind_seeds == "per-run" and hasattr(study.scenario.wind, "seed")
     per_run_noise = study.noise_seeds == "per-run" and study.scenario.noise is not None
     return Sample(
         sample=int(sample),
-        span_m=values.get("span_m", math.nan),
-        chord_m=values.get("chord_m", math.nan),
-        wing_mass_kg=values.get("wing_mass_kg", math.nan),
+        parameters=tuple(drawn),
         wind_seed=wind_seed if per_run_wind else None,
         noise_seed=noise_seed if per_run_noise else None,
-        parameters=others,
     )
 
 
@@ -220,12 +208,9 @@ def plan_runs(study: CampaignStudy) -> tuple[RunSpec, ...]:
                         controller=entry,
                         controller_type=ctype,
                         gains=point,
-                        span_m=s.span_m,
-                        chord_m=s.chord_m,
-                        wing_mass_kg=s.wing_mass_kg,
+                        parameters=s.parameters,
                         wind_seed=s.wind_seed,
                         noise_seed=s.noise_seed,
-                        parameters=s.parameters,
                     )
                 )
     return tuple(specs)

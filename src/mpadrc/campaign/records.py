@@ -1,87 +1,124 @@
-"""The result of one campaign run: metrics, the exact linear verdict, and a status that explains any gap.
+"""The result of one campaign run: its plan, metrics, the exact linear verdict, and a status that explains any gap.
 
-A :class:`RunRecord` never holds a silent NaN: a metric that is undefined
-(a diverged run's window, too few samples for the control-noise filter) is
-NaN *and* named in :attr:`RunRecord.note` with the reason; a diverged run
-carries its divergence time and reason; a linear verdict that the
-eigenvalue error bound cannot decide, or a singular input matrix, is status
-``"ill-conditioned"`` with the condition numbers.
+A :class:`RunRecord` has-a :class:`~mpadrc.campaign.plan.RunSpec` (the run as planned) and a
+:class:`mpadrc.sim.result.Metrics` (the run's, the same type every simulation returns), and carries the plant's
+own names: ``parameters`` maps the sample's varied parameters by the plant's
+parameter names (``m1``, ``l1`` for the two-link arm), ``axes`` names the per-axis metrics by the
+plant's axis names.  It never holds a silent NaN: a metric that is undefined (a diverged run's window, too few
+samples for the control-noise filter) is NaN *and* named in :attr:`RunRecord.note` with the reason; a diverged run
+carries its divergence time and reason; a linear verdict that the eigenvalue error bound cannot decide, or a
+singular input matrix, is status ``"ill-conditioned"`` with the condition numbers.
+
+Table columns (:meth:`RunRecord.row`, :func:`columns`; ``results.csv``): the scalar fields by name,
+``gain.KEY`` per grid key, ``param.NAME`` per varied parameter, ``METRIC.AXIS`` per per-axis metric and axis
+(``rms_error.q1``), the scalar metrics by name (``saturation_fraction``, ``diverged``, ``transient_s`` ...).  A dot
+separates the parts because a plant's parameter and axis names may hold underscores.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass, fields
 from typing import Any
 
+from mpadrc.campaign.plan import RunSpec
 from mpadrc.errors import InputError
+from mpadrc.sim.result import Metrics
 
 __all__ = [
     "RunRecord",
-    "AXES",
     "AXIS_METRICS",
     "SCALAR_METRICS",
-    "METRIC_COLUMNS",
     "STATUSES",
     "columns",
+    "metric_column",
     "metric_columns",
     "axes_of",
     "parameters_of",
+    "run_metrics",
+    "nan_metrics",
 ]
 
-#: The wing's axes (the default; a campaign on another plant records that plant's axis names).
-AXES = ("alpha", "beta", "gamma")
-#: Per-axis metrics of :class:`mpadrc.sim.result.Metrics`, flattened to ``NAME_AXIS`` columns.
+#: Per-axis metrics of :class:`mpadrc.sim.result.Metrics`, flattened to ``METRIC.AXIS`` columns.
 AXIS_METRICS = ("rms_error", "max_abs_error", "max_abs_torque", "control_noise", "total_variation_per_s")
+#: The numeric scalar metric summarized per configuration.
 SCALAR_METRICS = ("saturation_fraction",)
-#: Every numeric metric column summarized per configuration.
-METRIC_COLUMNS: tuple[str, ...] = tuple(f"{m}_{a}" for m in AXIS_METRICS for a in AXES) + SCALAR_METRICS
+#: The other fields of :class:`~mpadrc.sim.result.Metrics`, one column each after the numeric metrics.
+_RUN_FIELDS = ("diverged", "divergence_time", "divergence_reason", "transient_s", "noise_cutoff_hz")
 
 
-def metric_columns(axes: tuple[str, ...] = AXES) -> tuple[str, ...]:
-    """The numeric metric columns for a plant with axes ``axes`` (:data:`METRIC_COLUMNS` for the wing)."""
-    return tuple(f"{m}_{a}" for m in AXIS_METRICS for a in axes) + SCALAR_METRICS
+def metric_column(metric: str, axis: str) -> str:
+    """The column of a per-axis metric on one axis: ``METRIC.AXIS`` (``rms_error.q1``)."""
+    return f"{metric}.{axis}"
+
+
+def metric_columns(axes: tuple[str, ...]) -> tuple[str, ...]:
+    """The numeric metric columns (summarized per configuration) for a plant with axes ``axes``."""
+    return tuple(metric_column(m, a) for m in AXIS_METRICS for a in axes) + SCALAR_METRICS
+
+
+def run_metrics(m: Any) -> Metrics:
+    """``m`` (a run's :class:`~mpadrc.sim.result.Metrics`) with plain Python values: float tuples, bool, and an
+    empty ``divergence_reason`` unless it diverged (what a record holds and the journal round-trips exactly)."""
+    return Metrics(
+        **{name: tuple(float(x) for x in getattr(m, name)) for name in AXIS_METRICS},
+        saturation_fraction=float(m.saturation_fraction),
+        diverged=bool(m.diverged),
+        divergence_time=None if m.divergence_time is None else float(m.divergence_time),
+        divergence_reason=str(m.divergence_reason) if m.diverged else "",
+        transient_s=float(m.transient_s),
+        noise_cutoff_hz=float(m.noise_cutoff_hz),
+    )
+
+
+def nan_metrics(n: int) -> Metrics:
+    """The metrics of a run that raised before it had any (``n`` axes): NaN throughout, not diverged."""
+    nan = (math.nan,) * n
+    return Metrics(
+        **dict.fromkeys(AXIS_METRICS, nan),
+        saturation_fraction=math.nan,
+        diverged=False,
+        divergence_time=None,
+        divergence_reason="",
+        transient_s=math.nan,
+        noise_cutoff_hz=math.nan,
+    )
 
 
 #: ``ok``: ran to the end, verdict trusted; ``diverged``: the nonlinear run stopped (see
-#: ``divergence_time``); ``ill-conditioned``: the linear verdict is not decided by its error bound
+#: ``metrics.divergence_time``); ``ill-conditioned``: the linear verdict is not decided by its error bound
 #: or B is singular; ``error``: the run raised (message in ``note``).
 STATUSES = ("ok", "diverged", "ill-conditioned", "error")
 
 
 @dataclass(frozen=True)
 class RunRecord:
-    """One run: its inputs, metrics, linear verdict and status.
+    """One run: its plan, metrics, linear verdict and status.
+
+    The plan's fields read through the record (``record.index``, ``record.parameters`` ... are
+    ``record.spec.index`` ...); :attr:`configuration` is the plan's label.
 
     Attributes
     ----------
-    index, sample : int
-        Campaign order and Monte Carlo sample.
-    controller, controller_type, configuration : str
-        Scenario entry, its type, and entry plus grid point (the summary's group).
-    gains : tuple of (str, value)
-        The grid point.
-    span_m, chord_m, wing_mass_kg : float
-        The wing of the sample (NaN for a plant without these parameters, whose samples vary only the
-        seeds).
-    wind_seed, noise_seed : int or None
-        Seeds used (``None``: the scenario's own).
+    spec : RunSpec
+        The run as planned: ``index``, ``sample``, ``controller``, ``controller_type``, ``gains`` (the grid
+        point), ``parameters`` (the sample's varied plant parameters by the plant's own names, ``((name,
+        value), ...)`` in slot order, :attr:`params` the mapping; empty for a study whose samples vary only the
+        seeds) and ``wind_seed``, ``noise_seed`` (``None``: the scenario's own).
+    axes : tuple of str
+        The plant's axis names (the order of the per-axis metrics).
     status : str
         One of :data:`STATUSES`.
     note : str
         Why a metric is NaN, when and why a run diverged, what was ill-conditioned.
-    rms_error, max_abs_error, max_abs_torque, control_noise, total_variation_per_s : tuple of float
-        :class:`mpadrc.sim.result.Metrics` per axis (one entry per axis of ``axes``) (NaN only where ``note`` says why).
-    saturation_fraction : float
-    diverged : bool
-    divergence_time : float or None
-        s; set when ``diverged``.
-    divergence_reason : str
+    metrics : mpadrc.sim.result.Metrics
+        The run's metrics, one entry per axis of ``axes`` in the per-axis ones (NaN only where ``note`` says why;
+        all NaN for status ``error``, :func:`nan_metrics`).
     steps : int
         Controller periods simulated.
     linear_stable : bool or None
         Exact continuous closed loop at the scenario's hold point ``(q0, qd = 0)`` of this
-        sample's wing (:func:`mpadrc.linear.closed_loop`); ``None`` if it could not be formed.
+        sample's plant (:func:`mpadrc.linear.closed_loop`); ``None`` if it could not be formed.
     linear_max_real_part : float or None
         Largest real part of its poles, rad/s.
     linear_error_bound : float or None
@@ -96,36 +133,13 @@ class RunRecord:
         The same linear loop sampled at the campaign's ``Ts`` (ZOH, no saturation;
         :func:`mpadrc.linear.sampled_loop`): spectral radius < 1.
     sampled_spectral_radius : float or None
-    axes : tuple of str
-        The plant's axis names (the per-axis metrics' order; the wing's ``alpha, beta, gamma`` by default).
-    parameters : tuple of (str, float)
-        The sample's other varied plant parameters (``[parameters] vary`` beyond the wing's span, chord and
-        wing mass, e.g. the two-link arm's ``m1``), as ``((name, value), ...)``; in tables one ``param_NAME``
-        column each. Empty (and left out of the journal line) for a study of the wing's three.
     """
 
-    index: int
-    sample: int
-    controller: str
-    controller_type: str
-    configuration: str
-    gains: tuple[tuple[str, Any], ...]
-    span_m: float
-    chord_m: float
-    wing_mass_kg: float
-    wind_seed: int | None
-    noise_seed: int | None
+    spec: RunSpec
+    axes: tuple[str, ...]
     status: str
     note: str
-    rms_error: tuple[float, ...]
-    max_abs_error: tuple[float, ...]
-    max_abs_torque: tuple[float, ...]
-    control_noise: tuple[float, ...]
-    total_variation_per_s: tuple[float, ...]
-    saturation_fraction: float
-    diverged: bool
-    divergence_time: float | None
-    divergence_reason: str
+    metrics: Metrics
     steps: int
     linear_stable: bool | None
     linear_max_real_part: float | None
@@ -135,56 +149,101 @@ class RunRecord:
     linear_trusted: bool
     sampled_stable: bool | None
     sampled_spectral_radius: float | None
-    axes: tuple[str, ...] = AXES
-    parameters: tuple[tuple[str, float], ...] = ()
+
+    # ---------------------------------------------------------- the plan
+    @property
+    def index(self) -> int:
+        return self.spec.index
+
+    @property
+    def sample(self) -> int:
+        return self.spec.sample
+
+    @property
+    def controller(self) -> str:
+        return self.spec.controller
+
+    @property
+    def controller_type(self) -> str:
+        return self.spec.controller_type
+
+    @property
+    def configuration(self) -> str:
+        """The controller entry and grid point (the summary's group; :attr:`RunSpec.configuration`)."""
+        return self.spec.configuration
+
+    @property
+    def gains(self) -> tuple[tuple[str, Any], ...]:
+        return self.spec.gains
+
+    @property
+    def parameters(self) -> tuple[tuple[str, float], ...]:
+        return self.spec.parameters
+
+    @property
+    def wind_seed(self) -> int | None:
+        return self.spec.wind_seed
+
+    @property
+    def noise_seed(self) -> int | None:
+        return self.spec.noise_seed
+
+    @property
+    def params(self) -> dict[str, float]:
+        """:attr:`parameters` as a mapping ``{name: value}``."""
+        return dict(self.parameters)
 
     # ---------------------------------------------------------- rows
     def metric(self, column: str) -> float:
-        """The value of a :data:`METRIC_COLUMNS` column."""
+        """The value of a :func:`metric_columns` column (``METRIC.AXIS`` or a scalar metric)."""
         if column in SCALAR_METRICS:
-            return float(getattr(self, column))
-        name, axis = column.rsplit("_", 1)
-        return float(getattr(self, name)[self.axes.index(axis)])
+            return float(getattr(self.metrics, column))
+        name, _, axis = column.partition(".")
+        if name not in AXIS_METRICS or axis not in self.axes:
+            raise InputError(f"unknown metric column {column!r}; valid: {', '.join(metric_columns(self.axes))}")
+        return float(getattr(self.metrics, name)[self.axes.index(axis)])
 
     def row(self, grid_keys: tuple[str, ...] = ()) -> dict[str, Any]:
-        """A flat table row: scalars only, per-axis metrics as ``NAME_AXIS``, one ``gain_KEY`` per key of
-        ``grid_keys`` (empty when this run's controller has no such key)."""
+        """A flat table row in :func:`columns` order: scalars only, one ``gain.KEY`` per key of ``grid_keys``
+        (empty when this run's controller has no such key), ``param.NAME`` per parameter, ``METRIC.AXIS`` per
+        per-axis metric."""
         out: dict[str, Any] = {}
         gains = dict(self.gains)
-        for f in fields(self):
-            v = getattr(self, f.name)
-            if f.name in AXIS_METRICS:
-                for a, x in zip(self.axes, v, strict=True):
-                    out[f"{f.name}_{a}"] = float(x)
-            elif f.name == "axes":
-                continue
-            elif f.name == "parameters":
-                for k, x in v:
-                    out[f"param_{k}"] = float(x)
-            elif f.name == "gains":
+        for name in _COLUMN_FIELDS:
+            v = getattr(self, name)
+            if name == "gains":
                 for k in grid_keys:
                     g = gains.get(k)
-                    out[f"gain_{k}"] = (
+                    out[f"gain.{k}"] = (
                         None
                         if g is None
                         else (",".join(repr(float(x)) for x in g) if isinstance(g, tuple) else float(g))
                     )
+            elif name == "parameters":
+                for k, x in v:
+                    out[f"param.{k}"] = float(x)
+            elif name == "metrics":
+                for m in AXIS_METRICS:
+                    for a, x in zip(self.axes, getattr(v, m), strict=True):
+                        out[metric_column(m, a)] = float(x)
+                for m in (*SCALAR_METRICS, *_RUN_FIELDS):
+                    out[m] = getattr(v, m)
             else:
-                out[f.name] = v
+                out[name] = v
         return out
 
     # ------------------------------------------------------ journal
     def as_dict(self) -> dict[str, Any]:
-        """JSON-ready (non-finite floats stay floats: the journal writes them as NaN/Infinity)."""
-        d = asdict(self)
+        """JSON-ready (non-finite floats stay floats: the journal writes them as NaN/Infinity); ``parameters`` and
+        ``metrics`` as JSON objects."""
+        d: dict[str, Any] = {name: getattr(self, name) for name in _JOURNAL_KEYS}
         d["gains"] = [[k, list(v) if isinstance(v, tuple) else v] for k, v in self.gains]
-        for name in AXIS_METRICS:
-            d[name] = list(d[name])
+        d["parameters"] = dict(self.parameters)
         d["axes"] = list(self.axes)
-        if self.parameters:
-            d["parameters"] = [[k, x] for k, x in self.parameters]
-        else:  # the wing's journals stay as they were before other parameters could be varied
-            del d["parameters"]
+        d["metrics"] = {
+            f.name: list(getattr(self.metrics, f.name)) if f.name in AXIS_METRICS else getattr(self.metrics, f.name)
+            for f in fields(Metrics)
+        }
         return d
 
     @classmethod
@@ -201,47 +260,65 @@ class RunRecord:
         d : dict
             A journal line's object.
         """
-        valid = {f.name for f in fields(cls)}
-        d = {**d} if "axes" in d else {**d, "axes": list(AXES)}  # journals written before axes were recorded
-        d.setdefault("parameters", [])
+        valid = set(_JOURNAL_KEYS)
         if set(d) != valid:
             raise InputError(f"run record keys differ from {sorted(valid)}: {sorted(set(d) ^ valid)}")
         for name, kind in _FIELD_KINDS.items():
             if not _is(kind, d[name]):
                 raise InputError(f"{name}: expected {_KIND_TEXT[kind]}, got {_short(d[name])}")
-        if not d["axes"] or not all(isinstance(a, str) for a in d["axes"]):
-            raise InputError(f"axes: expected a list of axis names, got {_short(d['axes'])}")
-        for name in AXIS_METRICS:
-            v = d[name]
-            if not isinstance(v, list) or len(v) != len(d["axes"]) or not all(_is("num", x) for x in v):
-                raise InputError(f"{name}: expected {len(d['axes'])} numbers (one per axis), got {_short(v)}")
+        axes = d["axes"]
+        if not isinstance(axes, list) or not axes or not all(isinstance(a, str) for a in axes):
+            raise InputError(f"axes: expected a list of axis names, got {_short(axes)}")
         if d["status"] not in STATUSES:
             raise InputError(f"status: expected one of {', '.join(STATUSES)}, got {_short(d['status'])}")
-        for name in ("gains", "parameters"):
-            for pair in d[name] if isinstance(d[name], list) else [None]:
-                ok = (
-                    isinstance(pair, list)
-                    and len(pair) == 2
-                    and isinstance(pair[0], str)
-                    and (
-                        _is("num", pair[1])
-                        or (
-                            name == "gains"
-                            and isinstance(pair[1], list)
-                            and pair[1]
-                            and all(_is("num", x) for x in pair[1])
-                        )
-                    )
-                )
-                if not ok:
-                    raise InputError(f"{name}: expected a list of [name, value] pairs, got {_short(d[name])}")
-        kw = dict(d)
-        kw["gains"] = tuple((str(k), tuple(float(x) for x in v) if isinstance(v, list) else v) for k, v in d["gains"])
+        m = d["metrics"]
+        want = {f.name for f in fields(Metrics)}
+        if not isinstance(m, dict) or set(m) != want:
+            got = sorted(m) if isinstance(m, dict) else _short(m)
+            raise InputError(f"metrics: expected an object with keys {sorted(want)}, got {got}")
         for name in AXIS_METRICS:
-            kw[name] = tuple(float(x) for x in d[name])
-        kw["axes"] = tuple(str(a) for a in d["axes"])
-        kw["parameters"] = tuple((str(k), float(x)) for k, x in d["parameters"])
-        return cls(**kw)
+            v = m[name]
+            if not isinstance(v, list) or len(v) != len(axes) or not all(_is("num", x) for x in v):
+                raise InputError(f"metrics.{name}: expected {len(axes)} numbers (one per axis), got {_short(v)}")
+        for name, kind in _METRIC_KINDS.items():
+            if not _is(kind, m[name]):
+                raise InputError(f"metrics.{name}: expected {_KIND_TEXT[kind]}, got {_short(m[name])}")
+        prm = d["parameters"]
+        if not isinstance(prm, dict) or not all(_is("num", x) for x in prm.values()):
+            raise InputError(f"parameters: expected an object of numbers by parameter name, got {_short(prm)}")
+        pairs = d["gains"]
+        for pair in pairs if isinstance(pairs, list) else [None]:
+            ok = (
+                isinstance(pair, list)
+                and len(pair) == 2
+                and isinstance(pair[0], str)
+                and (
+                    _is("num", pair[1])
+                    or (isinstance(pair[1], list) and pair[1] and all(_is("num", x) for x in pair[1]))
+                )
+            )
+            if not ok:
+                raise InputError(f"gains: expected a list of [name, value] pairs, got {_short(pairs)}")
+        spec = RunSpec(
+            index=d["index"],
+            sample=d["sample"],
+            controller=d["controller"],
+            controller_type=d["controller_type"],
+            gains=tuple((str(k), tuple(float(x) for x in v) if isinstance(v, list) else v) for k, v in pairs),
+            parameters=tuple((str(k), float(x)) for k, x in prm.items()),
+            wind_seed=d["wind_seed"],
+            noise_seed=d["noise_seed"],
+        )
+        if d["configuration"] != spec.configuration:
+            raise InputError(
+                f"configuration: {_short(d['configuration'])} is not that of its controller and grid point "
+                f"({spec.configuration!r})"
+            )
+        own = {f.name for f in fields(cls)}
+        kw = {k: v for k, v in d.items() if k in own}
+        kw["axes"] = tuple(str(a) for a in axes)
+        kw["metrics"] = Metrics(**{**m, **{name: tuple(float(x) for x in m[name]) for name in AXIS_METRICS}})
+        return cls(spec=spec, **kw)
 
 
 def _is(kind: str, v: Any) -> bool:
@@ -271,24 +348,17 @@ _KIND_TEXT = {
     "opt-num": "a number or null",
     "opt-bool": "true, false or null",
 }
-#: The JSON type of each scalar field of a journal line (the per-axis metrics, axes, gains, parameters apart).
+#: The JSON type of each scalar field of a journal line (axes, gains, parameters and metrics apart).
 _FIELD_KINDS = {
     "index": "int",
     "sample": "int",
     "controller": "str",
     "controller_type": "str",
     "configuration": "str",
-    "span_m": "num",
-    "chord_m": "num",
-    "wing_mass_kg": "num",
     "wind_seed": "opt-int",
     "noise_seed": "opt-int",
     "status": "str",
     "note": "str",
-    "saturation_fraction": "num",
-    "diverged": "bool",
-    "divergence_time": "opt-num",
-    "divergence_reason": "str",
     "steps": "int",
     "linear_stable": "opt-bool",
     "linear_max_real_part": "opt-num",
@@ -300,39 +370,77 @@ _FIELD_KINDS = {
     "sampled_spectral_radius": "opt-num",
 }
 
+#: The plan's fields, in table order (the columns before ``status``; ``configuration`` is the plan's label).
+_PLAN_FIELDS = (
+    "index",
+    "sample",
+    "controller",
+    "controller_type",
+    "configuration",
+    "gains",
+    "parameters",
+    "wind_seed",
+    "noise_seed",
+)
+#: The table's fields, in order (``gains``, ``parameters``, ``metrics`` expand to several columns).
+_COLUMN_FIELDS = (
+    *_PLAN_FIELDS,
+    "status",
+    "note",
+    "metrics",
+    "steps",
+    "linear_stable",
+    "linear_max_real_part",
+    "linear_error_bound",
+    "linear_eig_condition",
+    "B_condition",
+    "linear_trusted",
+    "sampled_stable",
+    "sampled_spectral_radius",
+)
+#: The keys of a journal line: the plan's fields flat, then the record's own.
+_JOURNAL_KEYS = (*_PLAN_FIELDS, "axes", *_COLUMN_FIELDS[len(_PLAN_FIELDS) :])
+#: The JSON type of each scalar field of a journal line's ``metrics``.
+_METRIC_KINDS = {
+    "saturation_fraction": "num",
+    "diverged": "bool",
+    "divergence_time": "opt-num",
+    "divergence_reason": "str",
+    "transient_s": "num",
+    "noise_cutoff_hz": "num",
+}
+
 
 def axes_of(records) -> tuple[str, ...]:
-    """The axis names of a campaign's records (the wing's when there are none)."""
+    """The plant's axis names of a campaign's records (``()`` when there are none)."""
     for r in records:
         return tuple(r.axes)
-    return AXES
+    return ()
 
 
 def parameters_of(records) -> tuple[str, ...]:
-    """The names of the varied parameters the records carry beyond the wing's three (``()`` for none)."""
+    """The names of the plant parameters the records carry (``()`` for none)."""
     for r in records:
         return tuple(k for k, _ in r.parameters)
     return ()
 
 
 def columns(
-    grid_keys: tuple[str, ...] = (), axes: tuple[str, ...] = AXES, parameters: tuple[str, ...] = ()
+    grid_keys: tuple[str, ...] = (), axes: tuple[str, ...] = (), parameters: tuple[str, ...] = ()
 ) -> tuple[str, ...]:
     """Column names of :meth:`RunRecord.row`, in order (``axes``: the plant's axis names; ``parameters``: the
-    records' varied parameters, :func:`parameters_of`)."""
+    records' parameter names, :func:`parameters_of`)."""
     out: list[str] = []
-    for f in fields(RunRecord):
-        if f.name == "axes":
-            continue
-        if f.name == "parameters":
-            out += [f"param_{k}" for k in parameters]
-            continue
-        if f.name in AXIS_METRICS:
-            out += [f"{f.name}_{a}" for a in axes]
-        elif f.name == "gains":
-            out += [f"gain_{k}" for k in grid_keys]
+    for name in _COLUMN_FIELDS:
+        if name == "gains":
+            out += [f"gain.{k}" for k in grid_keys]
+        elif name == "parameters":
+            out += [f"param.{k}" for k in parameters]
+        elif name == "metrics":
+            out += [metric_column(m, a) for m in AXIS_METRICS for a in axes]
+            out += [*SCALAR_METRICS, *_RUN_FIELDS]
         else:
-            out.append(f.name)
+            out.append(name)
     return tuple(out)
 
 

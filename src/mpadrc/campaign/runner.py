@@ -9,6 +9,7 @@ campaign was interrupted and resumed.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -131,22 +132,6 @@ def _same(a: object, b: object) -> bool:
     return a == b
 
 
-#: The fields of a run record that its plan fixes (:class:`~mpadrc.campaign.plan.RunSpec`'s, and the label).
-_PLANNED = (
-    "sample",
-    "controller",
-    "controller_type",
-    "configuration",
-    "gains",
-    "span_m",
-    "chord_m",
-    "wing_mass_kg",
-    "wind_seed",
-    "noise_seed",
-    "parameters",
-)
-
-
 def plan_check(study: CampaignStudy, specs: Sequence[RunSpec]) -> Callable[[RunRecord], str | None]:
     """``check(record)``: why a journaled record is not run ``record.index`` of ``study``'s plan (``None``
     when it is).  Compared: the index (within the study's largest plan), the sample, the controller entry
@@ -165,10 +150,17 @@ def plan_check(study: CampaignStudy, specs: Sequence[RunSpec]) -> Callable[[RunR
                 return f"run index {rec.index} is beyond any plan of this study"
             plans.update({s.index: s for s in plan_runs(study.with_runs(samples))})
             spec = plans[rec.index]
-        for name in _PLANNED:
-            want = spec.configuration if name == "configuration" else getattr(spec, name)
-            if not _same(getattr(rec, name), want):
-                return f"run {rec.index} has {name} = {getattr(rec, name)!r}, its plan {want!r}"
+        for f in dataclasses.fields(spec):  # the record's plan (RunRecord.spec) is the study's
+            name, want = f.name, getattr(spec, f.name)
+            if _same(getattr(rec.spec, name), want):
+                continue
+            if name == "parameters":  # name the parameter, by the plant's own name
+                got, plan = rec.params, dict(spec.parameters)
+                if set(got) != set(plan):
+                    return f"run {rec.index} has the parameters {sorted(got)}, its plan {sorted(plan)}"
+                k = next(k for k in plan if not _same(got[k], plan[k]))
+                return f"run {rec.index} has parameter {k} = {got[k]!r}, its plan {plan[k]!r}"
+            return f"run {rec.index} has {name} = {getattr(rec.spec, name)!r}, its plan {want!r}"
         if tuple(rec.axes) != axes:
             return f"run {rec.index} has axes {list(rec.axes)}, the plant's are {list(axes)}"
         return None

@@ -17,7 +17,10 @@ An output folder holds
   index; anything else is refused naming the line (:func:`read_journal`).
 * ``runs.lock`` -- an advisory lock (``fcntl.flock``) held by the process
   writing the folder, its pid inside (:func:`lock_folder`): a second
-  campaign into the same folder is refused, naming that pid.
+  campaign into the same folder is refused, naming that pid.  It exists
+  only while a campaign writes: removed when the campaign ends, finished
+  or interrupted (a killed process leaves it, unlocked, and the next
+  campaign takes it over).
 * ``results.csv`` (always) and ``results.parquet`` (when pyarrow is
   importable) -- the finished runs in campaign order, one flat row each;
 * ``summary.json`` -- :class:`~mpadrc.campaign.summary.CampaignSummary`
@@ -309,8 +312,11 @@ def lock_folder(folder: str | Path, name: str = "out") -> Iterator[Path]:
     """Hold the advisory lock of a campaign folder for the block (creating the folder and ``runs.lock``).
 
     ``fcntl.flock`` on ``runs.lock``, which holds the owner's pid; the kernel releases the lock when its
-    process ends, however it ends, so a killed campaign leaves no stale lock.  Re-entrant within one process
-    (``mpadrc sweep`` takes it before its first line, :func:`~mpadrc.campaign.runner.run_campaign` again).
+    process ends, however it ends, so a killed campaign leaves no stale lock.  The file is removed when the
+    block ends (returns or raises: a finished or an interrupted campaign leaves no ``runs.lock``), before the
+    lock is released; a killed process leaves it, unlocked, and the next campaign takes it.  Re-entrant within
+    one process (``mpadrc sweep`` takes it before its first line, :func:`~mpadrc.campaign.runner.run_campaign`
+    again).
     Without ``fcntl`` (not POSIX) the block runs unlocked.
 
     Parameters
@@ -346,22 +352,8 @@ def lock_folder(folder: str | Path, name: str = "out") -> Iterator[Path]:
         yield folder
         return
     path = folder / LOCK_FILE
+    fd = _acquire(fcntl, path, folder, name)
     try:
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
-    except OSError as exc:
-        raise InputError(f"{name}: cannot write in {folder}: {exc.strerror or exc}") from None
-    try:
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            owner = os.pread(fd, 64, 0).decode("ascii", "replace").strip()
-            who = f"pid {owner}" if owner.isdigit() else "another process"
-            raise InputError(
-                f"{name}: {folder} is in use by another campaign ({who} holds {path}); wait for it "
-                "to end or use another folder"
-            ) from None
-        except OSError as exc:  # a file system without locks (ENOLCK)
-            raise InputError(f"{name}: cannot lock {path}: {exc.strerror or exc}") from None
         try:
             os.ftruncate(fd, 0)
             os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
@@ -372,10 +364,54 @@ def lock_folder(folder: str | Path, name: str = "out") -> Iterator[Path]:
             yield folder
         finally:
             del _HELD[key]
+            # removed while still locked: a process waiting on this file sees, once it holds the lock, that the
+            # path names no file or another one, and opens the path again (_acquire)
+            with contextlib.suppress(OSError):
+                path.unlink()
             with contextlib.suppress(OSError):
                 fcntl.flock(fd, fcntl.LOCK_UN)
     finally:
         os.close(fd)
+
+
+#: Attempts of :func:`_acquire` at a lock file that its holder removes between our open and our lock.
+_LOCK_ATTEMPTS = 20
+
+
+def _acquire(fcntl: Any, path: Path, folder: Path, name: str) -> int:
+    """Open ``path`` (created if missing) and take its ``flock`` without waiting; the descriptor.
+
+    The holder removes the file when it lets go (:func:`lock_folder`), so the lock taken here counts only if
+    ``path`` still names the file locked (same device and inode): a file unlinked between our ``open`` and our
+    ``flock`` is dropped and the path opened again.  A lock held by a live process is refused at once, naming
+    its pid."""
+    for _ in range(_LOCK_ATTEMPTS):
+        try:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as exc:
+            raise InputError(f"{name}: cannot write in {folder}: {exc.strerror or exc}") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            owner = os.pread(fd, 64, 0).decode("ascii", "replace").strip()
+            os.close(fd)
+            who = f"pid {owner}" if owner.isdigit() else "another process"
+            raise InputError(
+                f"{name}: {folder} is in use by another campaign ({who} holds {path}); wait for it "
+                "to end or use another folder"
+            ) from None
+        except OSError as exc:  # a file system without locks (ENOLCK)
+            os.close(fd)
+            raise InputError(f"{name}: cannot lock {path}: {exc.strerror or exc}") from None
+        mine = os.fstat(fd)
+        try:
+            now = os.stat(path)
+        except FileNotFoundError:
+            now = None
+        if now is not None and (now.st_dev, now.st_ino) == (mine.st_dev, mine.st_ino):
+            return fd
+        os.close(fd)  # the holder removed it as we locked it: the lock of a file no one else will see
+    raise InputError(f"{name}: cannot lock {path}: it was removed and created again {_LOCK_ATTEMPTS} times")
 
 
 def remove_stale_temps(folder: Path) -> list[Path]:

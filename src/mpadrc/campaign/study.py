@@ -23,10 +23,9 @@ Format (``[campaign]`` required, the rest optional; see docs/campaigns.md)::
     [parameters]  set (the plant's parameter set, default the scenario's), distribution = "box" | "normal"
                   | "nominal", percent (box half-width, % in (0, 100)), std_percent (normal,
                   % in (0, 33]; draws truncated at +/- 3 std), vary (the plant's numeric parameters
-                  to draw: for the wing "span", "chord", "wing_mass" (default all three) and its
-                  other WingParams fields; for another plant the names of its params, e.g. the
-                  two-link arm's "m1", "l1"; no default).  distribution = "nominal": the
-                  samples vary only the seeds
+                  to draw, by the plant's own names, e.g. the two-link arm's "m1", "l1", or a name
+                  without its unit suffix, "mass" for "mass_kg"; required unless
+                  distribution = "nominal", when the samples vary only the seeds)
     [seeds]       wind = "per-run" | "scenario", noise = "per-run" | "scenario"
     [grid.TYPE]   TYPE = mp-adrc: beta0 (numbers or lists of n) or beta0_scale, p, omega0;
                   ladrc: omega0, omega_c; pd: tau_d, Kp, Kv (each a non-empty list of
@@ -36,7 +35,7 @@ Format (``[campaign]`` required, the rest optional; see docs/campaigns.md)::
                   actuator_bandwidth, sensor_resolution: the scenario's [actuator] delay, bits, ...
                   and [sensor] resolution at that point
 
-Each Monte Carlo sample (one wing, one wind seed, one noise seed) is run for
+Each Monte Carlo sample (one plant, one wind seed, one noise seed) is run for
 every controller and every point of its grid, so controllers are compared
 on common random numbers.
 """
@@ -68,13 +67,10 @@ __all__ = [
     "scenario_at",
     "LOOP_GRID_KEYS",
     "campaign_schema",
-    "VARY_NAMES",
     "DISTRIBUTIONS",
     "MAX_RUNS",
 ]
 
-#: ``[parameters] vary`` names and the :class:`~mpadrc.params.WingParams` fields they perturb.
-VARY_NAMES: dict[str, str] = {"span": "span_m", "chord": "chord_m", "wing_mass": "wing_mass_kg"}
 DISTRIBUTIONS = ("box", "normal", "nominal")
 SEED_MODES = ("per-run", "scenario")
 #: Upper bound on the number of runs of one campaign (samples x configurations).
@@ -173,9 +169,8 @@ def campaign_schema() -> sc_.Schema:
                     "std_percent": sc_.positive(5.0, high=100.0 / 3.0, doc="normal std, %; draws truncated at 3 std"),
                     "vary": sc_.list_of(
                         sc_.string(),
-                        list(VARY_NAMES),
                         distinct=True,
-                        doc="names of the plant's numeric parameters to perturb",
+                        doc="names of the plant's numeric parameters to perturb; required unless nominal",
                     ),
                 }
             ),
@@ -226,13 +221,6 @@ def _grid(
     return out
 
 
-def _varied(plant: Any) -> Any:
-    params = getattr(plant, "params", None)
-    if params is None or not all(hasattr(params, f) for f in VARY_NAMES.values()):
-        return None
-    return params
-
-
 def _plain(value: Any) -> Any:
     if isinstance(value, Mapping):
         return {str(k): _plain(v) for k, v in value.items()}
@@ -279,13 +267,14 @@ class CampaignStudy:
     duration, Ts : float
         Per-run length and controller period (the scenario's unless overridden).
     params_set : str
-        The Table 1 set the distribution is centred on.
+        The plant's parameter set the distribution is centred on.
     distribution : str
         ``"box"`` (uniform within +/- ``percent`` %), ``"normal"`` (``std_percent`` %,
         truncated at 3 std) or ``"nominal"`` (no perturbation).
     percent, std_percent : float or None
     vary : tuple of str
-        Perturbed parameters (:func:`mpadrc.campaign.plan.plant_parameters` names, in slot order).
+        Perturbed parameters (the plant's own names, :func:`mpadrc.campaign.plan.plant_parameters`, in slot
+        order; ``()`` for a nominal study that names none).
     wind_seeds, noise_seeds : str
         ``"per-run"`` or ``"scenario"``.
     grid : mapping
@@ -375,6 +364,9 @@ class CampaignStudy:
             raise InputError(f"[campaign] Ts: must be shorter than duration ({Ts:g} >= {duration:g})")
         if duration / Ts > 1e9:
             raise InputError(f"[campaign] duration: more than 1e9 periods per run ({duration:g} / {Ts:g})")
+        from mpadrc.sim.engine import check_integration
+
+        check_integration(round(duration / Ts), scenario.substeps, where="[campaign] duration")
         transient_s = camp.get("transient_s")
         if transient_s is not None and not transient_s < duration:
             raise InputError(f"[campaign] transient_s: must be shorter than duration ({transient_s:g} >= {duration:g})")
@@ -420,22 +412,20 @@ class CampaignStudy:
             for key in ("percent", "std_percent"):
                 if key in prm:
                     raise InputError(f'[parameters] {key}: not used with distribution = "nominal"')
-        vary_raw = list(prm.get("vary", VARY_NAMES))
         table = plant_parameters(scenario.plant(set_name))
-        if "vary" not in prm and not all(v in table for v in VARY_NAMES):
-            if dist != "nominal":  # the default (the wing's span, chord, wing_mass) does not fit this plant
+        if "vary" not in prm:
+            if dist != "nominal":
                 raise InputError(
-                    f"[parameters] vary: the plant {scenario._plant_spec().label!r} has no "
-                    f"{', '.join(VARY_NAMES)} (the default); name the parameters to vary, "
-                    f"of: {', '.join(table)}"
+                    f"[parameters] vary: name the parameters of the plant {scenario._plant_spec().label!r} to "
+                    f"vary, of: {', '.join(table)}"
                 )
-            vary = tuple(VARY_NAMES)  # unused by a nominal study; kept so its fingerprint is unchanged
-        else:  # any numeric parameter of the plant (plan.plant_parameters); span_m reads as span
-            vary = resolve_vary(vary_raw, scenario.plant(set_name))
+            vary: tuple[str, ...] = ()
+        else:  # any numeric parameter of the plant (plan.plant_parameters), or its stem
+            vary = resolve_vary(list(prm["vary"]), scenario.plant(set_name))
             if dist != "nominal":
                 from mpadrc.campaign.execute import with_parameters
 
-                with_parameters(scenario.plant(set_name), {table[v][0]: table[v][1] for v in vary})
+                with_parameters(scenario.plant(set_name), {v: table[v] for v in vary})
 
         seeds = checked.get("seeds", {})
         modes = {key: seeds.get(key, "per-run") for key in ("wind", "noise")}
@@ -484,10 +474,13 @@ class CampaignStudy:
         return study
 
     # -------------------------------------------------------- the runs
-    def nominal_parameters(self) -> Any:
-        """The parameters the samples perturb (the plant's ``params`` with span, chord and wing mass: the wing's
-        Table 1 set), or None for a plant without them (its samples vary only the seeds)."""
-        return _varied(self.scenario.plant(self.params_set))
+    def nominal_parameters(self) -> dict[str, float]:
+        """The plant's numeric parameters the samples are drawn around, ``{name: nominal value}`` by the plant's
+        own names (:func:`~mpadrc.campaign.plan.plant_parameters`; ``{}`` for a plant without any, whose samples
+        vary only the seeds)."""
+        from mpadrc.campaign.plan import plant_parameters
+
+        return plant_parameters(self.scenario.plant(self.params_set))
 
     def controller_type(self, entry: str) -> str:
         """The controller type (``mp-adrc``, ``ladrc``, ``pd``) of a scenario entry."""
@@ -584,7 +577,7 @@ class CampaignStudy:
         d.pop("description")
         d.pop("scenario")  # the path may differ between machines; its contents are in scenario_data
         d["mpadrc"] = __version__
-        d["plant_parameters"] = {k: v for k, (_, v) in plant_parameters(self.scenario.plant(self.params_set)).items()}
+        d["plant_parameters"] = plant_parameters(self.scenario.plant(self.params_set))
         d["plant_source"] = factory_source_hash(self.scenario.plant_spec)
         text = json.dumps(d, sort_keys=True, allow_nan=False)
         return hashlib.sha256(text.encode()).hexdigest()

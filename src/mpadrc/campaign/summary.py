@@ -64,7 +64,8 @@ class GroupSummary:
     fraction_sampled_stable : float
         Sampled linear loop at the campaign's Ts stable, over the runs with a sampled verdict (NaN: none).
     metrics : mapping of str to MetricSummary
-        Per :data:`~mpadrc.campaign.records.METRIC_COLUMNS` column.
+        Per :func:`~mpadrc.campaign.records.metric_columns` column (``METRIC.AXIS`` by the plant's axis names,
+        and ``saturation_fraction``).
     first_divergence_time : float or None
         Earliest divergence among the runs, s.
     """
@@ -109,9 +110,9 @@ class GroupSummary:
 class CampaignSummary:
     """Every configuration's :class:`GroupSummary`, in campaign order.
 
-    ``parameters``: for each varied plant parameter the records carry beyond the wing's span, chord and wing
-    mass (:attr:`RunRecord.parameters`), ``(min, mean, max, n_samples)`` over the Monte Carlo samples run; empty
-    (and left out of :meth:`as_dict`) for the wing's studies.
+    ``parameters``: for each varied plant parameter the records carry (:attr:`RunRecord.parameters`, by the
+    plant's own names), ``(min, mean, max, n_samples)`` over the Monte Carlo samples run; empty (and left out of
+    :meth:`as_dict`) for a study whose samples vary only the seeds.
     """
 
     groups: Mapping[str, GroupSummary]
@@ -179,7 +180,7 @@ def summarize(records: Iterable[RunRecord], runs_total: int | None = None) -> Ca
         n = len(rs)
         n_stable = sum(1 for r in rs if r.linear_stable is True)
         n_div = sum(1 for r in rs if r.status == "diverged")
-        times = [r.divergence_time for r in rs if r.divergence_time is not None and math.isfinite(r.divergence_time)]
+        times = [t for t in (r.metrics.divergence_time for r in rs) if t is not None and math.isfinite(t)]
         out[name] = GroupSummary(
             configuration=name,
             controller=rs[0].controller,

@@ -69,7 +69,8 @@ def build_parser(only: str | None = None) -> OneLineParser:
 
     parser = OneLineParser(
         prog="mpadrc",
-        description="MIMO Modified-Plant ADRC workbench (ornithopter wing).",
+        description="A workbench for MIMO ADRC of mechanical plants: Theorem 1 and the exact loop, tuning, "
+        "simulation, campaigns, reports, C export.",
     )
     parser.add_argument("--version", action="version", version=f"mpadrc {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)

@@ -6,10 +6,11 @@ Examples
 ``mpadrc export --scenario sim1 --name pd-1e-3 --Ts 1e-4 --precision float --prefix wing_pd --out c/``
 
 Gains as ``mpadrc simulate`` takes them: MP-ADRC ``--p --omega0 --beta0``; standard ADRC
-``--B-hat --omega0 --omega-c`` (or ``--K1 --K2``); PD ``--Kp --Kv --tau-d`` with ``--wing SET`` or
-``--plant NAME|FILE.py:FACTORY`` for the computed torque of Eq. (76) (generated from the plant's symbolic
-model, :func:`mpadrc.export.plant_model_c`; or ``--no-feedforward``).  The number of axes comes from the gains,
-the plant or ``--n``; scalar gains with neither are refused.  Or ``--scenario FILE --name ENTRY`` (the
+``--B-hat --omega0 --omega-c`` (or ``--K1 --K2``); PD ``--Kp --Kv --tau-d`` with
+``--plant NAME|FILE.py:FACTORY [--params SET]`` (the wing: ``--plant wing --params sim1``) for the computed
+torque of Eq. (76) (generated from the plant's symbolic model, :func:`mpadrc.export.plant_model_c`; or
+``--no-feedforward``).  The number of axes comes from the gains, the plant or ``--n``; scalar gains with
+neither are refused.  Or ``--scenario FILE --name ENTRY`` (the
 entry's gains and its plant; the flags above override the gains).  Every argument is checked and the
 output folder is tested for writing before anything is generated; bad input exits 2 with one line and
 writes nothing.
@@ -51,14 +52,13 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--Kp", help="PD proportional gain (number, JSON list or matrix)")
     p.add_argument("--Kv", help="PD derivative gain (number, JSON list or matrix)")
     p.add_argument("--tau-d", dest="tau_d", help="PD derivative filter time constant, s")
-    p.add_argument("--wing", help="the wing (parameter set sim1, sim2 or a set name): the PD's computed torque and n")
     p.add_argument(
         "--plant",
-        help="or the plant: a built-in NAME (wing, two-link-arm, rigid-body) or "
+        help="the plant: a built-in NAME (wing, two-link-arm, rigid-body) or "
         "FILE.py:FACTORY / MODULE:FACTORY (its symbolic model gives the PD's computed torque; its n the "
         "number of axes)",
     )
-    p.add_argument("--params", help="parameter set of --plant")
+    p.add_argument("--params", help="parameter set of --plant (the wing's: sim1, sim2 or a set name)")
     p.add_argument("--variant", choices=("derived", "appendix-a"), default=None, help="wing model variant")
     p.add_argument("--no-feedforward", dest="no_ff", action="store_true", help="PD without the computed torque")
     p.add_argument("--n", help="number of axes when every gain is a scalar and no plant is given")
@@ -93,13 +93,7 @@ def _n_from(*gains) -> int | None:
 
 
 def _plant(args):
-    """The plant ``--wing SET`` or ``--plant NAME|FILE.py:FACTORY [--params SET]`` names (None for neither)."""
-    if args.wing is not None and args.plant is not None:
-        raise InputError("give --wing or --plant, not both")
-    if args.wing is not None:
-        from mpadrc.linear.wing import wing_model
-
-        return wing_model(args.wing, variant=args.variant or "derived")
+    """The plant ``--plant NAME|FILE.py:FACTORY [--params SET]`` names (None without ``--plant``)."""
     if args.plant is None:
         if args.params is not None:
             raise InputError("--params needs --plant")
@@ -151,10 +145,9 @@ def _build(args):
         scen = load_scenario(args.scenario)
         if args.no_ff:
             overrides["feedforward"] = False
-        if any(v is not None for v in (args.wing, args.variant, args.n, args.plant, args.params)):
+        if any(v is not None for v in (args.variant, args.n, args.plant, args.params)):
             raise InputError(
-                "--wing, --plant, --params, --variant and --n do not apply with --scenario "
-                "(the scenario sets the plant)"
+                "--plant, --params, --variant and --n do not apply with --scenario (the scenario sets the plant)"
             )
         ctrl = scen.controller(args.name, **overrides)
         Ts = scen.Ts if Ts is None else Ts
@@ -187,8 +180,8 @@ def _build(args):
     plant = _plant(args)
     if "feedforward" in entry.gains and not args.no_ff and plant is None:
         raise InputError(
-            f"--controller {t} adds the computed torque of Eq. (76): give --wing SET or --plant "
-            "NAME|FILE.py:FACTORY (its model), or --no-feedforward"
+            f"--controller {t} adds the computed torque of Eq. (76): give --plant "
+            "NAME|FILE.py:FACTORY [--params SET] (its model), or --no-feedforward"
         )
     arrays = [o.get(k) for k, f in entry.gains.items() if f.kind == "array"]
     n_gains = _n_from(*arrays)
@@ -196,7 +189,7 @@ def _build(args):
     if n is None:
         raise InputError(
             f"--n: every gain of --controller {t} is a scalar and no plant is given: give --n (the "
-            "number of axes), gains with one entry per axis, or the plant (--plant, --wing)"
+            "number of axes), gains with one entry per axis, or the plant (--plant)"
         )
     if plant is not None and n != plant.n:
         raise InputError(f"the plant has {plant.n} axes; the {t} has {n} (give --n {plant.n} or gains of that size)")

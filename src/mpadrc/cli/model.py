@@ -86,13 +86,14 @@ def _table(res: dict) -> str:
     """The text output: 4 significant digits, units on every quantity (``--json`` keeps full precision)."""
     units = sorted(set(res["axis_units"]))
     # SI units when every axis is an angle (a mechanical plant of revolute joints); mixed axes: per entry
-    u = (
-        {"M": "kg m^2", "C": "kg m^2/s", "N": "N m", "B": "1/(kg m^2)"}
-        if units == ["rad"]
-        else {"M": "", "C": "", "N": "", "B": ""}
-    )
+    si = {
+        "rad": {"M": "kg m^2", "C": "kg m^2/s", "N": "N m", "B": "1/(kg m^2)"},
+        "m": {"M": "kg", "C": "kg/s", "N": "N", "B": "1/kg"},  # every axis a length (prismatic joints)
+    }
+    u = si[units[0]] if len(units) == 1 and units[0] in si else {"M": "", "C": "", "N": "", "B": ""}
     rate = {"rad": "rad/s", "m": "m/s"}.get(units[0], "") if len(units) == 1 else ""
-    title = f"{res['plant']} model: {res['params']}" + (f", variant {res['variant']}" if "variant" in res else "")
+    title = f"{res['plant']} model" + (f": {res['params']}" if res["params"] else "")
+    title += f", variant {res['variant']}" if "variant" in res else ""
     outside = ""
     if "in_envelope" in res and not res["in_envelope"]:
         outside = "   (outside the envelope |beta| <= 80 deg)"

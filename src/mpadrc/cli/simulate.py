@@ -28,6 +28,7 @@ import numpy as np
 from mpadrc.cli._format import num
 from mpadrc.cli._parse import parse_json_matrix, parse_positive, parse_vector
 from mpadrc.errors import InputError
+from mpadrc.plants.units import units_text
 
 __all__ = ["add_parser", "run", "check_output_path"]
 
@@ -135,7 +136,7 @@ def _noise(args, base):
     seed = _int(args.seed, "--seed", 0)
     if args.noise_std is None and seed is None:
         return base
-    base_std = base.std_rad if base is not None else (0.0,)
+    base_std = base.std if base is not None else (0.0,)
     if args.noise_std is not None:
         base_std = (std or 0.0,)
     base_seed = base.seed if base is not None else 0
@@ -200,13 +201,14 @@ def _plant_run(args: argparse.Namespace, progress=None):
         if "feedforward_params" not in entry.gains:
             raise InputError("--feedforward-params applies to the PD (its computed-torque model) only")
         ff = plant_from_spec(args.plant, args.feedforward_params, where="--feedforward-params", **options)
+    actuator = _tau_max(args.tau_max)
     res = simulate(
         plant,
         ctrl,
         ConstantReference(tuple(r)),
         Ts=parse_positive(args.Ts, "--Ts"),
         duration=parse_positive(args.duration, "--duration"),
-        actuator=_tau_max(args.tau_max),
+        actuator=actuator,
         noise=_noise(args, None),
         feedforward_plant=ff,
         substeps=substeps,
@@ -214,7 +216,24 @@ def _plant_run(args: argparse.Namespace, progress=None):
         progress=progress,
         meta={"scenario": None},
     )
-    return res, kind, plant
+    return res, kind, plant, _loop_setup(actuator, None, n)
+
+
+def _per_axis(value) -> Any:
+    """A number, or a tuple as a list (JSON)."""
+    return list(value) if isinstance(value, tuple) else value
+
+
+def _loop_setup(actuator, sensor, n: int, anti_windup: str | None = None) -> dict[str, Any]:
+    """The actuator and sensor elements the run used, every one named (None: off), as the JSON echoes them:
+    ``actuator`` {tau_max, anti_windup, delay, bandwidth, rate_limit, bits, resolution} and ``sensor``
+    {resolution} (:class:`~mpadrc.controllers.Actuator`, :class:`~mpadrc.controllers.Sensor`)."""
+    act: dict[str, Any] = {"tau_max": None if actuator is None else _per_axis(actuator.tau_max)}
+    act["anti_windup"] = anti_windup
+    for key in ("delay", "bandwidth", "rate_limit", "bits", "resolution"):
+        act[key] = None if actuator is None else _per_axis(getattr(actuator, key))
+    res = None if sensor is None or not sensor.active else _per_axis(sensor.resolution)
+    return {"actuator": act, "sensor": {"resolution": res}}
 
 
 def run(args: argparse.Namespace) -> int:
@@ -227,7 +246,7 @@ def run(args: argparse.Namespace) -> int:
     plot = check_output_path(args.plot, (".png", ".svg", ".pdf"), "--plot") if args.plot else None
     bar = SimulationBar(getattr(args, "progress", True))
     if args.plant is not None and args.scenario is None:
-        res, label, run_plant = _plant_run(args, progress=bar)
+        res, label, run_plant, setup = _plant_run(args, progress=bar)
     else:
         for flag, value in (
             ("--Kp", args.Kp),
@@ -251,8 +270,8 @@ def run(args: argparse.Namespace) -> int:
             changes["substeps"] = _int(args.substeps, "--substeps", 1)
         if args.noise_std is not None or args.seed is not None:
             changes["noise"] = _noise(args, scen.noise)
-        if args.tau_max is not None:
-            changes["actuator"] = _tau_max(args.tau_max)
+        if args.tau_max is not None:  # the limit only: the scenario's delay, drive and converter stay
+            changes["actuator"] = replace(scen.actuator, tau_max=_tau_max(args.tau_max).tau_max)
         if changes:
             scen = replace(scen, **changes)
         overrides: dict[str, Any] = {}
@@ -269,6 +288,7 @@ def run(args: argparse.Namespace) -> int:
         scen.controller(args.controller, **overrides)  # validate gains before running
         res = scen.run(args.controller, Ts=Ts, duration=duration, progress=bar, **overrides)
         run_plant = scen.plant()
+        setup = _loop_setup(scen.actuator, scen.sensor, scen.n, scen.anti_windup)
         label = (
             scen.label(args.controller)
             if args.controller in scen.controllers
@@ -288,6 +308,7 @@ def run(args: argparse.Namespace) -> int:
     summary["plant"] = res.meta.get("plant")
     summary["plant_params"] = res.meta.get("plant_params")
     summary["feedforward_params"] = res.meta.get("feedforward_params")
+    summary.update(setup)
     if args.json:
         print(json.dumps(summary))
     else:
@@ -334,6 +355,37 @@ def _metric_text(key: str, value, units: tuple[str, ...] | None) -> str:
     return str(value)
 
 
+def _setup_lines(summary: dict, units: tuple[str, ...] | None) -> list[str]:
+    """The text of the loop's set-up: the actuator limit and the elements that are on (delay, converter, rate
+    limit, lag), and the sensor's quantisation, each in its unit (the effort's from the plant's axes)."""
+    act, sen = summary.get("actuator") or {}, summary.get("sensor") or {}
+    axis = tuple(units) if units else ("rad",)
+    unit, effort = units_text(axis)
+
+    def val(v, u: str = "") -> str:
+        if isinstance(v, list):
+            return "[" + ", ".join(num(x) for x in v) + "]" + (f" {u}" if u else "")
+        return num(v, u) if isinstance(v, float) else f"{v}{' ' + u if u else ''}"
+
+    parts = [f"tau_max {val(act['tau_max'], effort)}"] if act.get("tau_max") is not None else []
+    if act.get("anti_windup"):
+        parts.append(f"anti-windup {act['anti_windup']}")
+    for key, name, u in (
+        ("delay", "delay", "periods"),
+        ("bits", "converter", "bits"),
+        ("resolution", "converter step", effort),
+        ("rate_limit", "rate limit", f"{effort}/s"),
+        ("bandwidth", "lag bandwidth", "rad/s"),
+    ):
+        v = act.get(key)
+        if v is not None and np.any(np.asarray(v, dtype=float) != 0):  # on (a delay of 0 periods is off)
+            parts.append(f"{name} {val(v, u)}")
+    lines = [f"{'actuator':<22} " + ", ".join(parts)] if parts else []
+    if sen.get("resolution") is not None:
+        lines.append(f"{'sensor':<22} resolution {val(sen['resolution'], unit)}")
+    return lines
+
+
 def _print_table(summary: dict, out: Path | None, plot: Path | None, units: tuple[str, ...] | None = None) -> None:
     w = sys.stdout.write
     scenario = f"scenario {summary['scenario']}  " if summary.get("scenario") is not None else ""
@@ -341,6 +393,8 @@ def _print_table(summary: dict, out: Path | None, plot: Path | None, units: tupl
     w(f"  {'axes':<22} {', '.join(summary.get('axis_names', []))}\n")
     if summary.get("feedforward_params") is not None:
         w(f"  {'feedforward_params':<22} {summary['feedforward_params']}\n")
+    for line in _setup_lines(summary, units):
+        w(f"  {line}\n")
     keys = (
         "rms_error",
         "max_abs_error",

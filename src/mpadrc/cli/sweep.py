@@ -91,7 +91,7 @@ def _table(res, units: tuple[str, ...] | None = None) -> str:
     lines = [
         f"campaign {res.name}: {len(res.records)} of {res.runs_total} runs ({res.resumed} resumed) on {res.backend}"
     ]
-    from mpadrc.campaign.records import axes_of
+    from mpadrc.campaign.records import axes_of, metric_column
 
     axes = axes_of(res.records)  # every axis of the study's plant, in the plant's order
     units = units if units is not None and len(units) == len(axes) else ("rad",) * len(axes)
@@ -105,7 +105,7 @@ def _table(res, units: tuple[str, ...] | None = None) -> str:
         stable = "    n/a" if math.isnan(g.fraction_stable) else f"{100 * g.fraction_stable:>6.0f}%"
         row = f"{name:<36} {g.n:>5} {stable} {100 * g.fraction_diverged:>7.0f}%"
         for axis, a, b in cols:
-            q = g.metrics[f"rms_error_{axis}"].quantiles
+            q = g.metrics[metric_column("rms_error", axis)].quantiles
             row += f" {_fmt(q[2] if q else None):>{max(len(a), 11)}} {_fmt(q[4] if q else None):>{max(len(b), 11)}}"
         lines.append(row)
         if g.n_diverged:

@@ -3,7 +3,7 @@
 Examples
 --------
 ``mpadrc theorem --B '[[1352,0,0],[0,1407,0],[0,0,34914]]' --p 80 --omega0 3e4 --beta0 5000``
-``mpadrc theorem --wing sim1 --q 0,0,0 --p 80 --omega0 3e4 --beta0 5000 --Ts 1e-5 --json``
+``mpadrc theorem --plant wing --params sim1 --q 0,0,0 --p 80 --omega0 3e4 --beta0 5000 --Ts 1e-5 --json``
 ``mpadrc theorem --plant two-link-arm --q 0.3,-0.2 --p 80 --omega0 3e4 --beta0 5 --window``
 ``mpadrc theorem --B '[[1400]]' --p 80 --omega0 3e4 --beta0 10 --Ts 1e-5 --delay 0.5``
 ``mpadrc theorem --B-lo '[[950,0],[0,1400]]' --B-hi '[[1050,40],[40,1600]]' --p 80 --omega0 3e4 --beta0 1``
@@ -19,17 +19,19 @@ also the sampled region), the small-gain condition for A1, A0, the region's real
 scale margins.
 
 Without ``--omega`` or ``--c0``, c0 = H(0) = 1 (the steady-state gain of the
-ESO, Eq. 48-49; see docs/theorem1.md).  With ``--wing``, A1, A0 and B come from
-the wing's linearization at the hold point ``(q, qd = 0)`` (unless ``--A1`` /
-``--A0`` are given); with ``--plant NAME|FILE.py:FUNCTION [--params SET]`` (the
-resolver of ``mpadrc simulate`` and ``mpadrc tune``,
-:func:`mpadrc.config.plant_spec.plant_from_spec`) from that plant's
-linearization at the hold point ``(q, qd = 0)``, ``--q`` defaulting to rest
-(zeros); with ``--B`` they default to zero.  ``--window`` adds the exact
-stability window in a scalar beta0 (:func:`mpadrc.linear.stability_window`),
-printed signed (``sign`` times the scale b, as before); for a diagonal of B of
-both signs both signs are tried and the per-axis window is added.  The exit
-code is 0 whether or not the theorem holds; bad input exits 2 with one line.
+ESO, Eq. 48-49; see docs/theorem1.md).  With ``--plant NAME|FILE.py:FUNCTION
+[--params SET] [--variant V]`` (the resolver of ``mpadrc simulate`` and
+``mpadrc tune``, :func:`mpadrc.config.plant_spec.plant_from_spec`; ``--variant``
+is passed as the plant's ``variant`` option, the wing's model variant) A1, A0
+and B come from that plant's linearization at the hold point ``(q, qd = 0)``
+(unless ``--A1`` / ``--A0`` are given), ``--q`` in the plant's axes defaulting
+to rest (zeros; for the wing, ``--plant wing --params sim1``, the angles
+alpha, beta, gamma in rad); with ``--B`` they default to zero.  ``--window``
+adds the exact stability window in a scalar beta0
+(:func:`mpadrc.linear.stability_window`), printed signed (``sign`` times the
+scale b); for a diagonal of B of both signs both signs are tried
+and the per-axis window is added.  The exit code is 0 whether or not the
+theorem holds; bad input exits 2 with one line.
 
 ``--delay D`` (samples, real >= 0, needs ``--Ts``): the sampled-data loop is the one whose output, computed
 from the sample at ``t_k``, is applied from ``t_k + D Ts`` (:func:`mpadrc.linear.sampled_loop`, ``delay=``);
@@ -68,7 +70,6 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     )
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--B", help="input matrix B as a JSON n x n matrix")
-    src.add_argument("--wing", choices=("sim1", "sim2"), help="use the wing of Table 1 (needs --q)")
     src.add_argument(
         "--plant", help="a plant: a registered NAME (mpadrc.plants.available()) or FILE.py:FUNCTION; linearized at --q"
     )
@@ -83,17 +84,19 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--params", help="parameter set of --plant")
     p.add_argument(
         "--q",
-        help="operating point q (comma-separated, JSON list or @FILE.json): the wing's angles "
-        "alpha,beta,gamma in rad (needed with --wing), or --plant's (default: rest, zeros)",
+        help="operating point q of --plant in its axes (comma-separated, JSON list or @FILE.json; the wing's "
+        "angles alpha,beta,gamma in rad); default: rest, zeros",
     )
-    p.add_argument("--variant", help="wing model variant: derived (default) or appendix-a")
+    p.add_argument(
+        "--variant", help="plant option of --plant: the wing's model variant, derived (default) or appendix-a"
+    )
     p.add_argument("--p", required=True, help="filter pole p > 0, rad/s (Eq. 26)")
     p.add_argument("--omega0", required=True, help="ESO bandwidth omega0 > 0, rad/s (Eq. 39)")
     p.add_argument(
         "--beta0", required=True, help="beta0: a number (times I), a JSON list (diagonal) or a JSON n x n matrix"
     )
-    p.add_argument("--A1", help="A1 as a JSON n x n matrix (default: zero, or the wing's)")
-    p.add_argument("--A0", help="A0 as a JSON n x n matrix (default: zero, or the wing's)")
+    p.add_argument("--A1", help="A1 as a JSON n x n matrix (default: zero, or the plant's)")
+    p.add_argument("--A0", help="A0 as a JSON n x n matrix (default: zero, or the plant's)")
     c0g = p.add_mutually_exclusive_group()
     c0g.add_argument("--omega", help="frequency (rad/s) at which c0 = |H(j omega)| (Eq. 49)")
     c0g.add_argument("--c0", help="c0 in (0, 1] directly (default: H(0) = 1)")
@@ -130,12 +133,10 @@ def _clean(x):
 
 
 def _inputs(args) -> dict:
-    variant = "derived" if args.variant is None else args.variant
-    if variant not in ("derived", "appendix-a"):  # checked with --B too, where it is otherwise unused
-        raise InputError(f"--variant must be 'derived' or 'appendix-a', got {args.variant!r}")
     plant_name = getattr(args, "plant", None)
-    if getattr(args, "params", None) is not None and plant_name is None:
-        raise InputError("--params needs --plant")
+    for flag in ("params", "variant"):
+        if getattr(args, flag, None) is not None and plant_name is None:
+            raise InputError(f"--{flag} needs --plant")
     p = parse_positive(args.p, "--p")
     omega0 = parse_positive(args.omega0, "--omega0")
     beta0 = parse_json_matrix(args.beta0, "--beta0")
@@ -144,16 +145,16 @@ def _inputs(args) -> dict:
     source: dict = {}
     if args.B is not None:
         if args.q is not None:
-            raise InputError("--q is only meaningful with --wing or --plant")
+            raise InputError("--q is only meaningful with --plant")
         B = parse_json_matrix(args.B, "--B")
         if B.ndim != 2 or B.shape[0] != B.shape[1] or B.size == 0:
             raise InputError(f"--B must be a square JSON matrix, got shape {B.shape}")
         source = {"kind": "matrix"}
-    elif plant_name is not None:
+    else:  # --plant (argparse requires one of --B, --plant, --B-lo; --B-lo does not reach here)
         from mpadrc.config.plant_spec import plant_from_spec
 
         options = {"variant": args.variant} if args.variant is not None else {}
-        plant = plant_from_spec(plant_name, args.params, **options)
+        plant = plant_from_spec(args.plant, args.params, **options)
         n = int(plant.n)
         q = parse_vector(args.q, "--q", n) if args.q is not None else np.zeros(n)
         lin = plant.linearize(q)
@@ -166,27 +167,9 @@ def _inputs(args) -> dict:
             "kind": "plant",
             "plant": plant_name,
             "params": getattr(plant, "params_name", None),
+            **options,
             "q": q.tolist(),
             "qd": [0.0] * n,
-            "operating_point": "hold (qdd = 0)",
-        }
-    else:
-        if args.q is None:
-            raise InputError("--wing needs --q alpha,beta,gamma")
-        q = parse_vector(args.q, "--q")
-        from mpadrc.linear.wing import wing_linearization, wing_model
-
-        wing = wing_model(args.wing, variant=variant)
-        lin = wing_linearization(wing, q)
-        B = lin.B
-        A1 = lin.A1 if A1 is None else A1
-        A0 = lin.A0 if A0 is None else A0
-        source = {
-            "kind": "wing",
-            "set": args.wing,
-            "variant": variant,
-            "q": q.tolist(),
-            "qd": [0.0, 0.0, 0.0],
             "operating_point": "hold (qdd = 0)",
         }
     n = B.shape[0]
@@ -314,7 +297,7 @@ RHO_DIGITS = 7
 
 
 def _delay_margin_line(m: dict) -> str:
-    """The delay margin of the sampled loop (:meth:`mpadrc.linear.DelayLimit.as_dict`) as one line."""
+    """The delay margin of the sampled loop (:meth:`mpadrc.linear.sampled.DelayLimit.as_dict`) as one line."""
     cont = m.get("continuous_s")
     tail = f"; continuous loop, common delay margin {num(cont, 's')}" if cont is not None else ""
     if not m["scanned"]:
@@ -341,10 +324,9 @@ def _table(d: dict) -> str:
     )
     src = d["source"]
     where = ""
-    if src["kind"] == "wing":
-        where = f" {src['set']} q = {src['q']}"
-    elif src["kind"] == "plant":
-        where = f" {src['plant']}" + (f" ({src['params']})" if src["params"] else "") + f" q = {src['q']}"
+    if src["kind"] == "plant":
+        label = ", ".join(x for x in (src["params"], src.get("variant")) if x)
+        where = f" {src['plant']}" + (f" ({label})" if label else "") + f" q = {src['q']}"
     L.append(f"source: {src['kind']}{where}")
     L.append("")
     L.append(f"{'condition':<28} {'lhs':>12} {'rel':>3} {'rhs':>12} {'ratio':>12}  holds")

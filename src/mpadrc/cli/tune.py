@@ -2,11 +2,18 @@
 
 Examples
 --------
-``mpadrc tune --wing sim1 --q 0,0,0 --p 80 --omega0 3e4 --Ts 1e-6 --json``
+``mpadrc tune --plant wing --params sim1 --q 0,0,0 --p 80 --omega0 3e4 --Ts 1e-6 --json``
 ``mpadrc tune --B '[[1352,0,0],[0,1407,0],[0,0,34914]]' --p 80 --omega0 3e4 --beta0-range 1e-3,10``
-``mpadrc tune --wing sim1 --q 0,0,0 --p 80 --omega0 3e4 --Ts 1e-6 --propose --plot-dir figs``
-``mpadrc tune --wing sim1 --Ts 1e-5 --propose --q-lo -0.1,-0.5,-0.3 --q-hi 0.1,0.5,0.3`` (design at a rate)
+``mpadrc tune --plant wing --params sim1 --variant appendix-a --p 80 --omega0 3e4 --Ts 1e-6 --propose --plot-dir figs``
+``mpadrc tune --plant wing --params sim1 --Ts 1e-5 --propose --q-lo -0.1,-0.5,-0.3 --q-hi 0.1,0.5,0.3`` (at a rate)
 ``mpadrc tune --plant two-link-arm --Ts 1e-3 --propose --range-fraction 0.25``
+``mpadrc tune --plant arm.py:make --q 0.3,-0.5 --p 20 --omega0 300 --Ts 1e-3 --beta0 [30,30]``
+
+``--plant`` (a built-in name or ``FILE.py:FACTORY``, with ``--params SET`` and, passed as the plant's
+``variant`` option, ``--variant``: the wing's model variant) with ``--p``/``--omega0`` takes the plant's local
+Eq. (21) model at the hold point ``--q`` (default the centre of its working range: rest for the wing,
+``--plant wing --params sim1``, whose range is symmetric); the text output's units are the plant's
+``axis_units`` (:mod:`mpadrc.plants.units`).
 
 ``beta0_window`` lists the intervals of the scalar beta0 (times I) on which
 the exact continuous loop is stable (all of them, found by scan and
@@ -45,6 +52,7 @@ import numpy as np
 from mpadrc.cli._format import num, span, vec
 from mpadrc.cli._parse import parse_json_matrix, parse_positive, parse_vector
 from mpadrc.errors import InputError
+from mpadrc.plants.units import plant_units, units_text
 
 if TYPE_CHECKING:
     from mpadrc.plants.protocol import Linearization
@@ -65,11 +73,11 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     )
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--B", help="input matrix B as a JSON n x n matrix")
-    src.add_argument("--wing", choices=("sim1", "sim2"), help="the wing of Table 1 (needs --q, or --propose)")
     src.add_argument(
         "--plant",
-        help="with --propose: a built-in plant NAME (wing, two-link-arm, rigid-body) "
-        "or FILE.py:FUNCTION / MODULE:FUNCTION returning a plant (as mpadrc simulate)",
+        help="a built-in plant NAME (wing, two-link-arm, rigid-body) or FILE.py:FUNCTION / MODULE:FUNCTION "
+        "returning a plant (as mpadrc simulate): with --p, --omega0 its model at the hold point --q; with "
+        "--propose --Ts a design at that rate over its working points",
     )
     p.add_argument("--params", help="parameter set of --plant")
     p.add_argument("--q-lo", dest="q_lo", help="--propose: lower corner of the working box (comma-separated)")
@@ -80,17 +88,20 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         default="1",
         help="--propose: fraction of the plant's working range to certify (default 1)",
     )
-    p.add_argument("--q", help="wing angles alpha,beta,gamma in rad (with --wing)")
+    p.add_argument(
+        "--q",
+        help="hold point of --plant, one coordinate per axis in the axes' units (default the centre of its "
+        "working range)",
+    )
     p.add_argument(
         "--variant",
-        default="derived",
         choices=("derived", "appendix-a"),
-        help="wing model variant: derived (default) or appendix-a",
+        help="plant option of --plant: the wing's model variant, derived (default) or appendix-a",
     )
     p.add_argument("--p", help="filter pole p > 0, rad/s (Eq. 26); required unless --propose")
     p.add_argument("--omega0", help="ESO bandwidth omega0 > 0, rad/s (Eq. 39); required unless --propose")
-    p.add_argument("--A1", help="A1 as a JSON n x n matrix (default: zero, or the wing's)")
-    p.add_argument("--A0", help="A0 as a JSON n x n matrix (default: zero, or the wing's)")
+    p.add_argument("--A1", help="A1 as a JSON n x n matrix (default: zero, or the plant's)")
+    p.add_argument("--A0", help="A0 as a JSON n x n matrix (default: zero, or the plant's)")
     p.add_argument("--Ts", help="sample period in s: also the sampled-data window")
     p.add_argument(
         "--delay",
@@ -117,7 +128,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         help="required simultaneous gain margin for --propose (default 2 = 6 dB)",
     )
     p.add_argument(
-        "--noise-limit", dest="noise_limit", help="limit on the peak torque-from-noise gain for --propose, N m/rad"
+        "--noise-limit",
+        dest="noise_limit",
+        help="limit on the peak effort-from-noise gain for --propose (N m/rad on an angle axis, N/m on a metre axis)",
     )
     p.add_argument(
         "--tau-max",
@@ -187,8 +200,9 @@ def _inputs(args) -> dict:
     A1 = parse_json_matrix(args.A1, "--A1") if args.A1 is not None else None
     A0 = parse_json_matrix(args.A0, "--A0") if args.A0 is not None else None
     if args.B is not None:
+        _plant_options_need_plant(args)
         if args.q is not None:
-            raise InputError("--q is only meaningful with --wing")
+            raise InputError("--q is only meaningful with --plant")
         B = parse_json_matrix(args.B, "--B")
         if B.ndim == 0:
             B = B.reshape(1, 1)
@@ -196,23 +210,8 @@ def _inputs(args) -> dict:
             raise InputError(f"--B must be a square JSON matrix, got shape {B.shape}")
         source: dict = {"kind": "matrix"}
         q = None
-    else:
-        if args.q is None:
-            raise InputError("--wing needs --q alpha,beta,gamma")
-        q = parse_vector(args.q, "--q")
-        from mpadrc.linear.wing import wing_linearization, wing_model
-
-        lin = wing_linearization(wing_model(args.wing, variant=args.variant), q)
-        B = lin.B
-        A1 = lin.A1 if A1 is None else A1
-        A0 = lin.A0 if A0 is None else A0
-        source = {
-            "kind": "wing",
-            "set": args.wing,
-            "variant": args.variant,
-            "q": q.tolist(),
-            "operating_point": "hold (qd = 0, qdd = 0)",
-        }
+    else:  # --plant (argparse requires --B or --plant)
+        B, A1, A0, source, q = _plant_hold_model(args, A1, A0)
     n = B.shape[0]
     for name, M in (("--A1", A1), ("--A0", A0)):
         if M is not None and (M.ndim != 2 or M.shape != (n, n)):
@@ -258,6 +257,56 @@ def _inputs(args) -> dict:
     )
 
 
+def _plant_options_need_plant(args) -> None:
+    """``--params`` and ``--variant`` belong to ``--plant``: given with ``--B`` they are refused."""
+    for flag in ("params", "variant"):
+        if getattr(args, flag, None) is not None:
+            raise InputError(f"--{flag} needs --plant")
+
+
+def _named_plant(args):
+    """``--plant`` with ``--params`` and the plant option ``--variant`` (when given), as ``mpadrc simulate``:
+    ``(plant, options)`` (:func:`mpadrc.config.plant_spec.plant_from_spec`)."""
+    from mpadrc.config.plant_spec import plant_from_spec
+
+    options = {"variant": args.variant} if args.variant is not None else {}
+    return plant_from_spec(args.plant, args.params, **options), options
+
+
+def _plant_hold_model(args, A1, A0):
+    """``--plant`` with ``--p``/``--omega0``: the plant's local Eq. (21) model at the hold point ``--q`` (in the
+    axes' units; default the centre of the plant's working range), ``q' = 0`` with the holding torque
+    (:meth:`~mpadrc.plants.protocol.Plant.linearize`); ``--A1``/``--A0`` replace the model's."""
+    plant, options = _named_plant(args)
+    n = plant.n
+    wr = plant.working_range
+    if args.q is not None:
+        q = parse_vector(args.q, "--q", n)
+        q_source = "--q"
+    else:
+        q = 0.5 * (np.asarray(wr.q_lo, dtype=float) + np.asarray(wr.q_hi, dtype=float))
+        q_source = "the centre of the plant's working range"
+    lin = plant.linearize(q)
+    source = {
+        "kind": "plant",
+        "plant": args.plant,
+        "params": getattr(plant, "params_name", None),
+        **options,
+        "axis_names": list(plant.axis_names),
+        "axis_units": list(plant_units(plant)),
+        "q": q.tolist(),
+        "q_source": q_source,
+        "operating_point": "hold (qd = 0, qdd = 0)",
+    }
+    return (
+        np.asarray(lin.B, dtype=float),
+        np.asarray(lin.A1, dtype=float) if A1 is None else A1,
+        np.asarray(lin.A0, dtype=float) if A0 is None else A0,
+        source,
+        q,
+    )
+
+
 #: the stages of :func:`_figures` (one per figure, the Bode stage computing its frequency responses)
 FIGURE_STAGES = 8
 
@@ -272,11 +321,12 @@ def _figures(inp: dict, out: Path, beta0_diag, window, prog=None) -> list[str]:
     from mpadrc.controllers import mp_adrc
     from mpadrc.linear import (
         actuator_margins,
+        gain_locus,
         loop_frequency_response,
         paper_error_maps,
-        root_locus,
         stability_map,
     )
+    from mpadrc.plotting import style
 
     P, p, w0 = inp["plant"], inp["p"], inp["omega0"]
     out.mkdir(parents=True, exist_ok=True)
@@ -300,9 +350,9 @@ def _figures(inp: dict, out: Path, beta0_diag, window, prog=None) -> list[str]:
         ("p", np.geomspace(p / 100, min(p * 100, w0), 60), {"omega0": w0, "beta0": beta0_diag}),
     ):
         stage(f"figure: root locus over {par}")
-        rl = root_locus(P, parameter=par, values=vals, max_refine=1, **kw)
+        rl = gain_locus(P, parameter=par, values=vals, max_refine=1, **kw)
         fig = Figure(figsize=(7, 6))
-        plotting.root_locus_plot(rl, ax=fig.add_subplot())
+        plotting.gain_locus_plot(rl, ax=fig.add_subplot())
         save(fig, f"root_locus_{par}.png")
     for par, vals, kw in (
         ("omega0", np.geomspace(w0 / 100, w0 * 100, 30), {"p": p}),
@@ -319,10 +369,14 @@ def _figures(inp: dict, out: Path, beta0_diag, window, prog=None) -> list[str]:
     fr = loop_frequency_response(P, ctrl, omega=om)
     pe = paper_error_maps(P, p, w0, beta0_diag, omega=om)
     fig = Figure(figsize=(11, 4.4))
-    plotting.error_map_plot(pe, fig=fig, exact_ss=fr)
+    with style.context():  # the panels in the figures' style (axes read it when created)
+        pair = fig.subplots(1, 2)
+    plotting.error_map_plot(pe, ax=pair, exact_ss=fr)
     save(fig, "bode_error_maps.png")
     fig = Figure(figsize=(7, 6))
-    plotting.bode_plot(fr["error_from_reference"], fig=fig)
+    with style.context():
+        pair = fig.subplots(2, 1, sharex=True)
+    plotting.frequency_map_plot(fr["error_from_reference"], ax=pair)
     save(fig, "bode_error_from_reference.png")
     fig = Figure(figsize=(7, 4.5))
     plotting.sigma_plot([fr["torque_from_noise"]], ax=fig.add_subplot())
@@ -330,7 +384,9 @@ def _figures(inp: dict, out: Path, beta0_diag, window, prog=None) -> list[str]:
     stage("figure: actuator margins")
     am = actuator_margins(P, ctrl, mu_points=60)
     fig = Figure(figsize=(11, 4.4))
-    plotting.margins_plot(am, fig=fig)
+    with style.context():
+        pair = fig.subplots(1, 2)
+    plotting.margins_plot(am, ax=pair)
     save(fig, "margins.png")
     if inp["Ts"] is not None:  # the loop broken at the plant input: continuous and sampled (hold, delay), to Nyquist
         from mpadrc.linear.margins import broken_loop
@@ -384,10 +440,17 @@ def _table(d: dict) -> str:
     def iv(x):
         return ", ".join(f"({span(a, b)})" for a, b in x) if x else "none"
 
+    src = d["source"]
+    unit, effort = units_text(src.get("axis_units") or ["rad"])
+    where = ""
+    if src["kind"] == "plant":
+        label = ", ".join(x for x in (src["params"], src.get("variant")) if x)
+        where = (
+            f" {src['plant']}" + (f" ({label})" if label else "") + f" q = {vec(src['q'], unit)} ({src['q_source']})"
+        )
     L = [
-        f"MP-ADRC windows: p = {num(d['p'], 'rad/s')}, omega0 = {num(d['omega0'], 'rad/s')}, "
-        f"source {d['source']['kind']}"
-        + (f" {d['source']['set']} q = {vec(d['source']['q'], 'rad')}" if d["source"]["kind"] == "wing" else "")
+        f"MP-ADRC windows: p = {num(d['p'], 'rad/s')}, omega0 = {num(d['omega0'], 'rad/s')}, source {src['kind']}"
+        + where
     ]
     L.append(f"scalar beta0 (times I), exact continuous loop stable on: {iv(d['beta0_window'])}")
     if "beta0_window_sampled" in d:
@@ -435,7 +498,7 @@ def _table(d: dict) -> str:
             f"proposal: p = {num(pr['p'], 'rad/s')}, omega0 = {num(pr['omega0'], 'rad/s')}, "
             f"beta0 = {vec(pr['beta0'])} (k = {num(pr['k'], 'rad/s')}); slowest decay "
             f"{num(pr['decay_rate'], 'rad/s')}, max spectral radius {rho}, "
-            f"noise peak {num(pr['noise_peak'], 'N m/rad')}"
+            f"noise peak {num(pr['noise_peak'], f'{effort} per {unit}')}"
         )
         L.append("  " + pr["reason"])
     if "figures" in d:
@@ -462,8 +525,9 @@ def _rate_proposal(args, prog=None) -> dict:
     nl = parse_positive(args.noise_limit, "--noise-limit") if args.noise_limit is not None else None
     frac = parse_positive(args.range_fraction, "--range-fraction")
     if args.B is not None:
+        _plant_options_need_plant(args)
         if args.q_lo or args.q_hi or args.q:
-            raise InputError("--q, --q-lo, --q-hi need --wing or --plant")
+            raise InputError("--q, --q-lo, --q-hi need --plant")
         B = parse_json_matrix(args.B, "--B")
         B = B.reshape(1, 1) if B.ndim == 0 else B
         if B.ndim != 2 or B.shape[0] != B.shape[1] or B.size == 0:
@@ -473,16 +537,7 @@ def _rate_proposal(args, prog=None) -> dict:
         plants: tuple[Linearization, ...] = (as_linearization(B),)
         source: dict = {"kind": "matrix", "points": 1}
     else:
-        import mpadrc
-
-        if args.wing is not None:
-            plant = mpadrc.plant("wing", params=args.wing, variant=args.variant)
-            name = f"wing {args.wing}"
-        else:
-            from mpadrc.config.plant_spec import plant_from_spec
-
-            plant = plant_from_spec(args.plant, args.params)  # a built-in name or FILE.py:FUNCTION, as simulate
-            name = args.plant
+        plant, options = _named_plant(args)  # a built-in name or FILE.py:FUNCTION, as simulate
         n = plant.n
         if args.q is not None:
             Q = parse_vector(args.q, "--q", n)[None, :]
@@ -498,9 +553,11 @@ def _rate_proposal(args, prog=None) -> dict:
         plants = plant_points(plant, Q)
         source = {
             "kind": "plant",
-            "plant": name,
+            "plant": args.plant,
+            "params": getattr(plant, "params_name", None),
+            **options,
             "axis_names": list(plant.axis_names),
-            "axis_units": list(getattr(plant, "axis_units", None) or ("rad",) * n),
+            "axis_units": list(plant_units(plant, n)),
             "points": len(Q),
             "box": [Q.min(axis=0).tolist(), Q.max(axis=0).tolist()],
         }
@@ -513,7 +570,7 @@ def _rate_proposal(args, prog=None) -> dict:
             ("--noise-std", getattr(args, "noise_std", None)),
         ):
             if val is not None:
-                raise InputError(f"{flag} needs --wing or --plant (a nonlinear plant to check the proposal on)")
+                raise InputError(f"{flag} needs --plant (a nonlinear plant to check the proposal on)")
         tau = step = None
     else:
         tau = _tau_limit(tau_text, plant, n)
@@ -570,7 +627,7 @@ def _rate_proposal(args, prog=None) -> dict:
             prog.stage("nonlinear check")
         d["nonlinear"] = _nonlinear_check(plant, pr, Q, tau, step, noise)
     else:
-        d["nonlinear"] = {"validated": None, "reason": "not run: --B gives no nonlinear plant (use --plant or --wing)"}
+        d["nonlinear"] = {"validated": None, "reason": "not run: --B gives no nonlinear plant (use --plant)"}
     return {"Ts": Ts, "source": source, "proposal": d}
 
 
@@ -598,7 +655,7 @@ def _tau_limit(text, plant, n: int) -> dict:
 
 
 def _noise_level(text, plant, n: int) -> dict:
-    """``--noise-std`` or the ``[noise] std_rad`` of the plant's bundled scenario (the one ``--tau-max`` defaults
+    """``--noise-std`` or the ``[noise] std`` of the plant's bundled scenario (the one ``--tau-max`` defaults
     to); ``std`` None with ``source`` "no noise level given" when there is neither."""
     if text is not None:
         v = parse_vector(text, "--noise-std", None)
@@ -607,8 +664,8 @@ def _noise_level(text, plant, n: int) -> dict:
             raise InputError(f"--noise-std must be >= 0 on every axis, got {text!r}")
         return {"std": v, "source": "--noise-std"}
     found = _bundled(plant)
-    if found is not None and "std_rad" in (found[1].get("noise") or {}):
-        std = np.broadcast_to(np.asarray(found[1]["noise"]["std_rad"], dtype=float), (n,)).copy()
+    if found is not None and "std" in (found[1].get("noise") or {}):
+        std = np.broadcast_to(np.asarray(found[1]["noise"]["std"], dtype=float), (n,)).copy()
         return {"std": std, "source": f"bundled scenario {found[0]}"}
     return {"std": None, "source": "no noise level given"}
 
@@ -671,7 +728,7 @@ def _rate_table(d: dict) -> str:
             ]
         )
     units = d["source"].get("axis_units") or ["rad"] * len(pr["beta0"])
-    unit, effort = _units_text(units)
+    unit, effort = units_text(units)
     b0 = pr["beta0"]
     b0txt = vec(b0) if not isinstance(b0[0], list) else "[" + ", ".join(vec(r) for r in b0) + "] (decoupled: k B^-1)"
     return "\n".join(
@@ -693,17 +750,8 @@ def _rate_table(d: dict) -> str:
 _STATUS_WORD = {"holds": "STABLE (proved)", "fails": "UNSTABLE (proved)", "inconclusive": "INCONCLUSIVE (not proved)"}
 
 
-def _units_text(units) -> tuple[str, str]:
-    """The coordinates' unit and the effort's (``rad`` and ``N m``, ``m`` and ``N``; each axis's, joined by ``/``,
-    when they differ)."""
-    efforts = ["N m" if u in ("rad", "deg") else ("N" if u == "m" else f"effort for {u}") for u in units]
-    if len(set(units)) == 1:
-        return units[0], efforts[0]
-    return " / ".join(dict.fromkeys(units)), " / ".join(dict.fromkeys(efforts))
-
-
 def _nonlinear_line(v: dict, units=None) -> str:
-    unit, effort = _units_text(units or ["rad"] * len(v.get("q_hold") or [0]))
+    unit, effort = units_text(units or ["rad"] * len(v.get("q_hold") or [0]))
     if v.get("validated") is None:
         return f"nonlinear check: {v['reason']}"
     verdict = "validated" if v["validated"] else "NOT VALIDATED"
@@ -740,8 +788,6 @@ def run(args) -> int:
         return 0
     if args.p is None or args.omega0 is None:
         raise InputError("--p and --omega0 are required (or --propose --Ts TS to design them)")
-    if args.plant is not None:
-        raise InputError("--plant is for --propose --Ts (a design at a rate); give --B or --wing")
     plot_dir = _check_plot_dir(args.plot_dir) if args.plot_dir is not None else None
     inp = _inputs(args)
     # stages counted from the arguments: windows, margins (with --beta0), proposal, figures

@@ -18,7 +18,7 @@ from mpadrc.errors import ConfigError, InputError
 
 # ``file_errors`` and ``resolve_relative`` are the file loaders' plumbing, ``probe_writable`` the write test of
 # ``check_out_dir`` (importable, not exported).
-__all__ = ["read_toml", "analysis_dir", "bundled_file", "bundled_names", "check_out_dir"]
+__all__ = ["read_toml", "analysis_dir", "study_dirs", "STUDY_GROUP", "bundled_file", "bundled_names", "check_out_dir"]
 
 
 def file_errors(fn):
@@ -43,9 +43,27 @@ def analysis_dir() -> Path:
     return Path(str(resources.files("mpadrc") / "analysis"))
 
 
+#: The entry-point group through which an installed study package offers its folder of study files (the
+#: entry point loads a :class:`~pathlib.Path`); its files are found by bare name like the core's own.
+STUDY_GROUP = "mpadrc.studies"
+
+
+def study_dirs() -> tuple[Path, ...]:
+    """The folders searched for a bare file name: the core's :func:`analysis_dir`, then each installed study
+    package's folder (entry-point group :data:`STUDY_GROUP`, in name order)."""
+    from importlib.metadata import entry_points
+
+    dirs = [analysis_dir()]
+    for ep in sorted(entry_points(group=STUDY_GROUP), key=lambda e: e.name):
+        d = Path(ep.load())
+        if d not in dirs:
+            dirs.append(d)
+    return tuple(dirs)
+
+
 def bundled_names() -> tuple[str, ...]:
-    """The names (file stems) of the bundled analysis files, sorted."""
-    return tuple(sorted(p.stem for p in analysis_dir().glob("*.toml")))
+    """The names (file stems) of the bundled analysis files (the core's and the study packages'), sorted."""
+    return tuple(sorted({p.stem for d in study_dirs() for p in d.glob("*.toml")}))
 
 
 def bundled_file(name: str, prefix: str = "") -> Path | None:
@@ -57,12 +75,17 @@ def bundled_file(name: str, prefix: str = "") -> Path | None:
         A bare name (no folder, no ``.toml``): ``"sim1"``, ``"paper"``, ``"quick"``...
     prefix : str
         Prepended to the file stem (``"campaign-"`` for campaign studies).
+
+    Raises InputError when more than one folder of :func:`study_dirs` holds the file (two study packages, or a
+    stale copy of one in an old build, offering the same name).
     """
     text = str(name)
     if not text or "/" in text or "\\" in text or text.endswith(".toml"):
         return None
-    path = analysis_dir() / f"{prefix}{text}.toml"
-    return path if path.is_file() else None
+    found = [d / f"{prefix}{text}.toml" for d in study_dirs() if (d / f"{prefix}{text}.toml").is_file()]
+    if len(found) > 1:  # two packages (or a stale copy of one) offer the name: neither is taken silently
+        raise InputError(f"bundled name {text!r} is offered by more than one folder: {', '.join(map(str, found))}")
+    return found[0] if found else None
 
 
 def resolve_relative(text: str, base_dir: Path | None, where: str) -> str:

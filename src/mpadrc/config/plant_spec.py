@@ -358,19 +358,14 @@ def _parse_linear(raw: Mapping[str, Any], where: str) -> dict[str, Any]:
 
 
 def _linear_plant(spec: PlantSpec) -> Any:
-    m = spec._linear_matrices()
-    import mpadrc
+    from mpadrc.plants.linear import LinearPlant
 
-    cls: Any = getattr(mpadrc, "LinearPlant", None)
+    m = spec._linear_matrices()
     kwargs: dict[str, Any] = {k: np.asarray(m[k], dtype=float) for k in ("A1", "A0", "B", "G")}
     if "axis_names" in m:
         kwargs["axis_names"] = tuple(m["axis_names"])
-    if cls is None:  # before the plant registry: Eq. (21) as GenericPlant
-        from mpadrc.plants.generic import GenericPlant as cls  # noqa: N813
-
-        kwargs.pop("axis_names", None)
     try:
-        return cls(**kwargs)
+        return LinearPlant(**kwargs)
     except InputError as exc:
         raise ConfigError(f"{spec.where} B: {exc}") from None
 

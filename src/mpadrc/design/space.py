@@ -31,6 +31,7 @@ from mpadrc.design.validate import SWING_FACTOR
 from mpadrc.errors import InputError
 from mpadrc.export.wordlength import quantization_shift
 from mpadrc.linear.proposal import box_points, plant_points, propose_front
+from mpadrc.sim.result import Metrics
 
 __all__ = ["DesignPoint", "DesignSpace", "design_space", "rate_needed", "FixedDesignPoint"]
 
@@ -52,7 +53,12 @@ def _delay_margin(plant, ctrl, Ts: float) -> tuple[float | None, str]:
 
 @dataclass(frozen=True)
 class DesignPoint:
-    """One validated proposal at one rate."""
+    """One validated proposal at one rate.
+
+    ``metrics`` is its nonlinear run's :class:`~mpadrc.sim.result.Metrics` (rms error and control noise after
+    the transient, divergence); ``max_error`` is the largest error per axis over the whole run, from the start
+    (what :attr:`swing_ok` compares with ``initial_error``), which the metrics' window leaves out.
+    """
 
     Ts: float
     rank: int  # 0: the unconstrained proposal; 1.. with a noise limit
@@ -62,11 +68,9 @@ class DesignPoint:
     radius_worst: float
     decay_rate: float
     noise_gain: float
-    rms_error: tuple[float, ...]
+    metrics: Metrics
     max_error: tuple[float, ...]
     initial_error: tuple[float, ...]
-    control_noise: tuple[float, ...]
-    diverged: bool
     shift_direct: float
     shift_delta: float
     stable_direct: bool
@@ -82,12 +86,17 @@ class DesignPoint:
     @property
     def tracking(self) -> float:
         """The worst axis' rms tracking error after the transient, rad."""
-        return max(self.rms_error)
+        return max(self.metrics.rms_error)
 
     @property
     def noise(self) -> float:
         """The worst axis' control noise, N m."""
-        return max(self.control_noise)
+        return max(self.metrics.control_noise)
+
+    @property
+    def diverged(self) -> bool:
+        """The nonlinear run diverged (:attr:`metrics`)."""
+        return self.metrics.diverged
 
     @property
     def swing_ok(self) -> bool:
@@ -172,6 +181,7 @@ def design_space(
     gain_margin: float = 2.0,
     fixed: dict | None = None,
     progress=None,
+    q0=None,
 ) -> DesignSpace:
     """Run the study (module docstring).
 
@@ -198,6 +208,8 @@ def design_space(
     fixed : dict, optional
         ``{name: (p, omega0, beta0)}`` fixed designs to evaluate (sampled radius, float32) at every rate.
     progress : callable(str), optional
+    q0 : array_like (n,), optional
+        Where the runs start, at rest (default the origin); the initial error is ``|r(0) - q0|``.
     """
     from mpadrc.linear.loop import as_linearization
     from mpadrc.linear.sampled import sampled_loop
@@ -207,9 +219,10 @@ def design_space(
     lo, hi = box
     Q = box_points(lo, hi)
     plants = plant_points(plant, Q)
-    lin0 = plant.linearize(np.zeros(plant.n))  # the plant held at q = 0 (for the plant: wing_linearization's)
+    start = np.zeros(plant.n) if q0 is None else _v.floats(q0, "q0", n=plant.n)
+    lin0 = plant.linearize(start)  # the plant held where the runs start
     P0 = as_linearization(lin0)
-    e0 = tuple(float(x) for x in np.abs(reference.evaluate(np.array([0.0])).r[0]))
+    e0 = tuple(float(x) for x in np.abs(reference.evaluate(np.array([0.0])).r[0] - start))
     points, infeasible, fixed_pts = [], [], []
     act = Actuator(tau_max)
     for Ts in Ts_values:
@@ -225,7 +238,15 @@ def design_space(
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", SampledESOWarning)
                 res = simulate(
-                    plant, ctrl, reference, Ts=Ts, duration=duration, actuator=act, noise=noise, transient_s=transient_s
+                    plant,
+                    ctrl,
+                    reference,
+                    Ts=Ts,
+                    duration=duration,
+                    actuator=act,
+                    noise=noise,
+                    transient_s=transient_s,
+                    q0=start,
                 )
                 qd, qf = quantization_shift(P0, ctrl, Ts, "direct"), quantization_shift(P0, ctrl, Ts, "delta")
                 qi = quantization_shift(P0, ctrl, Ts, "innovation")
@@ -242,11 +263,9 @@ def design_space(
                     radius_worst=pr.radius_worst,
                     decay_rate=pr.decay_rate,
                     noise_gain=pr.noise_gain,
-                    rms_error=tuple(float(x) for x in m.rms_error),
+                    metrics=m,
                     max_error=tuple(float(x) for x in err.max(axis=0)),
                     initial_error=e0,
-                    control_noise=tuple(float(x) for x in m.control_noise),
-                    diverged=bool(m.diverged),
                     shift_direct=qd.rel_shift,
                     shift_delta=qf.rel_shift,
                     stable_direct=qd.stable_float,
@@ -292,7 +311,7 @@ def design_space(
         "transient_s": transient_s,
         "tau_max": tau_max,
         "gain_margin": gain_margin,
-        "noise_std": None if noise is None else list(noise.std_rad),
+        "noise_std": None if noise is None else list(noise.std),
         "noise_fractions": list(noise_fractions),
     }
     label = (

@@ -5,7 +5,7 @@ without saturation.  :func:`validate_nonlinear` runs the proposal on the plant i
 (:func:`mpadrc.sim.engine.simulate`, any plant of the protocol): the plant at rest at a hold point ``q_hold``
 (``q = q_hold``, ``q' = 0``, the controller's states zero), the reference a constant step
 ``q_hold + step`` and the actuator limit ``tau_max``, once without sensor noise and, when the plant's noise
-level is given (a scenario's ``[noise] std_rad``), once more with it.  The design rule the criteria come from:
+level is given (a scenario's ``[noise] std``), once more with it.  The design rule the criteria come from:
 MP-ADRC with an exact observer turns each axis into the first-order error dynamics ``e' = -k e`` (Eq. 26 with
 the filter, Eq. 37-39), whose response to a step from rest is monotone and never crosses the reference; the
 observer's transient, the filter's start and the saturation (with the clamp anti-windup) add to it, within
@@ -308,7 +308,7 @@ def validate_nonlinear(
         Cap on ``duration / Ts`` (a longer run is cut to it; the settling verdict then says what it saw).
     noise_std : float or sequence of float, optional
         The plant's sensor noise level (standard deviation per sample, the plant's units; a scenario's
-        ``[noise] std_rad``): a second run with that white noise is judged (module docstring).  None: not run,
+        ``[noise] std``): a second run with that white noise is judged (module docstring).  None: not run,
         and the result says ``"no noise level given"``.
     noise_source : str
         Where the noise level comes from (for the report).

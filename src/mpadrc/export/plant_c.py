@@ -74,6 +74,7 @@ def symbolic_plant_c(
     rname: str,
     precision: str,
     label: str,
+    axis_units: Sequence[str] | None = None,
 ) -> PlantC:
     """C functions ``<prefix>_plant_inertia/_coriolis/_gravity`` and ``<prefix>_feedforward``.
 
@@ -87,6 +88,9 @@ def symbolic_plant_c(
         Numbers substituted for every other symbol (the parameter set).
     prefix, rname, precision, label
         C name prefix, the C type name of REAL, ``"double"``/``"float"``, and the model's description.
+    axis_units : sequence of str, optional
+        The unit of each coordinate (``"rad"`` or ``"m"``; default rad on every axis): the comments name the
+        rates and the efforts (N m on an angle, N on a length) in them.
 
     The feed-forward is ``M(q_d) q_d'' + C(q_d, q_d') q_d' + N(q_d)`` (Eq. 76), as the engine's.
     """
@@ -117,12 +121,20 @@ def symbolic_plant_c(
     ff = Ms * sp.Matrix(qdds) + Cs * sp.Matrix(qds) + Ns
     body_f, ops = _body(list(ff), [f"tau_ff[{i}]" for i in range(n)], rname, precision)
     r = rname
+    units = tuple(axis_units) if axis_units is not None else ("rad",) * n
+    if len(units) != n:
+        raise InputError(f"axis_units must have {n} entries")
+    efforts = tuple("N m" if u in ("rad", "deg") else ("N" if u == "m" else f"effort for {u}") for u in units)
+    u_txt, e_txt = (", ".join(dict.fromkeys(x)) for x in (units, efforts))
+    rates = ", ".join(f"{u}/s" for u in dict.fromkeys(units))
+    kinds = set(efforts)
+    m_txt = "kg m^2" if kinds == {"N m"} else ("kg" if kinds == {"N"} else "kg m^2, kg m or kg by the axes' units")
     decl = (
-        f"/* Plant model ({label}): M q'' + C q' + N = tau (Eq. 1), rad, rad/s, N m. */\n"
-        f"void {prefix}_plant_inertia(const {r} *q, {r} *M);          /* M(q), {n}x{n} row-major, kg m^2 */\n"
+        f"/* Plant model ({label}): M q'' + C q' + N = tau (Eq. 1), {u_txt}, {rates}, {e_txt}. */\n"
+        f"void {prefix}_plant_inertia(const {r} *q, {r} *M);          /* M(q), {n}x{n} row-major, {m_txt} */\n"
         f"void {prefix}_plant_coriolis(const {r} *q, const {r} *qd, {r} *C); /* C(q, qd), {n}x{n} row-major */\n"
-        f"void {prefix}_plant_gravity(const {r} *q, {r} *N);           /* N(q), {n}, N m */\n"
-        f"/* Computed torque of Eq. (76): M(q_d) qdd_d + C(q_d, qd_d) qd_d + N(q_d), N m ({ops} operations). */\n"
+        f"void {prefix}_plant_gravity(const {r} *q, {r} *N);           /* N(q), {n}, {e_txt} */\n"
+        f"/* Computed torque of Eq. (76): M(q_d) qdd_d + C(q_d, qd_d) qd_d + N(q_d), {e_txt} ({ops} operations). */\n"
         f"void {prefix}_feedforward(const {r} *q, const {r} *qd, const {r} *qdd, {r} *tau_ff);\n"
     )
     defs = (
@@ -181,4 +193,5 @@ def plant_model_c(plant, *, prefix: str, rname: str, precision: str) -> PlantC:
         rname=rname,
         precision=precision,
         label=model.label,
+        axis_units=getattr(plant, "axis_units", None),
     )

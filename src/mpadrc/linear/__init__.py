@@ -19,7 +19,8 @@
 * :mod:`~mpadrc.linear.window` — every stable interval of beta0 along a direction (scalar, per-axis,
   any), continuous and sampled: :func:`stability_window`.
 * :mod:`~mpadrc.linear.summary` — all of the above for one B (what ``mpadrc theorem`` prints).
-* :mod:`~mpadrc.linear.wing` — the same over the wing's envelope, trajectory, parameter box.
+* :mod:`~mpadrc.linear.sweep` — the local models of any plant over a set of points, and the worst case of every
+  condition and of the exact loop there.
 * :mod:`~mpadrc.linear.tuning` — the SISO window in closed form, windows against omega0 and p.
 * :mod:`~mpadrc.linear.maps` — largest real part over (beta0, omega0) / (beta0, p) with Theorem 1's region.
 * :mod:`~mpadrc.linear.rootlocus` — tracked root loci against beta0, omega0, p and axis crossings.
@@ -29,211 +30,83 @@
 * :mod:`~mpadrc.linear.saturation` — the loop opened at the saturations: describing-function limit cycles
   (:func:`saturation_loop`, :func:`limit_cycle`) and the circle criterion (:func:`circle_criterion`).
 
+The package exports the entry points (:data:`__all__`, 40 names); the result types they return and the
+helpers they are built from are public in their modules (``from mpadrc.linear.theorem import Theorem1Result``,
+``from mpadrc.linear.margins import BrokenLoop``), each module's ``__all__`` listing them.
+
 Nothing here imports matplotlib (figures: :mod:`mpadrc.plotting.linear`).
 """
 
-from mpadrc.linear.batch import CONDITION_IDS, BatchResult, closed_loop_batch, theorem1_batch
-from mpadrc.linear.bset import SetCertificate, certify_set, interval_box
-from mpadrc.linear.certificate import (
-    Certificate,
-    CertificateCell,
-    ConstantInertia,
-    SampledLipschitzInertia,
-    SymbolicInertia,
-    certify,
-    plant_enclosure,
-)
-from mpadrc.linear.decision import Decision, all_of, any_of
-from mpadrc.linear.discs import (
-    Beta0Design,
-    GershgorinResult,
-    diagonal_beta0,
-    gershgorin,
-    gershgorin_c0Bbeta0,
-)
-from mpadrc.linear.eso import (
-    DEFAULT_C0,
-    ESOFrequencyResponse,
-    c0_from_omega,
-    eso_error_ss,
-    eso_estimation_ss,
-    eso_frequency_response,
-)
-from mpadrc.linear.frequency import (
-    FrequencyMap,
-    LoopFrequencyResponse,
-    PaperErrorMaps,
-    frequency_response_mp,
-    loop_frequency_response,
-    paper_error_maps,
-    sampled_frequency_response,
-)
-from mpadrc.linear.hinf import HinfBound, hinf_bound, small_gain_decision
-from mpadrc.linear.loop import (
-    ClosedLoop,
-    closed_loop,
-    closed_loop_interconnect,
-    frequency_response,
-    plant_ss,
-)
-from mpadrc.linear.maps import StabilityMap, stability_map
-from mpadrc.linear.margins import (
-    ActuatorMargins,
-    BrokenLoop,
-    DiskMargin,
-    MultiloopDiskMargin,
-    SisoMargins,
-    actuator_margins,
-    broken_loop,
-    common_delay_margin,
-    loop_margins,
-    siso_margins,
-)
+from mpadrc.linear.batch import closed_loop_batch, theorem1_batch
+from mpadrc.linear.bset import certify_set, interval_box
+from mpadrc.linear.certificate import SymbolicInertia, certify, plant_enclosure
+from mpadrc.linear.decision import Decision
+from mpadrc.linear.eso import DEFAULT_C0, eso_frequency_response
+from mpadrc.linear.frequency import loop_frequency_response, paper_error_maps, sampled_frequency_response
+from mpadrc.linear.hinf import hinf_bound, small_gain_decision
+from mpadrc.linear.loop import closed_loop
+from mpadrc.linear.maps import stability_map
+from mpadrc.linear.margins import actuator_margins, broken_loop, common_delay_margin, loop_margins
 from mpadrc.linear.plant import as_linearization
-from mpadrc.linear.polynomial import FORMS, MatrixPolynomial, closed_loop_polynomials, matrix_polynomial
-from mpadrc.linear.proposal import TuningProposal, propose_tuning, wing_plants
-from mpadrc.linear.region import (
-    RegionMembership,
-    RegionPicture,
-    StabilityRegion,
-    real_window_closed_form,
-    region_picture,
-    stability_region,
-    upper_edge_limit,
-    upper_edge_series,
-)
-from mpadrc.linear.rootlocus import Crossing, RootLocus, root_locus
-from mpadrc.linear.sampled import DelayLimit, SampledLimit, SampledLoop, max_stable_delay, max_stable_Ts, sampled_loop
+from mpadrc.linear.polynomial import closed_loop_polynomials
+from mpadrc.linear.proposal import propose_tuning
+from mpadrc.linear.region import stability_region
+from mpadrc.linear.rootlocus import gain_locus
+from mpadrc.linear.sampled import max_stable_delay, max_stable_Ts, sampled_loop
 from mpadrc.linear.saturation import circle_criterion, limit_cycle, saturation_loop
-from mpadrc.linear.summary import Verdict, verdict
-from mpadrc.linear.theorem import (
-    DEFAULT_KAPPA,
-    Condition,
-    CorrectedTheorem1Result,
-    Theorem1Result,
-    corrected_theorem1,
-    hinf_norm,
-    nominal_disturbance_gain,
-    resolve_c0,
-    theorem1,
-)
-from mpadrc.linear.tuning import WindowSweep, siso_window, window_sweep
-from mpadrc.linear.window import StabilityWindow, stability_window
-from mpadrc.linear.wing import (
-    WingSweep,
-    WorstCase,
-    sweep_envelope,
-    sweep_parameter_box,
-    sweep_points,
-    sweep_trajectory,
-    wing_linearization,
-)
+from mpadrc.linear.summary import verdict
+from mpadrc.linear.sweep import linearize_points, sweep_points
+from mpadrc.linear.theorem import DEFAULT_KAPPA, corrected_theorem1, theorem1
+from mpadrc.linear.tuning import window_sweep
+from mpadrc.linear.window import stability_window
 
 __all__ = [
-    "plant_enclosure",
-    "certify",
-    "SymbolicInertia",
-    "SampledLipschitzInertia",
-    "ConstantInertia",
-    "CertificateCell",
-    "Certificate",
-    "certify_set",
-    "interval_box",
-    "SetCertificate",
-    "Decision",
-    "all_of",
-    "any_of",
-    "nominal_disturbance_gain",
-    "hinf_norm",
-    "HinfBound",
+    # the plant argument
+    "as_linearization",
+    "linearize_points",
+    # Theorem 1, as printed and corrected, and the exact verdict
+    "theorem1",
+    "corrected_theorem1",
+    "verdict",
+    "theorem1_batch",
+    "closed_loop_batch",
+    "sweep_points",
     "hinf_bound",
     "small_gain_decision",
-    "corrected_theorem1",
-    "CorrectedTheorem1Result",
-    "upper_edge_series",
-    "upper_edge_limit",
-    "stability_region",
-    "region_picture",
-    "real_window_closed_form",
-    "StabilityRegion",
-    "RegionPicture",
-    "RegionMembership",
-    "ActuatorMargins",
-    "BatchResult",
-    "Beta0Design",
-    "BrokenLoop",
-    "CONDITION_IDS",
-    "ClosedLoop",
-    "Condition",
-    "Crossing",
-    "DEFAULT_C0",
+    "Decision",
     "DEFAULT_KAPPA",
-    "DiskMargin",
-    "ESOFrequencyResponse",
-    "FORMS",
-    "FrequencyMap",
-    "GershgorinResult",
-    "LoopFrequencyResponse",
-    "MatrixPolynomial",
-    "MultiloopDiskMargin",
-    "PaperErrorMaps",
-    "RootLocus",
-    "DelayLimit",
-    "SampledLimit",
-    "SampledLoop",
-    "SisoMargins",
-    "StabilityMap",
-    "StabilityWindow",
-    "Theorem1Result",
-    "TuningProposal",
-    "Verdict",
-    "WindowSweep",
-    "actuator_margins",
-    "common_delay_margin",
-    "as_linearization",
-    "broken_loop",
-    "c0_from_omega",
-    "closed_loop",
-    "closed_loop_batch",
-    "closed_loop_interconnect",
+    "DEFAULT_C0",
+    # the stability region, windows and maps
+    "stability_region",
+    "stability_window",
+    "window_sweep",
+    "stability_map",
     "closed_loop_polynomials",
-    "diagonal_beta0",
-    "eso_error_ss",
-    "eso_estimation_ss",
-    "eso_frequency_response",
-    "frequency_response",
-    "frequency_response_mp",
-    "gershgorin",
-    "gershgorin_c0Bbeta0",
-    "loop_frequency_response",
-    "loop_margins",
-    "matrix_polynomial",
+    "gain_locus",
+    # certificates over a working range or a set of B
+    "certify",
+    "plant_enclosure",
+    "SymbolicInertia",
+    "certify_set",
+    "interval_box",
+    # the continuous and sampled loop
+    "closed_loop",
+    "sampled_loop",
     "max_stable_Ts",
     "max_stable_delay",
-    "paper_error_maps",
-    "plant_ss",
-    "propose_tuning",
-    "resolve_c0",
-    "root_locus",
+    # frequency domain and margins
+    "eso_frequency_response",
+    "loop_frequency_response",
     "sampled_frequency_response",
-    "sampled_loop",
-    "siso_margins",
-    "siso_window",
-    "stability_map",
-    "stability_window",
-    "theorem1",
-    "theorem1_batch",
-    "verdict",
-    "window_sweep",
-    "wing_plants",
-    "WingSweep",
-    "WorstCase",
-    "sweep_envelope",
-    "sweep_parameter_box",
-    "sweep_points",
-    "sweep_trajectory",
-    "wing_linearization",
+    "paper_error_maps",
+    "broken_loop",
+    "loop_margins",
+    "actuator_margins",
+    "common_delay_margin",
+    # saturation
     "saturation_loop",
     "limit_cycle",
     "circle_criterion",
+    # tuning
+    "propose_tuning",
 ]

@@ -1,6 +1,6 @@
 """Theorem 1 and the exact closed-loop poles for many matrices B at once (batched linear algebra).
 
-Used over a grid of the wing's working envelope (:mod:`mpadrc.linear.wing`).
+Used over a grid of a plant's working range (:func:`mpadrc.linear.sweep_points`).
 Every quantity is the one of :func:`mpadrc.linear.theorem.theorem1` and
 :func:`mpadrc.linear.loop.closed_loop`, computed on stacks:
 
@@ -24,6 +24,7 @@ from mpadrc.controllers import LinearController, mp_adrc
 from mpadrc.errors import InputError
 from mpadrc.linear._checks import as_beta0, frozen, positive
 from mpadrc.linear._conditions import CONDITIONS, condition_table
+from mpadrc.linear.eso import DEFAULT_C0
 from mpadrc.linear.loop import closed_loop
 from mpadrc.linear.theorem import DEFAULT_KAPPA
 
@@ -134,7 +135,7 @@ def theorem1_batch(
     *,
     A1=None,
     A0=None,
-    c0: float = 1.0,
+    c0: float = DEFAULT_C0,
     kappa: float = DEFAULT_KAPPA,
     M0: float | None = None,
     M1: float | None = None,

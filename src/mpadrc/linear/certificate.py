@@ -66,7 +66,7 @@ Enclosures
 * :class:`SymbolicInertia`: interval arithmetic on the sympy expression of ``M(q, theta)`` (sums, products,
   integer and real powers, sin, cos), vectorized over cells, every operation rounded outward by one ulp
   (``numpy.nextafter``; sin and cos by four ulps): **rigorous**.  The wing:
-  :func:`mpadrc.linear.wing.wing_inertia_enclosure`; the arm and the rigid body from their
+  the paper study's ``mpadrc_gouvea2023.wing.wing_inertia_enclosure``; the arm and the rigid body from their
   ``symbolic_model()``.
 * :class:`ConstantInertia`: a plant with constant B (LinearPlant, Eq. 21): exact, one cell.
 * :class:`SampledLipschitzInertia`: any plant of the protocol through ``inertia(q)`` only: a Lipschitz bound

@@ -2,8 +2,8 @@
 
 Everything is evaluated in state space by batched complex linear solves,
 ``C (j omega I - A)^-1 B + D`` for a vector of frequencies
-(:func:`mpadrc.linear.loop.frequency_response`); no MIMO transfer
-function is ever formed.  :func:`frequency_response_mp`
+(:func:`mpadrc.linear.loop.transfer_matrices`); no MIMO transfer
+function is ever formed.  :func:`transfer_matrices_mp`
 evaluates the same expression in multiprecision (mpmath, 40 digits by
 default) at a few points, so a double-precision map can be checked.
 
@@ -47,7 +47,7 @@ from mpadrc.linear._checks import as_beta0, frozen, positive
 from mpadrc.linear.loop import (
     closed_controller,
     closed_loop,
-    frequency_response,
+    transfer_matrices,
 )
 from mpadrc.linear.plant import as_linearization
 from mpadrc.linear.sampled import sampled_pieces
@@ -61,7 +61,7 @@ __all__ = [
     "sampled_frequency_response",
     "PaperErrorMaps",
     "paper_error_maps",
-    "frequency_response_mp",
+    "transfer_matrices_mp",
     "default_omega",
 ]
 
@@ -240,7 +240,7 @@ def loop_frequency_response(
     """
     w = _omega(omega)
     ls = loop_state_space(plant, ctrl, q=q, A1=A1, A0=A0)
-    H = frequency_response(ls.A, ls.B, ls.C, ls.D, w)
+    H = transfer_matrices(ls.A, ls.B, ls.C, ls.D, w)
     blocks = _channel_blocks(H, 1j * w, ls.n)
     lab = label or ctrl.name
     maps = {k: _map(k, f"{lab}: {k.replace('_', ' ')}", w, v, _UNITS[k]) for k, v in blocks.items()}
@@ -411,7 +411,7 @@ def paper_error_maps(
     )
 
 
-def frequency_response_mp(A, B, C, D, omega, *, dps: int = 40) -> np.ndarray:
+def transfer_matrices_mp(A, B, C, D, omega, *, dps: int = 40) -> np.ndarray:
     """``C (j omega I - A)^-1 B + D`` in multiprecision (mpmath, ``dps`` digits), rounded to complex128.
 
     For checking the batched double-precision solves at a few points; cost

@@ -46,7 +46,7 @@ __all__ = [
     "ClosedLoop",
     "closed_loop",
     "closed_loop_interconnect",
-    "frequency_response",
+    "transfer_matrices",
 ]
 
 
@@ -143,13 +143,17 @@ class ClosedLoop:
             name=f"loop-{self.controller}",
         )
 
-    def frequency_response(self, omega: np.ndarray) -> np.ndarray:
+    def transfer_matrices(self, omega: np.ndarray) -> np.ndarray:
         """Transfer matrices at ``j omega`` (shape ``(len(omega), 2n, 4n)``), batched solves."""
-        return frequency_response(self.A, self.B, self.C, self.D, omega)
+        return transfer_matrices(self.A, self.B, self.C, self.D, omega)
 
 
-def frequency_response(A, B, C, D, omega) -> np.ndarray:
-    """``C (j omega I - A)^-1 B + D`` for every omega, by batched linear solves."""
+def transfer_matrices(A, B, C, D, omega) -> np.ndarray:
+    """The transfer matrices ``C (j omega I - A)^-1 B + D`` at every omega, by batched linear solves.
+
+    Returns the array of shape ``(len(omega), n_outputs, n_inputs)``; python-control's
+    ``frequency_response`` wraps the same values in a ``FrequencyResponseData``.
+    """
     A = np.asarray(A, dtype=float)
     w = np.asarray(omega, dtype=float).ravel()
     ns = A.shape[0]

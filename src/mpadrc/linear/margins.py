@@ -122,7 +122,8 @@ class BrokenLoop:
         return self.A + self.B @ np.diag(g) @ self.C
 
     def frequency_map(self, omega):
-        """``L(j omega)`` as a :class:`~mpadrc.linear.frequency.FrequencyMap` (for ``sigma_plot``, ``bode_plot``)."""
+        """``L(j omega)`` as a :class:`~mpadrc.linear.frequency.FrequencyMap` (for ``sigma_plot``,
+        ``frequency_map_plot``)."""
         from mpadrc.linear.frequency import _map
 
         w = np.asarray(omega, dtype=float).ravel()

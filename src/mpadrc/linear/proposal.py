@@ -60,7 +60,6 @@ __all__ = [
     "propose_front",
     "propose_tuning",
     "sampled_noise_gain",
-    "wing_plants",
     "working_points",
 ]
 
@@ -144,19 +143,6 @@ class TuningProposal:
         }
 
 
-def wing_plants(wing, points) -> tuple[Linearization, ...]:
-    """The wing's local Eq. (21) models at hold points ``q`` (rows of ``points``)."""
-    from mpadrc.linear.wing import wing_linearization
-
-    pts = np.atleast_2d(np.asarray(points, dtype=float))
-    if pts.shape[1] != 3:
-        raise InputError(f"points must be rows of 3 angles (alpha, beta, gamma), got shape {pts.shape}")
-    out = []
-    for q in pts:
-        out.append(as_linearization(wing_linearization(wing, q)))
-    return tuple(out)
-
-
 def _k_grid(p: float, w0: float, gm: float, n_k: int):
     """``n_k`` loop gains on a log grid inside the SISO window shrunk by ``gm`` (None when it is empty)."""
     klo, khi = siso_window(p, w0)
@@ -203,13 +189,14 @@ def propose_tuning(
     n_k: int = 7,
     nominal: int = 0,
     omega_noise=None,
+    units: tuple[str, str] | None = None,
 ) -> TuningProposal:
     """Search ``(p, omega0, k)`` for the tuning that maximises the slowest pole's decay (see module docstring).
 
     Parameters
     ----------
     plant : plant, Linearization, B, or a sequence of plants/Linearizations
-        Operating points (e.g. :func:`wing_plants` over an envelope or along
+        Operating points (e.g. :func:`mpadrc.linear.linearize_points` over an envelope or along
         a reference trajectory); the point ``nominal`` sets ``diag(1/B_ii)``.
         One plant as in :func:`mpadrc.linear.as_linearization`.
     Ts : float
@@ -217,7 +204,10 @@ def propose_tuning(
     gain_margin : float
         Required simultaneous gain margin ``gm > 1`` (2 = 6 dB).
     noise_limit : float, optional
-        Limit on the peak torque-from-noise gain, N m/rad.
+        Limit on the peak effort-from-noise gain (N m/rad on angle axes, N/m on metre axes).
+    units : (str, str), optional
+        The plant's position and effort units (``("rad", "N m")``), which the criterion's text gives the noise
+        peak in; without them it is said per unit of sensor noise.
     p_values, omega0_values : array, optional
         Search grids (defaults: p in 10..640 rad/s, omega0 from 1e3 to
         ``0.3/Ts`` rad/s, log spaced).
@@ -314,14 +304,15 @@ def propose_tuning(
     if n_samp:
         why.append(f"{n_samp} faster candidates are unstable when sampled at Ts = {Ts:g} s")
     if rejected_noise:
-        why.append(f"{rejected_noise} faster feasible candidates exceed the noise limit {noise_limit:g} N m/rad")
+        why.append(f"{rejected_noise} faster feasible candidates exceed the noise limit {noise_limit:g}")
     if c.decay_rate >= 0.95 * c.p:
         why.append(f"the decay is capped by the filter modes at -p = -{c.p:g} rad/s")
     reason = (
         f"p = {c.p:.4g}, omega0 = {c.omega0:.4g} rad/s, per-axis loop gain k = {c.k:.4g} rad/s "
         f"(beta0_i = k/B_ii) gives the slowest pole at -{c.decay_rate:.4g} rad/s over {len(pl)} point(s), "
         f"stable at the gains 1/{gm:g}, 1, {gm:g} continuous and sampled (floating point; max spectral radius "
-        f"{c.sampled_radius:.6f}); noise-to-torque peak {c.noise_peak:.4g} N m/rad. "
+        f"{c.sampled_radius:.6f}); noise-to-effort peak {c.noise_peak:.4g} "
+        + (f"{units[1]}/{units[0]}. " if units is not None else "per unit of sensor noise. ")
         + ("; ".join(why) if why else "it is the fastest candidate on the grid")
     )
     return TuningProposal(
@@ -434,7 +425,7 @@ class RateProposal:
     def stability(self) -> Decision:
         """The sampled loop's Schur stability proved (or refuted) at every point of :attr:`points` and each
         actuator gain ``1/gm, 1, gm`` (the gains the scan checked: the interval between them is not covered), by
-        :attr:`mpadrc.linear.SampledLoop.stability` (a Stein certificate with its rounding bounded)."""
+        :attr:`mpadrc.linear.sampled.SampledLoop.stability` (a Stein certificate with its rounding bounded)."""
         from mpadrc.linear.sampled import sampled_loop
 
         gm = self.gain_margin
@@ -759,7 +750,7 @@ def _select(rows, pl, nominal, d, Ts, gm, lts, noise_limit) -> RateProposal:
         f"p = {p:.4g}, omega0 = {w0:.4g} rad/s (omega0 Ts = {w0 * Ts:.3g}, |lambda| Ts = {lam:.3g}), "
         f"k = {k:.4g} rad/s: the sampled loop's slowest mode decays at {decay:.4g} rad/s over {len(pl)} "
         f"point(s), spectral radius below 1 at the gains 1/{gm:g}, 1, {gm:g} (max {rw:.6f}; floating point, the "
-        f"proof is the proposal's stability); noise gain {noise:.4g} rms torque per unit rms of sensor noise. "
+        f"proof is the proposal's stability); noise gain {noise:.4g} rms effort per unit rms of sensor noise. "
         + ("; ".join(notes) if notes else "the fastest candidate on the grid")
     )
     return _rate_proposal(

@@ -101,7 +101,6 @@ __all__ = [
     "RegionMembership",
     "upper_edge_limit",
     "upper_edge_series",
-    "real_window_closed_form",
     "RegionPicture",
     "region_picture",
 ]
@@ -127,18 +126,6 @@ def upper_edge_series(p_over_omega0: float) -> float:
     (derived with sympy in tests/linear/test_region.py).
     """
     return 8.0 / 9.0 - 112.0 / 27.0 * float(p_over_omega0)
-
-
-def real_window_closed_form(p: float, omega0: float) -> tuple[float, float]:
-    """The real section ``(lo, hi)`` of K(p, omega0) from the Lienard-Chipart conditions (rad/s): the closed
-    form :func:`mpadrc.linear.tuning.siso_window` (the one-axis window is the real section of K), with an
-    InputError where there is none."""
-    from mpadrc.linear.tuning import siso_window
-
-    lo, hi = siso_window(p, omega0)
-    if math.isnan(lo):
-        raise InputError(f"no real stability window at p/omega0 = {float(p) / float(omega0):g}")
-    return lo, hi
 
 
 def _proved_margin(decision: Decision) -> float:

@@ -36,7 +36,7 @@ from mpadrc.linear.loop import closed_loop
 from mpadrc.linear.plant import as_linearization
 from mpadrc.linear.tuning import beta0_direction
 
-__all__ = ["PARAMETERS", "Crossing", "RootLocus", "root_locus", "track_branches"]
+__all__ = ["PARAMETERS", "Crossing", "RootLocus", "gain_locus", "track_branches"]
 
 #: Parameters a root locus can sweep.
 PARAMETERS: tuple[str, ...] = ("beta0", "omega0", "p")
@@ -100,7 +100,7 @@ def track_branches(eigs: list[np.ndarray]) -> np.ndarray:
     return np.array(out)
 
 
-def root_locus(
+def gain_locus(
     plant,
     p: float | None = None,
     omega0: float | None = None,
@@ -116,7 +116,11 @@ def root_locus(
     max_refine: int = 3,
     rtol: float = 1e-9,
 ) -> RootLocus:
-    """Sweep ``parameter`` over ``values`` and track the exact loop's poles.
+    """Sweep the MP-ADRC gain ``parameter`` over ``values`` and track the exact closed loop's poles.
+
+    Not python-control's ``root_locus`` (the closed-loop poles of a SISO open loop against a scalar loop gain
+    k): here the swept gain is one of the controller's, entering the 8n-state loop of
+    :func:`mpadrc.linear.closed_loop` (module docstring).
 
     Parameters
     ----------
@@ -134,12 +138,6 @@ def root_locus(
         Held fixed when omega0 or p is swept (required then; refused in a beta0 sweep, which scales ``direction``).
     direction
         See :func:`mpadrc.linear.tuning.beta0_direction` (beta0 sweeps only; refused otherwise).
-    max_step : float
-        Largest relative move of a branch between two points before the step is subdivided.
-    max_refine : int
-        How many times a step may be subdivided.
-    rtol : float
-        Relative width (log scale) to which an imaginary-axis crossing is bisected.
     max_step : float
         Largest relative move of a branch between two points before the step is subdivided.
     max_refine : int
@@ -164,16 +162,16 @@ def root_locus(
     missing = [k for k in held if given[k] is None]
     if missing:
         raise InputError(
-            f"root_locus: {' and '.join(missing)} required when sweeping {parameter} (held fixed; no default)"
+            f"gain_locus: {' and '.join(missing)} required when sweeping {parameter} (held fixed; no default)"
         )
     if given[parameter] is not None:
         raise InputError(
-            f"root_locus: {parameter}= given while sweeping {parameter}: it would be ignored; "
+            f"gain_locus: {parameter}= given while sweeping {parameter}: it would be ignored; "
             "leave it out (the swept values are 'values')"
         )
     if direction is not None and parameter != "beta0":
         raise InputError(
-            f"root_locus: direction= applies to beta0 sweeps only, not to a {parameter} sweep (give the fixed beta0)"
+            f"gain_locus: direction= applies to beta0 sweeps only, not to a {parameter} sweep (give the fixed beta0)"
         )
     p = positive(p, "p") if p is not None else None
     omega0 = positive(omega0, "omega0") if omega0 is not None else None

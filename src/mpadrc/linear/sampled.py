@@ -62,6 +62,7 @@ __all__ = [
     "DelayLimit",
     "max_stable_delay",
     "delayed_hold",
+    "delayed_pieces",
     "MAX_DELAY_STATES",
     "SCAN_DELAY_STATES",
     "delay_margin_summary",
@@ -347,8 +348,12 @@ def delayed_loop_matrix(Phi, Gam0, Gam1, m: int, Cp, Ad, Bd_y, Bd_ua, Cu, Du_y, 
     return A
 
 
-def _delayed_matrix(plant: Linearization, ctrl: LinearController, Ts: float, delay: float) -> np.ndarray:
-    """The loop matrix with a computational delay of ``delay`` samples (:func:`delayed_loop_matrix`)."""
+def delayed_pieces(plant: Linearization, ctrl: LinearController, Ts: float, delay: float) -> tuple:
+    """The pieces of the sampled loop with a computational delay of ``delay`` samples: the plant's held
+    transition (:func:`delayed_hold`) and the controller sampled with a zero-order hold, as
+    ``(Phi, G0, G1, m, Cp, Ad, Bd_y, Bd_ua, Cu, Du_y)``, the arguments :func:`delayed_loop_matrix` (the closed
+    loop) and :func:`mpadrc.linear.sampled_frequency.broken_from_pieces` (the loop broken at the plant input)
+    take."""
     n = plant.n
     Ap, Bp, _, Cp = plant.blocks()
     Phi, G0, G1, m, _f = delayed_hold(Ap, Bp, Ts, delay)
@@ -356,10 +361,15 @@ def _delayed_matrix(plant: Linearization, ctrl: LinearController, Ts: float, del
         warnings.simplefilter("ignore", SampledESOWarning)
         d = ctrl.discretize(Ts, "zoh", warn=False)
     Y, UA = ctrl.input_slice("y"), ctrl.input_slice("u_applied")
+    return Phi, G0, G1, m, Cp, d.Ad, d.Bd[:, Y], d.Bd[:, UA], ctrl.C[:n], ctrl.D[:n, Y]
+
+
+def _delayed_matrix(plant: Linearization, ctrl: LinearController, Ts: float, delay: float) -> np.ndarray:
+    """The loop matrix with a computational delay of ``delay`` samples (:func:`delayed_loop_matrix`)."""
+    pieces = delayed_pieces(plant, ctrl, Ts, delay)
+    G0, G1 = pieces[1], pieces[2]
     scale = _pow2_near_inverse(float(np.max(np.abs(G0 + G1))))  # z = u[k-i] max|Gamma|: Gamma z ~ x_p
-    return delayed_loop_matrix(
-        Phi, G0, G1, m, Cp, d.Ad, d.Bd[:, Y], d.Bd[:, UA], ctrl.C[:n], ctrl.D[:n, Y], scale=scale
-    )
+    return delayed_loop_matrix(*pieces, scale=scale)
 
 
 def sampled_loop(

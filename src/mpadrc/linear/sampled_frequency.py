@@ -14,7 +14,7 @@ Loop-at-a-time margins (:func:`sampled_margins`): the bilinear map ``s = (2/Ts)(
 unit circle onto the imaginary axis (``nu = (2/Ts) tan(omega Ts / 2)``) and leaves every value of ``L``
 where it is (G. F. Franklin, J. D. Powell, M. Workman, *Digital Control of Dynamic Systems*, 3rd ed., Sec.
 6.3.2, the bilinear transform), so the gain and phase margins of the discrete loop are those of the
-continuous-time system ``(2/Ts)(A - I)(A + I)^-1, ...`` computed by :func:`mpadrc.linear.siso_margins`, its
+continuous-time system ``(2/Ts)(A - I)(A + I)^-1, ...`` computed by :func:`mpadrc.linear.margins.siso_margins`, its
 crossover frequencies mapped back by ``omega = (2/Ts) atan(nu Ts / 2)``.  The delay margin in samples,
 ``phase / (omega Ts)``, is that of an integer delay ``z^-d`` added at the break point; a fractional delay
 is not ``e^(-j omega f Ts)`` for a sampled plant (the modified z-transform), so the exact margin in delay
@@ -24,17 +24,16 @@ is :func:`mpadrc.linear.max_stable_delay`.
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
-from mpadrc.controllers import LinearController, SampledESOWarning
+from mpadrc.controllers import LinearController
 from mpadrc.errors import InputError
 from mpadrc.linear._checks import frozen, positive
 from mpadrc.linear.margins import SisoMargins, siso_margins
 from mpadrc.linear.plant import as_linearization
-from mpadrc.linear.sampled import _checked_delay, _pow2_near_inverse, check_resolvable, delayed_hold, loop_pieces
+from mpadrc.linear.sampled import _checked_delay, _pow2_near_inverse, check_resolvable, delayed_pieces, loop_pieces
 
 __all__ = ["SampledBrokenLoop", "sampled_broken_loop", "broken_from_pieces", "SampledMargins", "sampled_margins"]
 
@@ -82,7 +81,7 @@ class SampledBrokenLoop:
 
     def frequency_map(self, omega=None):
         """``L(e^(j omega Ts))`` as a :class:`~mpadrc.linear.frequency.FrequencyMap` up to Nyquist (default
-        :meth:`default_omega`), for ``sigma_plot`` and ``bode_plot`` beside the continuous loop's."""
+        :meth:`default_omega`), for ``sigma_plot`` and ``frequency_map_plot`` beside the continuous loop's."""
         from mpadrc.linear.frequency import _map
 
         w = self.default_omega() if omega is None else np.asarray(omega, dtype=float).ravel()
@@ -170,25 +169,11 @@ def sampled_broken_loop(
         raise InputError(f"ctrl has {ctrl.n} axes but the plant has {lin.n}")
     delay = _checked_delay(delay, lin.n)
     check_resolvable(Ts, float(np.max(np.abs(np.linalg.eigvals(ctrl.A)))) if ctrl.n_states else 0.0)
-    n = lin.n
-    Ap, Bp, _, Cp = lin.blocks()
-    Phi, G0, G1, m, _f = delayed_hold(Ap, Bp, Ts, delay)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", SampledESOWarning)
-        d = ctrl.discretize(Ts, "zoh", warn=False)
-    Y, UA = ctrl.input_slice("y"), ctrl.input_slice("u_applied")
+    pieces = delayed_pieces(lin, ctrl, Ts, delay)
+    G0, G1 = pieces[1], pieces[2]
     scale = _pow2_near_inverse(float(np.max(np.abs(G0 + G1)))) if delay else 1.0
     return broken_from_pieces(
-        Phi,
-        G0,
-        G1,
-        m,
-        Cp,
-        d.Ad,
-        d.Bd[:, Y],
-        d.Bd[:, UA],
-        ctrl.C[:n],
-        ctrl.D[:n, Y],
+        *pieces,
         Ts=Ts,
         delay=delay,
         scale=scale,
@@ -203,7 +188,7 @@ class SampledMargins:
     Attributes
     ----------
     gain_margin_upper, gain_margin_lower : float
-        As :class:`mpadrc.linear.SisoMargins` (the values of ``L`` are the bilinear image's).
+        As :class:`mpadrc.linear.margins.SisoMargins` (the values of ``L`` are the bilinear image's).
     phase_margin_deg : float
     omega_phase_margin : float
         The critical gain crossover, rad/s (below ``pi / Ts``).

@@ -16,7 +16,7 @@ controller ``x_c[k+1] = Ad' x_c + Bd'_y C_p x_p + Bd'_ua v`` (``Ad', Bd'`` the f
 runs), ``u = D_uy C_p x_p + C_u x_c``.  ``G`` has no feedthrough (the realization's contract: no ``u_applied`` in
 ``D_u``).  Closing ``v = u`` gives back the linear loop of :func:`mpadrc.linear.sampled_loop` (the back-calculation
 term vanishes); the continuous form (``Ts=None``) folds the continuous rate (as ``simulate_continuous`` does) and
-closes to :func:`mpadrc.linear.closed_loop`.  :class:`mpadrc.linear.BrokenLoop` is the same cut seen by the
+closes to :func:`mpadrc.linear.closed_loop`.  :class:`mpadrc.linear.margins.BrokenLoop` is the same cut seen by the
 margins, with ``u_applied = u`` inside the controller, which is the loop only while nothing saturates.  What the
 loop leaves out: the plant's constant disturbance ``G`` of Eq. (21) and the PD's computed-torque feed-forward
 (Eq. 76, a function of the reference) enter ``u`` as a constant bias while the reference is held; the cycle is

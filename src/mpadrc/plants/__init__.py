@@ -6,7 +6,7 @@
   Appendix A), with :mod:`~mpadrc.plants.aero`, :mod:`~mpadrc.plants.kernels`,
   :mod:`~mpadrc.plants.derivation` and :mod:`~mpadrc.plants.generate`;
 * :mod:`~mpadrc.plants.mechanical`: ``MechanicalPlant`` (any n, from sympy or from functions);
-* :mod:`~mpadrc.plants.linear`: ``LinearPlant``, Eq. (21) (``GenericPlant`` is its old name);
+* :mod:`~mpadrc.plants.linear`: ``LinearPlant``, Eq. (21);
 * :mod:`~mpadrc.plants.builtin` and :mod:`~mpadrc.plants.registry`: the two-link arm, the rigid
   body, ``available()`` and ``plant(name, params)``.
 
@@ -24,7 +24,6 @@ _LAZY: dict[str, str] = {
     "Linearization": "mpadrc.plants.protocol",
     "WorkingRange": "mpadrc.plants.protocol",
     "LinearPlant": "mpadrc.plants.linear",
-    "GenericPlant": "mpadrc.plants.generic",
     "MechanicalPlant": "mpadrc.plants.mechanical",
     "Energy": "mpadrc.plants.protocol",
     "SymbolicModel": "mpadrc.plants.protocol",

@@ -320,11 +320,6 @@ class LinearPlant:
             axis_names=self.axis_names,
         )
 
-    def linearization(self, x, xd, tau, t: float = 0.0) -> Linearization:
-        """Alias of :meth:`linearize` (kept for existing callers): ``x``, ``xd``, ``tau``, ``t`` are its ``q``,
-        ``qd``, ``tau``, ``t``."""
-        return self.linearize(x, xd, tau, t)
-
     # ------------------------------------------------------------------ kernel
     def kernel_params(self) -> np.ndarray:
         """``prm`` of the module docstring (a new array)."""

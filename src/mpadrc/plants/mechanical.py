@@ -57,6 +57,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
+from mpadrc import _cache
 from mpadrc import _validate as _v
 from mpadrc.errors import InputError
 from mpadrc.plants._compile import (
@@ -70,6 +71,7 @@ from mpadrc.plants._compile import (
 )
 from mpadrc.plants._stack import stack_array, stackify, stackify_source
 from mpadrc.plants.protocol import Energy, Linearization, PlantKernel, WorkingRange
+from mpadrc.plants.units import angle_unit
 
 __all__ = ["MechanicalPlant", "cache_dir"]
 
@@ -79,23 +81,10 @@ _STACK_SCRATCH_MAX = 64
 
 
 def cache_dir() -> Path:
-    """Directory of generated plant modules: ``$MPADRC_CACHE_DIR`` or the platform's user cache.
-
-    ``$MPADRC_CACHE_DIR/plants`` if the variable is set, else
-    ``$XDG_CACHE_HOME/mpadrc/plants`` (default ``~/.cache``) on Linux,
-    ``~/Library/Caches/mpadrc/plants`` on macOS and
-    ``%LOCALAPPDATA%\\mpadrc\\Cache\\plants`` on Windows.  Deleting it is safe.
-    """
-    env = os.environ.get("MPADRC_CACHE_DIR")
-    if env:
-        base = Path(env)
-    elif sys.platform == "darwin":
-        base = Path.home() / "Library" / "Caches" / "mpadrc"
-    elif os.name == "nt":
-        base = Path(os.environ.get("LOCALAPPDATA", Path.home() / "AppData" / "Local")) / "mpadrc" / "Cache"
-    else:
-        base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "mpadrc"
-    return base / "plants"
+    """Directory of generated plant modules: ``plants/`` of the one cache (:func:`mpadrc._cache.cache_dir`:
+    ``$MPADRC_CACHE_DIR`` or the platform's user cache, a temporary folder when neither can be written).
+    Deleting it is safe."""
+    return _cache.cache_dir("plants")
 
 
 # ---------------------------------------------------------------------------- backends
@@ -705,6 +694,20 @@ def _functions_backend(n, inertia, coriolis, gravity, external, potential, name,
     )
 
 
+def _default_working_range(names: tuple[str, ...], units: tuple[str, ...]) -> WorkingRange:
+    """``[-pi, pi]`` on every axis, a full turn, when every axis is an angle in rad; an axis in any other unit
+    (``m``, ``deg``, ...) has no default (a turn is not a range of lengths): :class:`InputError` naming the
+    ``working_range`` argument and the first such axis."""
+    for i, (name, unit) in enumerate(zip(names, units, strict=True)):
+        if not angle_unit(unit):
+            raise InputError(
+                f"working_range: required, axis {i} ({name}) is in {unit!r}, not an angle (the default "
+                f"[-pi, pi] is a turn of an angle axis); give working_range=WorkingRange(q_lo, q_hi)"
+            )
+    n = len(units)
+    return WorkingRange(np.full(n, -np.pi), np.full(n, np.pi))
+
+
 # ---------------------------------------------------------------------------- the plant
 @dataclass(frozen=True, eq=False)
 class MechanicalPlant:
@@ -724,7 +727,9 @@ class MechanicalPlant:
     params_name : str or None
         Name of the parameter set (for records).
     working_range : WorkingRange
-        Box of ``q`` for sweeps and certificates (default ``[-pi, pi]`` per axis).
+        Box of ``q`` for sweeps and certificates; default ``[-pi, pi]`` per axis when every axis is in rad,
+        required when an axis is in another unit (``m`` of a prismatic axis: :class:`InputError` naming
+        ``working_range`` and the axis).
     param_names : tuple of str
         Names of the kernel parameters, in ``prm`` order (``from_symbolic``).
     params : dict
@@ -745,13 +750,13 @@ class MechanicalPlant:
         if not isinstance(self.name, str) or not self.name:
             raise InputError(f"name must be a non-empty string, got {self.name!r}")
         n = self._backend.n
-        object.__setattr__(
-            self, "axis_names", _v.names(self.axis_names, "axis_names", n, tuple(f"q{i}" for i in range(n)))
-        )
-        object.__setattr__(self, "axis_units", _v.units(self.axis_units, "axis_units", n))
+        names = _v.names(self.axis_names, "axis_names", n, tuple(f"q{i}" for i in range(n)))
+        units = _v.units(self.axis_units, "axis_units", n)
+        object.__setattr__(self, "axis_names", names)
+        object.__setattr__(self, "axis_units", units)
         wr = self.working_range
         if wr is None:
-            wr = WorkingRange(np.full(n, -np.pi), np.full(n, np.pi))
+            wr = _default_working_range(names, units)
         elif not isinstance(wr, WorkingRange) or wr.n != n:
             raise InputError(f"working_range must be a WorkingRange over {n} axes")
         object.__setattr__(self, "working_range", wr)
@@ -801,8 +806,14 @@ class MechanicalPlant:
         params_name : str, optional
             Name of the parameter set, for records.
         working_range : WorkingRange, optional
-            Default ``[-pi, pi]`` on every axis.
+            Default ``[-pi, pi]`` on every axis when every axis is in rad; required (:class:`InputError`
+            naming ``working_range`` and the axis) when an axis is in another unit, e.g. ``m``.
         """
+        if working_range is None and isinstance(q, Sequence):  # before the code is generated (see from_functions)
+            _default_working_range(
+                _v.names(axis_names, "axis_names", len(q), tuple(str(s) for s in q)),
+                _v.units(axis_units, "axis_units", len(q)),
+            )
         module, prm, pnames, path, hit, symbolic = _symbolic_module(q, inertia, potential, params, external)
         backend = _symbolic_backend(module, prm, path, hit)
         names = _v.names(axis_names, "axis_names", backend.n, tuple(str(s) for s in q))
@@ -875,7 +886,8 @@ class MechanicalPlant:
         params_name : str, optional
             Name of the parameter set, for records.
         working_range : WorkingRange, optional
-            Default ``[-pi, pi]`` on every axis.
+            Default ``[-pi, pi]`` on every axis when every axis is in rad; required (:class:`InputError`
+            naming ``working_range`` and the axis) when an axis is in another unit, e.g. ``m``.
         cache : bool
             False: compile in memory, without the disk cache.
         """
@@ -883,6 +895,11 @@ class MechanicalPlant:
             raise InputError(f"n must be an int >= 1, got {n!r}")
         if not isinstance(cache, bool):
             raise InputError(f"cache must be True or False, got {cache!r}")
+        if working_range is None:  # before compiling: an axis not in rad has no default range
+            _default_working_range(
+                _v.names(axis_names, "axis_names", int(n), tuple(f"q{i}" for i in range(int(n)))),
+                _v.units(axis_units, "axis_units", int(n)),
+            )
         backend = _functions_backend(int(n), inertia, coriolis, gravity, external, potential, name, cache)
         funcs = {
             "inertia": inertia,

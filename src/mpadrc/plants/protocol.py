@@ -293,10 +293,6 @@ class Linearization:
         kw = {} if name is None else {"name": name}
         return control.ss(A, Bs, C, np.zeros((n, Bs.shape[1])), states=states, inputs=inputs, outputs=outputs, **kw)
 
-    def statespace(self) -> control.StateSpace:
-        """Alias of :meth:`ss` (kept for existing callers)."""
-        return self.ss()
-
 
 @dataclass(frozen=True, eq=False)
 class PlantKernel:

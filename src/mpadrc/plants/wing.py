@@ -47,7 +47,7 @@ from mpadrc.plants.kernels import (
 )
 from mpadrc.plants.protocol import Energy, Linearization, PlantKernel, WorkingRange
 
-__all__ = ["AXIS_NAMES", "BETA_MAX_RAD", "KernelArgs", "VARIANTS", "WORKING_RANGE", "WingEnergy", "WingModel"]
+__all__ = ["AXIS_NAMES", "BETA_MAX_RAD", "KernelArgs", "VARIANTS", "WORKING_RANGE", "WingModel"]
 
 #: Variant names accepted by :class:`WingModel`.
 VARIANTS: tuple[str, ...] = tuple(VARIANT_INDEX)
@@ -58,7 +58,7 @@ BETA_MAX_RAD: float = math.radians(80.0)
 #: The wing's axes (paper Eq. (1)): flapping ``alpha``, feathering ``beta``, lead-lag ``gamma``.
 AXIS_NAMES: tuple[str, ...] = ("alpha", "beta", "gamma")
 
-#: The working range the analysis sweeps (``mpadrc.linear.wing.sweep_envelope``'s default grid):
+#: The working range the analysis sweeps (the default grid of the paper study's envelope sweep):
 #: alpha in [-pi, pi], beta in [-80, 80] deg (the envelope edge), gamma in [-pi/2, pi/2].
 WORKING_RANGE = WorkingRange(
     q_lo=np.array([-math.pi, -BETA_MAX_RAD, -math.pi / 2]), q_hi=np.array([math.pi, BETA_MAX_RAD, math.pi / 2])
@@ -85,10 +85,6 @@ _FUNCS = {
         gen.kinetic_appendix,
     ),
 }
-
-
-#: The energy result type under its former name (:class:`mpadrc.plants.protocol.Energy`).
-WingEnergy = Energy
 
 
 @dataclass(frozen=True)

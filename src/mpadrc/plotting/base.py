@@ -35,8 +35,7 @@ __all__ = [
 class Plot(Mapping):
     """A drawn figure: ``figure``, its ``axes`` (tuple) and ``artists`` by name.
 
-    Reads like the dict of artists earlier versions returned (``plot["branches"]``), so callers written for
-    that keep working.
+    Reads as the mapping of its artists by name (``plot["branches"]``).
     """
 
     figure: Figure

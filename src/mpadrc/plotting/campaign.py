@@ -1,8 +1,9 @@
 """Figures of robustness campaigns (:mod:`mpadrc.campaign`): metric distributions and stability regions.
 
 ``distributions_plot`` and ``campaign_stability_plot`` take a :class:`~mpadrc.campaign.CampaignResult`, draw
-on ``fig`` or on pyplot's current figure (a new one when it holds axes) and return a
-:class:`~mpadrc.plotting.base.Plot` (its ``figure`` is the Figure).  None calls ``plt.show()``.
+on pyplot's current figure when not given where (a new one when it holds axes) and return a
+:class:`~mpadrc.plotting.base.Plot` (its ``figure`` is the Figure).  ``campaign_stability_plot`` takes ``ax=``;
+``distributions_plot`` takes ``fig=`` (its docstring says why).  None calls ``plt.show()``.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from mpadrc.errors import InputError
@@ -23,10 +25,9 @@ __all__ = [
     "campaign_stability_plot",
     "distributions_size",
     "save_campaign_figures",
-    "DEFAULT_METRICS",
+    "default_metrics",
 ]
 
-DEFAULT_METRICS = ("rms_error_alpha", "rms_error_beta", "rms_error_gamma", "control_noise_beta")
 _UNITS = {
     "rms_error": "rad",
     "max_abs_error": "rad",
@@ -35,6 +36,17 @@ _UNITS = {
     "total_variation_per_s": "N m/s",
     "saturation_fraction": "",
 }
+
+
+def default_metrics(axes: tuple[str, ...]) -> tuple[str, ...]:
+    """The metrics :func:`distributions_plot` draws by default for a plant with axes ``axes``: the RMS error of
+    every axis and the control noise of the second (of the only one for one axis)."""
+    from mpadrc.campaign.records import metric_column
+
+    return (
+        *(metric_column("rms_error", a) for a in axes),
+        metric_column("control_noise", axes[min(1, len(axes) - 1)]),
+    )
 
 
 def _unit(metric: str) -> str:
@@ -47,7 +59,7 @@ def _unit(metric: str) -> str:
 def distributions_size(result: Any, metrics: tuple[str, ...] | None = None) -> tuple[float, float]:
     """The figure size (inches) :func:`distributions_plot` uses for ``result``."""
     n = len(result.summary.groups)
-    k = len(metrics) if metrics is not None else max(len(DEFAULT_METRICS), len(_axes_of(result)) + 1)
+    k = len(metrics) if metrics is not None else len(default_metrics(_axes_of(result)))
     return min(10.0, max(6.0, 1.2 * n + 3)), 2.4 * k + 0.6
 
 
@@ -68,26 +80,24 @@ def distributions_plot(result: Any, metrics: tuple[str, ...] | None = None, fig:
     ----------
     result : CampaignResult
     metrics : tuple of str, optional
-        Metric columns (:func:`mpadrc.campaign.records.metric_columns` of the plant's axes); default
-        :data:`DEFAULT_METRICS` for the wing, the RMS error of every axis and the control noise of the second
-        for another plant.
+        Metric columns (:func:`mpadrc.campaign.records.metric_columns` of the plant's axes: ``METRIC.AXIS``);
+        default :func:`default_metrics`, the RMS error of every axis and the control noise of the second.
     fig : Figure, optional
-        Default: pyplot's current figure (a new one when it already holds axes).
+        Default: pyplot's current figure (a new one when it already holds axes), sized by
+        :func:`distributions_size`.  A figure, not axes: the number of panels follows ``metrics`` and the plant's
+        axes (one row per metric, known only once they are resolved here), and the campaign's title is the
+        figure's suptitle.
 
     Returns
     -------
     Plot
         Artists ``"boxes"`` (one boxplot dict per metric).
     """
-    from mpadrc.campaign.records import AXES, axes_of, metric_columns
+    from mpadrc.campaign.records import axes_of, metric_columns
 
     axes = axes_of(result.records)
     if metrics is None:
-        metrics = (
-            DEFAULT_METRICS
-            if axes == AXES
-            else (*(f"rms_error_{a}" for a in axes), f"control_noise_{axes[min(1, len(axes) - 1)]}")
-        )
+        metrics = default_metrics(axes)
     valid = metric_columns(axes)
     for m in metrics:
         if m not in valid:
@@ -145,33 +155,9 @@ def _fmt(v: Any) -> str:
     return f"{v:g}"
 
 
-@styled
-def campaign_stability_plot(
-    result: Any, controller: str | None = None, x: str | None = None, y: str | None = None, fig: Figure | None = None
-) -> Plot:
-    """Fraction of samples whose exact linear loop is stable, over a controller's gain grid.
-
-    Each cell is one grid point, coloured by the fraction linearly stable
-    (cividis, 0 dark blue to 1 yellow: colour-blind and greyscale safe) and labelled ``stable% / diverged%`` of the
-    nonlinear runs.  One grid key gives a single row.
-
-    Parameters
-    ----------
-    result : CampaignResult
-    controller : str, optional
-        A controller entry with a grid (default the first one).
-    x, y : str, optional
-        Grid keys for the columns and rows (default the first two); other keys
-        are pooled.
-    fig : Figure, optional
-        Default: pyplot's current figure (a new one when it already holds axes); an empty figure is sized to
-        the grid.
-
-    Returns
-    -------
-    Plot
-        Artists ``"image"`` and ``"colorbar"``.
-    """
+def _stability_grid(result: Any, controller: str | None, x: str | None, y: str | None) -> dict[str, Any]:
+    """The cells of :func:`campaign_stability_plot`: the entry, the two grid keys, their values, the fractions
+    stable and diverged per cell, the run counts and the figure size fitted to the grid."""
     groups = [g for g in result.summary.groups.values() if g.gains]
     entries = list(dict.fromkeys(g.controller for g in groups))
     if not entries:
@@ -202,10 +188,52 @@ def campaign_stability_plot(
         frac = np.where(count > 0, stable / count, np.nan)
         fdiv = np.where(count > 0, diverged / count, np.nan)
     size = (min(10.0, 1.1 * len(xs) + 3.0), 0.8 * len(ys) + 2.2)
-    if isinstance(fig, Figure) and not fig.get_axes():  # an empty figure is sized to the grid
-        fig.set_size_inches(size)
-    fig = current_figure(fig, size)
-    ax = fig.subplots()
+    return {
+        "controller": controller,
+        "x": x,
+        "y": y,
+        "xs": xs,
+        "ys": ys,
+        "frac": frac,
+        "fdiv": fdiv,
+        "count": count,
+        "size": size,
+    }
+
+
+@styled
+def campaign_stability_plot(
+    result: Any, controller: str | None = None, x: str | None = None, y: str | None = None, ax: Axes | None = None
+) -> Plot:
+    """Fraction of samples whose exact linear loop is stable, over a controller's gain grid.
+
+    Each cell is one grid point, coloured by the fraction linearly stable
+    (cividis, 0 dark blue to 1 yellow: colour-blind and greyscale safe) and labelled ``stable% / diverged%`` of the
+    nonlinear runs.  One grid key gives a single row.
+
+    Parameters
+    ----------
+    result : CampaignResult
+    controller : str, optional
+        A controller entry with a grid (default the first one).
+    x, y : str, optional
+        Grid keys for the columns and rows (default the first two); other keys
+        are pooled.
+    ax : Axes, optional
+        Default: new axes on pyplot's current figure (a new figure when it already holds axes), sized to the
+        grid.  The colorbar takes its room from ``ax``.
+
+    Returns
+    -------
+    Plot
+        Artists ``"image"`` and ``"colorbar"``.
+    """
+    cells = _stability_grid(result, controller, x, y)
+    controller, x, y = cells["controller"], cells["x"], cells["y"]
+    xs, ys, frac, fdiv, count = cells["xs"], cells["ys"], cells["frac"], cells["fdiv"], cells["count"]
+    if ax is None:
+        ax = current_figure(None, cells["size"]).subplots()
+    fig = ax.figure
     im = ax.imshow(frac, origin="lower", cmap="cividis", vmin=0.0, vmax=1.0, aspect="auto")
     for i in range(len(ys)):
         for j in range(len(xs)):
@@ -245,7 +273,8 @@ def save_campaign_figures(result: Any, folder: str | Path, fmt: str = "png") -> 
         fig.savefig(path, dpi=110)
         out.append(path)
     for entry in dict.fromkeys(g.controller for g in result.summary.groups.values() if g.gains):
-        fig = campaign_stability_plot(result, controller=entry, fig=Figure(layout="constrained")).figure
+        fig = Figure(figsize=_stability_grid(result, entry, None, None)["size"], layout="constrained")
+        campaign_stability_plot(result, controller=entry, ax=fig.add_subplot())
         path = folder / f"stability-{entry}.{fmt}"
         fig.savefig(path, dpi=110)
         out.append(path)

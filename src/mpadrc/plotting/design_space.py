@@ -6,33 +6,47 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+
+from mpadrc.plotting.base import plot_of
 
 __all__ = ["design_space_plot", "report_figure"]
 
 
 def design_space_plot(
-    space, fig: Figure | None = None, target: float | None = 1e-3, units: tuple[str, str] = ("rad", "N m")
+    space,
+    ax: tuple[Axes, Axes, Axes] | None = None,
+    target: float | None = 1e-3,
+    units: tuple[str, str] = ("rad", "N m"),
 ) -> Figure:
     """Three panels: best rms tracking error against Ts, the tracking/noise trade-off per Ts, float32 shifts.
 
     Parameters
     ----------
     space : DesignSpace
-    fig : Figure, optional
-        Drawn on this figure (default: pyplot's current figure, so notebooks display it).
+    ax : (Axes, Axes, Axes), optional
+        The three panels (default: a row of three on pyplot's current figure, so notebooks display it, laid
+        out tight).
     target : float, optional
         A tracking target (in the error's unit) drawn as a line.
     units : (str, str)
         The units of the tracking error and of the control effort (the wing's: rad, N m).
+
+    Returns
+    -------
+    Figure
+        The figure of the panels.
     """
-    if fig is None:
+    new = ax is None
+    if ax is None:
         import matplotlib.pyplot as plt
 
         fig = plt.gcf()
         fig.set_size_inches(14, 4.2)
+        ax = fig.subplots(1, 3)
     qu, eu = units
-    ax1, ax2, ax3 = fig.subplots(1, 3)
+    ax1, ax2, ax3 = ax
     best = sorted(space.best(), key=lambda p: p.Ts)
     if best:
         Ts = np.array([p.Ts for p in best])
@@ -67,7 +81,9 @@ def design_space_plot(
     ax3.set_title("word length: float32 against double", fontsize=9)
     if rows:
         ax3.legend(fontsize=6)
-    fig.tight_layout() if hasattr(fig, "tight_layout") else None
+    fig = plot_of({}, ax1).figure
+    if new:
+        fig.tight_layout()
     return fig
 
 
@@ -77,4 +93,7 @@ def report_figure(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
     if fig is None:
         fig = Figure(figsize=(14, 4.2))
     units = tuple(data.get("units") or ("rad", "N m"))
-    return design_space_plot(data["space"], fig=fig, target=data.get("target"), units=(units[0], units[1]))
+    ax1, ax2, ax3 = fig.subplots(1, 3)
+    design_space_plot(data["space"], ax=(ax1, ax2, ax3), target=data.get("target"), units=(units[0], units[1]))
+    fig.tight_layout()
+    return fig

@@ -2,9 +2,9 @@
 
 Inputs are results of :mod:`mpadrc.linear.frequency`,
 :mod:`mpadrc.linear.margins` and :mod:`mpadrc.sim.validation`; each function
-takes ``ax=`` (one panel) or ``fig=`` (several), draws on pyplot's current figure when neither is given, and
-returns a :class:`~mpadrc.plotting.base.Plot` (which reads like the dict of artists it used to return); none
-calls ``show``.
+takes ``ax=``: one Axes for a one-panel figure, a pair ``(Axes, Axes)`` for a two-panel one (the panels are
+named in each docstring); with ``ax=None`` it draws on pyplot's current figure (a new one when that already
+holds axes).  Each returns a :class:`~mpadrc.plotting.base.Plot`; none calls ``show``.
 """
 
 from __future__ import annotations
@@ -12,7 +12,6 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.artist import Artist
 from matplotlib.axes import Axes
-from matplotlib.figure import Figure, SubFigure
 from matplotlib.patches import Circle
 
 from mpadrc.plotting.base import Plot, current_axes, current_figure, plot_of
@@ -20,7 +19,7 @@ from mpadrc.plotting.style import OKABE_ITO, line_style, marker_style, styled
 
 __all__ = [
     "sigma_plot",
-    "bode_plot",
+    "frequency_map_plot",
     "error_map_plot",
     "margins_plot",
     "validation_plot",
@@ -31,6 +30,15 @@ __all__ = [
 
 def _axes(ax: Axes | None) -> Axes:
     return current_axes(ax, (6.4, 4.8))
+
+
+def _pair(ax, size: tuple[float, float], rows: int, cols: int, **kw) -> tuple[Axes, Axes]:
+    """The two axes ``ax`` names, or two new ones (``rows x cols``) on pyplot's current figure of ``size``."""
+    if ax is None:
+        a, b = current_figure(None, size).subplots(rows, cols, **kw)
+        return a, b
+    a, b = ax
+    return a, b
 
 
 def _c(i: int) -> str:
@@ -61,11 +69,25 @@ def sigma_plot(maps, ax: Axes | None = None, *, all_sigma: bool = False, labels=
 
 
 @styled
-def bode_plot(fmap, fig: Figure | None = None, *, entries=None) -> Plot:
-    """Magnitude and phase of ``entries`` ``(i, j)`` (default: the diagonal) of the :class:`FrequencyMap`
-    ``fmap``, on ``fig`` (default: pyplot's current figure)."""
-    fig = current_figure(fig, (6.4, 5.6))
-    axm, axp = fig.subplots(2, 1, sharex=True) if not fig.axes else fig.axes[:2]
+def frequency_map_plot(fmap, ax: tuple[Axes, Axes] | None = None, *, entries=None) -> Plot:
+    """Magnitude and phase of the entries ``(i, j)`` of a :class:`~mpadrc.linear.frequency.FrequencyMap`.
+
+    Parameters
+    ----------
+    fmap : FrequencyMap
+        Sampled transfer matrices of one channel (for instance
+        ``loop_frequency_response(...)["error_from_reference"]``).
+    ax : (Axes, Axes), optional
+        Magnitude and phase axes; default two (stacked, shared ω) on pyplot's current figure.
+    entries : sequence of (int, int), optional
+        The entries drawn (default: the diagonal).
+
+    Returns
+    -------
+    Plot
+        Artists ``"magnitude"``, ``"phase"`` (one line per entry each) and ``"axes"``.
+    """
+    axm, axp = _pair(ax, (6.4, 5.6), 2, 1, sharex=True)
     H = np.asarray(fmap.response)
     n = H.shape[1]
     entries = [(i, i) for i in range(min(n, H.shape[2]))] if entries is None else entries
@@ -85,30 +107,30 @@ def bode_plot(fmap, fig: Figure | None = None, *, entries=None) -> Plot:
 
 
 @styled
-def error_map_plot(paper, fig: Figure | None = None, *, exact_ss=None) -> Plot:
+def error_map_plot(paper, ax: tuple[Axes, Axes] | None = None, *, exact_ss=None) -> Plot:
     """sigma_max of E/X* and E/G for the forms of the :class:`PaperErrorMaps` ``paper`` (exact vs Eq. 54 /
-    Eq. 60), on ``fig`` (default: pyplot's current figure).
+    Eq. 60), on the axes pair ``ax`` (reference, disturbance; default two side by side on pyplot's current
+    figure).
 
     ``exact_ss``: optionally a :class:`LoopFrequencyResponse` of the same loop,
     drawn as markers (the state-space route to the exact map).
     """
-    fig = current_figure(fig, (10, 4.2))
-    ax1, ax2 = fig.subplots(1, 2) if not fig.axes else fig.axes[:2]
+    ax1, ax2 = _pair(ax, (10, 4.2), 1, 2)
     styles = {"exact": dict(color="k", lw=2.2), "eq54": line_style(1), "eq60": line_style(2)}
     out: dict = {"reference": [], "disturbance": []}
-    for ax, key in ((ax1, "reference"), (ax2, "disturbance")):
+    for panel, key in ((ax1, "reference"), (ax2, "disturbance")):
         for form, m in getattr(paper, key).items():
-            out[key].append(ax.loglog(m.omega, m.sigma[:, 0], label=m.label, **styles.get(form, {}))[0])
-        ax.set_xlabel("ω (rad/s)")
-        ax.grid(True, which="major")
+            out[key].append(panel.loglog(m.omega, m.sigma[:, 0], label=m.label, **styles.get(form, {}))[0])
+        panel.set_xlabel("ω (rad/s)")
+        panel.grid(True, which="major")
     if exact_ss is not None:
-        for ax, ch in ((ax1, "error_from_reference"), (ax2, "error_from_disturbance")):
+        for panel, ch in ((ax1, "error_from_reference"), (ax2, "error_from_disturbance")):
             m = exact_ss[ch]
             sl = slice(None, None, max(1, m.omega.size // 40))
             out.setdefault("state_space", []).append(
-                ax.loglog(m.omega[sl], m.sigma[sl, 0], "o", mfc="none", ms=5, color=_c(2), label="state space (exact)")[
-                    0
-                ]
+                panel.loglog(
+                    m.omega[sl], m.sigma[sl, 0], "o", mfc="none", ms=5, color=_c(2), label="state space (exact)"
+                )[0]
             )
     ax1.set_ylabel("σmax(E / X*)")
     ax2.set_ylabel("σmax(E / G)  (rad per rad/s²)")
@@ -119,11 +141,11 @@ def error_map_plot(paper, fig: Figure | None = None, *, exact_ss=None) -> Plot:
 
 
 @styled
-def margins_plot(margins, fig: Figure | None = None) -> Plot:
+def margins_plot(margins, ax: tuple[Axes, Axes] | None = None) -> Plot:
     """Disk margin vs frequency (multiloop mu-based, unstructured, per loop) and the loops' Nyquist near -1,
-    of the :class:`ActuatorMargins` ``margins``, on ``fig`` (default: pyplot's current figure)."""
-    fig = current_figure(fig, (10, 4.4))
-    ax1, ax2 = fig.subplots(1, 2) if not fig.axes else fig.axes[:2]
+    of the :class:`ActuatorMargins` ``margins``, on the axes pair ``ax`` (disk margins, Nyquist; default two
+    side by side on pyplot's current figure)."""
+    ax1, ax2 = _pair(ax, (10, 4.4), 1, 2)
     ml = margins.multiloop
     out: dict = {}
     out["multiloop"] = ax1.loglog(
@@ -169,23 +191,22 @@ def margins_plot(margins, fig: Figure | None = None) -> Plot:
 
 
 @styled
-def validation_plot(result, fig: Figure | SubFigure | None = None) -> Plot:
+def validation_plot(result, ax: tuple[Axes, Axes] | None = None) -> Plot:
     """Simulated vs predicted amplitudes of the :class:`SinusoidValidation` ``result`` (error and torque, per
-    axis), on ``fig`` (default: pyplot's current figure)."""
-    fig = current_figure(fig, (10, 4.2))
-    ax1, ax2 = fig.subplots(1, 2) if not fig.axes else fig.axes[:2]
+    axis), on the axes pair ``ax`` (error, torque; default two side by side on pyplot's current figure)."""
+    ax1, ax2 = _pair(ax, (10, 4.2), 1, 2)
     out: dict = {"error": [], "torque": []}
     f = result.frequencies_hz
     n = len(result.points[0].error_sim)
     names = tuple(getattr(result, "axis_names", ())) or tuple(f"axis {i}" for i in range(n))
-    for ax, key in ((ax1, "error"), (ax2, "torque")):
+    for panel, key in ((ax1, "error"), (ax2, "torque")):
         for i in range(n):
             sim = np.array([abs(getattr(pt, f"{key}_sim")[i]) for pt in result.points])
             lin = np.array([abs(getattr(pt, f"{key}_lin")[i]) for pt in result.points])
-            out[key].append(ax.loglog(f, lin, label=f"{names[i]} linear (sampled)", **line_style(i))[0])
-            out[key].append(ax.loglog(f, sim, ms=6, label=f"{names[i]} nonlinear sim", **marker_style(i))[0])
-        ax.set_xlabel("drive frequency (Hz)")
-        ax.grid(True, which="major")
+            out[key].append(panel.loglog(f, lin, label=f"{names[i]} linear (sampled)", **line_style(i))[0])
+            out[key].append(panel.loglog(f, sim, ms=6, label=f"{names[i]} nonlinear sim", **marker_style(i))[0])
+        panel.set_xlabel("drive frequency (Hz)")
+        panel.grid(True, which="major")
     ax1.set_ylabel("|tracking error| (rad)")
     ax2.set_ylabel("|torque| (N m)")
     ax1.set_title(

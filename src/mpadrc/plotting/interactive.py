@@ -45,7 +45,7 @@ from mpadrc.errors import InputError
 from mpadrc.plotting.base import symlog
 from mpadrc.plotting.region import log_polar
 from mpadrc.plotting.style import OKABE_ITO, context, finish, line_style
-from mpadrc.plotting.tuning import root_locus_plot
+from mpadrc.plotting.tuning import gain_locus_plot
 
 __all__ = [
     "TuningDashboard",
@@ -54,7 +54,7 @@ __all__ = [
     "RegionPanel",
     "region_panel",
     "StepResponse",
-    "step_response",
+    "loop_step_response",
     "STABLE_COLOUR",
     "UNSTABLE_COLOUR",
 ]
@@ -72,7 +72,7 @@ class StepResponse:
     axis: int
 
 
-def step_response(loop, t_end: float, n_points: int = 400, axis: int = 0) -> StepResponse:
+def loop_step_response(loop, t_end: float, n_points: int = 400, axis: int = 0) -> StepResponse:
     """Exact step response of a :class:`~mpadrc.linear.loop.ClosedLoop` (inputs ``r, r_dot, r_ddot,
     g``) to a unit step in ``r[axis]``, from rest.
 
@@ -366,13 +366,13 @@ class TuningDashboard:
     # -- compute -------------------------------------------------------------------------------------------
     def locus(self):
         """The root locus in b at the current p and omega0 (cached)."""
-        from mpadrc.linear import root_locus
+        from mpadrc.linear import gain_locus
 
         key = (self.values["p"], self.values["omega0"])
         if key not in self._locus:
             if len(self._locus) >= 8:
                 self._locus.pop(next(iter(self._locus)))
-            self._locus[key] = root_locus(
+            self._locus[key] = gain_locus(
                 self.plant,
                 key[0],
                 key[1],
@@ -512,10 +512,10 @@ class TuningDashboard:
             t_end = min(max(6.0 / max(float(np.min(np.abs(poles.real))), 1e-3), 20.0 / v["omega0"]), 5.0)
         else:  # until the fastest growth has multiplied by about e^8
             t_end = min(8.0 / exact.max_real_part, 5.0)
-        return step_response(exact, t_end)
+        return loop_step_response(exact, t_end)
 
     def _draw_locus(self) -> None:
-        """The root locus's artists (as :func:`mpadrc.plotting.root_locus_plot` draws them), created on the first
+        """The root locus's artists (as :func:`mpadrc.plotting.gain_locus_plot` draws them), created on the first
         call and given new data afterwards; only the crossing labels are replaced."""
         from mpadrc.plotting.base import label_crossings
 
@@ -525,7 +525,7 @@ class TuningDashboard:
         rl = self.locus()
         br = np.asarray(rl.branches)
         if "branches" not in a:  # the first locus: the full plot, whose artists are reused from now on
-            plot = root_locus_plot(rl, ax)
+            plot = gain_locus_plot(rl, ax)
             a["branches"], a["start"], a["end"] = plot["branches"], plot["start"], plot["end"]
             a["labels"] = plot["labels"]
             for c in plot["crossings"]:

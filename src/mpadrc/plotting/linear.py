@@ -1,8 +1,7 @@
 """Figures of :mod:`mpadrc.linear`: Gershgorin discs, exact poles beside det P roots, ESO Bode plot.
 
 Each ``<thing>_plot(result, ax=None, ...)`` follows :mod:`mpadrc.plotting.base` (pyplot's current figure when
-no ``ax``, a :class:`~mpadrc.plotting.base.Plot` returned); ``gershgorin``, ``poles`` and ``eso_bode`` are the
-earlier names, kept as aliases.
+no ``ax``, a :class:`~mpadrc.plotting.base.Plot` returned).
 """
 
 from __future__ import annotations

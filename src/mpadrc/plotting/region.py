@@ -1,6 +1,6 @@
 """The stability region K of the loop gain with the eigenvalues and Gershgorin discs of B beta0 (log-polar).
 
-Draws a :class:`mpadrc.linear.region.RegionPicture` (computed by :func:`mpadrc.linear.region_picture`).
+Draws a :class:`mpadrc.linear.region.RegionPicture` (computed by :func:`mpadrc.linear.region.region_picture`).
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ def region_plot(result, ax=None):
     Parameters
     ----------
     result : RegionPicture
-        From :func:`mpadrc.linear.region_picture`.
+        From :func:`mpadrc.linear.region.region_picture`.
     ax : matplotlib Axes, optional
         Where to draw; default: the current axes of pyplot's current figure.
 

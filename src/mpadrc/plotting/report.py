@@ -38,7 +38,7 @@ __all__ = [
     "sim_run",
     "sim_compare",
     "stability_maps",
-    "root_locus",
+    "gain_locus_panels",
     "error_maps",
     "sigma_maps",
 ]
@@ -131,7 +131,7 @@ def _slog(ax, axis: str = "y", linthresh: float = 1.0) -> None:
 
 
 def stability_window(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
-    """Rightmost exact pole against scalar beta0 (:class:`~mpadrc.linear.StabilityWindow`), one line per hold
+    """Rightmost exact pole against scalar beta0 (:class:`~mpadrc.linear.window.StabilityWindow`), one line per hold
     point (``data["axis"]``, ``data["unit"]``: the hold axis's name and unit; default the wing's beta in deg)."""
     fig = _fig(fig, (7.5, 4.5))
     ax = fig.add_subplot()
@@ -142,9 +142,11 @@ def stability_window(data: Mapping[str, Any], fig: Figure | None = None) -> Figu
     for i, (lo, hi) in enumerate(first.intervals):
         ax.axvspan(lo, hi, color=OKABE_ITO[2], alpha=0.15, label=f"stable (first {axis})" if i == 0 else None)
     for name, b0 in data["marks"].items():
-        for v in np.atleast_1d(np.asarray(b0, dtype=float)):
+        arr = np.asarray(b0, dtype=float)
+        marks = np.diag(arr) if arr.ndim == 2 else np.atleast_1d(arr)  # a full matrix: its diagonal on this axis
+        for v in marks:
             ax.axvline(float(v), color="k", ls=":", lw=0.8)
-        ax.text(float(np.max(b0)), 0.0, f" {name}", rotation=90, va="bottom", fontsize=8)
+        ax.text(float(np.max(marks)), 0.0, f" {name}", rotation=90, va="bottom", fontsize=8)
     ax.axhline(0.0, color="0.4", lw=0.8)
     ax.set_xscale("log")
     _slog(ax)
@@ -155,7 +157,7 @@ def stability_window(data: Mapping[str, Any], fig: Figure | None = None) -> Figu
 
 
 def sampled_radius(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
-    """Spectral radius of the sampled loop against Ts (:class:`~mpadrc.linear.SampledLimit`)."""
+    """Spectral radius of the sampled loop against Ts (:class:`~mpadrc.linear.sampled.SampledLimit`)."""
     fig = _fig(fig, (7.5, 4.5))
     ax = fig.add_subplot()
     for k, (name, lim) in enumerate(data["limits"].items()):
@@ -304,8 +306,9 @@ def stability_maps(data: Mapping[str, Any], fig: Figure | None = None) -> Figure
     return fig
 
 
-def root_locus(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
-    """Tracked branches of a :class:`~mpadrc.linear.rootlocus.RootLocus` on symmetric-log axes."""
+def gain_locus_panels(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
+    """Figure kind ``"root_locus"``: the tracked branches of a :class:`~mpadrc.linear.rootlocus.RootLocus`
+    (:func:`mpadrc.linear.gain_locus`) on symmetric-log axes."""
     rl = data["locus"]
     fig = _fig(fig, (8.0, 5.8))
     ax = fig.add_subplot()
@@ -387,7 +390,7 @@ FIGURES: dict[str, Callable[..., Figure]] = {
     "sim_run": sim_run,
     "sim_compare": sim_compare,
     "stability_maps": stability_maps,
-    "root_locus": root_locus,
+    "root_locus": gain_locus_panels,
     "error_maps": error_maps,
     "sigma_maps": sigma_maps,
 }
@@ -430,7 +433,7 @@ def validation(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
     fig = _fig(fig, (10, 8.4))
     sub = fig.subfigures(2, 1)
     assert isinstance(sub, np.ndarray)  # 2 x 1 subfigures come as an array of them
-    validation_plot(data["sinusoids"], fig=sub[0])
+    validation_plot(data["sinusoids"], ax=sub[0].subplots(1, 2))
     ax_step, ax_stab = sub[1].subplots(1, 2)
     step_validation_plot(data["step"], ax_step)
     stability_validation_plot(data["stability"], ax_stab)

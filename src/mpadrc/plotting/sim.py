@@ -1,16 +1,20 @@
 """Figures of time-domain runs (the counterparts of the paper's Figs. 11-26).
 
-``result_plot`` and ``comparison_plot`` draw on ``fig`` or on pyplot's current figure (a new one when it holds
-axes) and return a :class:`~mpadrc.plotting.base.Plot` (its ``figure`` is the Figure).
+``comparison_plot`` draws on ``ax=`` (one Axes per plant axis) and ``result_plot`` on ``fig=`` (its docstring says
+why); either draws on pyplot's current figure when not given where (a new one when it holds axes) and returns a
+:class:`~mpadrc.plotting.base.Plot` (its ``figure`` is the Figure).
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from mpadrc.errors import InputError
 from mpadrc.plotting.base import Plot, current_figure, plot_of
 from mpadrc.plotting.style import line_style, styled
 
@@ -33,7 +37,9 @@ def result_plot(result: Any, fig: Figure | None = None, *, title: str | None = N
     ----------
     result : SimResult
     fig : Figure, optional
-        Default: pyplot's current figure (a new one when it already holds axes).
+        Default: pyplot's current figure (a new one when it already holds axes).  A figure, not axes: the grid
+        is 3 rows by one column per axis of the run (known only from ``result``), and the title is the
+        figure's suptitle.
     title : str, optional
         Suptitle (default: scenario and controller).
 
@@ -68,7 +74,7 @@ def result_plot(result: Any, fig: Figure | None = None, *, title: str | None = N
 
 
 @styled
-def comparison_plot(results: dict[str, Any], signal: str = "error", fig: Figure | None = None) -> Plot:
+def comparison_plot(results: dict[str, Any], signal: str = "error", ax: Sequence[Axes] | None = None) -> Plot:
     """One panel per axis with ``signal`` (``error`` or ``tau``) of several runs overlaid.
 
     Parameters
@@ -77,8 +83,9 @@ def comparison_plot(results: dict[str, Any], signal: str = "error", fig: Figure 
         Label to run.
     signal : str
         ``"error"`` or ``"tau"`` (or another (N, n) attribute of the runs).
-    fig : Figure, optional
-        Default: pyplot's current figure (a new one when it already holds axes).
+    ax : sequence of Axes, optional
+        One Axes per axis of the runs; default a row of them (shared t) on pyplot's current figure (a new one
+        when it already holds axes).
 
     Returns
     -------
@@ -86,8 +93,13 @@ def comparison_plot(results: dict[str, Any], signal: str = "error", fig: Figure 
         Artists: one list of lines per label.
     """
     names = _axes(next(iter(results.values())))
-    fig = current_figure(fig, (min(10.0, max(4.0, 3.4 * len(names))), 3.8))
-    axs = fig.subplots(1, len(names), sharex=True, squeeze=False)[0]
+    if ax is None:
+        fig = current_figure(None, (min(10.0, max(4.0, 3.4 * len(names))), 3.8))
+        axs = list(fig.subplots(1, len(names), sharex=True, squeeze=False)[0])
+    else:
+        axs = list(ax)
+        if len(axs) != len(names):
+            raise InputError(f"ax: {len(axs)} axes given for runs with {len(names)} axes")
     art: dict = {}
     for k, (label, res) in enumerate(results.items()):
         data = res.error if signal == "error" else getattr(res, signal)

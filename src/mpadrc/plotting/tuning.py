@@ -3,9 +3,9 @@
 Each function takes a result of :mod:`mpadrc.linear` (``RootLocus``,
 ``StabilityMap``, ``StabilityWindow``, ``WindowSweep``) and an optional
 ``ax`` (default: pyplot's current axes), draws, and returns a
-:class:`~mpadrc.plotting.base.Plot` (which reads like the dict of artists it
-used to return); none calls ``show``.
-The root-locus plot follows python-control's ``root_locus_plot`` look
+:class:`~mpadrc.plotting.base.Plot`; none calls ``show``.
+The gain-locus plot (:func:`gain_locus_plot`, the poles of the loop against one MP-ADRC gain,
+:func:`mpadrc.linear.gain_locus`) follows python-control's ``root_locus_plot`` look
 (branches as lines, start points ``x``, end points ``o``, the imaginary axis
 drawn) but draws the tracked MIMO branches itself, and marks every
 imaginary-axis crossing, with one label per group of crossings at nearly the
@@ -22,7 +22,7 @@ from mpadrc.plotting.base import Plot, current_axes, label_crossings, plot_of
 from mpadrc.plotting.base import symlog as _symlog_axes
 from mpadrc.plotting.style import OKABE_ITO, line_style, styled
 
-__all__ = ["root_locus_plot", "stability_map_plot", "stability_window_plot", "window_sweep_plot"]
+__all__ = ["gain_locus_plot", "stability_map_plot", "stability_window_plot", "window_sweep_plot"]
 
 
 def _axes(ax: Axes | None) -> Axes:
@@ -34,10 +34,11 @@ def _symlog(x: np.ndarray) -> np.ndarray:
 
 
 @styled
-def root_locus_plot(
+def gain_locus_plot(
     result, ax: Axes | None = None, *, xlim=None, ylim=None, symlog: bool = True, max_branches: int | None = None
 ) -> Plot:
-    """Draw the tracked branches of a :class:`~mpadrc.linear.rootlocus.RootLocus`.
+    """Draw the tracked branches of a :class:`~mpadrc.linear.rootlocus.RootLocus` (from
+    :func:`mpadrc.linear.gain_locus`).
 
     Parameters
     ----------

@@ -1,15 +1,18 @@
 """Reports: a study file (TOML) in, a folder with ``index.html``, ``report.md``, figures and data out.
 
-* :func:`load_report_study` validates a study file (``analysis/paper.toml`` is the paper study);
+* :func:`load_report_study` validates a study file (the bundled ``paper``: the paper study, from its package);
 * :func:`compute_study` computes every section into a frozen :class:`StudyResults` (no drawing);
-* :func:`write_report` turns results into files; :func:`build_report` does all three atomically.
+* :func:`write_report` turns results into files; :func:`build_report` does all three atomically;
+* :class:`ReportExtension` is what a study package adds: its own sections (``[study] extension``), and the
+  :class:`ValidationPlan` of :class:`ValidationCase` its validation hook returns.
 
 ``mpadrc report`` is the command line over :func:`build_report`.
 """
 
 from mpadrc.report.build import DEFAULT_OUT, BuildResult, build_report
 from mpadrc.report.compute import compute_study
-from mpadrc.report.results import FigureData, SectionResult, StudyResults, Table
+from mpadrc.report.extension import ReportExtension, ValidationCase, ValidationPlan
+from mpadrc.report.results import FigureData, SectionResult, StudyResults, Table, WorkUnits
 from mpadrc.report.study import DEFAULT_STUDY, ReportStudy, StudyConfig, load_report_study
 from mpadrc.report.writer import REPORT_FILES, write_report
 
@@ -19,11 +22,15 @@ __all__ = [
     "DEFAULT_STUDY",
     "FigureData",
     "REPORT_FILES",
+    "ReportExtension",
     "SectionResult",
     "ReportStudy",
     "StudyConfig",
     "StudyResults",
     "Table",
+    "WorkUnits",
+    "ValidationCase",
+    "ValidationPlan",
     "build_report",
     "compute_study",
     "load_report_study",

@@ -30,18 +30,15 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-from mpadrc.plants.derivation import appendix_findings
+from mpadrc.report.extension import ReportExtension, load_extension
 from mpadrc.report.results import StudyContext, StudyResults, WorkUnits
 from mpadrc.report.sections import (
     campaign,
-    claims,
     closed_loop,
     design_space,
     eso,
     frequency,
-    plant,
     plant_model,
-    readings,
     simulations,
     theorem,
     validation,
@@ -124,7 +121,7 @@ def plan_stages(study: ReportStudy, quick: bool) -> StagePlan:
     Each section module's ``plan(study, cfg)`` states its own share beside its ``compute``.
     """
     cfg = study.config(quick)
-    paper = bool(cfg.get("study", "paper"))
+    ext = _extension(study, cfg)
     parts = [
         WorkUnits("proposal", 1 if cfg.get("tuning", "propose") else 0, 0),
         eso.plan(study, cfg),
@@ -133,12 +130,18 @@ def plan_stages(study: ReportStudy, quick: bool) -> StagePlan:
         frequency.plan(study, cfg),
         simulations.plan(study, cfg),
         validation.plan(study, cfg),
-        (plant if paper else plant_model).plan(study, cfg),
+        (ext.plant or plant_model).plan(study, cfg),
     ]
-    if paper:
-        parts += [readings.plan(study, cfg), claims.plan(study, cfg)]
+    parts += [sec.plan(study, cfg) for _, sec in ext.theorem_subsections + ext.sections]
     parts += [campaign.plan(study, cfg), design_space.plan(study, cfg, quick)]
     return StagePlan(tuple(parts))
+
+
+def _extension(study: ReportStudy, cfg) -> ReportExtension:
+    """The study's extension (:mod:`mpadrc.report.extension`; a module installed or beside the study file), or an
+    empty one."""
+    folder = Path(study.path).parent if study.path else None
+    return load_extension(cfg.get("study", "extension"), folder) or ReportExtension()
 
 
 def propose(study: ReportStudy, cfg) -> dict[str, Any]:
@@ -147,7 +150,7 @@ def propose(study: ReportStudy, cfg) -> dict[str, Any]:
     0)``), sampled at that scenario's Ts."""
     from mpadrc.linear import as_linearization
     from mpadrc.linear.proposal import propose_tuning
-    from mpadrc.report.sections.common import hold_model, hold_points, hold_values
+    from mpadrc.report.sections.common import effort_units, hold_model, hold_points, hold_values
 
     name = cfg.get("tuning", "design_scenario") or study.scenarios[0].name
     scen = study.scenario(name)
@@ -157,6 +160,7 @@ def propose(study: ReportStudy, cfg) -> dict[str, Any]:
         Ts=scen.Ts,
         gain_margin=cfg.get("tuning", "gain_margin"),
         noise_limit=cfg.get("tuning", "noise_limit"),
+        units=effort_units(scen),
     )
     tun = Tuning(
         PROPOSAL,
@@ -180,7 +184,7 @@ def compute_study(study: ReportStudy, quick: bool = False, progress: Any = None)
     progress : Progress, optional
         Receives one ``stage(name)`` call per stage.
     """
-    pool = _prefetch_pool() if study.config(quick).get("study", "paper") else None
+    pool = _prefetch_pool() if _extension(study, study.config(quick)).prefetch is not None else None
     try:
         res = _compute(study, quick, progress, pool)
     except BaseException:  # failed or interrupted: nobody will collect the helper's work, do not wait for it
@@ -217,9 +221,11 @@ def _compute(study: ReportStudy, quick: bool, progress: Any, pool) -> StudyResul
         out[key] = fn(*args)
         timings[key] = time.perf_counter() - t
 
-    paper = bool(cfg.get("study", "paper"))
-    # the symbolic Appendix A comparison (sympy, seconds) runs beside the numerics
-    ctx = StudyContext(appendix_findings=pool.submit(appendix_findings) if pool is not None else None)
+    ext = _extension(study, cfg)
+    # the extension's own work (the paper study: the symbolic Appendix A comparison, seconds) runs beside
+    ctx = StudyContext(
+        extension=ext, prefetched=pool.submit(ext.prefetch) if pool is not None and ext.prefetch else None
+    )
     if cfg.get("tuning", "propose"):
         if progress is not None:
             progress.stage("workbench tuning proposal")
@@ -240,21 +246,21 @@ def _compute(study: ReportStudy, quick: bool, progress: Any, pool) -> StudyResul
     if has_validation:
         run("validation", validation.compute, study, cfg, ctx, progress)
     if progress is not None:
-        progress.stage(
-            "plant: Table 1, derived model, Appendix A (symbolic)"
-            if paper
-            else "plant: the model over its working range"
-        )
-    run("plant", plant.compute if paper else plant_model.compute, study, cfg, ctx, progress)
-    if paper:  # the paper's Table 2 readings (subsection 3.1) and claims: only the paper study has them
-        run("readings", readings.compute, study, cfg, ctx, out, progress)
-        out["theorem"] = dataclasses.replace(out["theorem"], subsections=(out.pop("readings"),))
-        if progress is not None:
-            progress.stage("claims")
-        run("claims", claims.compute, study, cfg, ctx, out, progress)
+        progress.stage(ext.plant_stage if ext.plant is not None else "plant: the model over its working range")
+    run("plant", (ext.plant or plant_model).compute, study, cfg, ctx, progress)
+    subs = []
+    for key, sec in ext.theorem_subsections:  # after the simulations, whose runs they may reuse
+        run(key, sec.compute, study, cfg, ctx, out, progress)
+        subs.append(out.pop(key))
+    if subs:
+        out["theorem"] = dataclasses.replace(out["theorem"], subsections=tuple(subs))
     order = ["plant", "eso", "theorem", "closed_loop", "frequency", "simulations"]
     order += ["validation"] if has_validation else []
-    order += ["claims"] if paper else []
+    for key, sec in ext.sections:
+        if progress is not None:
+            progress.stage(key)
+        run(key, sec.compute, study, cfg, ctx, out, progress)
+        order.append(key)
     if cfg.get("campaign", "file"):
         run("campaign", campaign.compute, study, cfg, ctx, progress)
         order.append("campaign")
@@ -281,7 +287,7 @@ def _compute(study: ReportStudy, quick: bool, progress: Any, pool) -> StudyResul
         },
     }
     sections = tuple(out[k] for k in order)
-    if not paper:  # numbered in order, titles without the paper's wing
+    if not cfg.get("study", "paper"):  # numbered in order, titles without the paper's wing
         sections = tuple(
             dataclasses.replace(s, number=i + 1, title=s.title.replace(" for the wing", ""))
             for i, s in enumerate(sections)

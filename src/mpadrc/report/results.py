@@ -102,7 +102,7 @@ class FigureData:
     """A figure to draw: ``kind`` names a function of :mod:`mpadrc.plotting.report`, ``data`` its numbers.
 
     ``data`` maps names to arrays, numbers, strings or frozen library result
-    objects (e.g. a :class:`~mpadrc.linear.GershgorinResult`); the writer saves
+    objects (e.g. a :class:`~mpadrc.linear.discs.GershgorinResult`); the writer saves
     it as JSON beside the figure (:meth:`saved_data`: numbers already saved with
     another figure are referenced, not repeated).
     """
@@ -138,15 +138,18 @@ class StudyContext:
         That proposal as a :class:`~mpadrc.report.sections.common.Tuning` (entry ``"workbench-proposal"``).
     proposal_scenario : str or None
         The scenario it was designed on.
-    appendix_findings : concurrent.futures.Future or None
-        The symbolic Appendix A comparison running beside the numerics (paper study), or None to compute it
-        in place.
+    extension : ReportExtension or None
+        The study's extension (:mod:`mpadrc.report.extension`), None for a study without one.
+    prefetched : concurrent.futures.Future or None
+        The study extension's ``prefetch`` running beside the numerics (:mod:`mpadrc.report.extension`), or
+        None (the section computes it in place).
     """
 
     proposal: Any = None
     proposal_tuning: Any = None
     proposal_scenario: str | None = None
-    appendix_findings: Any = None
+    extension: Any = None
+    prefetched: Any = None
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,7 @@
 A study names the scenarios (``sim1.toml``, ``sim2.toml``... relative to the study file, or bundled names),
 the controller entries to simulate, the tunings to analyse and the sizes of
 every grid; ``[quick]`` holds smaller sizes for tests and CI.  The paper study
-is the bundled ``paper`` (``mpadrc/analysis/paper.toml``, package data).
+is the bundled ``paper`` (``mpadrc_gouvea2023/study/paper.toml``, package data of the study package).
 
 Every key is checked by the schema engine of every file (:mod:`mpadrc.config.schema`, :func:`report_schema`):
 an unknown section or key, a wrong type, an impossible value (a grid of 0 points, a percentage of 100, a reversed
@@ -33,11 +33,11 @@ Format (every section but ``[study]`` optional)::
                    points_beta_deg, gain_margin, noise_limit
     [frequency]    n_omega, omega_range (rad/s), marks_hz, noise_hz, margins, mu_points, margin_points
     [simulation]   duration (default: each scenario's), controllers (entries of every scenario), plot_points
-    [validation]   enabled, plant ("wings": the Table 1 sets in wings, the wing's set-up; "scenarios" (the default
-                   of every study but the paper's): each scenario's plant at q0 with its hold axis at each
-                   hold_beta_deg, with k, p, omega0, Ts and step_rad (one entry per axis), derived from the first
-                   design when left out), wings, amplitude_rad, frequencies_hz, settle_s,
-                   min_window_s, tolerance, step_fit_window, step_tolerance (mpadrc.sim.validation)
+    [validation]   enabled, plant ("scenarios", the default: each scenario's plant at q0 with its hold axis at
+                   each hold_beta_deg, with k, p, omega0, Ts and step_rad (one entry per axis), derived from the
+                   first design when left out; "study": the cases of the study extension's validation hook,
+                   mpadrc.report.extension), cases (the names that hook reads), amplitude_rad, frequencies_hz,
+                   settle_s, min_window_s, tolerance, step_fit_window, step_tolerance (mpadrc.sim.validation)
     [campaign]     file (a campaign study, mpadrc.campaign; "" for none), runs, workers, duration
     [claims]       similar_tracking_ratio, saturation_max, robustness_ratio, robustness_fraction, error_gains,
                    eso_bandwidth_per_gain
@@ -55,7 +55,7 @@ from typing import Any
 
 import numpy as np
 
-from mpadrc.config import analysis_dir, bundled_file, file_errors, read_toml, resolve_relative
+from mpadrc.config import bundled_file, file_errors, read_toml, resolve_relative
 from mpadrc.config import schema as sc_
 from mpadrc.controllers.registry import controller_type
 from mpadrc.errors import InputError
@@ -75,8 +75,9 @@ __all__ = [
     "report_schema",
 ]
 
-#: The paper study, built by ``mpadrc report`` without arguments (package data).
-DEFAULT_STUDY: Path = analysis_dir() / "paper.toml"
+#: The bundled name of the study ``mpadrc report`` builds without arguments (the paper study, offered by its
+#: study package through :func:`mpadrc.config.study_dirs`).
+DEFAULT_STUDY: str = "paper"
 
 # The keys of each section (mpadrc.config.schema); cross-key rules (a scenario's entries, angles inside the
 # working range, counts per axis) are checked by ReportStudy.from_dict once the scenarios are loaded.
@@ -86,8 +87,8 @@ _DEG = (
 )
 _AUTO = "default derived from the plants, the designs and Ts (mpadrc.report.study.derive_defaults)"
 _AUTO_LOOP = (
-    'plant = "wings": the wing set-up\'s (mpadrc.sim.validation); "scenarios": default derived from the validated '
-    "loop's slowest pole (mpadrc.report.study.derive_defaults)"
+    'plant = "scenarios": default derived from the validated loop\'s slowest pole '
+    '(mpadrc.report.study.derive_defaults); plant = "study": required'
 )
 _AUTO_VAL = 'plant = "scenarios": default derived from the first design (mpadrc.report.study.derive_defaults)'
 _FIELDS: dict[str, dict[str, sc_.Field]] = {
@@ -103,6 +104,9 @@ _FIELDS: dict[str, dict[str, sc_.Field]] = {
         "c0": sc_.positive(1.0, high=1.0),
         "description": sc_.string(""),
         "paper": sc_.boolean(False),
+        "extension": sc_.string(
+            "", doc="a module whose EXTENSION (mpadrc.report.extension.ReportExtension) adds the study's own sections"
+        ),
     },
     "plant": {
         "sets": sc_.list_of(sc_.string(nonempty=True), ["gouvea2023-sim1", "gouvea2023-sim2"], distinct=True),
@@ -167,9 +171,17 @@ _FIELDS: dict[str, dict[str, sc_.Field]] = {
     "validation": {
         "enabled": sc_.boolean(True),
         "plant": sc_.string(
-            None, choices=("wings", "scenarios"), doc='default: "wings" for the paper study, else "scenarios"'
+            "scenarios",
+            choices=("scenarios", "study"),
+            doc='"study": the cases of the study extension\'s validation hook (mpadrc.report.extension)',
         ),
-        "wings": sc_.list_of(sc_.string(nonempty=True), ["sim1", "sim2"], distinct=True),
+        "cases": sc_.list_of(
+            sc_.string(nonempty=True),
+            [],
+            nonempty=False,
+            distinct=True,
+            doc='plant = "study": the names of the cases, read by the study extension\'s validation hook',
+        ),
         "hold_beta_deg": sc_.list_of(sc_.number(), None, doc=_DEG),
         "k": sc_.positive(None, doc=_AUTO_VAL),
         "p": sc_.positive(None, doc=_AUTO_VAL),
@@ -301,11 +313,6 @@ class ReportStudy:
             for k, v in base[s].items():
                 if v is not None and k not in parsed.get(s, {}):
                     base[s][k] = _FIELDS[s][k].check(v, sc_.where(s, k))
-        for name in base["validation"]["wings"]:
-            try:
-                resolve_set_name(name)
-            except ValueError as exc:
-                raise InputError(f"[validation] wings: {exc}") from None
         for name in base["plant"]["sets"]:
             try:
                 resolve_set_name(name)
@@ -373,14 +380,24 @@ class ReportStudy:
                         f"[simulation] duration: must exceed the sample time Ts = {scen.Ts} of "
                         f"scenario {scen.name!r}, got {mode_duration}"
                     )
+                if mode_duration is not None:
+                    from mpadrc.sim.engine import check_integration
+
+                    check_integration(
+                        round(mode_duration / scen.Ts),
+                        scen.substeps,
+                        where="[simulation] duration",
+                        periods_where="[simulation] duration",
+                    )
         for scen in scenarios:
-            for mode in (base, {**base, **{s: {**base[s], **v} for s, v in quick.items()}}):
+            for is_quick, mode in ((False, base), (True, {**base, **{s: {**base[s], **v} for s, v in quick.items()}})):
                 grid = mode["theorem"]["envelope_grid"]
                 if isinstance(grid, (list, tuple)) and len(grid) != scen.n:
                     raise InputError(
                         f"[theorem] envelope_grid: needs {scen.n} counts (one per axis of scenario "
                         f"{scen.name!r}'s plant), got {list(grid)}"
                     )
+                _check_sizes(mode, scen, is_quick)
         freeze = lambda d: MappingProxyType({s: MappingProxyType(v) for s, v in d.items()})  # noqa: E731
         study = cls(
             path=source,
@@ -396,6 +413,68 @@ class ReportStudy:
             _check_hold_points(cfg, scenarios)
             _check_validation(cfg["validation"], scenarios)
         return study
+
+
+#: The most work each grid of a study may ask for, in evaluations, and what one evaluation is: ``(cap, what one is,
+#: its cost in seconds on the benchmark machine, roughly)``.  A study is refused up front when a grid's size (the
+#: product of its counts: ``map_b_points x map_points``, ``envelope_grid`` over the plant's axes,
+#: ``range_points ** n``) is over its cap, with the estimate.  Each cap is at least 50 times the bundled full
+#: study's grid (``paper.toml``, ``two-link-arm.toml``), so that a finer grid than the paper's stays possible, and
+#: stops a mistyped size (``map_points = 5000`` is 2.5*10^5 closed-loop eigenvalue problems a map, minutes; ``[eso]
+#: n_omega = 300000000`` is ~40 GiB of frequency responses, ~143 B a point).
+GRID_CAPS: dict[tuple[str, str], tuple[int, str, float]] = {
+    ("plant", "grid_alpha"): (10**6, "points of the plant map (grid_alpha x grid_beta)", 2e-5),
+    ("plant", "range_points"): (10**6, "points of the working range (range_points ** n)", 2e-5),
+    ("eso", "n_omega"): (10**6, "frequencies of the ESO responses (~143 B each)", 2e-5),
+    ("theorem", "envelope_grid"): (10**5, "Theorem 1 evaluations (one per envelope point)", 5e-4),
+    ("theorem", "trajectory_points"): (10**5, "Theorem 1 evaluations (one per trajectory point)", 5e-4),
+    ("theorem", "box_random"): (10**5, "Theorem 1 evaluations (random box points)", 5e-4),
+    ("closed_loop", "window_grid"): (10**5, "closed-loop eigenvalue problems of a window", 1e-4),
+    ("closed_loop", "Ts_grid"): (10**4, "sampled-loop discretizations (expm and eigenvalues)", 2e-3),
+    ("closed_loop", "approx_points"): (10**4, "closed-loop eigenvalue problems", 1e-4),
+    ("closed_loop", "map_points"): (10**5, "closed-loop eigenvalue problems a map (map_b_points x map_points)", 1e-4),
+    ("closed_loop", "rootlocus_points"): (10**4, "closed-loop eigenvalue problems of the root locus", 1e-4),
+    ("frequency", "n_omega"): (10**6, "frequencies of the loop responses", 5e-5),
+    ("frequency", "mu_points"): (10**4, "structured singular value bounds", 5e-3),
+    ("frequency", "margin_points"): (10**6, "frequencies of the margin scan", 5e-5),
+    ("simulation", "plot_points"): (10**6, "plotted points a curve", 1e-6),
+}
+
+
+def grid_sizes(mode: Mapping[str, Mapping[str, Any]], n: int) -> dict[tuple[str, str], tuple[int, str]]:
+    """The size of each grid of :data:`GRID_CAPS` in one mode's configuration, for a plant of ``n`` axes:
+    ``{(section, key): (evaluations, how they were counted)}``."""
+    out: dict[tuple[str, str], tuple[int, str]] = {}
+    pl, th, cl = mode["plant"], mode["theorem"], mode["closed_loop"]
+    out[("plant", "grid_alpha")] = (pl["grid_alpha"] * pl["grid_beta"], f"{pl['grid_alpha']} x {pl['grid_beta']}")
+    out[("plant", "range_points")] = (pl["range_points"] ** n, f"{pl['range_points']} ** {n}")
+    grid = th["envelope_grid"]
+    counts = [int(grid)] * n if not isinstance(grid, (list, tuple)) else [int(g) for g in grid]
+    out[("theorem", "envelope_grid")] = (math.prod(counts), " x ".join(map(str, counts)))
+    out[("closed_loop", "map_points")] = (
+        cl["map_b_points"] * cl["map_points"],
+        f"{cl['map_b_points']} x {cl['map_points']}",
+    )
+    for sec, key in GRID_CAPS:
+        if (sec, key) not in out:
+            out[(sec, key)] = (int(mode[sec][key]), str(mode[sec][key]))
+    return out
+
+
+def _check_sizes(mode: Mapping[str, Mapping[str, Any]], scen: Scenario, quick: bool) -> None:
+    """Refuse a grid over its cap (:data:`GRID_CAPS`), or a plant too large for the dense analysis
+    (:data:`mpadrc.linear.plant.MAX_ANALYSIS_N`), naming the key, the estimate and the limit."""
+    from mpadrc.linear.plant import check_analysis_size
+
+    check_analysis_size(scen.n, f"[study] scenarios: {scen.name!r}")
+    for (sec, key), (size, how) in grid_sizes(mode, scen.n).items():
+        cap, what, each = GRID_CAPS[(sec, key)]
+        if size > cap:
+            where = f"[quick] {sec}.{key}" if quick else f"[{sec}] {key}"
+            raise InputError(
+                f"{where}: {how} = {size:.3g} {what} (~{size * each:.2g} s; scenario {scen.name!r}), "
+                f"over the cap {cap:.0e}; lower {key}"
+            )
 
 
 #: The keys whose default is derived at build time from the study's plants, designs and sample times (None in the
@@ -415,7 +494,6 @@ DERIVED: tuple[tuple[str, str], ...] = (
     ("frequency", "marks_hz"),
     ("frequency", "noise_hz"),
     ("simulation", "controllers"),
-    ("validation", "plant"),
     ("validation", "hold_beta_deg"),
     ("validation", "k"),
     ("validation", "p"),
@@ -520,7 +598,7 @@ def derive_defaults(vals: dict[str, dict[str, Any]], scenarios) -> None:
       fastest pole; ``marks_hz``: the references' frequencies (none for a constant reference); ``noise_hz``: three
       decades ending at the top of ``omega_range`` (1-2-5 values, Hz).
     * ``[simulation] controllers``: the entries every scenario has, in the first scenario's order.
-    * ``[validation] plant``: ``"wings"`` for the paper study, else ``"scenarios"``; with ``"scenarios"``, ``p``,
+    * ``[validation]`` with ``plant = "scenarios"``: ``p``,
       ``omega0`` of the first design, ``k`` the geometric mean of ``|diag(B(q) beta0)|`` at the hold point,
       ``Ts = min(Ts, 0.03 / omega0)`` (1-2-5, so that the sampled and continuous predictions agree) and
       ``step_rad = amplitude_rad`` with alternating signs per axis.  The run lengths from the slowest decay rate
@@ -528,11 +606,10 @@ def derive_defaults(vals: dict[str, dict[str, Any]], scenarios) -> None:
       k / B_ii): ``settle_s = min_window_s = 10 / sigma`` (the start-up decayed to e^-10), ``step_fit_window``
       ``[4, 12] / sigma`` (where the slowest mode is left alone), and six ``frequencies_hz`` log-spaced from
       ``sigma / 5`` to ``4 sigma`` (in Hz: ``/ 2 pi``; at most a twentieth of the sampling rate), two significant
-      digits, none an octave of another.  With ``plant = "wings"``: the wing set-up's values.
+      digits, none an octave of another.  With ``plant = "study"`` nothing is derived (the study gives them).
     """
     from mpadrc.report.sections.common import hold_model, hold_points, hold_values
 
-    paper = bool(vals["study"]["paper"])
     v0, lo, hi, _ = _hold_range(scenarios)
     holds = {
         ("theorem", "box_beta_deg"): [v0, hi, lo],
@@ -547,25 +624,11 @@ def derive_defaults(vals: dict[str, dict[str, Any]], scenarios) -> None:
         vals["simulation"]["controllers"] = [
             e for e in scenarios[0].controllers if all(e in scen.controllers for scen in scenarios[1:])
         ]
-    if vals["validation"]["plant"] is None:
-        vals["validation"]["plant"] = "wings" if paper else "scenarios"
     design_keys = [k for k in DERIVED if k[0] in ("eso", "closed_loop", "frequency") and vals[k[0]][k[1]] is None]
     v = vals["validation"]
     need_validation = (
         v["enabled"] and v["plant"] == "scenarios" and any(v[k] is None for k in ("k", "p", "omega0", "Ts", "step_rad"))
     )
-    if v["plant"] == "wings":  # the validation module's wing set-up
-        from mpadrc.sim.validation import _WING_DEFAULTS
-
-        for key, wkey in (
-            ("frequencies_hz", "frequencies_hz"),
-            ("settle_s", "settle_s"),
-            ("min_window_s", "min_window_s"),
-            ("step_fit_window", "fit_window"),
-        ):
-            if v[key] is None:
-                w = _WING_DEFAULTS[wkey]
-                v[key] = list(w) if isinstance(w, tuple) else w
     need_times = (
         v["enabled"]
         and v["plant"] == "scenarios"
@@ -707,8 +770,14 @@ def _check_hold_points(cfg: StudyConfig, scenarios) -> None:
 
 
 def _check_validation(v: Mapping[str, Any], scenarios) -> None:
-    """``[validation] plant = "scenarios"`` needs the gains, Ts and an n-vector step."""
-    if not v["enabled"] or v["plant"] != "scenarios":
+    """``[validation] plant = "scenarios"`` needs the gains, Ts and an n-vector step; ``plant = "study"`` the run
+    lengths and frequencies (nothing is derived for the study's own cases)."""
+    if not v["enabled"]:
+        return
+    if v["plant"] == "study":
+        for key in ("frequencies_hz", "settle_s", "min_window_s", "step_fit_window"):
+            if v[key] is None:
+                raise InputError(f'[validation] {key}: required when plant = "study" (nothing is derived for it)')
         return
     for key in ("k", "p", "omega0", "Ts", "step_rad"):
         if v[key] is None:
@@ -725,7 +794,7 @@ def study_path(name_or_path: str | Path | None) -> Path:
     """Resolve ``None`` to the paper study, a bundled name (``paper``, ``two-link-arm``) to its package-data file,
     or check that a path is a file."""
     if name_or_path is None:
-        return DEFAULT_STUDY
+        name_or_path = DEFAULT_STUDY
     bundled = bundled_file(str(name_or_path))
     if bundled is not None:
         return bundled

@@ -33,13 +33,13 @@ import hashlib
 import importlib.util
 import os
 import sys
-import tempfile
 import types
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from mpadrc import _cache
 from mpadrc.sim import _loop
 
 __all__ = ["cache_dir", "code_fingerprint", "loop_module"]
@@ -79,23 +79,8 @@ def _template() -> str:
 
 
 def cache_dir() -> Path:
-    """The folder of the generated loop modules (created if needed)."""
-    base = os.environ.get("MPADRC_CACHE_DIR")
-    if base:
-        root = Path(base)
-    else:
-        xdg = os.environ.get("XDG_CACHE_HOME")
-        root = (Path(xdg) if xdg else Path.home() / ".cache") / "mpadrc"
-    folder = root / "loops"
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        probe = folder / f".probe-{os.getpid()}"
-        probe.write_text("")
-        probe.unlink()
-    except OSError:
-        folder = Path(tempfile.gettempdir()) / f"mpadrc-{os.getuid() if hasattr(os, 'getuid') else 'user'}" / "loops"
-        folder.mkdir(parents=True, exist_ok=True)
-    return folder
+    """The folder of the generated loop modules: ``loops/`` of the one cache (:func:`mpadrc._cache.cache_dir`)."""
+    return _cache.cache_dir("loops")
 
 
 def _file_digest(path: str | None) -> str:

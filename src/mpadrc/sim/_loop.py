@@ -438,6 +438,9 @@ def _closed_loop_rhs(
 
 @_jit
 def run_continuous(
+    k0,
+    k1,
+    m0,
     n_steps,
     h,
     q,
@@ -465,7 +468,9 @@ def run_continuous(
     rec_qd,
     rec_xc,
 ):
-    """Classical RK4 on the continuous closed loop ``[q, qd, x_c]`` with step ``h``; returns samples recorded."""
+    """Classical RK4 on the continuous closed loop ``[q, qd, x_c]`` with step ``h``, steps ``k0`` to ``k1`` of
+    ``n_steps`` (state updated in place; ``m0`` samples recorded before); returns the samples recorded so far.
+    Step ``k1`` is recorded by the next chunk, which starts there (the last, ``k1 = n_steps``, records it)."""
     n = q.shape[0]
     ns = xc.shape[0]
     v = np.zeros(ns + 5 * n)
@@ -481,9 +486,11 @@ def run_continuous(
     qs = np.zeros(n)
     vs = np.zeros(n)
     xs = np.zeros(ns)  # noqa: E702
-    m = 0
-    for k in range(n_steps + 1):
+    m = m0
+    for k in range(k0, k1 + 1):
         t = k * h
+        if k == k1 and k1 < n_steps:
+            break
         if k % record_every == 0 and m < rec_t.shape[0]:
             rec_t[m] = t
             for i in range(n):

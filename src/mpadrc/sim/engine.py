@@ -35,6 +35,12 @@ state, ``|q|``/``|q'|`` beyond the bounds, singular inertia) stops, is flagged
 in :attr:`Metrics.diverged` with the time and reason, and returns what it had;
 it never raises out of the engine.
 
+What a run may cost is bounded before anything is compiled or run (:data:`MAX_PERIODS`, :data:`MAX_SUBSTEPS`,
+:data:`MAX_INTEGRATION_STEPS`, :data:`MAX_PERIOD_WORK`, :data:`MAX_WORK` with the estimate of :func:`loop_work`,
+:data:`MAX_DENSE_ORDER`, :data:`MAX_RECORD_BYTES`): an :class:`InputError` names the argument, the estimate and the
+limit.  The compiled loop runs in chunks of about :data:`CHUNK_SECONDS` and returns to Python between them, so a
+SIGINT is honoured within a fraction of a second; the results do not depend on the chunks.
+
 :func:`simulate_continuous` integrates the *continuous* closed loop with the
 same pieces (no sampling, no noise), for validation against
 ``scipy.integrate.solve_ivp``.
@@ -60,7 +66,16 @@ from mpadrc.sim.references import ConstantReference
 from mpadrc.sim.result import SimulationResult
 from mpadrc.sim.signals import NoWind, WhiteNoise
 
-__all__ = ["simulate", "simulate_continuous", "ContinuousRun", "DEFAULT_RECORD_SAMPLES", "axis_names_of"]
+__all__ = [
+    "simulate",
+    "simulate_continuous",
+    "ContinuousRun",
+    "DEFAULT_RECORD_SAMPLES",
+    "axis_names_of",
+    "check_integration",
+    "loop_work",
+    "default_transient",
+]
 
 #: Default cap on recorded samples: every controller period is recorded up
 #: to this many; longer runs are decimated evenly (``record_every``).  At
@@ -69,7 +84,79 @@ __all__ = ["simulate", "simulate_continuous", "ContinuousRun", "DEFAULT_RECORD_S
 DEFAULT_RECORD_SAMPLES = 200_000
 #: Longest run accepted (controller periods), the same limit as campaign study files.
 MAX_PERIODS = 10**9
-_CHUNK = 1 << 16
+#: Most RK4 substeps in one controller period.  The compiled loop returns to Python between periods at the
+#: finest (:data:`CHUNK_SECONDS`), so one period must end within a fraction of a second for Ctrl-C to be honoured:
+#: an RK4 step of the Sim 1 wing with aerodynamics costs about 1 us (four calls of its ~200 ns acceleration,
+#: ``benchmarks/README.md``), so 10^5 substeps are about 0.1 s a period.  The bundled scenarios use 1.
+MAX_SUBSTEPS = 10**5
+#: Most integration steps (periods x substeps) of one run: 10^10 RK4 steps of the Sim 1 wing are about three
+#: hours of one core (``benchmarks/README.md``: ~10^6 steps/s); the longest run :data:`MAX_PERIODS` allows with
+#: ten substeps.
+MAX_INTEGRATION_STEPS = 10**10
+#: Most estimated work of one run, in the engine's work units (about one multiply-add of the loop each, see
+#: :func:`loop_work`; 1-3 ns a unit measured on the benchmark loop): 2*10^12 units are about an hour or more of one
+#: core.  The Sim 1 wing's bundled 0.5 s run is about 10^9 units; :data:`MAX_PERIODS` periods of the wing under
+#: MP-ADRC are about 1.2*10^12.  It bounds what a large plant costs (a linear plant with n = 1000 under MP-ADRC
+#: is ~4*10^7 units a period).
+MAX_WORK = 2 * 10**12
+#: Most estimated work of one period, in work units: one period runs inside one compiled call, so it must end within
+#: a fraction of a second (10^8 units: about 0.1-0.3 s) for Ctrl-C to be honoured.
+MAX_PERIOD_WORK = 10**8
+#: Most memory the recorded arrays of one run may take, bytes (``record_every`` sets how many samples are kept).
+MAX_RECORD_BYTES = 4 * 2**30
+#: Largest dense matrix the set-up of a run may take the exponential of: the controller's exact-ZOH
+#: discretization is ``expm`` of an ``(n_states + 5 n)``-square matrix (``11 n`` for MP-ADRC), a linear plant's
+#: transition one of ``3 n``.  ``scipy.linalg.expm`` of a 2000 x 2000 matrix took 9 s (and 32 MB a copy) on the
+#: benchmark machine, and time grows as the cube of the order (n = 1000 under MP-ADRC: 11000, about 25 min).
+MAX_DENSE_ORDER = 2000
+#: Wall time aimed at for one call of the compiled loop, s: between calls the engine is back in Python, where a
+#: SIGINT (Ctrl-C) raises :class:`KeyboardInterrupt` and ``progress`` is called.  The chunk's length in periods
+#: follows the measured time of the previous chunks (the results do not depend on it, ``tests/sim/test_bounds.py``).
+CHUNK_SECONDS = 0.1
+#: Longest chunk, periods (the noise of a chunk is drawn as one ``(periods, n)`` array).
+_CHUNK_MAX = 1 << 18
+#: Work units of one chunk before any has been timed.
+_CHUNK_WORK = 3 * 10**7
+
+
+def loop_work(n: int, n_states: int, n_out: int, substeps: int, transition: bool) -> int:
+    """Estimated work of one controller period of the sampled loop, in work units (about one multiply-add each).
+
+    The controller's two products with ``[x_c ; w]`` (``w`` has ``5 n`` entries), counted dense
+    (``(n_states + n_out) (n_states + 5 n)``, an upper bound of their sparse rows), and the plant: the exact
+    transition's ``2n x 3n`` product, or ``substeps`` RK4 steps of four accelerations, each estimated
+    ``50 + 3 n^2 + n^3 / 6`` (a fixed kernel cost, the dense ``A1 q' + A0 q + B tau`` of a linear plant, the
+    Cholesky factorisation of ``M`` of a mechanical one), plus ``30 n`` per period for the bookkeeping.
+    """
+    ctrl = (n_states + n_out) * (n_states + 5 * n)
+    plant = 6 * n * n if transition else substeps * 4 * (50 + 3 * n * n + n**3 // 6)
+    return int(ctrl + plant + 30 * n)
+
+
+def check_integration(
+    periods: int, substeps: int, *, where: str = "substeps", periods_where: str | None = None
+) -> None:
+    """Refuse ``substeps`` over :data:`MAX_SUBSTEPS`, or ``periods x substeps`` over :data:`MAX_INTEGRATION_STEPS`;
+    with ``periods_where`` (the key of the run's length) also ``periods`` over :data:`MAX_PERIODS`.
+
+    Raises
+    ------
+    InputError
+        Naming ``where`` (the argument or file key) or ``periods_where``, the estimate and the limit.
+    """
+    if periods_where is not None and periods > MAX_PERIODS:
+        raise InputError(f"{periods_where}: {periods:.4g} periods, over the cap {MAX_PERIODS:.0e}; lower duration")
+    if substeps > MAX_SUBSTEPS:
+        raise InputError(
+            f"{where}: {substeps:.3g} RK4 steps per period is over the cap {MAX_SUBSTEPS:.0e} (one period runs in "
+            "one compiled call, which must end within a fraction of a second); lower substeps or Ts"
+        )
+    steps = periods * substeps
+    if steps > MAX_INTEGRATION_STEPS:
+        raise InputError(
+            f"{where}: {substeps:.3g} x {periods:.3g} periods = {steps:.3g} integration steps, over the cap "
+            f"{MAX_INTEGRATION_STEPS:.0e}; lower substeps or duration"
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,7 +164,7 @@ class _Prepared:
     """A plant's kernel and the feed-forward model's, ready for the loop."""
 
     kernel: Any
-    loops: Any
+    ct: Any
     prm: np.ndarray
     ff_prm: np.ndarray
     use_ff: bool
@@ -139,10 +226,9 @@ def _prepare(plant: Any, controller: LinearController, feedforward_plant: Any) -
             _kernel(feedforward_plant, "feedforward_plant")  # validated, unused: the controller has no feed-forward
         # bind the plant's own computed torque anyway (never called): one compiled loop serves every controller
         ct = kern.computed_torque
-    loops = _compile.loop_module(kern.accel, ct, compiled=compiled, label=kern.label)
     return _Prepared(
         kernel=kern,
-        loops=loops,
+        ct=ct,
         prm=np.array(kern.prm, dtype=np.float64),
         ff_prm=ff_prm,
         use_ff=use_ff,
@@ -152,6 +238,12 @@ def _prepare(plant: Any, controller: LinearController, feedforward_plant: Any) -
         label=kern.label,
         ff_info=ff_info,
     )
+
+
+def _loops(prep: _Prepared) -> Any:
+    """The loops compiled for the prepared kernel (:func:`mpadrc.sim._compile.loop_module`: compiled, or loaded
+    from the disk cache, on first use), once every argument and size has been checked."""
+    return _compile.loop_module(prep.kernel.accel, prep.ct, compiled=prep.compiled, label=prep.label)
 
 
 def _per_axis(value: Any, n: int, name: str, *, positive: bool = True) -> np.ndarray:
@@ -248,6 +340,48 @@ def _transition(kern: Any, n: int, Ts: float) -> tuple[bool, np.ndarray, np.ndar
     return True, np.ascontiguousarray(Phi), np.ascontiguousarray(Gam), np.ascontiguousarray(gam)
 
 
+def _check_work(periods: int, period_work: int, n: int, substeps: int) -> None:
+    """Refuse a run whose estimated work (:func:`loop_work`) is over :data:`MAX_PERIOD_WORK` a period or
+    :data:`MAX_WORK` in all, saying the estimate and the limit."""
+    if period_work > MAX_PERIOD_WORK:
+        raise InputError(
+            f"substeps: one period of this loop (n = {n}, {substeps} substep(s)) is about {period_work:.2g} work "
+            f"units (~1 ns each), over the cap {MAX_PERIOD_WORK:.0e} a period (one period runs in one compiled "
+            "call, which must end within a fraction of a second); lower substeps or the plant's size"
+        )
+    total = periods * period_work
+    if total > MAX_WORK:
+        raise InputError(
+            f"duration: {periods:.3g} periods x {period_work:.3g} work units (n = {n}, {substeps} substep(s)) = "
+            f"{total:.3g}, over the cap {MAX_WORK:.0e} (about an hour of one core); lower duration, substeps "
+            "or the plant's size"
+        )
+
+
+def _check_record(samples: int, floats_per_sample: int, where: str) -> None:
+    """Refuse recorded arrays over :data:`MAX_RECORD_BYTES`, naming ``where``."""
+    nbytes = samples * floats_per_sample * 8
+    if nbytes > MAX_RECORD_BYTES:
+        raise InputError(
+            f"{where}: {samples:.3g} recorded samples x {floats_per_sample} numbers = {nbytes / 2**30:.3g} GiB, "
+            f"over the cap {MAX_RECORD_BYTES / 2**30:g} GiB; record fewer samples (a larger {where})"
+        )
+
+
+def _first_chunk(period_work: int) -> int:
+    """Periods of the first chunks, from the estimated work of a period (:data:`_CHUNK_WORK` units)."""
+    return max(1, min(_CHUNK_MAX, _CHUNK_WORK // max(period_work, 1)))
+
+
+def _next_chunk(chunk: int, took: float) -> int:
+    """The next chunk's periods, aimed at :data:`CHUNK_SECONDS` from the last one's wall time ``took`` (growing
+    at most 4x a chunk, shrinking to what that time asks)."""
+    if took <= 0.0:
+        return min(_CHUNK_MAX, 4 * chunk)
+    want = int(chunk * CHUNK_SECONDS / took)
+    return max(1, min(_CHUNK_MAX, 4 * chunk, want))
+
+
 @dataclass(frozen=True, eq=False)
 class _LoopElements:
     """The loop elements as the compiled loop takes them (unused placeholders when ``use_ext`` is False)."""
@@ -292,6 +426,11 @@ def _loop_elements(actuator: Actuator | None, sensor: Sensor | None, n: int, tau
         enc_res=np.ascontiguousarray(enc, dtype=np.float64),
         out_res=np.ascontiguousarray(out_res, dtype=np.float64),
     )
+
+
+def default_transient(duration: float) -> float:
+    """Where a run's metrics start when nobody says (s): ``min(0.1, duration / 5)``, the engine's default."""
+    return min(0.1, float(duration) / 5.0)
 
 
 def simulate(
@@ -411,6 +550,7 @@ def simulate(
         raise InputError(f"duration {duration} is shorter than one period Ts={Ts}")
     if n_steps > MAX_PERIODS:
         raise InputError(f"duration/Ts = {duration:g}/{Ts:g} is {n_steps:.3g} periods, more than {MAX_PERIODS:.0e}")
+    substeps = int(substeps)
     if method not in ("zoh", "euler"):
         raise InputError(f"method must be 'zoh' or 'euler', got {method!r}")
     if isinstance(controller, DiscreteController):
@@ -429,25 +569,39 @@ def simulate(
     q = _initial(q0, n, "q0")
     qd = _initial(qd0, n, "qd0")
     _check_start(prep, q, qd)
+    loop_el = _loop_elements(actuator, sensor, n, tau_max)
+    order = ctrl.n_states + 5 * n
+    if order > MAX_DENSE_ORDER:
+        raise InputError(
+            f"plant: n = {n} axes with the {ctrl.name} controller ({ctrl.n_states} states) make its discretization "
+            f"the exponential of a {order} x {order} matrix (~{order**2 * 8 / 2**20:.3g} MB a copy, ~"
+            f"{9.0 * (order / 2000) ** 3:.3g} s at 9 s for 2000), over the cap {MAX_DENSE_ORDER}; use a smaller plant"
+        )
+    uses_rk4 = prep.kernel.transition is None or loop_el.use_drive  # as the loop below decides
+    if uses_rk4:
+        check_integration(n_steps, substeps)
+    n_out_est = int(ctrl.C.shape[0])
+    period_work = loop_work(n, ctrl.n_states, n_out_est, substeps, not uses_rk4)
+    _check_work(n_steps, period_work, n, substeps)
+    if record_every is None:
+        record_every = max(1, math.ceil(n_steps / DEFAULT_RECORD_SAMPLES))
+    elif isinstance(record_every, bool) or not isinstance(record_every, (int, np.integer)) or record_every < 1:
+        raise InputError(f"record_every must be an int >= 1, got {record_every!r}")
+    record_every = int(record_every)
+    _check_record((n_steps - 1) // record_every + 1, 6 * n + max(n_out_est - n, 1) + n + 1, "record_every")
     # every argument is checked before discretizing, so a bad one is reported alone (no sampling warning first)
     dctrl = controller if isinstance(controller, DiscreteController) else controller.discretize(Ts, method)
     q_bound = _per_axis(q_bound, n, "q_bound")
     qd_bound = _per_axis(qd_bound, n, "qd_bound")
     ref_kind, ref_params = _reference_spec(reference, n, duration + Ts, Ts)
     wind_kind, wind_params = _wind_spec(wind, prep.n_wind, prep.label)
-    transient_s = min(0.1, duration / 5.0) if transient_s is None else float(transient_s)
+    transient_s = default_transient(duration) if transient_s is None else float(transient_s)
     if not math.isfinite(transient_s) or not 0.0 <= transient_s < duration:
         raise InputError(f"transient_s must be in [0, duration), got {transient_s}")
     noise_cutoff_hz = _v.positive(noise_cutoff_hz, "noise_cutoff_hz")
-    if record_every is None:
-        record_every = max(1, math.ceil(n_steps / DEFAULT_RECORD_SAMPLES))
-    elif isinstance(record_every, bool) or not isinstance(record_every, (int, np.integer)) or record_every < 1:
-        raise InputError(f"record_every must be an int >= 1, got {record_every!r}")
-    record_every = int(record_every)
     if noise is not None and not isinstance(noise, WhiteNoise):
         raise InputError(f"noise must be a WhiteNoise or None, got {type(noise).__name__}")
     std = noise.std_for(n) if noise is not None else None
-    loop_el = _loop_elements(actuator, sensor, n, tau_max)
 
     # Controller matrices as CSR rows acting on [x_c ; w].
     m_ptr, m_idx, m_val = _loop.csr(np.hstack([dctrl.Ad, dctrl.Bd]))
@@ -470,14 +624,16 @@ def simulate(
     transient_k = int(math.ceil(transient_s / Ts - 1e-9))
     rng = np.random.default_rng(noise.seed) if noise is not None else None
 
+    loops = _loops(prep)
     t_wall = time.perf_counter()
     compile_s = 0.0
     k0 = 0
+    chunk = _first_chunk(period_work)
     while k0 < n_steps and counters[2] == 0:
-        m = min(_CHUNK, n_steps - k0)
+        m = min(chunk, n_steps - k0)
         w = rng.standard_normal((m, n)) * std if rng is not None and std is not None else np.zeros((m, n))
         tc = time.perf_counter()
-        prep.loops.run_sampled(
+        loops.run_sampled(
             k0,
             m,
             Ts,
@@ -535,8 +691,11 @@ def simulate(
             tau_max,
             rec_out,
         )
+        took = time.perf_counter() - tc
         if k0 == 0:
-            compile_s = time.perf_counter() - tc  # includes first-call compile / cache load
+            compile_s = took  # includes first-call compile / cache load: not a measure of the chunk's length
+        elif m == chunk:
+            chunk = _next_chunk(chunk, took)
         k0 += m
         if progress is not None:
             progress(int(counters[3]), n_steps)
@@ -691,6 +850,13 @@ def simulate_continuous(
         raise InputError(f"controller has {controller.n} axes, plant has {n}")
     tau_max = np.full(n, np.inf) if actuator is None else actuator.limits(n)
     n_steps = int(round(duration / h))
+    if n_steps < 1:
+        raise InputError(f"duration {duration} is shorter than one step h={h}")
+    check_integration(n_steps, 1, where="h")
+    _check_work(n_steps, loop_work(n, controller.n_states, controller.C.shape[0], 1, False), n, 1)
+    if isinstance(record_every, bool) or not isinstance(record_every, (int, np.integer)) or record_every < 1:
+        raise InputError(f"record_every must be an int >= 1, got {record_every!r}")
+    _check_record(n_steps // int(record_every) + 1, 2 * n + controller.n_states + 1, "record_every")
     ref_kind, ref_params = _reference_spec(reference, n, duration + h, h)
     wind_kind, wind_params = _wind_spec(wind, prep.n_wind, prep.label)
     a_ptr, a_idx, a_val = _loop.csr(np.hstack(_continuous_windup(controller)))
@@ -705,32 +871,45 @@ def simulate_continuous(
     rec_q = np.zeros((n_rec, n))
     rec_qd = np.zeros((n_rec, n))
     rec_xc = np.zeros((n_rec, controller.n_states))
-    m = prep.loops.run_continuous(
-        n_steps,
-        h,
-        q,
-        qd,
-        xc,
-        prep.prm,
-        prep.ff_prm,
-        prep.n_wind,
-        wind_kind,
-        wind_params,
-        ref_kind,
-        ref_params,
-        a_ptr,
-        a_idx,
-        a_val,
-        o_ptr,
-        o_idx,
-        o_val,
-        tau_max,
-        prep.use_ff,
-        clamp_lim,
-        int(record_every),
-        rec_t,
-        rec_q,
-        rec_qd,
-        rec_xc,
-    )
+    loops = _loops(prep)
+    m = 0
+    k0 = 0
+    chunk = _first_chunk(loop_work(n, controller.n_states, controller.C.shape[0], 1, False))
+    while k0 < n_steps:
+        k1 = min(n_steps, k0 + chunk)
+        tc = time.perf_counter()
+        m = loops.run_continuous(
+            k0,
+            k1,
+            m,
+            n_steps,
+            h,
+            q,
+            qd,
+            xc,
+            prep.prm,
+            prep.ff_prm,
+            prep.n_wind,
+            wind_kind,
+            wind_params,
+            ref_kind,
+            ref_params,
+            a_ptr,
+            a_idx,
+            a_val,
+            o_ptr,
+            o_idx,
+            o_val,
+            tau_max,
+            prep.use_ff,
+            clamp_lim,
+            int(record_every),
+            rec_t,
+            rec_q,
+            rec_qd,
+            rec_xc,
+        )
+        if k0 > 0 and k1 - k0 == chunk:
+            chunk = _next_chunk(chunk, time.perf_counter() - tc)
+        k0 = k1
     return ContinuousRun(t=rec_t[:m], q=rec_q[:m], qd=rec_qd[:m], xc=rec_xc[:m])

@@ -237,39 +237,39 @@ class ConstantReference:
 
     Attributes
     ----------
-    value_rad : float or tuple of floats
+    value : float or tuple of floats
         The set point, one entry per axis (rad, or m for a prismatic axis);
         a scalar is stored as a 1-tuple and applies to every axis of the
         plant it is run on.
     """
 
-    value_rad: tuple[float, ...]
+    value: tuple[float, ...]
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "value_rad", _v.floats(self.value_rad, "value_rad"))
+        object.__setattr__(self, "value", _v.floats(self.value, "value"))
 
     @property
     def n(self) -> int:
         """Number of axes given (1 for a scalar, which broadcasts)."""
-        return len(self.value_rad)
+        return len(self.value)
 
     def evaluate(self, t, n: int | None = None) -> ReferenceSignals:
         """``(r, 0, 0)`` at the times ``t``, each ``(N, n)`` (``n`` defaults to :attr:`n`)."""
         n = _axes(self.n, n, "ConstantReference")
         m = _v.times(t).size
         zeros = np.zeros((m, n))
-        value = _v.broadcast(self.value_rad, "value_rad", n)
+        value = _v.broadcast(self.value, "value", n)
         return ReferenceSignals(np.tile(value, (m, 1)), zeros, zeros.copy())
 
     def kernel_spec(self, t_end: float | None = None, dt: float | None = None, n: int | None = None):
         """``(REF_CONSTANT, value)`` for ``n`` axes; ``t_end`` and ``dt`` are ignored."""
         n = _axes(self.n, n, "ConstantReference")
-        return _spec(REF_CONSTANT, _v.broadcast(self.value_rad, "value_rad", n))
+        return _spec(REF_CONSTANT, _v.broadcast(self.value, "value", n))
 
     def envelope(self, n: int | None = None) -> ReferenceEnvelope:
         """``(value, value, 0, 0)`` per axis, for ``n`` axes (default :attr:`n`)."""
         n = _axes(self.n, n, "ConstantReference")
-        value = _v.broadcast(self.value_rad, "value_rad", n)
+        value = _v.broadcast(self.value, "value", n)
         return ReferenceEnvelope(value, value.copy(), np.zeros(n), np.zeros(n))
 
 
@@ -282,7 +282,7 @@ class SinusoidReference:
 
     Attributes
     ----------
-    amplitude_rad, frequency_hz, phase_rad, offset_rad : float or tuple of floats
+    amplitude, frequency_hz, phase_rad, offset : float or tuple of floats
         One entry per axis, or a scalar used for every axis; the fields given
         as vectors must have the same length.  ``frequency_hz >= 0``.
 
@@ -293,21 +293,21 @@ class SinusoidReference:
     12.566370614359172
     """
 
-    amplitude_rad: tuple[float, ...]
+    amplitude: tuple[float, ...]
     frequency_hz: tuple[float, ...]
     phase_rad: tuple[float, ...] = (0.0,)
-    offset_rad: tuple[float, ...] = (0.0,)
+    offset: tuple[float, ...] = (0.0,)
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "amplitude_rad", _v.floats(self.amplitude_rad, "amplitude_rad"))
+        set_(self, "amplitude", _v.floats(self.amplitude, "amplitude"))
         set_(self, "frequency_hz", _v.floats(self.frequency_hz, "frequency_hz", nonnegative=True))
         set_(self, "phase_rad", _v.floats(self.phase_rad, "phase_rad"))
-        set_(self, "offset_rad", _v.floats(self.offset_rad, "offset_rad"))
+        set_(self, "offset", _v.floats(self.offset, "offset"))
         _v.common_length(self._fields(), "SinusoidReference")
 
     def _fields(self) -> tuple[tuple[float, ...], ...]:
-        return (self.amplitude_rad, self.frequency_hz, self.phase_rad, self.offset_rad)
+        return (self.amplitude, self.frequency_hz, self.phase_rad, self.offset)
 
     @property
     def n(self) -> int:
@@ -316,7 +316,7 @@ class SinusoidReference:
 
     def _arrays(self, n: int | None) -> tuple[np.ndarray, ...]:
         n = _axes(self.n, n, "SinusoidReference")
-        names = ("amplitude_rad", "frequency_hz", "phase_rad", "offset_rad")
+        names = ("amplitude", "frequency_hz", "phase_rad", "offset")
         return tuple(_v.broadcast(v, k, n) for k, v in zip(names, self._fields(), strict=True))
 
     def evaluate(self, t, n: int | None = None) -> ReferenceSignals:
@@ -618,7 +618,7 @@ class QuinticReference:
 
     Attributes
     ----------
-    start_rad, goal_rad : float or tuple of floats
+    start, goal : float or tuple of floats
         ``q0`` and ``q1`` per axis (rad, or m for a prismatic axis).
     duration_s : float or tuple of floats
         ``T`` per axis, s: > 0, or 0 on an axis that does not move.
@@ -637,21 +637,21 @@ class QuinticReference:
     ([0.0, 0.5, 1.0], 0.9375)
     """
 
-    start_rad: tuple[float, ...]
-    goal_rad: tuple[float, ...]
+    start: tuple[float, ...]
+    goal: tuple[float, ...]
     duration_s: tuple[float, ...]
     t0_s: tuple[float, ...] = (0.0,)
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "start_rad", _v.floats(self.start_rad, "start_rad"))
-        set_(self, "goal_rad", _v.floats(self.goal_rad, "goal_rad"))
+        set_(self, "start", _v.floats(self.start, "start"))
+        set_(self, "goal", _v.floats(self.goal, "goal"))
         set_(self, "duration_s", _v.floats(self.duration_s, "duration_s", nonnegative=True))
         set_(self, "t0_s", _v.floats(self.t0_s, "t0_s"))
         _check_segments(self._segments(self.n), "QuinticReference")
 
     def _fields(self) -> tuple[tuple[float, ...], ...]:
-        return (self.start_rad, self.goal_rad, self.duration_s, self.t0_s)
+        return (self.start, self.goal, self.duration_s, self.t0_s)
 
     @property
     def n(self) -> int:
@@ -660,8 +660,8 @@ class QuinticReference:
 
     def _segments(self, n: int | None) -> _Segments:
         n = _axes(self.n, n, "QuinticReference")
-        q0 = _v.broadcast(self.start_rad, "start_rad", n)
-        q1 = _v.broadcast(self.goal_rad, "goal_rad", n)
+        q0 = _v.broadcast(self.start, "start", n)
+        q1 = _v.broadcast(self.goal, "goal", n)
         T = _v.broadcast(self.duration_s, "duration_s", n)
         t0 = _v.broadcast(self.t0_s, "t0_s", n)
         return _Segments(t0[None, :], T[None, :], np.stack([q0, q1]))
@@ -669,8 +669,8 @@ class QuinticReference:
     @classmethod
     def from_limits(
         cls,
-        start_rad,
-        goal_rad,
+        start,
+        goal,
         limits: TrajectoryLimits,
         t0_s=0.0,
         synchronise: bool = True,
@@ -679,7 +679,7 @@ class QuinticReference:
 
         Parameters
         ----------
-        start_rad, goal_rad : float or sequence of floats
+        start, goal : float or sequence of floats
             ``q0`` and ``q1`` (a scalar broadcasts to the limits' or the other field's axes).
         limits : TrajectoryLimits
             ``v_max`` and/or ``a_max`` set the durations; the move is then
@@ -692,11 +692,11 @@ class QuinticReference:
         """
         if not isinstance(limits, TrajectoryLimits):
             raise InputError(f"limits must be a TrajectoryLimits, got {type(limits).__name__}")
-        q0 = _v.floats(start_rad, "start_rad")
-        q1 = _v.floats(goal_rad, "goal_rad")
+        q0 = _v.floats(start, "start")
+        q1 = _v.floats(goal, "goal")
         t0 = _v.floats(t0_s, "t0_s")
         n = _v.common_length((q0, q1, t0, *limits._fields()), "QuinticReference.from_limits")
-        a, b = _v.broadcast(q0, "start_rad", n), _v.broadcast(q1, "goal_rad", n)
+        a, b = _v.broadcast(q0, "start", n), _v.broadcast(q1, "goal", n)
         T = limits._durations(b - a, n)
         if synchronise:
             T = np.full(n, T.max())
@@ -728,16 +728,16 @@ def _rows(value: Any, name: str) -> tuple[tuple[float, ...], ...]:
 class WaypointReference:
     """A sequence of quintic rest-to-rest moves through waypoints, with holds (dwell) between them.
 
-    Move ``k`` goes from ``points_rad[k]`` to ``points_rad[k+1]`` starting at
+    Move ``k`` goes from ``points[k]`` to ``points[k+1]`` starting at
     ``start_times_s[k]`` and taking ``durations_s[k]`` (each move the quintic
     of :class:`QuinticReference`: zero velocity and acceleration at every
-    waypoint); the reference holds ``points_rad[0]`` before the first start,
+    waypoint); the reference holds ``points[0]`` before the first start,
     and each waypoint from its arrival to the next start.  Compiled as kind 3
     (``K`` segments).
 
     Attributes
     ----------
-    points_rad : sequence of (float or tuple of floats)
+    points : sequence of (float or tuple of floats)
         ``K + 1`` waypoints, each an n-vector or a scalar used for every axis.
     start_times_s : sequence of floats
         ``K`` start times, s, strictly increasing.
@@ -752,20 +752,18 @@ class WaypointReference:
     [1.0, 0.0, -1.0]
     """
 
-    points_rad: tuple[tuple[float, ...], ...]
+    points: tuple[tuple[float, ...], ...]
     start_times_s: tuple[float, ...]
     durations_s: tuple[tuple[float, ...], ...]
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "points_rad", _rows(self.points_rad, "points_rad"))
+        set_(self, "points", _rows(self.points, "points"))
         set_(self, "start_times_s", _v.floats(self.start_times_s, "start_times_s"))
         set_(self, "durations_s", _rows(self.durations_s, "durations_s"))
         K = len(self.start_times_s)
-        if len(self.points_rad) != K + 1:
-            raise InputError(
-                f"points_rad has {len(self.points_rad)} waypoints; {K} start times need {K + 1} (one more)"
-            )
+        if len(self.points) != K + 1:
+            raise InputError(f"points has {len(self.points)} waypoints; {K} start times need {K + 1} (one more)")
         if len(self.durations_s) != K:
             raise InputError(f"durations_s has {len(self.durations_s)} entries; {K} start times need {K}")
         if any(b <= a for a, b in zip(self.start_times_s, self.start_times_s[1:], strict=False)):
@@ -775,7 +773,7 @@ class WaypointReference:
     @property
     def n(self) -> int:
         """Number of axes given (1 if every row is a scalar, which broadcasts)."""
-        return _v.common_length((*self.points_rad, *self.durations_s), "WaypointReference")
+        return _v.common_length((*self.points, *self.durations_s), "WaypointReference")
 
     @property
     def n_moves(self) -> int:
@@ -784,7 +782,7 @@ class WaypointReference:
 
     def _segments(self, n: int | None) -> _Segments:
         n = _axes(self.n, n, "WaypointReference")
-        q = np.stack([_v.broadcast(p, f"points_rad[{k}]", n) for k, p in enumerate(self.points_rad)])
+        q = np.stack([_v.broadcast(p, f"points[{k}]", n) for k, p in enumerate(self.points)])
         T = np.stack([_v.broadcast(d, f"durations_s[{k}]", n) for k, d in enumerate(self.durations_s)])
         t0 = np.repeat(np.asarray(self.start_times_s, dtype=float)[:, None], n, axis=1)
         return _Segments(t0, T, q)
@@ -803,7 +801,7 @@ class WaypointReference:
 
 
 def minimum_jerk(
-    points_rad,
+    points,
     limits: TrajectoryLimits,
     t0_s: float = 0.0,
     dwell_s: float = 0.0,
@@ -819,7 +817,7 @@ def minimum_jerk(
 
     Parameters
     ----------
-    points_rad : sequence of (float or sequence of floats)
+    points : sequence of (float or sequence of floats)
         ``K + 1 >= 2`` waypoints (n-vectors, or scalars used for every axis).
     limits : TrajectoryLimits
         ``v_max`` and/or ``a_max`` (at least one) set the durations; the
@@ -840,13 +838,13 @@ def minimum_jerk(
     """
     if not isinstance(limits, TrajectoryLimits):
         raise InputError(f"limits must be a TrajectoryLimits, got {type(limits).__name__}")
-    rows = _rows(points_rad, "points_rad")
+    rows = _rows(points, "points")
     if len(rows) < 2:
-        raise InputError(f"points_rad needs at least 2 waypoints, got {len(rows)}")
+        raise InputError(f"points needs at least 2 waypoints, got {len(rows)}")
     start = _v.real(t0_s, "t0_s")
     dwell = _v.real(dwell_s, "dwell_s", nonnegative=True)
     n = _v.common_length((*rows, *limits._fields()), "minimum_jerk")
-    q = np.stack([_v.broadcast(p, f"points_rad[{k}]", n) for k, p in enumerate(rows)])
+    q = np.stack([_v.broadcast(p, f"points[{k}]", n) for k, p in enumerate(rows)])
     starts, durations = [], []
     for k in range(len(rows) - 1):
         T = limits._durations(q[k + 1] - q[k], n)
@@ -1027,8 +1025,8 @@ def default_flapping(frequency_hz: float = 4.0) -> SinusoidReference:
     """
     f = _v.real(frequency_hz, "frequency_hz", positive=True)
     return SinusoidReference(
-        amplitude_rad=(0.1, 0.5, 0.3),
+        amplitude=(0.1, 0.5, 0.3),
         frequency_hz=(2.0 * f, f, f),
         phase_rad=(0.0, 0.0, 0.5 * math.pi),
-        offset_rad=(0.0, 0.0, 0.0),
+        offset=(0.0, 0.0, 0.0),
     )

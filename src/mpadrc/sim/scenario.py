@@ -31,14 +31,14 @@ Format (all sections but ``[scenario]`` optional)::
                  rate_limit (units/s), bandwidth (rad/s, first-order lag)
     [sensor]     resolution (the position measurement's quantisation step, e.g. 2 pi / counts)
     [reference]  kind = "default-flapping" (frequency_hz; the wing's 3 axes) | "sinusoid"
-                 (amplitude_rad, frequency_hz, phase_rad, offset_rad) | "constant" (value_rad)
-                 | "quintic" (start_rad, goal_rad, duration_s, t0_s) | "waypoints" (points_rad,
-                 start_times_s, durations_s) | "minimum-jerk" (points_rad, v_max, a_max, t0_s,
+                 (amplitude, frequency_hz, phase_rad, offset) | "constant" (value)
+                 | "quintic" (start, goal, duration_s, t0_s) | "waypoints" (points,
+                 start_times_s, durations_s) | "minimum-jerk" (points, v_max, a_max, t0_s,
                  dwell_s, synchronise); the last three also v_max, a_max (checked),
                  check_working_range; numbers or n-vectors
     [wind]       kind = "none" | "constant" | "one-minus-cosine" | "gusty" | "turbulent",
                  plus that profile's fields (mpadrc.sim.signals); plants with a wind input only
-    [noise]      std_rad (a number or an n-vector, in the axes' units), seed
+    [noise]      std (a number or an n-vector, in the axes' units), seed
     [controllers.NAME]  type = "mp-adrc" (p, omega0, beta0, form, label)
                         | "ladrc" (omega0, omega_c or K1/K2, B_hat = "nominal" (B(q0) of the
                           plant with the set ``nominal_params``, default the scenario's) or a
@@ -117,8 +117,8 @@ def _trajectory_tables() -> dict[str, sc_.Table]:
     return {
         "quintic": sc_.Table(
             {
-                "start_rad": per_axis("q0 per axis", required=True),
-                "goal_rad": per_axis("q1 per axis", required=True),
+                "start": per_axis("q0 per axis", required=True),
+                "goal": per_axis("q1 per axis", required=True),
                 "duration_s": per_axis("T per axis, s (0 only on an axis that does not move)", True, 0.0),
                 "t0_s": per_axis("start time per axis, s (default 0)"),
                 **limits(checked=True),
@@ -127,7 +127,7 @@ def _trajectory_tables() -> dict[str, sc_.Table]:
         ),
         "waypoints": sc_.Table(
             {
-                "points_rad": rows("K + 1 waypoints, each a number or an n-vector"),
+                "points": rows("K + 1 waypoints, each a number or an n-vector"),
                 "start_times_s": sc_.list_of(sc_.number(), increasing=True, required=True, doc="K move starts, s"),
                 "durations_s": rows("K move durations, s, each a number or an n-vector", low=0.0),
                 **limits(checked=True),
@@ -136,7 +136,7 @@ def _trajectory_tables() -> dict[str, sc_.Table]:
         ),
         "minimum-jerk": sc_.Table(
             {
-                "points_rad": rows(">= 2 waypoints, each a number or an n-vector"),
+                "points": rows(">= 2 waypoints, each a number or an n-vector"),
                 "t0_s": sc_.number(0.0, doc="start of the first move, s"),
                 "dwell_s": sc_.number(0.0, low=0.0, doc="hold at each intermediate waypoint, s"),
                 "synchronise": sc_.boolean(True, doc="true: the axes of a move arrive together"),
@@ -155,7 +155,7 @@ def _reference_node(default: str) -> sc_.OneOf:
             **_trajectory_tables(),
         },
         default=default,
-        doc="numbers broadcast, lists have n entries; default: default-flapping for n = 3, else constant",
+        doc="numbers broadcast, lists have n entries; default: constant (0 on every axis)",
     )
 
 
@@ -228,14 +228,14 @@ def scenario_schema() -> sc_.Schema:
                     )
                 }
             ),
-            "reference": _reference_node("default-flapping"),
+            "reference": _reference_node("constant"),
             "wind": sc_.OneOf(
                 "kind",
                 {k: _class_table(c, "mpadrc.sim.signals") for k, c in _WIND_CLASSES.items()},
                 default="none",
                 doc="plants with a wind input only",
             ),
-            "noise": sc_.Table({"std_rad": sc_.list_of(sc_.number(low=0.0), scalar=True), "seed": sc_.integer(0)}),
+            "noise": sc_.Table({"std": sc_.list_of(sc_.number(low=0.0), scalar=True), "seed": sc_.integer(0)}),
             "controllers": _controller_node(),
         }
     )
@@ -286,17 +286,17 @@ def _axes_entry(key: str, value: float | tuple[float, ...], n: int) -> tuple[flo
 
 def _trajectory(kind: str, raw: Mapping[str, Any], n: int, plant: Any) -> Any:
     """``[reference] kind = "quintic" | "waypoints" | "minimum-jerk"``: built, then checked against its limits."""
-    vec = {k: _axes_entry(k, v, n) for k, v in raw.items() if k in ("start_rad", "goal_rad", "duration_s", "t0_s")}
+    vec = {k: _axes_entry(k, v, n) for k, v in raw.items() if k in ("start", "goal", "duration_s", "t0_s")}
     rows = {
         k: tuple(_axes_entry(f"{k}[{j}]", x, n) for j, x in enumerate(raw[k]))
-        for k in ("points_rad", "durations_s")
+        for k in ("points", "durations_s")
         if k in raw
     }
     bounds = {k: _axes_entry(k, raw[k], n) for k in ("v_max", "a_max") if k in raw}
-    if kind == "waypoints" and len(rows["points_rad"]) != len(raw["start_times_s"]) + 1:
+    if kind == "waypoints" and len(rows["points"]) != len(raw["start_times_s"]) + 1:
         raise sc_.fail(
-            sc_.where("reference", "points_rad"),
-            f"{len(rows['points_rad'])} waypoints; {len(raw['start_times_s'])} start times need one more",
+            sc_.where("reference", "points"),
+            f"{len(rows['points'])} waypoints; {len(raw['start_times_s'])} start times need one more",
         )
     if kind == "minimum-jerk" and not bounds:
         raise sc_.fail(sc_.where("reference", "v_max"), "minimum-jerk needs v_max or a_max (or both)")
@@ -309,10 +309,10 @@ def _trajectory(kind: str, raw: Mapping[str, Any], n: int, plant: Any) -> Any:
         if kind == "quintic":
             ref: Any = refs.QuinticReference(**vec)
         elif kind == "waypoints":
-            ref = refs.WaypointReference(rows["points_rad"], raw["start_times_s"], rows["durations_s"])
+            ref = refs.WaypointReference(rows["points"], raw["start_times_s"], rows["durations_s"])
         else:
             ref = refs.minimum_jerk(
-                rows["points_rad"],
+                rows["points"],
                 limits,
                 t0_s=raw.get("t0_s", 0.0),
                 dwell_s=raw.get("dwell_s", 0.0),
@@ -325,18 +325,17 @@ def _trajectory(kind: str, raw: Mapping[str, Any], n: int, plant: Any) -> Any:
 
 
 def _reference(data: Mapping[str, Any], n: int = 3, plant: Any = None) -> Any:
-    """The reference; without a ``[reference]`` table the wing's default flapping (n = 3) or a constant 0.
+    """The reference; without a ``[reference]`` table a constant 0 for every plant.
 
     ``plant`` (the scenario's) gives the working range a trajectory with ``check_working_range`` is held to."""
-    default = "default-flapping" if n == 3 else "constant"
-    raw = _reference_node(default).check(data.get("reference", {}), "reference")
+    raw = _reference_node("constant").check(data.get("reference", {}), "reference")
     kind = raw.pop("kind")
     if kind in ("quintic", "waypoints", "minimum-jerk"):
         if raw.get("check_working_range", False) and plant is None:
             raise InputError("[reference] check_working_range: needs the scenario's plant")
         return _trajectory(kind, raw, n, plant)
     if kind == "constant" and not raw:
-        raw["value_rad"] = [0.0] * n
+        raw["value"] = [0.0] * n
     for key, value in raw.items():
         if isinstance(value, list) and len(value) != n:
             raise InputError(f"[reference] {key}: must have {n} entries (one per axis of the plant), got {len(value)}")
@@ -458,14 +457,19 @@ class Scenario:
         if not isinstance(tau_max, float):
             tau_max = _nvec("actuator", "tau_max", tau_max, n)
         noise = None
-        if noise_kw and "std_rad" in noise_kw:
-            std = _nvec("noise", "std_rad", noise_kw["std_rad"], n)
+        if noise_kw and "std" in noise_kw:
+            std = _nvec("noise", "std", noise_kw["std"], n)
             if max(std) > 0.0:
                 noise = sig.WhiteNoise(std, seed=noise_kw.get("seed", 0))
         duration = sc.get("duration", 0.5)
         Ts = sc.get("Ts", 1e-6)
         if Ts >= duration:
             raise InputError(f"[scenario] Ts: must be shorter than duration ({Ts} >= {duration})")
+        from mpadrc.sim.engine import check_integration
+
+        check_integration(
+            round(duration / Ts), substeps, where="[scenario] substeps", periods_where="[scenario] duration"
+        )
         transient = sc.get("transient_s")
         if transient is not None and transient >= duration:
             raise InputError(f"[scenario] transient_s: must be < duration ({transient} >= {duration})")
@@ -529,10 +533,6 @@ class Scenario:
             return _build(spec.with_params(params), self.aero)
         except InputError as exc:
             raise InputError(str(exc).replace("[plant] params", "params")) from None
-
-    def wing(self):
-        """The plant (the name of the paper's scenarios, kept for existing callers)."""
-        return self.plant()
 
     @property
     def axis_names(self) -> tuple[str, ...]:
@@ -614,7 +614,6 @@ class Scenario:
         name_or_type: str,
         *,
         plant=None,
-        wing=None,
         Ts: float | None = None,
         duration: float | None = None,
         noise: sig.WhiteNoise | None | Literal["scenario"] = "scenario",
@@ -629,9 +628,8 @@ class Scenario:
         name_or_type : str
             A ``[controllers.NAME]`` entry or a controller type.
         plant : Plant, optional
-            The plant to run (default the scenario's; a campaign passes a sampled one).  ``wing`` is the same
-            argument under its former name.  The PD's computed torque keeps the entry's model
-            (:meth:`feedforward_plant`: the nominal one), whatever plant runs.
+            The plant to run (default the scenario's; a campaign passes a sampled one).  The PD's computed torque
+            keeps the entry's model (:meth:`feedforward_plant`: the nominal one), whatever plant runs.
         Ts, duration : float, optional
             Override the scenario's.
         noise : WhiteNoise or None, optional
@@ -648,7 +646,7 @@ class Scenario:
 
         ctrl = self.controller(name_or_type, **overrides)
         cfg = self.controller_config(name_or_type, **overrides)
-        run_plant = plant if plant is not None else (wing if wing is not None else self.plant())
+        run_plant = plant if plant is not None else self.plant()
         duration = self.duration if duration is None else duration
         if transient_s is None:
             transient, _ = metrics_start(self.transient_s, duration)
@@ -692,9 +690,10 @@ def metrics_start(transient_s: float | None, duration: float) -> tuple[float | N
     """Where a run of ``duration`` s starts its metrics, given a scenario's ``transient_s``, and the note when that
     is not the scenario's own window.
 
-    The scenario's ``transient_s`` when the run is longer than it (None: the engine's default, ``min(0.1,
-    duration/5)``); otherwise ``duration / 5``, a window proportional to the shortened run, which then
-    includes part of the start-up transient the scenario's own runs exclude: the note says so.
+    The scenario's ``transient_s`` when the run is longer than it (None: the engine's default,
+    :func:`~mpadrc.sim.engine.default_transient`, ``min(0.1, duration/5)``); otherwise ``duration / 5``, a
+    window proportional to the shortened run, which then includes part of the start-up transient the scenario's
+    own runs exclude: the note says so.
     """
     if transient_s is None or transient_s < duration:
         return transient_s, ""

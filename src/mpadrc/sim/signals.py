@@ -548,7 +548,7 @@ class WhiteNoise:
 
     Attributes
     ----------
-    std_rad : float or tuple of floats
+    std : float or tuple of floats
         Standard deviation, one per axis or one for all (>= 0; 0 gives
         zeros).  A scalar is stored as a 1-tuple and broadcast to the
         plant's ``n`` (:meth:`std_for`).
@@ -562,27 +562,27 @@ class WhiteNoise:
     (4, 3)
     """
 
-    std_rad: tuple[float, ...]
+    std: tuple[float, ...]
     seed: int = 0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "std_rad", _v.floats(self.std_rad, "std_rad", nonnegative=True))
+        object.__setattr__(self, "std", _v.floats(self.std, "std", nonnegative=True))
         object.__setattr__(self, "seed", _v.integer(self.seed, "seed", low=0))
 
     def std_for(self, n: int) -> np.ndarray:
         """The standard deviations of ``n`` axes, float64[n] (a scalar broadcast)."""
-        return _v.broadcast(self.std_rad, "std_rad", n)
+        return _v.broadcast(self.std, "std", n)
 
     def samples(self, count: int, n: int | None = None) -> np.ndarray:
         """The first ``count`` noise samples, shape ``(count, n)``.
 
-        ``n`` defaults to the length of ``std_rad`` (give it for a scalar
+        ``n`` defaults to the length of ``std`` (give it for a scalar
         ``std``).  Deterministic for a seed; ``samples(m)[:k] == samples(k)``
         for ``m >= k`` (the generator fills row by row), so a longer run sees
         the same noise over its common prefix, and the engine, which draws
         the same rows chunk by chunk, sees exactly these samples.
         """
         count = _v.integer(count, "count", low=0)
-        n = len(self.std_rad) if n is None else _v.integer(n, "n", low=1)
+        n = len(self.std) if n is None else _v.integer(n, "n", low=1)
         rng = np.random.default_rng(self.seed)
         return rng.standard_normal((count, n)) * self.std_for(n)

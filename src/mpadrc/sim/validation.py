@@ -1,37 +1,37 @@
 """A nonlinear plant against the linear predictions: sinusoid amplitudes, step decay, stable vs unstable.
 
-``plant`` is a wing set name (``"sim1"``, ``"sim2"`` or a full set name: the
-paper's wing with the set-up below, whose numbers are the defaults) or any
-plant of the plant protocol (:mod:`mpadrc.plants.protocol`): its
+``plant`` is any plant of the plant protocol (:mod:`mpadrc.plants.protocol`): its
 ``linearize(q0)`` (``tau=None``: the holding torque) gives ``B, A1, A0`` at the
-hold point and ``n`` and the axis names come from it.  A plant object is used
-as given (no aerodynamics are switched off; a plant without aerodynamics has
-none), has no actuator limit in these runs, and has no defaults for ``q0``,
-the gains, the sample time, the amplitudes, the frequencies or the time
-windows: each must be given (an n-vector where a vector is asked for; a scalar
-broadcasts).
+hold point and ``n`` and the axis names come from it.  The plant is used as
+given (a plant with aerodynamics keeps them; a study that wants them off passes
+a plant without them) and every set-up value is a parameter, with no default:
+the hold point ``q0``, the gains, the sample time, the amplitudes, the
+frequencies and the time windows (an n-vector where a vector is asked for; a
+scalar broadcasts).  The sinusoid and step runs take an optional actuator
+limit (``actuator``, none by default); the stability runs never have one (see
+:func:`validate_stability`).
 
-Set-up for a wing name (stated; every choice is a parameter):
+The set-up the functions implement (stated):
 
-* the wing of Table 1 (``"sim1"`` by default), derived model, **aerodynamics
-  off** (in still air the drag is quadratic in the rate, so it has no
-  linear part at a hold point and only adds harmonics), no wind, **no
-  noise**, actuator limit +/- 30 N m (never reached at these amplitudes);
+* no noise, no wind beyond what the plant itself has;
 * held about a fixed attitude ``q0`` by the controller's own integral action
   (MP-ADRC's ``1/s`` in ``U = -H beta0 (s+p)^2/s E``, Eq. 53): the reference is
-  ``q0`` plus small sinusoids, the wing starts at rest at ``q0`` and the
+  ``q0`` plus small sinusoids, the plant starts at rest at ``q0`` and the
   gravity torque is picked up by the integrator during a settling time
   that the fit excludes;
-* a stable MP-ADRC tuning that is *not* Table 2's (Table 2 is exactly
-  unstable): ``beta0_i = k / B_ii(q0)`` with the per-axis loop gain
-  ``k = 300 rad/s``, ``p = 80``, ``omega0 = 3e4``;
-* sampled at ``Ts = 2e-6 s`` (``omega0 Ts = 0.06``), and compared with the
-  **sampled-data** linear prediction at the sampling instants
+* a stable MP-ADRC tuning ``beta0_i = k / B_ii(q0)`` with a per-axis loop
+  gain ``k`` (rad/s), filter pole ``p`` and ESO bandwidth ``omega0``;
+* sampled at ``Ts`` and compared with the **sampled-data** linear prediction
+  at the sampling instants
   (:func:`mpadrc.linear.frequency.sampled_frequency_response`), which is
   what the engine computes on a linear plant; the continuous prediction is
   reported beside it.
 
-Sinusoids: the frequencies are taken n at a time (n = 3 for the wing),
+A study's own set-up (a plant with its aerodynamics switched off, a hold
+point, gains, an actuator limit, its notes) lives in the study and calls these
+functions with it.
+
+Sinusoids: the frequencies are taken n at a time,
 axis j driven at the j-th frequency of a group (one run per group, each run
 identifying one column of the n x n maps per frequency).  The steady state is fitted by least
 squares on ``1, cos/sin(w_j t), cos/sin(2 w_j t)`` for every frequency of the
@@ -70,16 +70,11 @@ from mpadrc.linear.frequency import loop_frequency_response, sampled_frequency_r
 from mpadrc.linear.loop import as_linearization, closed_loop
 from mpadrc.linear.sampled import sampled_loop
 from mpadrc.linear.window import stability_window
-from mpadrc.linear.wing import wing_linearization, wing_model
 from mpadrc.plants.protocol import Linearization, default_axis_names
 from mpadrc.sim.engine import simulate
 from mpadrc.sim.references import ConstantReference, SinusoidReference
 
-#: The paper's actuator limit (Sec. 7), never reached by these small-signal runs (wing names only).
-_ACTUATOR = Actuator(30.0)
-
 __all__ = [
-    "DEFAULT_Q0",
     "SinusoidPoint",
     "SinusoidValidation",
     "validate_sinusoids",
@@ -91,26 +86,7 @@ __all__ = [
     "prony_poles",
 ]
 
-#: The wing's hold attitude (rad): off every symmetry, so B and A0 are coupled.
-DEFAULT_Q0: tuple[float, float, float] = (0.1, 0.2, 0.05)
-
-#: The set-up of the module docstring, used only when ``plant`` is a wing set name.
-_WING_DEFAULTS: dict = {
-    "q0": DEFAULT_Q0,
-    "frequencies_hz": (2.0, 5.0, 11.0, 23.0, 47.0, 97.0),
-    "amplitude_rad": 1e-3,
-    "k": 300.0,
-    "p": 80.0,
-    "omega0": 3e4,
-    "Ts": 2e-6,
-    "settle_s": 0.3,
-    "min_window_s": 0.2,
-    "step_rad": (1e-3, -1e-3, 5e-4),
-    "fit_window": (0.1, 0.3),
-    "stability_step_rad": (1e-4, -1e-4, 5e-5),
-}
-
-#: Drive phases of the axes of a group (rad); the first three are the wing's.
+#: Drive phases of the axes of a group (rad), axis j at entry j (cyclically).
 _PHASES: tuple[float, ...] = (0.0, 0.7, 1.9, 2.6, 4.0, 5.1)
 
 
@@ -119,42 +95,16 @@ class _Setup:
     """The plant to simulate, its hold point and local model, and the per-axis gain direction ``1/B_ii(q0)``."""
 
     name: str
-    plant: Any  # the plant to simulate: a wing name or a plant object
+    plant: Any  # the plant to simulate (the plant protocol)
     q0: np.ndarray
     lin: Linearization  # the plant's own local model at q0 (Linearization by the plant protocol)
     P: Linearization
     d: np.ndarray
-    actuator: Actuator | None
     axis_names: tuple[str, ...]
-    is_wing: bool
 
     @property
     def n(self) -> int:
         return self.q0.size
-
-
-def _is_wing(plant) -> bool:
-    if isinstance(plant, str):
-        return True
-    if not hasattr(plant, "linearize") or not hasattr(plant, "n"):
-        raise InputError(
-            f"plant must be a wing set name or a plant of the plant protocol (n, axis_names, "
-            f"linearize), got {type(plant).__name__}"
-        )
-    return False
-
-
-def _given(plant, func: str, **values) -> dict:
-    """The arguments with the wing's defaults filled in for a wing name; for a plant object each must be given."""
-    wing = _is_wing(plant)
-    out = {}
-    for key, v in values.items():
-        if v is None:
-            if not wing:
-                raise InputError(f"{func}: {key} must be given for a plant object (the defaults are the wing's)")
-            v = _WING_DEFAULTS[key]
-        out[key] = v
-    return out
 
 
 def _vector(name: str, v, n: int) -> np.ndarray:
@@ -170,14 +120,17 @@ def _positive(name: str, v) -> float:
     return _v.real(v, name, positive=True)
 
 
+def _actuator(actuator) -> Actuator | None:
+    if actuator is not None and not isinstance(actuator, Actuator):
+        raise InputError(f"actuator must be None or a mpadrc.controllers.Actuator, got {type(actuator).__name__}")
+    return actuator
+
+
 def _plant(plant, q0) -> _Setup:
-    """The plant and its local model at ``q0`` (a wing name: the derived wing without aerodynamics, as before)."""
-    if _is_wing(plant):
-        w = wing_model(plant).without_aero()
-        q0 = np.asarray(q0, dtype=float)
-        lin = wing_linearization(w, q0)
-        return _Setup(
-            plant, w, q0, lin, as_linearization(lin), 1.0 / np.diag(lin.B), _ACTUATOR, tuple(w.axis_names), True
+    """The plant and its local model at ``q0``."""
+    if not hasattr(plant, "linearize") or not hasattr(plant, "n"):
+        raise InputError(
+            f"plant must be a plant of the plant protocol (n, axis_names, linearize), got {type(plant).__name__}"
         )
     n = int(plant.n)
     q0 = _vector("q0", q0, n)
@@ -193,9 +146,7 @@ def _plant(plant, q0) -> _Setup:
         lin,
         as_linearization(lin),
         1.0 / np.diag(B),
-        None,
         names,
-        False,
     )
 
 
@@ -272,8 +223,7 @@ class SinusoidPoint:
 class SinusoidValidation:
     """Sinusoid runs on the nonlinear plant against the sampled linear maps.
 
-    ``plant`` is the wing set name or the plant's name; ``axis_names`` are the plant's (``points[i].axis``
-    indexes them).
+    ``plant`` is the plant's name; ``axis_names`` are the plant's (``points[i].axis`` indexes them).
     """
 
     points: tuple[SinusoidPoint, ...]
@@ -307,25 +257,26 @@ class SinusoidValidation:
 
 def validate_sinusoids(
     *,
-    plant="sim1",
-    q0=None,
-    frequencies_hz=None,
-    amplitude_rad=None,
-    k: float | None = None,
-    p: float | None = None,
-    omega0: float | None = None,
-    Ts: float | None = None,
-    settle_s: float | None = None,
-    min_window_s: float | None = None,
+    plant,
+    q0,
+    frequencies_hz,
+    amplitude_rad,
+    k: float,
+    p: float,
+    omega0: float,
+    Ts: float,
+    settle_s: float,
+    min_window_s: float,
     tolerance: float = 0.05,
+    actuator: Actuator | None = None,
+    notes: str | None = None,
 ) -> SinusoidValidation:
     """Drive small sinusoids about ``q0`` and compare the fitted amplitudes with the linear maps.
 
     Parameters
     ----------
-    plant : str or Plant
-        A wing set name (the module's set-up; every ``None`` below takes the wing's value) or a plant of the
-        plant protocol (every ``None`` below must then be given).
+    plant : Plant
+        A plant of the plant protocol, simulated as given.
     q0 : array_like (n,)
         Hold point (rad or m, as the axes); the reference is ``q0`` plus the sinusoids.
     frequencies_hz : sequence of float
@@ -344,28 +295,21 @@ def validate_sinusoids(
         Shortest fit window (s); at least two periods of the slowest frequency of a run.
     tolerance : float
         Largest relative error that passes.
+    actuator : Actuator or None
+        The actuator limit of the runs (:class:`mpadrc.controllers.Actuator`); None: none.  A limit that is
+        reached makes the runs nonlinear in a way the linear maps do not predict.
+    notes : str or None
+        The result's ``notes`` (what was simulated); None: the plant as given, no noise, and the limit.
     """
-    a = _given(
-        plant,
-        "validate_sinusoids",
-        q0=q0,
-        frequencies_hz=frequencies_hz,
-        amplitude_rad=amplitude_rad,
-        k=k,
-        p=p,
-        omega0=omega0,
-        Ts=Ts,
-        settle_s=settle_s,
-        min_window_s=min_window_s,
-    )
-    k, p, omega0, Ts = (_positive(x, a[x]) for x in ("k", "p", "omega0", "Ts"))
-    settle_s, min_window_s = _positive("settle_s", a["settle_s"]), _positive("min_window_s", a["min_window_s"])
-    freqs = [float(f) for f in a["frequencies_hz"]]
+    act = _actuator(actuator)
+    k, p, omega0, Ts = _positive("k", k), _positive("p", p), _positive("omega0", omega0), _positive("Ts", Ts)
+    settle_s, min_window_s = _positive("settle_s", settle_s), _positive("min_window_s", min_window_s)
+    freqs = [float(f) for f in frequencies_hz]
     if len(freqs) < 1 or any(not math.isfinite(f) or f <= 0 for f in freqs):
         raise InputError("frequencies_hz must be positive finite numbers")
     if len(set(freqs)) != len(freqs):
         raise InputError("frequencies_hz must be distinct")
-    s, ctrl = _setup(plant, a["q0"], k, p, omega0)
+    s, ctrl = _setup(plant, q0, k, p, omega0)
     n, q0 = s.n, s.q0
     for g in range(0, len(freqs), n):  # the fit's 2nd-harmonic columns must not repeat a drive frequency of a run
         group = freqs[g : g + n]
@@ -375,9 +319,9 @@ def validate_sinusoids(
                 f"frequencies_hz: {clash[0][0]:g} Hz is the second harmonic of {clash[0][1]:g} Hz in "
                 f"the same run (frequencies are taken {n} at a time); reorder or change them"
             )
-    amp = _vector("amplitude_rad", a["amplitude_rad"], n)
+    amp = _vector("amplitude_rad", amplitude_rad, n)
     if np.any(amp <= 0):
-        raise InputError(f"amplitude_rad must be > 0, got {a['amplitude_rad']!r}")
+        raise InputError(f"amplitude_rad must be > 0, got {amplitude_rad!r}")
     om = 2 * np.pi * np.array(freqs)
     sfr = sampled_frequency_response(s.P, ctrl, Ts=Ts, omega=om)
     cfr = loop_frequency_response(s.P, ctrl, omega=om)
@@ -400,7 +344,7 @@ def validate_sinusoids(
             duration=duration,
             q0=q0,
             record_every=rec,
-            actuator=s.actuator,
+            actuator=act,
             transient_s=min(settle_s, duration / 2),
         )
         if res.metrics.diverged:
@@ -429,17 +373,12 @@ def validate_sinusoids(
                 )
             )
     pts.sort(key=lambda x: x.frequency_hz)
-    notes = (
-        (
-            "aerodynamics off, no wind, no noise; gravity held by MP-ADRC's integral action; "
+    if notes is None:
+        limit = "no actuator limit" if act is None else f"the actuator {act}"
+        notes = (
+            f"the plant as given, no noise, {limit}; gravity held by MP-ADRC's integral action; "
             "prediction: sampled-data loop at the sampling instants"
         )
-        if s.is_wing
-        else (
-            "the plant as given, no noise, no actuator limit; gravity held by MP-ADRC's integral action; "
-            "prediction: sampled-data loop at the sampling instants"
-        )
-    )
     return SinusoidValidation(
         points=tuple(pts),
         q0=q0,
@@ -502,25 +441,25 @@ class StepValidation:
 
 def validate_step(
     *,
-    plant="sim1",
-    q0=None,
-    step_rad=None,
-    k: float | None = None,
-    p: float | None = None,
-    omega0: float | None = None,
-    Ts: float | None = None,
-    fit_window: tuple[float, float] | None = None,
+    plant,
+    q0,
+    step_rad,
+    k: float,
+    p: float,
+    omega0: float,
+    Ts: float,
+    fit_window: tuple[float, float],
     order: int = 4,
     dt_fit: float = 1e-3,
     tolerance: float = 0.10,
+    actuator: Actuator | None = None,
 ) -> StepValidation:
     """Start at ``q0 + step`` with the reference at ``q0``; fit the decay of the tracking error.
 
     Parameters
     ----------
-    plant : str or Plant
-        A wing set name (every ``None`` below takes the wing's value) or a plant of the plant protocol (every
-        ``None`` below must then be given).
+    plant : Plant
+        A plant of the plant protocol, simulated as given.
     q0 : array_like (n,)
         Hold point.
     step_rad : float or array_like (n,)
@@ -537,15 +476,19 @@ def validate_step(
         Resampling step of the fit (s).
     tolerance : float
         Largest relative error of the decay rate that passes.
+    actuator : Actuator or None
+        The actuator limit of the run (:class:`mpadrc.controllers.Actuator`); None: none.
     """
-    a = _given(plant, "validate_step", q0=q0, step_rad=step_rad, k=k, p=p, omega0=omega0, Ts=Ts, fit_window=fit_window)
-    k, p, omega0, Ts = (_positive(x, a[x]) for x in ("k", "p", "omega0", "Ts"))
-    s, ctrl = _setup(plant, a["q0"], k, p, omega0)
+    act = _actuator(actuator)
+    k, p, omega0, Ts = _positive("k", k), _positive("p", p), _positive("omega0", omega0), _positive("Ts", Ts)
+    s, ctrl = _setup(plant, q0, k, p, omega0)
     q0 = s.q0
-    step = _vector("step_rad", a["step_rad"], s.n)
-    t0, t1 = (float(x) for x in a["fit_window"])
+    step = _vector("step_rad", step_rad, s.n)
+    if np.ndim(fit_window) != 1 or len(fit_window) != 2:
+        raise InputError(f"fit_window must be (start, end), got {fit_window!r}")
+    t0, t1 = (float(x) for x in fit_window)
     if not 0 < t0 < t1:
-        raise InputError(f"fit_window must be 0 < start < end, got {a['fit_window']!r}")
+        raise InputError(f"fit_window must be 0 < start < end, got {fit_window!r}")
     loop = closed_loop(s.P, ctrl)
     ev = loop.poles
     slow = ev[int(np.argmax(ev.real))]
@@ -557,7 +500,7 @@ def validate_step(
         ConstantReference(tuple(q0)),
         Ts=Ts,
         duration=t1 * 1.02,
-        actuator=s.actuator,
+        actuator=act,
         q0=q0 + step,
         record_every=rec,
         transient_s=0.0,
@@ -602,13 +545,13 @@ class StabilityValidation:
 
 def validate_stability(
     *,
-    plant="sim1",
-    q0=None,
-    p: float | None = None,
-    omega0: float | None = None,
-    Ts: float | None = None,
+    plant,
+    q0,
+    p: float,
+    omega0: float,
+    Ts: float,
+    step_rad,
     factor: float = 1.15,
-    step_rad=None,
     duration: float | None = None,
 ) -> StabilityValidation:
     """Per-axis gains ``k_edge / factor`` and ``k_edge * factor`` around the sampled window's upper edge at q0.
@@ -622,29 +565,27 @@ def validate_stability(
 
     Parameters
     ----------
-    plant : str or Plant
-        A wing set name (every ``None`` below but ``duration`` takes the wing's value) or a plant of the plant
-        protocol (every ``None`` below but ``duration`` must then be given).
+    plant : Plant
+        A plant of the plant protocol, simulated as given.
     q0 : array_like (n,)
         Hold point.
     p, omega0 : float
         MP-ADRC filter pole and ESO bandwidth (rad/s).
     Ts : float
         Sample time (s).
-    factor : float
-        The two gains are ``k_edge / factor`` and ``k_edge * factor`` (> 1).
     step_rad : float or array_like (n,)
         Initial offset from ``q0``.
+    factor : float
+        The two gains are ``k_edge / factor`` and ``k_edge * factor`` (> 1).
     duration : float, optional
         Run length (s); default ``30`` time constants of the spectral radius, within [0.01, 0.2] s.
     """
-    a = _given(plant, "validate_stability", q0=q0, p=p, omega0=omega0, Ts=Ts, stability_step_rad=step_rad)
-    p, omega0, Ts = (_positive(x, a[x]) for x in ("p", "omega0", "Ts"))
+    p, omega0, Ts = _positive("p", p), _positive("omega0", omega0), _positive("Ts", Ts)
     if not (math.isfinite(factor) and factor > 1):
         raise InputError(f"factor must be > 1, got {factor!r}")
-    s = _plant(plant, a["q0"])
+    s = _plant(plant, q0)
     q0, lin, P = s.q0, s.lin, s.P
-    step = _vector("step_rad", a["stability_step_rad"], s.n)
+    step = _vector("step_rad", step_rad, s.n)
     win = stability_window(
         lin.B, p, omega0, A1=lin.A1, A0=lin.A0, direction="per-axis", Ts=Ts, scan=(1.0, 1e6), n_grid=121
     )

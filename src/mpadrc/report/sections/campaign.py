@@ -14,9 +14,15 @@ __all__ = ["compute", "plan", "campaign_path"]
 
 
 def _show(axes: tuple[str, ...]) -> tuple[str, ...]:
-    """The metric columns shown: RMS error per axis, control noise of the last axis, saturation (the wing:
-    alpha, beta, gamma and gamma's control noise)."""
-    return (*(f"rms_error_{a}" for a in axes), f"control_noise_{axes[-1]}", "saturation_fraction")
+    """The metric columns shown (:func:`mpadrc.campaign.records.metric_column`, by the plant's axis names): RMS
+    error per axis, control noise of the last axis, saturation."""
+    from mpadrc.campaign.records import metric_column
+
+    return (
+        *(metric_column("rms_error", a) for a in axes),
+        metric_column("control_noise", axes[-1]),
+        "saturation_fraction",
+    )
 
 
 def campaign_path(study, cfg) -> Path:

@@ -18,7 +18,6 @@ import numpy as np
 
 from mpadrc.controllers import mp_adrc
 from mpadrc.linear import (
-    FORMS,
     as_linearization,
     closed_loop_batch,
     closed_loop_polynomials,
@@ -27,7 +26,8 @@ from mpadrc.linear import (
     verdict,
 )
 from mpadrc.linear.maps import stability_map
-from mpadrc.linear.rootlocus import root_locus
+from mpadrc.linear.polynomial import FORMS
+from mpadrc.linear.rootlocus import gain_locus
 from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
 from mpadrc.report.sections.common import (
     beta0_text,
@@ -255,7 +255,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
                 {"maps": smaps, "marks": {t.entry: (float(np.max(t.beta0_value)), t.omega0, t.p) for t in tuns}},
             )
         )
-        rl = root_locus(
+        rl = gain_locus(
             plant,
             t0.p,
             t0.omega0,

@@ -13,6 +13,9 @@ from functools import lru_cache
 
 import numpy as np
 
+from mpadrc.linear.sweep import linearize_points
+from mpadrc.plants.units import angle_unit, plant_units, units_text
+
 __all__ = [
     "Tuning",
     "tuning",
@@ -32,10 +35,10 @@ __all__ = [
     "axis_units",
     "effort_units",
     "position_word",
-    "linearize_points",
     "range_grid",
     "plant_sweeps",
     "hold_points",
+    "entry_type",
 ]
 
 #: Entry name of the workbench's proposed tuning (mpadrc.linear.proposal), when the study asks for one.
@@ -50,10 +53,11 @@ class Tuning:
     label: str
     p: float
     omega0: float
-    beta0: tuple[float, ...] | float
+    beta0: tuple[float, ...] | tuple[tuple[float, ...], ...] | float
 
     @property
     def beta0_value(self):
+        """``beta0`` as the analysis takes it: a float (times I), an (n,) diagonal or an (n, n) matrix."""
         return np.asarray(self.beta0, dtype=float) if isinstance(self.beta0, tuple) else float(self.beta0)
 
 
@@ -63,7 +67,9 @@ def _plain(v):
         return float(arr)
     if arr.ndim == 1:
         return tuple(float(x) for x in arr)
-    return tuple(float(x) for x in np.diag(arr)) if np.allclose(arr, np.diag(np.diag(arr))) else arr
+    if np.allclose(arr, np.diag(np.diag(arr))):
+        return tuple(float(x) for x in np.diag(arr))
+    return tuple(tuple(float(x) for x in row) for row in arr)  # a full matrix (as tune --propose decouples)
 
 
 def tuning(scen, entry: str) -> Tuning:
@@ -98,10 +104,14 @@ def label(scen, entry: str, ctx) -> str:
 
 
 def entry_type(scen, entry: str) -> str:
+    """The controller type of a scenario's entry (the proposal's: ``"mp-adrc"``)."""
     return "mp-adrc" if entry == PROPOSAL else scen.controllers[entry]["type"]
 
 
 def beta0_text(beta0) -> str:
+    """``beta0`` in a caption: ``diag(...)``, a matrix, or ``b I``."""
+    if isinstance(beta0, tuple) and beta0 and isinstance(beta0[0], tuple):
+        return np.array2string(np.asarray(beta0, dtype=float), precision=4)
     if isinstance(beta0, tuple):
         return "diag(" + ", ".join(f"{v:.4g}" for v in beta0) + ")"
     if isinstance(beta0, np.ndarray):
@@ -132,24 +142,15 @@ def hold_index(scen) -> int:
     return 1 if scen.n > 1 else 0
 
 
-def angle_unit(unit: str) -> bool:
-    """Whether an axis unit is an angle in radians (shown, and set in study files, in degrees)."""
-    return unit.strip().lower() in ("rad", "radian", "radians")
-
-
 def axis_units(scen) -> tuple[str, ...]:
     """The units of the scenario plant's axes (``rad`` for each when the plant names none)."""
-    return tuple(getattr(scen.plant(), "axis_units", None) or ("rad",) * scen.n)
+    return plant_units(scen.plant(), scen.n)
 
 
 def effort_units(scen) -> tuple[str, str]:
     """The unit of the tracking error and of the control effort: ``("rad", "N m")`` when every axis is an angle,
     ``("m", "N")`` when every axis is in m, else each axis's own (``"rad / m"``, ``"N m / N"``)."""
-    units = axis_units(scen)
-    effort = tuple("N m" if angle_unit(u) else ("N" if u == "m" else f"force for {u}") for u in units)
-    if len(set(units)) == 1:
-        return units[0], effort[0]
-    return " / ".join(dict.fromkeys(units)), " / ".join(dict.fromkeys(effort))
+    return units_text(axis_units(scen))
 
 
 def position_word(scen) -> str:
@@ -183,44 +184,20 @@ def hold_points(scen, values) -> list[tuple[float, ...]]:
     return out
 
 
-def linearize_points(plant, q, qd=None, qdd=None):
-    """Stacks ``(A1, A0, B)`` of the plant's local models at each row of ``q`` (N, n), with ``q'`` = ``qd`` and
-    the torque that gives ``q''`` = ``qdd`` (default zeros: hold points).
-
-    The torque is ``tau = M(q) (qdd - qdd_free)`` with ``qdd_free`` the acceleration at zero torque: exact,
-    since ``q''`` is affine in ``tau`` with slope ``B = M^-1`` (Eq. (3); a linear plant's ``M`` is ``B^-1``).
-    """
-    q = np.atleast_2d(np.asarray(q, dtype=float))
-    N, n = q.shape
-    qd = np.zeros((N, n)) if qd is None else np.atleast_2d(np.asarray(qd, dtype=float))
-    qdd = None if qdd is None else np.atleast_2d(np.asarray(qdd, dtype=float))
-    A1 = np.empty((N, n, n))
-    A0 = np.empty((N, n, n))
-    B = np.empty((N, n, n))
-    for i in range(N):
-        if qdd is not None and np.any(qdd[i] != 0.0):
-            free = plant.acceleration(q[i], qd[i], np.zeros(n))
-            lin = plant.linearize(q[i], qd[i], np.asarray(plant.inertia(q[i])) @ (qdd[i] - free))
-        else:
-            lin = plant.linearize(q[i], qd[i])
-        A1[i], A0[i], B[i] = lin.A1, lin.A0, lin.B
-    return A1, A0, B
-
-
 def range_grid(plant, points) -> np.ndarray:
     """The full-factorial grid ``(N, n)`` of the plant's working range (``points``: one count, or one per axis)."""
     return np.asarray(plant.working_range.grid(points if np.isscalar(points) else tuple(points)), dtype=float)
 
 
-def plant_sweeps(scen, tun, cfg) -> dict:
+def plant_sweeps(scen, tun, cfg, ctx=None) -> dict:
     """Theorem 1 and the exact loop of one tuning over the scenario plant's working range and along its reference.
 
-    Returns ``{"envelope": sweep, "trajectory": sweep}`` (:class:`mpadrc.linear.wing.WingSweep` results of
-    :func:`mpadrc.linear.wing.sweep_points`, which is plant-generic), plus ``"parameter box"`` for a plant with
-    a Table 1-type parameter box (the wing).  The envelope is ``plant.working_range`` on the
-    ``[theorem] envelope_grid`` (one count for every axis, or one per axis).
+    Returns ``{"envelope": sweep, "trajectory": sweep}`` (:class:`~mpadrc.linear.sweep.PointSweep` results of
+    :func:`~mpadrc.linear.sweep.sweep_points`), plus ``"parameter box"`` when the study's extension sweeps one
+    (``ctx.extension.parameter_box``, :mod:`mpadrc.report.extension`).  The envelope is ``plant.working_range``
+    on the ``[theorem] envelope_grid`` (one count for every axis, or one per axis).
     """
-    from mpadrc.linear import wing as lw
+    from mpadrc.linear import sweep as lw
 
     kappa, c0 = cfg.get("study", "kappa"), cfg.get("study", "c0")
     plant = scen.plant()
@@ -246,21 +223,10 @@ def plant_sweeps(scen, tun, cfg) -> dict:
         kappa=kappa,
     )
     out = {"envelope": env, "trajectory": traj}
-    if _has_parameter_box(plant) and scen.params_name is not None:
-        qs = hold_points(scen, hold_values(scen, cfg.get("theorem", "box_beta_deg")))
-        out["parameter box"] = lw.sweep_parameter_box(
-            scen.params_name,
-            tun.p,
-            tun.omega0,
-            tun.beta0_value,
-            percent=cfg.get("theorem", "box_percent"),
-            q_points=qs,
-            n_random=cfg.get("theorem", "box_random"),
-            seed=0,
-            c0=c0,
-            kappa=kappa,
-            variant=scen.variant,
-        )
+    ext = None if ctx is None else ctx.extension
+    box = None if ext is None or ext.parameter_box is None else ext.parameter_box(scen, tun, cfg)
+    if box is not None:
+        out["parameter box"] = box
     return out
 
 
@@ -284,11 +250,6 @@ def _linearized(plant, *rows):
 
 
 _LINEARIZED: dict = {}
-
-
-def _has_parameter_box(plant) -> bool:
-    params = getattr(plant, "params", None)
-    return params is not None and all(hasattr(params, f) for f in ("wing_mass_kg", "chord_m", "span_m"))
 
 
 def trajectory(scen, n: int):

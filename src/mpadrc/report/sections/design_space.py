@@ -18,6 +18,7 @@ import numpy as np
 
 from mpadrc.controllers import controller_type
 from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
+from mpadrc.sim.engine import default_transient
 
 __all__ = ["SETTINGS", "compute", "plan"]
 
@@ -67,8 +68,9 @@ def settings(study, cfg, quick: bool = False) -> _Setting:
     freqs = np.atleast_1d(np.asarray(getattr(scen.reference, "frequency_hz", ()), dtype=float))
     freqs = freqs[freqs > 0]
     cap = cfg.get("simulation", "duration") or scen.duration
-    duration = float(min(cap, scen.transient_s + 1.0 / freqs.min()) if freqs.size else cap)
-    transient = float(min(scen.transient_s, 0.5 * duration))
+    t0 = scen.transient_s if scen.transient_s is not None else default_transient(scen.duration)
+    duration = float(min(cap, t0 + 1.0 / freqs.min()) if freqs.size else cap)
+    transient = float(min(t0, 0.5 * duration))
     hi = 1.0 / (MIN_SAMPLES_PER_PERIOD * freqs.max()) if freqs.size else duration / MIN_SAMPLES_PER_PERIOD
     lo = duration / MAX_STEPS
     grid = tuple(float(f"{scen.Ts * f:.6g}") for f in TS_FACTORS[mode] if lo <= scen.Ts * f <= hi)
@@ -99,10 +101,13 @@ def trend_words(slope: float | None, rises: str, falls: str, flat: str) -> str:
     return f"{word} (log-log slope {slope:.2g})"
 
 
-def _box(reference) -> tuple[list[float], list[float]]:
-    """The box the reference visits (its amplitude about its offset, from its samples over 1 s)."""
+def _box(reference, q0=None) -> tuple[list[float], list[float]]:
+    """The box the runs visit: the reference's (its amplitude about its offset, from its samples over 1 s) and the
+    scenario's start ``q0`` (a constant reference away from q0 is a step the design must hold too)."""
     t = np.linspace(0.0, 1.0, 2001)
     r = reference.evaluate(t).r
+    if q0 is not None:
+        r = np.vstack([r, np.asarray(q0, dtype=float)[None, :]])
     return r.min(axis=0).tolist(), r.max(axis=0).tolist()
 
 
@@ -126,7 +131,7 @@ def compute(study, cfg, ctx, progress=None, number: int = 10, quick: bool = Fals
     for name, c in scen.controllers.items():
         if controller_type(c["type"]).modified_plant:
             fixed[name] = (float(c["p"]), float(c["omega0"]), c["beta0"])
-    box = _box(scen.reference)
+    box = _box(scen.reference, scen.q0)
 
     class _P:
         def __call__(self, text):
@@ -134,7 +139,7 @@ def compute(study, cfg, ctx, progress=None, number: int = 10, quick: bool = Fals
                 progress.stage(f"design space: {text}")
 
     space = design_space(
-        scen.wing(),
+        scen.plant(),
         s["Ts"],
         box=box,
         reference=scen.reference,
@@ -145,6 +150,7 @@ def compute(study, cfg, ctx, progress=None, number: int = 10, quick: bool = Fals
         noise_fractions=s["noise_fractions"],
         fixed=fixed,
         progress=_P(),
+        q0=scen.q0,
     )
     need = rate_needed(space, TARGET)
     rows = tuple(
@@ -193,7 +199,7 @@ def compute(study, cfg, ctx, progress=None, number: int = 10, quick: bool = Fals
                 ),
                 rows,
                 note=f"Box {[[round(x, 3) for x in v] for v in box]} {unit}; gain margin "
-                f"{space.settings['gain_margin']}; {s['duration']} s runs, metrics after {s['transient_s']} s. "
+                f"{space.settings['gain_margin']}; {s['duration']:.6g} s runs, metrics after {s['transient_s']:.6g} s. "
                 "Delay margin: the computational delay (samples) the sampled loop at q0 tolerates "
                 "(mpadrc.linear.sampled.delay_margin_summary: scanned, or the labelled estimate).",
             )

@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from mpadrc.linear import c0_from_omega, eso_frequency_response
+from mpadrc.linear import eso_frequency_response
+from mpadrc.linear.eso import c0_from_omega
 from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits
 from mpadrc.report.sections.common import tuning, tunings
 
@@ -45,7 +46,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         "c0 = |H(j omega)| (Eq. 49), the phase of H and |1 - H| at the frequencies that matter.",
         ("omega0 (rad/s)", "frequency", "omega (rad/s)", "c0 = |H|", "phase H (deg)", "|1 - H|"),
         tuple(rows),
-        note="c0 = (1 + (omega/omega0)^2)^(-3/2) (mpadrc.linear.c0_from_omega).",
+        note="c0 = (1 + (omega/omega0)^2)^(-3/2) (mpadrc.linear.eso.c0_from_omega).",
     )
     w_first = omegas[0]  # the smallest omega0
     paras = (
@@ -58,7 +59,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
 
 
 def band_sentence(ref_hz, omegas) -> str:
-    """What c0 is over the reference band, computed: ``1 - c0`` (Eq. 49, :func:`mpadrc.linear.c0_from_omega`) at
+    """What c0 is over the reference band, computed: ``1 - c0`` (Eq. 49, :func:`mpadrc.linear.eso.c0_from_omega`) at
     the highest reference frequency and the smallest omega0 (its largest value over the band and the tunings, c0
     falling with omega / omega0); for a reference without frequencies (constant), c0 = H(0) = 1."""
     if not ref_hz:

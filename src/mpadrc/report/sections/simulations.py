@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
-from mpadrc.report.sections.common import PROPOSAL, effort_units, label, position_word, run_entry
+from mpadrc.report.sections.common import PROPOSAL, axis_units, effort_units, label, position_word, run_entry
 
 __all__ = [
     "compute",
@@ -234,7 +234,8 @@ def saturation_row(scen, entry: str, ctrl, res, *, along_points: int = 8) -> Sat
     from mpadrc.errors import InputError
     from mpadrc.linear import circle_criterion, limit_cycle, saturation_loop
     from mpadrc.linear.saturation import measure_cycle, smallest_sector
-    from mpadrc.report.sections.common import hold_model, linearize_points
+    from mpadrc.linear.sweep import linearize_points
+    from mpadrc.report.sections.common import hold_model
 
     n = scen.n
     limits = scen.actuator.limits(n)
@@ -385,10 +386,19 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
             )
     for scen in study.scenarios:
         parts = []
+        units = axis_units(scen)
         for entry in names:
             m = runs[(scen.name, entry)].metrics
+            k = int(np.argmax(m.rms_error))
+            # one unit on every axis: the largest number is the worst axis; mixed units: the worst axis named
+            # with its own unit (the largest of metres and radians together means nothing)
+            worst = (
+                f"{fmt(max(m.rms_error), 3)} {effort_units(scen)[0]} (worst axis)"
+                if len(set(units)) == 1
+                else f"{fmt(m.rms_error[k], 3)} {units[k]} (worst axis, {scen.axis_names[k]}; each axis in its unit)"
+            )
             parts.append(
-                f"{entry}: RMS error {fmt(max(m.rms_error), 3)} {effort_units(scen)[0]} (worst axis), saturated "
+                f"{entry}: RMS error {worst}, saturated "
                 f"{100 * m.saturation_fraction:.0f} % of the time" + (", DIVERGED" if m.diverged else "")
             )
         paras.append(f"{scen.name}{f' ({scen.description})' if scen.description else ''}: " + "; ".join(parts) + ".")

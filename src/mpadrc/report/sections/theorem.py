@@ -2,8 +2,8 @@
 along the reference trajectory and over the Table 1 parameter box; the Gershgorin picture of c0 B beta0;
 Theorem 1 corrected (the stability region K of eig(B beta0), :func:`mpadrc.linear.corrected_theorem1`), its
 figure (K with the eigenvalues and discs, log-polar) and its certificate over the working envelope and the
-Table 1 box (:func:`mpadrc.linear.certify`).  For the paper study, subsection 3.1 shows what Table 2 most likely
-meant (:mod:`mpadrc.report.sections.readings`, attached by :func:`mpadrc.report.compute_study`).
+study's parameter box (:func:`mpadrc.linear.certify`; the box and its enclosure come from the study's extension,
+:mod:`mpadrc.report.extension`, which may also attach subsections such as the paper study's 3.1).
 
 The wing has two models (docs/wing-model.md): our derivation (``"derived"``, the scenarios' default) and the printed
 Appendix A (``"appendix-a"``).  Every table but ``theorem_models`` uses the scenario's model and its caption names
@@ -13,8 +13,8 @@ certificate over the working envelope at the set's parameters.
 
 Conditions (signs restored, docs/theorem1.md): -Lambda and -c0 B beta0 Hurwitz, sigma_m(c0 B beta0) >> M1,
 sigma_m(Lambda1 c0 B beta0) >> M0, sigma_m(c0 B beta0) >> sigma_M(Lambda), ">>" meaning ratio >= kappa.
-Computed by :func:`mpadrc.linear.theorem1` and :mod:`mpadrc.linear.wing` (which also gives the exact loop's
-rightmost pole at every point).
+Computed by :func:`mpadrc.linear.theorem1` and :func:`mpadrc.linear.sweep_points` (which also gives the exact
+loop's rightmost pole at every point).
 """
 
 from __future__ import annotations
@@ -26,9 +26,11 @@ from types import MappingProxyType
 import numpy as np
 
 from mpadrc.errors import InputError
-from mpadrc.linear import CONDITION_IDS, certify, corrected_theorem1, region_picture, theorem1
-from mpadrc.linear import wing as lw
+from mpadrc.linear import certify, corrected_theorem1, theorem1
+from mpadrc.linear import sweep as lw
+from mpadrc.linear.batch import CONDITION_IDS
 from mpadrc.linear.certificate import plant_enclosure
+from mpadrc.linear.region import region_picture
 from mpadrc.plants.wing import WingModel
 from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
 from mpadrc.report.sections.common import (
@@ -158,10 +160,10 @@ def _grid(half: float, n: int) -> np.ndarray:
     return np.linspace(-half, half, n) if n > 1 else np.zeros(1)
 
 
-def sweeps(scen, tun, cfg) -> dict[str, lw.WingSweep]:
+def sweeps(scen, tun, cfg, ctx=None) -> dict[str, lw.PointSweep]:
     """Working-range (envelope), trajectory and parameter-box sweeps of one tuning on one scenario's plant
     (:func:`mpadrc.report.sections.common.plant_sweeps`: through the plant protocol, any plant)."""
-    return plant_sweeps(scen, tun, cfg)
+    return plant_sweeps(scen, tun, cfg, ctx)
 
 
 #: Refinement budget of the report's certificate (cells examined per tuning and wing).
@@ -192,13 +194,13 @@ CORRECTED = (
 )
 
 
-def _certificate(scen, tun, cfg):
-    """The certificate of one tuning over the scenario plant's working range (for the wing, also the Table 1 box)."""
+def _certificate(scen, tun, cfg, ctx=None):
+    """The certificate of one tuning over the scenario plant's working range (over the study's parameter box too
+    when its extension encloses the plant's M, :mod:`mpadrc.report.extension`)."""
 
     plant = scen.plant()
-    if isinstance(plant, WingModel):
-        enc = _enclosure(scen.params_name, cfg.get("theorem", "box_percent"), scen.variant)
-    else:  # any other plant: the best enclosure the protocol gives (flagged when it is not rigorous)
+    enc = _enclosure(ctx, scen, cfg.get("theorem", "box_percent"), scen.variant)
+    if enc is None:  # the best enclosure the protocol gives (flagged when it is not rigorous)
         enc = plant_enclosure(plant)
     wr = plant.working_range
     return (
@@ -211,24 +213,27 @@ def _certificate(scen, tun, cfg):
 _ENCLOSURES: dict = {}
 
 
-def _enclosure(params_name, percent, variant):
-    from mpadrc.linear.wing import wing_inertia_enclosure
-
-    key = (params_name, None if percent is None else float(percent), variant)
+def _enclosure(ctx, scen, percent, variant):
+    """The study extension's enclosure of the scenario plant's M (None without one), once per set and model."""
+    ext = None if ctx is None else ctx.extension
+    if ext is None or ext.enclosure is None:
+        return None
+    key = (scen.params_name, None if percent is None else float(percent), variant)
     if key not in _ENCLOSURES:
-        _ENCLOSURES[key] = wing_inertia_enclosure(params_name, percent, variant)
+        _ENCLOSURES[key] = ext.enclosure(scen, percent, variant)
     return _ENCLOSURES[key]
 
 
-def model_findings(scen, tun, cfg, variant: str) -> ModelFindings:
+def model_findings(scen, tun, cfg, variant: str, ctx=None) -> ModelFindings:
     """The model-dependent findings of one tuning on the scenario's wing under the model ``variant``.
 
     The wing is the scenario's (same parameter set, aerodynamics) with :meth:`mpadrc.WingModel.with_variant`;
     q0 and the envelope grid (``[theorem] envelope_grid`` over the working range) are the scenario's and the
     study's, so the two models are compared on the same points.  The exact loop's poles are those of
-    :func:`mpadrc.linear.wing.sweep_points` (the same batched computation as the ``theorem_sweeps`` table).  The
-    certificate is :func:`mpadrc.linear.certify` of the model's symbolic M (:func:`mpadrc.linear.wing.
-    wing_inertia_enclosure`, interval arithmetic) over the working envelope at the set's parameters, with the
+    :func:`mpadrc.linear.sweep_points` (the same batched computation as the ``theorem_sweeps`` table).  The
+    certificate is :func:`mpadrc.linear.certify` of the model's symbolic M (the study extension's ``enclosure``,
+    interval arithmetic; without one the protocol's, flagged when not rigorous) over the working envelope at the
+    set's parameters, with the
     budget :data:`CERTIFICATE_CELLS`: "certified" is a proof over the whole envelope, "counterexample" a cell
     whose centre has an eigenvalue of B beta0 outside K (the A1 = A0 = 0 loop unstable there), "not proved" the
     budget ran out without either.
@@ -275,7 +280,7 @@ def model_findings(scen, tun, cfg, variant: str) -> ModelFindings:
     mr = np.asarray(env.batch.max_real_part)
     wr = wing.working_range
     cert = certify(
-        _enclosure(scen.params_name, None, variant),
+        _enclosure(ctx, scen, None, variant) or plant_enclosure(wing),
         tun.p,
         tun.omega0,
         tun.beta0_value,
@@ -444,7 +449,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
                     f"{scen.name}, {entry}\np = {tun.p:g}, omega0 = {tun.omega0:g}, beta0 = {beta0_text(tun.beta0)}",
                 )
             )
-            cert = _certificate(scen, tun, cfg)
+            cert = _certificate(scen, tun, cfg, ctx)
             f = cert.failing
             cert_rows.append(
                 (
@@ -471,8 +476,8 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
             gdata[entry] = th.gershgorin
             if wing_study:
                 for variant in MODELS:
-                    models[(scen.name, entry, variant)] = model_findings(scen, tun, cfg, variant)
-            sw = sweeps(scen, tun, cfg)
+                    models[(scen.name, entry, variant)] = model_findings(scen, tun, cfg, variant, ctx)
+            sw = sweeps(scen, tun, cfg, ctx)
             for where, s in sw.items():
                 for cid in (*CONDITION_IDS, "exact_stability"):
                     w = s.worst[cid]

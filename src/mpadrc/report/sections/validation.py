@@ -3,12 +3,15 @@ point (fitted amplitudes of error and torque against the sampled linear maps), t
 against the slowest exact pole, and two gains either side of the sampled window's upper edge (predicted and
 simulated stability).
 
-``[validation] plant = "wings"`` (the paper study) validates the Table 1 wings named in ``wings`` with the
-validation module's wing set-up (aerodynamics off, no wind, no noise).  ``plant = "scenarios"`` validates each
-scenario's plant through the plant protocol (its ``linearize`` at the hold point, its axis names), at ``q0``
-with the plant's second axis at each ``hold_beta_deg`` (:func:`~mpadrc.report.sections.common.hold_points`),
-with the study's ``k``, ``p``, ``omega0``, ``Ts``, ``amplitude_rad`` and ``step_rad`` (the stability runs start
-at a tenth of that step): the plant as given, no noise, no actuator limit.
+``[validation] plant = "scenarios"`` validates each scenario's plant through the plant protocol (its ``linearize``
+at the hold point, its axis names), at ``q0`` with the plant's second axis at each ``hold_beta_deg``
+(:func:`~mpadrc.report.sections.common.hold_points`), with the study's ``k``, ``p``, ``omega0``, ``Ts``,
+``amplitude_rad`` and ``step_rad`` (the stability runs start at a tenth of that step): the plant as given, no
+noise, no actuator limit.  ``plant = "study"`` runs the cases of the study's extension instead
+(:attr:`mpadrc.report.extension.ReportExtension.validation`, a :class:`~mpadrc.report.extension.ValidationPlan`:
+the study's own plants and set-up, the names in ``[validation] cases``); the ``[validation]`` keys the runs
+share (``frequencies_hz``, ``settle_s``, ``min_window_s``, ``tolerance``, ``step_fit_window``,
+``step_tolerance``) apply to both.
 
 Only a max-envelope of each error history is kept (``plot_points`` bins), so the saved numbers are the drawn ones.
 """
@@ -16,9 +19,14 @@ Only a max-envelope of each error history is kept (``plot_points`` bins), so the
 from __future__ import annotations
 
 import dataclasses
+from functools import partial
+from pathlib import Path
 
 import numpy as np
 
+from mpadrc.errors import ConfigError
+from mpadrc.plants.protocol import default_axis_names
+from mpadrc.report.extension import ReportExtension, ValidationCase, ValidationPlan, load_extension
 from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
 from mpadrc.report.sections.common import axis_units, hold_points, hold_values, point_text
 from mpadrc.report.sections.simulations import envelope
@@ -31,69 +39,82 @@ def _thin(t: np.ndarray, e: np.ndarray, bins: int) -> tuple[np.ndarray, np.ndarr
     return tm, hi[:, 0]
 
 
-def _cases(study, v) -> list[dict]:
-    """What to validate: ``{"label", "id", "where"}`` per wing set, plus the arguments of the three validations
-    (``"sin"``, ``"step"``, ``"stab"``) per scenario and hold point."""
-    if v["plant"] == "wings":
-        return [{"label": w, "id": w, "where": f"the {w} wing"} for w in v["wings"]]
-    out = []
+def _scenario_plan(study, v) -> ValidationPlan:
+    """``plant = "scenarios"``: one case per scenario and hold point, the plant as given."""
+    from mpadrc.sim.validation import validate_sinusoids, validate_stability, validate_step
+
+    cases = []
     gains = {key: v[key] for key in ("k", "p", "omega0", "Ts")}
     step = np.asarray(v["step_rad"], dtype=float)
     for scen in study.scenarios:
         plant = scen.plant()
+        names = tuple(getattr(plant, "axis_names", None) or default_axis_names(scen.n))
         for i, q in enumerate(hold_points(scen, hold_values(scen, v["hold_beta_deg"]))):
             one = len(v["hold_beta_deg"]) == 1
             label = scen.name if one else f"{scen.name} ({point_text(scen.axis_names, q, axis_units(scen))})"
             common = {"plant": plant, "q0": q, "p": gains["p"], "omega0": gains["omega0"], "Ts": gains["Ts"]}
-            out.append(
-                {
-                    "label": label,
-                    "id": scen.name if one else f"{scen.name}_{i}",
-                    "where": f"the plant of scenario {scen.name!r} ({plant.name})",
-                    "sin": {**common, "k": gains["k"], "amplitude_rad": v["amplitude_rad"]},
-                    "scenario": scen,
-                    "step": {**common, "k": gains["k"], "step_rad": step},
-                    "stab": {**common, "step_rad": step / 10.0},
-                }
+            cases.append(
+                ValidationCase(
+                    label=label,
+                    key=scen.name if one else f"{scen.name}_{i}",
+                    where=f"the plant of scenario {scen.name!r} ({plant.name})",
+                    at=f"q0 = ({point_text(names, np.asarray(q, dtype=float), axis_units(scen))})",
+                    sinusoids=partial(validate_sinusoids, **common, k=gains["k"], amplitude_rad=v["amplitude_rad"]),
+                    step=partial(validate_step, **common, k=gains["k"], step_rad=step),
+                    stability=partial(validate_stability, **common, step_rad=step / 10.0),
+                )
             )
+    return ValidationPlan(
+        tuple(cases),
+        column="plant",
+        amplitude=f"amplitude {v['amplitude_rad']:g} per axis",
+        note=(
+            f"Tolerance {v['tolerance']:g}; each scenario's plant as given (no noise, no actuator limit), held at "
+            f"its hold point by MP-ADRC's integral action; beta0 = k / B_ii(q0) with k = {v['k']:g} rad/s, "
+            f"p = {v['p']:g}, omega0 = {v['omega0']:g}, Ts = {v['Ts']:g} s."
+        ),
+    )
+
+
+def _plan(study, cfg, ext: ReportExtension | None) -> ValidationPlan:
+    """The cases to validate: the scenarios' (``plant = "scenarios"``) or the study extension's (``"study"``)."""
+    v = cfg["validation"]
+    if v["plant"] != "study":
+        return _scenario_plan(study, v)
+    if ext is None or ext.validation is None:
+        raise ConfigError(
+            '[validation] plant = "study": the study\'s extension ([study] extension) has no validation hook '
+            '(mpadrc.report.extension.ReportExtension.validation); use plant = "scenarios"'
+        )
+    out = ext.validation(study, cfg)
+    if not isinstance(out, ValidationPlan):
+        raise TypeError(f"ReportExtension.validation returned {type(out).__name__}, not a ValidationPlan")
     return out
 
 
 def compute(study, cfg, ctx, progress=None) -> SectionResult:
-    from mpadrc.sim.validation import validate_sinusoids, validate_stability, validate_step
-
     v = cfg["validation"]
-    wings = v["plant"] == "wings"
+    vp = _plan(study, cfg, getattr(ctx, "extension", None))
     bins = cfg.get("simulation", "plot_points")
     sin_rows, step_rows, stab_rows, figs = [], [], [], []
     summary = {}
-    for case in _cases(study, v):
-        name = case["label"]
+    for case in vp.cases:
+        name = case.label
         if progress is not None:
             progress.stage(f"linear vs nonlinear: {name}")
-        if wings:
-            sv = validate_sinusoids(
-                plant=name,
-                frequencies_hz=v["frequencies_hz"],
-                settle_s=v["settle_s"],
-                min_window_s=v["min_window_s"],
-                tolerance=v["tolerance"],
-            )
-        else:
-            sv = validate_sinusoids(
-                **case["sin"],
-                frequencies_hz=v["frequencies_hz"],
-                settle_s=v["settle_s"],
-                min_window_s=v["min_window_s"],
-                tolerance=v["tolerance"],
-            )
+        sv = case.sinusoids(
+            frequencies_hz=v["frequencies_hz"],
+            settle_s=v["settle_s"],
+            min_window_s=v["min_window_s"],
+            tolerance=v["tolerance"],
+        )
+        labels = case.axis_labels if case.axis_labels is not None else sv.axis_names
         for pt in sv.points:
-            axis = pt.axis if wings else sv.axis_names[pt.axis]
             sin_rows.append(
                 (
                     name,
                     pt.frequency_hz,
-                    axis,
+                    labels[pt.axis],
                     pt.error_rel,
                     pt.torque_rel,
                     pt.amplitude_rel,
@@ -101,16 +122,13 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
                     max(pt.error_rel, pt.torque_rel, pt.amplitude_rel) <= sv.tolerance,
                 )
             )
-        if wings:
-            st = validate_step(plant=name, fit_window=tuple(v["step_fit_window"]), tolerance=v["step_tolerance"])
-        else:
-            st = validate_step(**case["step"], fit_window=tuple(v["step_fit_window"]), tolerance=v["step_tolerance"])
+        st = case.step(fit_window=tuple(v["step_fit_window"]), tolerance=v["step_tolerance"])
         t, e = _thin(st.t, st.error_norm, bins)
         st_small = dataclasses.replace(st, t=t, error_norm=e)
         step_rows.append(
             (name, st.decay_sim, st.decay_envelope, st.decay_continuous, st.decay_sampled, st.rel_error, st.passed)
         )
-        sb = validate_stability(plant=name) if wings else validate_stability(**case["stab"])
+        sb = case.stability()
         thin = [_thin(tt, ee, bins) for tt, ee in zip(sb.t, sb.error_norm, strict=True)]
         sb_small = dataclasses.replace(sb, t=(thin[0][0], thin[1][0]), error_norm=(thin[0][1], thin[1][1]))
         stab_rows.append(
@@ -135,35 +153,17 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
             "step_rel_error": st.rel_error,
             "stability_passed": sb.passed,
         }
-        at = (
-            f"q0 = {list(sv.q0)}"
-            if wings
-            else f"q0 = ({point_text(sv.axis_names, sv.q0, axis_units(case['scenario']))})"
-        )
         figs.append(
             FigureData(
-                f"validation_{case['id']}",
-                f"Linear against nonlinear on {case['where']} at {at}: fitted "
+                f"validation_{case.key}",
+                f"Linear against nonlinear on {case.where} at {case.at}: fitted "
                 "amplitudes of error and torque against the sampled linear maps (left pair), the decay of a small step "
                 "against the slowest exact pole, and two gains either side of the window's upper edge.",
                 "validation",
                 {"sinusoids": sv, "step": st_small, "stability": sb_small},
             )
         )
-    first = "wing" if wings else "plant"
-    if wings:
-        amp_text = "amplitude 1e-3 rad"
-        note = (
-            f"Tolerance {v['tolerance']:g}; set-up of mpadrc.sim.validation (aero off, no wind, no noise, "
-            "a stable tuning k = 300 rad/s per axis, Ts = 2e-6 s)."
-        )
-    else:
-        amp_text = f"amplitude {v['amplitude_rad']:g} per axis"
-        note = (
-            f"Tolerance {v['tolerance']:g}; each scenario's plant as given (no noise, no actuator limit), held at "
-            f"its hold point by MP-ADRC's integral action; beta0 = k / B_ii(q0) with k = {v['k']:g} rad/s, "
-            f"p = {v['p']:g}, omega0 = {v['omega0']:g}, Ts = {v['Ts']:g} s."
-        )
+    first, amp_text, note = vp.column, vp.amplitude, vp.note
     t_sin = Table(
         "validation_sinusoids",
         f"Small sinusoids ({amp_text}) about q0: relative errors of the "
@@ -236,12 +236,13 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
 
 
 def plan(study, cfg) -> WorkUnits:
-    """One stage and one figure per validated wing set, or per scenario and hold point (none when disabled)."""
+    """One stage and one figure per validated case: per scenario and hold point, or per case of the study's
+    extension (none when disabled)."""
     if not cfg.get("validation", "enabled"):
         return WorkUnits("validation", 0, 0)
-    n = (
-        len(cfg.get("validation", "wings"))
-        if cfg.get("validation", "plant") == "wings"
-        else len(study.scenarios) * len(cfg.get("validation", "hold_beta_deg"))
-    )
+    if cfg.get("validation", "plant") == "study":
+        folder = Path(study.path).parent if study.path else None
+        n = len(_plan(study, cfg, load_extension(cfg.get("study", "extension"), folder)).cases)
+    else:
+        n = len(study.scenarios) * len(cfg.get("validation", "hold_beta_deg"))
     return WorkUnits("validation", n, n)

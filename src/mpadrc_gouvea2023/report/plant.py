@@ -86,7 +86,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         tuple(hold_rows),
         note="At q = 0 both M and B are diagonal; gamma (about the span) is the light axis.",
     )
-    fut = ctx.appendix_findings
+    fut = ctx.prefetched
     f = fut.result() if fut is not None else appendix_findings()
     diffs = {s: difference_sizes(s, na, nb) for s in sets}
     first = diffs[sets[0]]

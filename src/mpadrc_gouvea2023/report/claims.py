@@ -33,13 +33,13 @@ import numpy as np
 
 from mpadrc.controllers import mp_adrc
 from mpadrc.linear import corrected_theorem1, loop_frequency_response, stability_window
-from mpadrc.linear.readings import premise_failure
 from mpadrc.report.results import SectionResult, Table, WorkUnits, fmt, handoff
 from mpadrc.report.sections.closed_loop import ClosedLoopData
 from mpadrc.report.sections.common import entry_type, hold_model, trajectory
 from mpadrc.report.sections.common import tunings as all_tunings
 from mpadrc.report.sections.simulations import SimulationsData
 from mpadrc.report.sections.theorem import MODELS, TheoremData, model_name
+from mpadrc_gouvea2023.readings import premise_failure
 
 __all__ = [
     "compute",
@@ -754,7 +754,7 @@ def _models_text(models, entry: str, what: str) -> str:
 
 def _noise_text(study) -> str:
     return "; ".join(
-        f"{sc.name}: {_axes(sc.noise.std_rad)} rad per sample" if sc.noise is not None else f"{sc.name}: none"
+        f"{sc.name}: {_axes(sc.noise.std)} rad per sample" if sc.noise is not None else f"{sc.name}: none"
         for sc in study.scenarios
     )
 

@@ -7,7 +7,7 @@ The readings are evaluated under the scenarios' model of the wing (table ``table
 models side by side (``table2_readings_models``: derived M and the printed Appendix A M, docs/wing-model.md); the
 simulation uses the scenario's model.
 
-Library: :mod:`mpadrc.linear.readings` (the readings, their SI gains and the exact-loop sweeps).
+Library: :mod:`mpadrc_gouvea2023.readings` (the readings, their SI gains and the exact-loop sweeps).
 :func:`compute_readings` returns the frozen results, :func:`readings_tables` the tables and
 :func:`readings_paragraphs` the text, so the same numbers can be shown anywhere without recomputing them
 differently.
@@ -20,12 +20,12 @@ from collections.abc import Mapping
 import numpy as np
 
 from mpadrc.controllers import controller_type
-from mpadrc.linear.readings import ReadingResult, premise_failure, table2_readings
 from mpadrc.report.results import FigureData, Subsection, Table, WorkUnits, fmt, handoff
 from mpadrc.report.sections.common import hold_model, trajectory
 from mpadrc.report.sections.simulations import SimRun, SimulationsData, envelope
 from mpadrc.report.sections.simulations import entries as sim_entries
 from mpadrc.report.sections.theorem import MODELS, model_name
+from mpadrc_gouvea2023.readings import ReadingResult, premise_failure, table2_readings
 
 __all__ = [
     "compute",
@@ -67,7 +67,7 @@ def compute_readings(study, cfg, variant: str | None = None) -> tuple[ReadingRes
     grid = cfg.get("theorem", "envelope_grid")
     na, nb, ng = (int(grid),) * 3 if isinstance(grid, (int, float, np.integer, np.floating)) else (int(g) for g in grid)
     env = (_grid(np.pi, na), _grid(np.deg2rad(80.0), nb), _grid(np.pi / 2, ng))
-    wings = {s.name: s.wing() if variant is None else s.wing().with_variant(variant) for s in study.scenarios}
+    wings = {s.name: s.plant() if variant is None else s.plant().with_variant(variant) for s in study.scenarios}
     refs = {s.name: trajectory(s, cfg.get("theorem", "trajectory_points")) for s in study.scenarios}
     design = cfg.get("tuning", "design_scenario") or study.scenarios[0].name
     q0 = study.scenario(design).q0

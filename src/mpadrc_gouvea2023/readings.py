@@ -2,10 +2,10 @@
 
 Table 2 of the paper prints ``p = 80``, ``omega0 = 3e4``, ``beta0 = 5000`` (MP-ADRC) and ``K_p = 4096``,
 ``K_v = 89.6`` (augmented PD, Eq. 76) for both simulations.  Read as SI numbers with ``beta0 = 5000 I`` the exact
-loop is unstable on both Table 1 wings (see :mod:`mpadrc.linear.wing`).  This module states each alternative
+loop is unstable on both Table 1 wings (see :mod:`mpadrc_gouvea2023.wing`).  This module states each alternative
 reading as the SI gains it implies, then evaluates the exact continuous loop (plant Eq. 21 linearized at hold
 points and along the reference, MP-ADRC of Eq. 25-43) with the library's sweep functions
-(:func:`mpadrc.linear.wing.linearize_points`, :func:`mpadrc.linear.wing.sweep_points`).
+(:func:`mpadrc.linear.linearize_points`, :func:`mpadrc.linear.sweep_points`).
 
 How each reading becomes SI gains (derivations, each tested in ``tests/linear/test_readings.py``):
 
@@ -38,8 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mpadrc.errors import InputError
-from mpadrc.linear import wing as lw
-from mpadrc.linear.plant import as_linearization
+from mpadrc.linear import as_linearization, linearize_points, sweep_points
 from mpadrc.linear.tuning import siso_window
 from mpadrc.plants.protocol import Plant, state_matrix
 
@@ -436,10 +435,10 @@ def _stacks(name, wing, q0, envelope, reference) -> _Stacks:
         t, rq, rqd, rqdd = (np.atleast_1d(np.asarray(x, dtype=float)) for x in reference)
     return _Stacks(
         name=name,
-        q0=lw.linearize_points(wing, q0),
-        env=lw.linearize_points(wing, Q),
+        q0=linearize_points(wing, q0),
+        env=linearize_points(wing, Q),
         env_points=Q,
-        traj=lw.linearize_points(wing, rq, rqd, rqdd),
+        traj=linearize_points(wing, rq, rqd, rqdd),
         traj_points=np.column_stack([t, rq]),
     )
 
@@ -447,10 +446,10 @@ def _stacks(name, wing, q0, envelope, reference) -> _Stacks:
 def _sweep(reading: Reading, A1, A0, B, points, names):
     if reading.beta0_inverse_B is not None:
         Bp = np.broadcast_to(np.eye(B.shape[1]), B.shape).copy()
-        return lw.sweep_points(
+        return sweep_points(
             Bp, reading.p, reading.omega0, reading.beta0_inverse_B, A1=A1, A0=A0, points=points, point_names=names
         )
-    return lw.sweep_points(B, reading.p, reading.omega0, reading.beta0, A1=A1, A0=A0, points=points, point_names=names)
+    return sweep_points(B, reading.p, reading.omega0, reading.beta0, A1=A1, A0=A0, points=points, point_names=names)
 
 
 def _loop_gain(reading: Reading, B: np.ndarray) -> np.ndarray:
@@ -481,7 +480,18 @@ def _wing_stability(reading: Reading, st: _Stacks) -> WingStability:
 
 
 def evaluate_reading(reading: Reading, stacks: Sequence[_Stacks], B_design: np.ndarray) -> ReadingResult:
-    """Exact-loop stability of one reading on prepared wings (see :func:`table2_readings`)."""
+    """Exact-loop stability of one reading on prepared wings (see :func:`table2_readings`).
+
+    Parameters
+    ----------
+    reading : Reading
+        One reading of Table 2.
+    stacks : sequence
+        The wings' local models at q0, over the envelope and along the reference (as :func:`table2_readings`
+        prepares them).
+    B_design : ndarray (3, 3)
+        The design model's B at which the PD-equivalent modes are evaluated.
+    """
     wn, zeta = pd_modes(B_design, reading.Kp, reading.Kv)
     return ReadingResult(
         reading=reading,
@@ -514,7 +524,7 @@ def table2_readings(
         The hold point (rad).
     envelope : tuple of 3 arrays, optional
         ``(alpha, beta, gamma)`` grids of hold points (default 9 points each over [-pi, pi], [-80, 80] deg,
-        [-pi/2, pi/2], as :func:`mpadrc.linear.wing.sweep_envelope`).
+        [-pi/2, pi/2], as :func:`mpadrc_gouvea2023.wing.sweep_envelope`).
     references : mapping of name to (t, q, qd, qdd), optional
         Reference trajectory per wing (local models with the computed torque); default: the hold point only.
     table : Table2
@@ -566,8 +576,13 @@ def premise_failure(plant, p: float, omega0: float, beta0, *, c0: float = 1.0, q
     plant : Plant, Linearization or (n, n) B
         :func:`mpadrc.linear.as_linearization`; only ``B`` enters.
     p, omega0 : float
+        MP-ADRC filter pole and ESO bandwidth (rad/s).
     beta0 : scalar or (n, n)
+        The output gain of Eq. (27).
     c0 : float
+        ``c0`` of Eq. (49).
+    q : array_like, optional
+        The point at which a Plant is linearized (``as_linearization``'s ``q``).
     """
     B = as_linearization(plant, q=q).B
     b0 = np.asarray(beta0, dtype=float)

@@ -1,4 +1,5 @@
-"""Theorem 1 and exact stability over sets of wing operating points: envelope, trajectory, parameter box.
+"""The paper's wing (Table 1 sets) and Theorem 1 with exact stability over its sets of operating points: the
+working envelope, the flapping trajectory and the Table 1 parameter box.
 
 The wing of Eq. (1)-(3) (:class:`mpadrc.plants.wing.WingModel`) is put into
 the class of Eq. (21) locally: at an operating point ``(q, qd)`` with the
@@ -8,45 +9,56 @@ torque that produces the reference acceleration), the wing model's
 ``B(q) = M(q)^-1``.  At ``qd = 0`` in still air the aerodynamic torque
 vanishes, so ``A1 = 0`` there and ``A0 = M^-1 dN/dq``.
 
-Each sweep stacks the local ``(A1, A0, B)`` and evaluates every Theorem 1
-condition and the exact MP-ADRC poles in one batch
-(:func:`mpadrc.linear.batch.theorem1_batch`), then reports the worst case of
-each (its signed margin, see :class:`~mpadrc.linear.batch.BatchResult`) and
-where it is attained.
+Each sweep stacks the local ``(A1, A0, B)`` and evaluates them with the core's
+:func:`mpadrc.linear.sweep_points` (every Theorem 1 condition and the exact
+MP-ADRC poles in one batch, the worst case of each and where it is attained).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from mpadrc.errors import InputError
-from mpadrc.linear._checks import frozen, positive
-from mpadrc.linear.batch import CONDITION_IDS, BatchResult, theorem1_batch
-from mpadrc.linear.theorem import DEFAULT_KAPPA
+from mpadrc.linear import DEFAULT_KAPPA, sweep_points
+from mpadrc.linear.sweep import PointSweep
 
 __all__ = [
     "WING_SETS",
     "wing_model",
     "hold_torque",
     "wing_linearization",
-    "WorstCase",
-    "WingSweep",
-    "linearize_points",
-    "sweep_points",
     "sweep_envelope",
     "sweep_trajectory",
     "sweep_parameter_box",
     "wing_inertia_enclosure",
+    "wing_plants",
 ]
 
 #: CLI names of the wing parameter sets (paper Table 1).
 WING_SETS: dict[str, str] = {"sim1": "gouvea2023-sim1", "sim2": "gouvea2023-sim2"}
 
 
+def _percent(percent) -> float:
+    """``percent`` as a float in (0, 100) (InputError naming it otherwise)."""
+    try:
+        pct = float(percent)
+    except (TypeError, ValueError):
+        raise InputError(f"percent must be a number in (0, 100), got {percent!r}") from None
+    if not 0.0 < pct < 100.0:
+        raise InputError(f"percent must be in (0, 100), got {percent!r}")
+    return pct
+
+
 def wing_model(name: str, variant: str = "derived"):
-    """The :class:`WingModel` of ``"sim1"``/``"sim2"`` (or a full set name)."""
+    """The :class:`~mpadrc.plants.wing.WingModel` of ``name``.
+
+    Parameters
+    ----------
+    name : str
+        ``"sim1"``, ``"sim2"`` (Table 1) or a full parameter-set name.
+    variant : str
+        ``"derived"`` (our derivation) or ``"appendix-a"`` (the printed model).
+    """
     from mpadrc.plants.wing import WingModel
 
     return WingModel.from_set(WING_SETS.get(name, name), variant=variant)
@@ -57,6 +69,15 @@ def hold_torque(wing, q, qd=(0.0, 0.0, 0.0), qdd=(0.0, 0.0, 0.0), wind=(0.0, 0.0
 
     ``qdd_free`` is the acceleration with zero torque; the dynamics are
     affine in the torque (Eq. 3), so this is exact.
+
+    Parameters
+    ----------
+    wing : WingModel
+        The wing.
+    q, qd, qdd : array_like (3,)
+        Angles (rad), rates (rad/s) and the acceleration to produce (rad/s^2).
+    wind : array_like (3,)
+        Wind velocity (world axes, m/s).
     """
     q = np.asarray(q, dtype=float)
     free = wing.acceleration(q, qd, np.zeros(3), wind)
@@ -88,64 +109,7 @@ def wing_linearization(wing, q, qd=(0.0, 0.0, 0.0), qdd=(0.0, 0.0, 0.0), wind=(0
     return wing.linearization(q, qd, tau0, wind)
 
 
-@dataclass(frozen=True)
-class WorstCase:
-    """The worst value of one quantity over a set and where it is attained."""
-
-    id: str
-    margin: float
-    index: int
-    point: tuple[float, ...]
-    holds_everywhere: bool
-
-
-@dataclass(frozen=True, eq=False)
-class WingSweep:
-    """Theorem 1 and exact stability over a set of operating points (or parameter sets).
-
-    Attributes
-    ----------
-    points : ndarray (N, k)
-        The set (``q`` for the envelope, ``(t, q)`` along a trajectory,
-        ``(m, C, l, alpha, beta, gamma)`` for the parameter box).
-    point_names : tuple of str
-        Column names of ``points``.
-    batch : BatchResult
-        All conditions and exact stability per point.
-    worst : dict of WorstCase
-        Per condition id (smallest margin) and ``"exact_stability"``
-        (margin ``-max_real_part``: negative means unstable somewhere).
-    """
-
-    points: np.ndarray
-    point_names: tuple[str, ...]
-    batch: BatchResult
-    worst: dict[str, WorstCase]
-
-    @property
-    def theorem_holds_everywhere(self) -> bool:
-        return bool(np.all(self.batch.theorem_holds))
-
-    @property
-    def stable_everywhere(self) -> bool:
-        return bool(np.all(self.batch.stable))
-
-
-def _worst(points: np.ndarray, batch: BatchResult) -> dict[str, WorstCase]:
-    out = {}
-    for k in CONDITION_IDS:
-        m = np.asarray(batch.margin[k])
-        i = int(np.argmin(m))
-        out[k] = WorstCase(k, float(m[i]), i, tuple(float(v) for v in points[i]), bool(np.all(batch.holds[k])))
-    m = -np.asarray(batch.max_real_part)
-    i = int(np.argmin(m))
-    out["exact_stability"] = WorstCase(
-        "exact_stability", float(m[i]), i, tuple(float(v) for v in points[i]), bool(np.all(m > 0))
-    )
-    return out
-
-
-def linearize_points(wing, q, qd=None, qdd=None, wind=(0.0, 0.0, 0.0)):
+def _linearize_points(wing, q, qd=None, qdd=None, wind=(0.0, 0.0, 0.0)):
     """Stacks ``(A1, A0, B)`` of the local models at each row of ``q`` (N, 3)."""
     q = np.atleast_2d(np.asarray(q, dtype=float))
     N = q.shape[0]
@@ -162,45 +126,6 @@ def linearize_points(wing, q, qd=None, qdd=None, wind=(0.0, 0.0, 0.0)):
     return A1, A0, B
 
 
-def sweep_points(
-    B: np.ndarray,
-    p: float,
-    omega0: float,
-    beta0,
-    *,
-    A1: np.ndarray | None = None,
-    A0: np.ndarray | None = None,
-    points: np.ndarray,
-    point_names: tuple[str, ...],
-    c0: float = 1.0,
-    kappa: float = DEFAULT_KAPPA,
-) -> WingSweep:
-    """Evaluate stacks of local models (already computed) and find the worst cases.
-
-    Parameters
-    ----------
-    B : ndarray (N, n, n)
-        Input matrices of the local models of Eq. (21), one per point.
-    p, omega0 : float
-        MP-ADRC tuning (rad/s): controller pole ``p`` and observer bandwidth ``omega0``.
-    beta0 : float or ndarray (n,) or (n, n)
-        The input-gain estimate of MP-ADRC (a scalar is ``beta0 I``).
-    A1, A0 : ndarray (N, n, n), optional
-        Velocity and position matrices of Eq. (21) at each point (default zero).
-    points : ndarray (N, k)
-        The coordinates of each point (they only label the worst cases).
-    point_names : tuple of str
-        Names of the ``k`` columns of ``points``.
-    c0 : float
-        ``c0`` of Eq. (49) in Theorem 1's conditions.
-    kappa : float
-        The factor of Theorem 1's "much greater than" conditions (:data:`~mpadrc.linear.theorem.DEFAULT_KAPPA`).
-    """
-    batch = theorem1_batch(B, p, omega0, beta0, A1=A1, A0=A0, c0=c0, kappa=kappa)
-    pts = frozen(np.atleast_2d(points))
-    return WingSweep(points=pts, point_names=tuple(point_names), batch=batch, worst=_worst(pts, batch))
-
-
 def sweep_envelope(
     wing,
     p: float,
@@ -212,7 +137,7 @@ def sweep_envelope(
     gamma=None,
     c0: float = 1.0,
     kappa: float = DEFAULT_KAPPA,
-) -> WingSweep:
+) -> PointSweep:
     """Hold points ``(q, qd = 0)`` on the grid ``alpha x beta x gamma`` (rad) of the working envelope.
 
     Defaults: 9 points each, alpha in [-pi, pi], beta in [-80, 80] deg (the
@@ -239,7 +164,7 @@ def sweep_envelope(
     if any(g.size == 0 or not np.all(np.isfinite(g)) for g in grids):
         raise InputError("alpha, beta, gamma must be non-empty finite arrays")
     Q = np.stack(np.meshgrid(*grids, indexing="ij"), axis=-1).reshape(-1, 3)
-    A1, A0, B = linearize_points(wing, Q)
+    A1, A0, B = _linearize_points(wing, Q)
     return sweep_points(
         B, p, omega0, beta0, A1=A1, A0=A0, points=Q, point_names=("alpha", "beta", "gamma"), c0=c0, kappa=kappa
     )
@@ -258,7 +183,7 @@ def sweep_trajectory(
     wind=(0.0, 0.0, 0.0),
     c0: float = 1.0,
     kappa: float = DEFAULT_KAPPA,
-) -> WingSweep:
+) -> PointSweep:
     """Along a reference trajectory ``q(t)``: local models at ``(q, qd)`` with the computed torque
     giving ``qdd`` (arrays (N, 3); ``t`` (N,) only labels the points).
 
@@ -283,7 +208,7 @@ def sweep_trajectory(
     q = np.atleast_2d(np.asarray(q, dtype=float))
     if t.shape[0] != q.shape[0]:
         raise InputError(f"t must have one entry per row of q, got {t.shape[0]} and {q.shape[0]}")
-    A1, A0, B = linearize_points(wing, q, qd, qdd, wind)
+    A1, A0, B = _linearize_points(wing, q, qd, qdd, wind)
     pts = np.column_stack([t, q])
     return sweep_points(
         B, p, omega0, beta0, A1=A1, A0=A0, points=pts, point_names=("t", "alpha", "beta", "gamma"), c0=c0, kappa=kappa
@@ -303,7 +228,7 @@ def sweep_parameter_box(
     c0: float = 1.0,
     kappa: float = DEFAULT_KAPPA,
     variant: str = "derived",
-) -> WingSweep:
+) -> PointSweep:
     """Table 1 values (wing mass, chord, span) +/- ``percent`` %: the 8 corners, the centre and
     ``n_random`` seeded uniform samples, each at every hold point of ``q_points``.
 
@@ -331,9 +256,7 @@ def sweep_parameter_box(
     from mpadrc.params import get_parameter_set
     from mpadrc.plants.wing import WingModel
 
-    pct = positive(percent, "percent")
-    if pct >= 100.0:
-        raise InputError(f"percent must be < 100, got {percent!r}")
+    pct = _percent(percent)
     base = get_parameter_set(WING_SETS.get(set_name, set_name))
     nominal = np.array([base.wing_mass_kg, base.chord_m, base.span_m])
     corners = np.array(np.meshgrid(*[[-1.0, 1.0]] * 3, indexing="ij")).reshape(3, -1).T
@@ -346,7 +269,7 @@ def sweep_parameter_box(
     for r in rel:
         m, C, l = nominal * (1.0 + pct / 100.0 * r)
         wing = WingModel(base.with_changes(wing_mass_kg=m, chord_m=C, span_m=l), variant=variant)
-        A1, A0, B = linearize_points(wing, Qs)
+        A1, A0, B = _linearize_points(wing, Qs)
         A1s.append(A1)
         A0s.append(A0)
         Bs.append(B)
@@ -369,8 +292,15 @@ def wing_inertia_enclosure(set_name: str = "sim1", percent: float | None = None,
     """A rigorous enclosure of the wing's ``M(q; m, C, l)`` (:class:`mpadrc.linear.certificate.SymbolicInertia`),
     with the potential ``V`` of the variant (so ``certify(..., include_A=True)`` also encloses ``A0 = B dN/dq``).
 
-    ``percent`` None: the set's values; otherwise mass, chord and span within +/- ``percent`` % of Table 1
-    (the box of :func:`sweep_parameter_box`), which become coordinates of the certificate's cells.
+    Parameters
+    ----------
+    set_name : str
+        ``"sim1"``, ``"sim2"`` or a full parameter-set name.
+    percent : float or None
+        None: the set's values; otherwise mass, chord and span within +/- ``percent`` % of Table 1 (the box of
+        :func:`sweep_parameter_box`), which become coordinates of the certificate's cells.
+    variant : str
+        ``"derived"`` or ``"appendix-a"``.
     """
     from mpadrc.linear.certificate import SymbolicInertia
     from mpadrc.params import get_parameter_set
@@ -383,9 +313,16 @@ def wing_inertia_enclosure(set_name: str = "sim1", percent: float | None = None,
     if percent is None:
         params = dict(nominal)
     else:
-        pct = positive(percent, "percent")
-        if pct >= 100.0:
-            raise InputError(f"percent must be < 100, got {percent!r}")
+        pct = _percent(percent)
         params = {k: (v * (1 - pct / 100), v * (1 + pct / 100)) for k, v in nominal.items()}
     params[s.g] = base.gravity_m_s2
     return SymbolicInertia.create(M, s.q, params, potential=derivation.model(variant).V)
+
+
+def wing_plants(wing, points) -> tuple:
+    """The wing's local Eq. (21) models (:class:`~mpadrc.plants.protocol.Linearization`) at hold points ``q``
+    (rows of ``points``, three angles each), as :func:`mpadrc.linear.propose_tuning` takes them."""
+    pts = np.atleast_2d(np.asarray(points, dtype=float))
+    if pts.shape[1] != 3:
+        raise InputError(f"points must be rows of 3 angles (alpha, beta, gamma), got shape {pts.shape}")
+    return tuple(wing_linearization(wing, q) for q in pts)

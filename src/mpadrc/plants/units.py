@@ -1,0 +1,49 @@
+"""The units of a plant's axes and of the effort that drives them, for every text that prints a plant's numbers.
+
+A plant names the unit of each coordinate (``axis_units``, :class:`~mpadrc.plants.protocol.Plant`): ``"rad"``
+for a revolute axis, ``"m"`` for a prismatic one.  The effort of Eq. (1), ``tau``, is then a torque (N m) on an
+angle and a force (N) on a length (the generalized force dual to the coordinate: its product with the
+coordinate's rate is a power, Lagrange's equations, e.g. Siciliano et al., *Robotics: Modelling, Planning and
+Control*, 2009, Sec. 7.1).  The report, the C export and the command line take their words from here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+__all__ = ["angle_unit", "effort_unit", "plant_units", "units_text"]
+
+#: Spellings of the radian, the unit of an angle axis.
+_RADIAN = ("rad", "radian", "radians")
+
+
+def angle_unit(unit: str) -> bool:
+    """Whether an axis unit is an angle in radians (``rad``, ``radian``, ``radians``, any case)."""
+    return unit.strip().lower() in _RADIAN
+
+
+def effort_unit(unit: str) -> str:
+    """The unit of the effort on an axis of unit ``unit``: ``N m`` on an angle (``rad`` or ``deg``), ``N`` on a
+    length in metres, else ``effort for <unit>``."""
+    u = unit.strip()
+    if angle_unit(u) or u.lower() == "deg":
+        return "N m"
+    return "N" if u == "m" else f"effort for {u}"
+
+
+def plant_units(plant: Any, n: int | None = None) -> tuple[str, ...]:
+    """The units of ``plant``'s axes (``rad`` on each when it names none; ``n`` axes, default ``plant.n``)."""
+    count = int(plant.n if n is None else n)
+    return tuple(getattr(plant, "axis_units", None) or ("rad",) * count)
+
+
+def units_text(units: Sequence[str]) -> tuple[str, str]:
+    """The coordinates' unit and the effort's, as printed: ``("rad", "N m")`` when every axis is in rad,
+    ``("m", "N")`` when every axis is in m, else each distinct one joined by `` / `` (``"rad / m"``,
+    ``"N m / N"``)."""
+    units = tuple(units)
+    efforts = tuple(effort_unit(u) for u in units)
+    if len(set(units)) == 1:
+        return units[0], efforts[0]
+    return " / ".join(dict.fromkeys(units)), " / ".join(dict.fromkeys(efforts))

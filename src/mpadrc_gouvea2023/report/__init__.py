@@ -1,0 +1,85 @@
+"""The paper study's own report sections, added to the core's through ``[study] extension`` (``paper.toml``):
+
+* :mod:`~mpadrc_gouvea2023.report.plant` -- section 1, the wing's Table 1 sets, the derived model and Appendix A
+  entry by entry (in place of the core's plant section; the symbolic comparison runs beside the numerics);
+* :mod:`~mpadrc_gouvea2023.report.readings` -- subsection 3.1, what Table 2 most likely meant;
+* :mod:`~mpadrc_gouvea2023.report.claims` -- the paper's claims, each with its criterion, evidence and verdict;
+
+and the cases of the core's linear-versus-nonlinear section (``[validation] plant = "study"``): the Table 1 wings
+of ``[validation] cases`` with the wing's set-up (:func:`mpadrc_gouvea2023.validation.validation_plan`).
+"""
+
+from __future__ import annotations
+
+from mpadrc.plants.derivation import appendix_findings
+from mpadrc.plants.wing import WingModel
+from mpadrc.report import ReportExtension
+from mpadrc.report.sections.common import hold_points, hold_values
+from mpadrc_gouvea2023 import wing as _wing
+from mpadrc_gouvea2023.report import claims, plant, readings
+from mpadrc_gouvea2023.validation import validation_plan
+
+__all__ = ["EXTENSION", "enclosure", "parameter_box"]
+
+
+def enclosure(scen, percent, variant):
+    """The rigorous enclosure of the scenario wing's M (:func:`mpadrc_gouvea2023.wing.wing_inertia_enclosure`);
+    None for a plant that is not the wing.
+
+    Parameters
+    ----------
+    scen : Scenario
+        The scenario whose plant is enclosed.
+    percent : float or None
+        The Table 1 box of +/- ``percent`` %, or None for the set's values.
+    variant : str
+        The wing model (``"derived"``, ``"appendix-a"``).
+    """
+    if not isinstance(scen.plant(), WingModel):
+        return None
+    return _wing.wing_inertia_enclosure(scen.params_name, percent, variant)
+
+
+def parameter_box(scen, tun, cfg):
+    """Theorem 1 and the exact loop over the wing's Table 1 parameter box; None for a plant that is not the wing.
+
+    The box is ``[theorem] box_percent`` wide with ``box_random`` samples, at the hold points ``q0`` with beta at
+    each of ``[theorem] box_beta_deg`` (:func:`mpadrc_gouvea2023.wing.sweep_parameter_box`).
+
+    Parameters
+    ----------
+    scen : Scenario
+        The scenario (its wing, parameter set, model and hold point).
+    tun : Tuning
+        The MP-ADRC tuning.
+    cfg : StudyConfig
+        The study's configuration (``[theorem]`` and ``[study]`` keys above).
+    """
+    if not isinstance(scen.plant(), WingModel) or scen.params_name is None:
+        return None
+    return _wing.sweep_parameter_box(
+        scen.params_name,
+        tun.p,
+        tun.omega0,
+        tun.beta0_value,
+        percent=cfg.get("theorem", "box_percent"),
+        q_points=hold_points(scen, hold_values(scen, cfg.get("theorem", "box_beta_deg"))),
+        n_random=cfg.get("theorem", "box_random"),
+        seed=0,
+        c0=cfg.get("study", "c0"),
+        kappa=cfg.get("study", "kappa"),
+        variant=scen.variant,
+    )
+
+
+#: What the paper study adds to the core report (:mod:`mpadrc.report.extension`).
+EXTENSION = ReportExtension(
+    plant=plant,
+    plant_stage="plant: Table 1, derived model, Appendix A (symbolic)",
+    theorem_subsections=(("readings", readings),),
+    sections=(("claims", claims),),
+    prefetch=appendix_findings,
+    enclosure=enclosure,
+    parameter_box=parameter_box,
+    validation=validation_plan,
+)
