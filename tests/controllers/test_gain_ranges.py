@@ -298,8 +298,14 @@ def test_round_off_entries_of_a_linearization_are_zeros_not_errors():
 
     v_tiny = verdict([[1000.0, 0.0], [0.0, 500.0]], 80, 3e4, [0.5, 1.0], A0=[[0.0, -6.09e-58], [1e-300, 0.0]])
     v_zero = verdict([[1000.0, 0.0], [0.0, 500.0]], 80, 3e4, [0.5, 1.0])
-    # the same loop to the eigensolver's round-off (a different rounding path; 1.5e-11 measured)
-    assert v_tiny.exact.max_real_part == pytest.approx(v_zero.exact.max_real_part, rel=1e-9)
+    # the same loop to the eigensolver's round-off: a different rounding path moves the rightmost pole within its
+    # first-order error bound (condition number x backward error, a few 1e-6 here: the pole has a twin 7e-8 away;
+    # a move of 1.5e-11 relative was measured on one machine, 1.1e-9 on another), never more, and that bound
+    # resolves the pole to 1e-6 relative
+    bound = sum(float(np.max(v.exact.eig.error_bound[np.argmax(v.exact.eig.values.real)])) for v in (v_tiny, v_zero))
+    assert 0.0 < bound < 1e-6 * abs(v_zero.exact.max_real_part)
+    assert abs(v_tiny.exact.max_real_part - v_zero.exact.max_real_part) <= bound
+    assert v_tiny.exact.stable and v_tiny.exact.stability.status == v_zero.exact.stability.status == "holds"
 
 
 @pytest.mark.parametrize("B", [[[0.0, 0.0], [0.0, 0.0]], [[1.0, 2.0], [2.0, 4.0]]])

@@ -81,9 +81,28 @@ def test_units_are_the_plants(report) -> None:
     efforts = " / ".join(dict.fromkeys({"m": "N", "rad": "N m"}[u] for u in case.units))
     assert f"rms error ({units})" in ds and f"control noise ({efforts})" in ds
     sim = _csv(folder, "sim_metrics")[0]
-    assert all(f"RMS error ({units}) {a}" in sim for a in case.axes), list(sim)
+    # each axis's column in its own unit, the effort's from it (N on a metre axis, N m on an angle)
+    for a, u in zip(case.axes, case.units, strict=True):
+        e = {"m": "N", "rad": "N m"}[u]
+        assert {f"RMS error ({u}) {a}", f"control noise ({e}) {a}", f"TV ({e}/s) {a}"} <= set(sim), list(sim)
     if "rad" not in case.units:
         assert not any(RAD_UNIT.search(k) for k in sim)
+
+
+def test_effort_is_named_for_the_plants_axes(report) -> None:
+    """A force on metre axes, a torque on angles, an effort on a plant with both: never a torque on a rail (the
+    computed torque of Eq. (76) keeps its name, a method's)."""
+    case, folder = report
+    word = {frozenset({"m"}): "force", frozenset({"rad"}): "torque"}.get(frozenset(case.units), "effort")
+    texts = [t for _, t in _texts(folder)]
+    if word != "torque":
+        slips = [t for t in texts if re.search(r"(?<!computed[ -])torque", t, re.IGNORECASE)]
+        assert slips == [], slips[:3]
+    captions = {where.removeprefix("figure "): t for where, t in _texts(folder) if where.startswith("figure ")}
+    noise = [c for k, c in captions.items() if k.startswith("noise_to_torque_")]
+    assert noise and all(f"noise-to-{word} map" in c for c in noise), noise
+    sims = [c for k, c in captions.items() if k.startswith("sim_") and k.endswith("_compare_tau")]
+    assert sims and all(f"applied {word}s" in c for c in sims), sims
 
 
 def test_eso_says_c0_is_exactly_one_for_a_constant_reference(report) -> None:

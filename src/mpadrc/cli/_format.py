@@ -53,8 +53,18 @@ def num(x: float | int | None, unit: str = "", digits: int = DIGITS) -> str:
     return f"{text} {unit}" if unit else text
 
 
-def vec(xs: Iterable[float], unit: str = "", digits: int = DIGITS) -> str:
-    """``[a, b, c] unit`` with each entry to ``digits`` significant digits."""
+def vec(xs: Iterable[float], unit: str | Sequence[str] = "", digits: int = DIGITS) -> str:
+    """``[a, b, c] unit`` with each entry to ``digits`` significant digits.
+
+    ``unit`` is one unit for every entry, or one per entry (the axes' units): entries that share one print as
+    ``[a, b] m``, entries of a plant that mixes units each with its own, ``[a m, b rad]``.
+    """
+    xs = list(xs)
+    if not isinstance(unit, str):
+        units = [str(u) for u in unit]
+        if len(set(units)) > 1 and len(units) == len(xs):
+            return "[" + ", ".join(num(x, u, digits=digits) for x, u in zip(xs, units, strict=True)) + "]"
+        unit = units[0] if units else ""
     body = "[" + ", ".join(num(x, digits=digits) for x in xs) + "]"
     return f"{body} {unit}" if unit else body
 

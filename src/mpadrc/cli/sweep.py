@@ -192,9 +192,12 @@ def run(args) -> int:
                 )
                 files = list(res.files)
                 if not args.no_plots and res.records:
+                    from mpadrc.plants.units import plant_units
                     from mpadrc.plotting.campaign import save_campaign_figures
 
-                    files += save_campaign_figures(res, Path(out))
+                    scen = study.scenario
+                    units = dict(zip(scen.axis_names, plant_units(scen.built_plant, scen.n), strict=True))
+                    files += save_campaign_figures(res, Path(out), units=units)
                     object.__setattr__(res, "files", tuple(files))
         except KeyboardInterrupt as exc:  # SIGINT or SIGTERM (mpadrc._procs.Interrupted)
             return _stopped(exc, res, out, args)

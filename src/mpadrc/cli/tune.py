@@ -52,7 +52,7 @@ import numpy as np
 from mpadrc.cli._format import num, span, vec
 from mpadrc.cli._parse import parse_json_matrix, parse_positive, parse_vector
 from mpadrc.errors import InputError
-from mpadrc.plants.units import plant_units, units_text
+from mpadrc.plants.units import effort_unit, plant_units, units_text
 
 if TYPE_CHECKING:
     from mpadrc.plants.protocol import Linearization
@@ -441,12 +441,12 @@ def _table(d: dict) -> str:
         return ", ".join(f"({span(a, b)})" for a, b in x) if x else "none"
 
     src = d["source"]
-    unit, effort = units_text(src.get("axis_units") or ["rad"])
+    units = list(src.get("axis_units") or ["rad"] * len(src.get("q") or [0]))
     where = ""
     if src["kind"] == "plant":
         label = ", ".join(x for x in (src["params"], src.get("variant")) if x)
         where = (
-            f" {src['plant']}" + (f" ({label})" if label else "") + f" q = {vec(src['q'], unit)} ({src['q_source']})"
+            f" {src['plant']}" + (f" ({label})" if label else "") + f" q = {vec(src['q'], units)} ({src['q_source']})"
         )
     L = [
         f"MP-ADRC windows: p = {num(d['p'], 'rad/s')}, omega0 = {num(d['omega0'], 'rad/s')}, source {src['kind']}"
@@ -498,7 +498,7 @@ def _table(d: dict) -> str:
             f"proposal: p = {num(pr['p'], 'rad/s')}, omega0 = {num(pr['omega0'], 'rad/s')}, "
             f"beta0 = {vec(pr['beta0'])} (k = {num(pr['k'], 'rad/s')}); slowest decay "
             f"{num(pr['decay_rate'], 'rad/s')}, max spectral radius {rho}, "
-            f"noise peak {num(pr['noise_peak'], f'{effort} per {unit}')}"
+            f"noise peak {num(pr['noise_peak'], _gain_unit(units))}"
         )
         L.append("  " + pr["reason"])
     if "figures" in d:
@@ -729,6 +729,10 @@ def _rate_table(d: dict) -> str:
         )
     units = d["source"].get("axis_units") or ["rad"] * len(pr["beta0"])
     unit, effort = units_text(units)
+    if "/" in unit:
+        gain = f"{num(pr['noise_gain'])} rms per unit rms of sensor noise {_gain_unit(units)}"
+    else:
+        gain = f"{num(pr['noise_gain'], effort)} rms per {unit} rms of sensor noise"
     b0 = pr["beta0"]
     b0txt = vec(b0) if not isinstance(b0[0], list) else "[" + ", ".join(vec(r) for r in b0) + "] (decoupled: k B^-1)"
     return "\n".join(
@@ -739,7 +743,7 @@ def _rate_table(d: dict) -> str:
             f"beta0 = {b0txt} (k = {num(pr['k'], 'rad/s')})",
             f"  sampled loop: {_STATUS_WORD.get(s.get('status', ''), 'INCONCLUSIVE')}, {s['verdict']}; slowest decay "
             f"{num(s['decay_rate'], 'rad/s')}",
-            f"  noise: {num(pr['noise_gain'], effort)} rms per {unit} rms of sensor noise",
+            f"  noise: {gain}",
             "  " + pr["reason"],
             "  " + _nonlinear_line(pr["nonlinear"], units),
         ]
@@ -750,23 +754,34 @@ def _rate_table(d: dict) -> str:
 _STATUS_WORD = {"holds": "STABLE (proved)", "fails": "UNSTABLE (proved)", "inconclusive": "INCONCLUSIVE (not proved)"}
 
 
+def _gain_unit(units) -> str:
+    """The unit of a noise-to-effort gain: ``N m per rad`` (every axis an angle), ``N per m``; on a plant that
+    mixes angles and lengths the matrix's entries carry different units, and its singular values are those of the
+    matrix in the axes' own units (said so)."""
+    unit, effort = units_text(units)
+    if "/" in unit:
+        return f"(entry i, j in {effort.replace(' / ', ' or ')} per {unit.replace(' / ', ' or ')}: the axes' own units)"
+    return f"{effort} per {unit}"
+
+
 def _nonlinear_line(v: dict, units=None) -> str:
-    unit, effort = units_text(units or ["rad"] * len(v.get("q_hold") or [0]))
+    units = list(units or ["rad"] * len(v.get("q_hold") or [0]))
+    efforts = [effort_unit(u) for u in units]
     if v.get("validated") is None:
         return f"nonlinear check: {v['reason']}"
     verdict = "validated" if v["validated"] else "NOT VALIDATED"
     why = "" if v["validated"] else ": " + "; ".join(v["failures"])
     final = [f / e for f, e in zip(v["final_error"], v["initial_error"], strict=True)]
     noise = (
-        f"noise {vec(v['noise_std'], unit)} ({v['noise_source']}): at the limit "
+        f"noise {vec(v['noise_std'], units)} ({v['noise_source']}): at the limit "
         f"{vec(v['noise_tail_saturated_fraction'])} of the last fifth"
         if v["noise_std"] is not None
         else f"noise: {v['noise_source']}"
     )
     return (
         f"nonlinear check ({verdict}{why}): from rest at "
-        f"{vec(v['q_hold'], unit)}, step {vec(v['step'], unit)}, "
-        f"tau_max {vec(v['tau_max'], effort)} ({v['tau_max_source']}): max|e|/|e(0)| = "
+        f"{vec(v['q_hold'], units)}, step {vec(v['step'], units)}, "
+        f"tau_max {vec(v['tau_max'], efforts)} ({v['tau_max_source']}): max|e|/|e(0)| = "
         f"{vec(v['swing'])} (bound {num(v['swing_factor'])}), overshoot {vec(v['overshoot'])} (bound "
         f"{num(v['overshoot_max'])}), final |e|/|e(0)| = {vec(final)} (bound {num(v['settle_fraction'])}), "
         f"at the limit {vec(v['saturated_fraction'])} of the run (bound {num(v['saturation_max'])}); {noise}; "

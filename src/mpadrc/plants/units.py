@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-__all__ = ["angle_unit", "effort_unit", "plant_units", "units_text"]
+__all__ = ["angle_unit", "effort_unit", "effort_word", "plant_units", "units_text"]
 
 #: Spellings of the radian, the unit of an angle axis.
 _RADIAN = ("rad", "radian", "radians")
@@ -30,6 +30,15 @@ def effort_unit(unit: str) -> str:
     if angle_unit(u) or u.lower() == "deg":
         return "N m"
     return "N" if u == "m" else f"effort for {u}"
+
+
+def effort_word(units: Sequence[str]) -> str:
+    """What the effort on axes of units ``units`` is called in a sentence: ``"torque"`` when every axis is an
+    angle, ``"force"`` when every axis is a length in metres, else ``"effort"`` (the generalized force)."""
+    kinds = {effort_unit(u) for u in units}
+    if kinds == {"N m"}:
+        return "torque"
+    return "force" if kinds == {"N"} else "effort"
 
 
 def plant_units(plant: Any, n: int | None = None) -> tuple[str, ...]:

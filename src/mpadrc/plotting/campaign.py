@@ -9,6 +9,7 @@ on pyplot's current figure when not given where (a new one when it holds axes) a
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -17,6 +18,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from mpadrc.errors import InputError
+from mpadrc.plants.units import effort_unit
 from mpadrc.plotting.base import Plot, current_figure, plot_of
 from mpadrc.plotting.style import OKABE_ITO, styled
 
@@ -28,12 +30,13 @@ __all__ = [
     "default_metrics",
 ]
 
+#: The unit of each metric in terms of its axis's unit ``u`` and effort unit ``e`` (:mod:`mpadrc.plants.units`).
 _UNITS = {
-    "rms_error": "rad",
-    "max_abs_error": "rad",
-    "max_abs_torque": "N m",
-    "control_noise": "N m",
-    "total_variation_per_s": "N m/s",
+    "rms_error": "{u}",
+    "max_abs_error": "{u}",
+    "max_abs_torque": "{e}",
+    "control_noise": "{e}",
+    "total_variation_per_s": "{e}/s",
     "saturation_fraction": "",
 }
 
@@ -49,11 +52,16 @@ def default_metrics(axes: tuple[str, ...]) -> tuple[str, ...]:
     )
 
 
-def _unit(metric: str) -> str:
-    for k, u in _UNITS.items():
-        if metric.startswith(k):
-            return u
-    return ""
+def _unit(metric: str, units: Mapping[str, str] | None) -> str:
+    """The unit of the metric column ``metric`` (``METRIC.AXIS``) given the axes' units (empty when they are not
+    given: a campaign read back from its folder does not know its plant's units)."""
+    base, _, axis = metric.partition(".")
+    pattern = _UNITS.get(base, "")
+    if "{" not in pattern:
+        return pattern
+    if not units or axis not in units:
+        return ""
+    return pattern.format(u=units[axis], e=effort_unit(units[axis]))
 
 
 def distributions_size(result: Any, metrics: tuple[str, ...] | None = None) -> tuple[float, float]:
@@ -70,7 +78,13 @@ def _axes_of(result: Any) -> tuple[str, ...]:
 
 
 @styled
-def distributions_plot(result: Any, metrics: tuple[str, ...] | None = None, fig: Figure | None = None) -> Plot:
+def distributions_plot(
+    result: Any,
+    metrics: tuple[str, ...] | None = None,
+    fig: Figure | None = None,
+    *,
+    units: Mapping[str, str] | None = None,
+) -> Plot:
     """Box plots of each metric per configuration, over the runs that ran to the end.
 
     Diverged and failed runs are not drawn; their count is written under
@@ -87,6 +101,10 @@ def distributions_plot(result: Any, metrics: tuple[str, ...] | None = None, fig:
         :func:`distributions_size`.  A figure, not axes: the number of panels follows ``metrics`` and the plant's
         axes (one row per metric, known only once they are resolved here), and the campaign's title is the
         figure's suptitle.
+    units : mapping of str to str, optional
+        The unit of each axis by name (``{"x": "m", "psi": "rad"}``, :func:`mpadrc.plants.units.plant_units`):
+        the panels' labels give each metric its unit (the effort's from the axis's).  Default none: the labels
+        carry no unit.
 
     Returns
     -------
@@ -141,7 +159,7 @@ def distributions_plot(result: Any, metrics: tuple[str, ...] | None = None, fig:
                     color=OKABE_ITO[1],
                 )
         ax.set_xticks(pos, labels if ax is axs[-1] else [""] * len(groups))
-        unit = _unit(metric)
+        unit = _unit(metric, units)
         ax.set_ylabel(f"{metric}" + (f" [{unit}]" if unit else ""), fontsize=9)
         ax.set_xlim(0.4, len(groups) + 0.6)
         ax.grid(True, axis="y")
@@ -261,14 +279,17 @@ def campaign_stability_plot(
     return plot_of({"image": im, "colorbar": cb}, ax)
 
 
-def save_campaign_figures(result: Any, folder: str | Path, fmt: str = "png") -> tuple[Path, ...]:
+def save_campaign_figures(
+    result: Any, folder: str | Path, fmt: str = "png", *, units: Mapping[str, str] | None = None
+) -> tuple[Path, ...]:
     """Write the figures of the campaign ``result`` into ``folder``: ``distributions.FMT`` and one
-    ``stability-ENTRY.FMT`` per controller with a grid (``fmt``: a matplotlib format, ``"png"``, ``"svg"``...);
-    return the paths written."""
+    ``stability-ENTRY.FMT`` per controller with a grid (``fmt``: a matplotlib format, ``"png"``, ``"svg"``...;
+    ``units``: the axes' units, as :func:`distributions_plot` takes them); return the paths written."""
     folder = Path(folder)
     out = []
     if result.records:
-        fig = distributions_plot(result, fig=Figure(figsize=distributions_size(result), layout="constrained")).figure
+        fig = Figure(figsize=distributions_size(result), layout="constrained")
+        distributions_plot(result, fig=fig, units=units)
         path = folder / f"distributions.{fmt}"
         fig.savefig(path, dpi=110)
         out.append(path)

@@ -14,6 +14,7 @@ from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.patches import Circle
 
+from mpadrc.plants.units import effort_unit, effort_word
 from mpadrc.plotting.base import Plot, current_axes, current_figure, plot_of
 from mpadrc.plotting.style import OKABE_ITO, line_style, marker_style, styled
 
@@ -192,8 +193,9 @@ def margins_plot(margins, ax: tuple[Axes, Axes] | None = None) -> Plot:
 
 @styled
 def validation_plot(result, ax: tuple[Axes, Axes] | None = None) -> Plot:
-    """Simulated vs predicted amplitudes of the :class:`SinusoidValidation` ``result`` (error and torque, per
-    axis), on the axes pair ``ax`` (error, torque; default two side by side on pyplot's current figure)."""
+    """Simulated vs predicted amplitudes of the :class:`SinusoidValidation` ``result`` (error and effort, per
+    axis, in the plant's units), on the axes pair ``ax`` (error, effort; default two side by side on pyplot's
+    current figure)."""
     ax1, ax2 = _pair(ax, (10, 4.2), 1, 2)
     out: dict = {"error": [], "torque": []}
     f = result.frequencies_hz
@@ -207,8 +209,12 @@ def validation_plot(result, ax: tuple[Axes, Axes] | None = None) -> Plot:
             out[key].append(panel.loglog(f, sim, ms=6, label=f"{names[i]} nonlinear sim", **marker_style(i))[0])
         panel.set_xlabel("drive frequency (Hz)")
         panel.grid(True, which="major")
-    ax1.set_ylabel("|tracking error| (rad)")
-    ax2.set_ylabel("|torque| (N m)")
+    units = tuple(getattr(result, "axis_units", ()) or ("rad",) * n)
+    efforts = tuple(effort_unit(u) for u in units)
+    ax1.set_ylabel("|tracking error|" + (f" ({units[0]})" if len(set(units)) == 1 else " (each axis its unit)"))
+    ax2.set_ylabel(
+        f"|{effort_word(units)}|" + (f" ({efforts[0]})" if len(set(efforts)) == 1 else " (each axis its unit)")
+    )
     ax1.set_title(
         f"max relative difference {result.max_rel_error:.2%} (tolerance {result.tolerance:.0%})", fontsize=9.5
     )

@@ -19,6 +19,7 @@ from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 
 from mpadrc.errors import InputError
+from mpadrc.plants.units import angle_unit, effort_unit, effort_word
 from mpadrc.plotting.base import label_crossings, symlog
 from mpadrc.plotting.linear import eso_bode_plot as _eso_bode
 from mpadrc.plotting.linear import gershgorin_plot as _gershgorin
@@ -196,24 +197,37 @@ def _axes(run) -> tuple[str, ...]:
     )
 
 
+def _run_units(run, n: int) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """The run's axis units and effort units (``rad`` and ``N m`` on each axis of a run that names none)."""
+    units = tuple(getattr(run, "axis_units", None) or ("rad",) * n)
+    return units, tuple(effort_unit(u) for u in units)
+
+
+def _shared(label: str, units: tuple[str, ...]) -> str:
+    """``label (unit)`` when every axis has one unit, else ``label`` (each panel's title names its own)."""
+    return f"{label} ({units[0]})" if len(set(units)) == 1 else label
+
+
 def sim_run(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
     """Angles against references, tracking errors and torques of one run (3 x 3; counterparts of Figs. 11-26)."""
     run = data["run"]
     names = _axes(run)
     fig = _fig(fig, (10 * len(names) / 3 if len(names) > 3 else 10, 6.5))
     axs = fig.subplots(3, len(names), sharex=True, squeeze=False)
+    units, efforts = _run_units(run, len(names))
+    mixed = len(set(units)) > 1
     for i, name in enumerate(names):
         c0, c1 = OKABE_ITO[0], OKABE_ITO[1]
         axs[0, i].fill_between(run.t, run.q_lo[:, i], run.q_hi[:, i], color=c0, lw=0.8, label=name, rasterized=True)
         axs[0, i].plot(run.t, run.q_ref[:, i], "--", color=c1, lw=1.0, label=f"{name}*", rasterized=True)
-        axs[0, i].set_title(name)
+        axs[0, i].set_title(f"{name} ({units[i]}; {efforts[i]})" if mixed else name)
         axs[0, i].legend(loc="upper right")
         axs[1, i].fill_between(run.t, run.error_lo[:, i], run.error_hi[:, i], color=c0, lw=0.8, rasterized=True)
         axs[2, i].fill_between(run.t, run.tau_lo[:, i], run.tau_hi[:, i], color=c0, lw=0.8, rasterized=True)
         axs[2, i].set_xlabel("t (s)")
-    axs[0, 0].set_ylabel("angle (rad)")
-    axs[1, 0].set_ylabel("error (rad)")
-    axs[2, 0].set_ylabel("torque (N m)")
+    axs[0, 0].set_ylabel(_shared("angle" if all(angle_unit(u) for u in units) else "position", units))
+    axs[1, 0].set_ylabel(_shared("error", units))
+    axs[2, 0].set_ylabel(_shared(effort_word(units), efforts))
     s = run.summary
     title = f"{run.scenario}: {run.label}  (saturated {100 * s['saturation_fraction']:.1f} % of periods)"
     if s["diverged"]:
@@ -224,7 +238,9 @@ def sim_run(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
 
 def sim_compare(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
     """Errors or torques of several runs overlaid, one panel per axis (symmetric-log for errors)."""
-    names = _axes(next(iter(data["runs"].values())))
+    first = next(iter(data["runs"].values()))
+    names = _axes(first)
+    units, efforts = _run_units(first, len(names))
     fig = _fig(fig, (10, 4.2))
     axs = fig.subplots(1, len(names), sharex=True, squeeze=False)[0]
     sig = data["signal"]
@@ -244,12 +260,13 @@ def sim_compare(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
                 label=name,
                 rasterized=True,
             )
+    shown = units if sig == "error" else efforts
     for i, name in enumerate(names):
-        axs[i].set_title(name)
+        axs[i].set_title(f"{name} ({shown[i]})" if len(set(shown)) > 1 else name)
         axs[i].set_xlabel("t (s)")
         if sig == "error":
             _slog(axs[i], "y", 1e-4)
-    axs[0].set_ylabel("error (rad)" if sig == "error" else "torque (N m)")
+    axs[0].set_ylabel(_shared("error", units) if sig == "error" else _shared(effort_word(units), efforts))
     handles, labels = axs[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 4))
     return fig
@@ -419,7 +436,7 @@ def campaign_distributions(data: Mapping[str, Any], fig: Figure | None = None) -
 
     if fig is None:
         fig = Figure(figsize=distributions_size(data["result"]), layout="constrained")
-    return distributions_plot(data["result"], fig=fig).figure
+    return distributions_plot(data["result"], fig=fig, units=data.get("units")).figure
 
 
 FIGURES["campaign_distributions"] = campaign_distributions

@@ -15,6 +15,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from mpadrc.errors import InputError
+from mpadrc.plants.units import angle_unit, effort_unit, effort_word
 from mpadrc.plotting.base import Plot, current_figure, plot_of
 from mpadrc.plotting.style import line_style, styled
 
@@ -29,9 +30,30 @@ def _axes(result: Any) -> tuple[str, ...]:
     return tuple(names) if names else AXES[: result.q.shape[1]]
 
 
+def _labels(result: Any, n: int) -> tuple[tuple[str, ...], dict[str, str]]:
+    """Each panel's title suffix (its units, on a plant that mixes them) and the rows' labels (``q``, ``error``,
+    ``tau``) with the units when every axis shares them; the units from ``meta["axis_units"]`` (a result that
+    carries none: no units)."""
+    units = tuple(getattr(result, "meta", {}).get("axis_units") or ())
+    if len(units) != n:
+        return ("",) * n, {"q": "q", "error": "error", "tau": "torque / force"}
+    efforts = tuple(effort_unit(u) for u in units)
+    word = effort_word(units)
+    if len(set(units)) == 1:
+        pos = "angle" if angle_unit(units[0]) else "position"
+        rows = {"q": f"{pos} ({units[0]})", "error": f"error ({units[0]})", "tau": f"{word} ({efforts[0]})"}
+        return ("",) * n, rows
+    return tuple(f" ({u}; {e})" for u, e in zip(units, efforts, strict=True)), {
+        "q": "position",
+        "error": "error",
+        "tau": word,
+    }
+
+
 @styled
 def result_plot(result: Any, fig: Figure | None = None, *, title: str | None = None) -> Plot:
-    """Coordinates against references, tracking errors and applied torques (3 x n panels, named by axis).
+    """Coordinates against references, tracking errors and applied efforts (3 x n panels, named by axis, labelled
+    in the plant's units).
 
     Parameters
     ----------
@@ -49,6 +71,7 @@ def result_plot(result: Any, fig: Figure | None = None, *, title: str | None = N
         Artists ``"q"``, ``"q_ref"``, ``"error"``, ``"tau"`` (one line per axis each).
     """
     names = _axes(result)
+    suffix, rows = _labels(result, len(names))
     fig = current_figure(fig, (min(10.0, max(4.0, 3.4 * len(names))), 7.0))
     axs = fig.subplots(3, len(names), sharex=True, squeeze=False)
     t = result.t
@@ -57,14 +80,14 @@ def result_plot(result: Any, fig: Figure | None = None, *, title: str | None = N
         ax = axs[0, i]
         art["q"].append(ax.plot(t, result.q[:, i], label=name, **line_style(0))[0])
         art["q_ref"].append(ax.plot(t, result.q_ref[:, i], label=f"{name}*", **line_style(1))[0])
-        ax.set_title(name)
+        ax.set_title(name + suffix[i])
         ax.legend(loc="upper right")
         art["error"].append(axs[1, i].plot(t, result.error[:, i], lw=1.0, color=line_style(0)["color"])[0])
         art["tau"].append(axs[2, i].plot(t, result.tau[:, i], lw=0.7, color=line_style(0)["color"])[0])
         axs[2, i].set_xlabel("t [s]")
-    axs[0, 0].set_ylabel("q")
-    axs[1, 0].set_ylabel("error")
-    axs[2, 0].set_ylabel("torque / force")
+    axs[0, 0].set_ylabel(rows["q"])
+    axs[1, 0].set_ylabel(rows["error"])
+    axs[2, 0].set_ylabel(rows["tau"])
     who = result.meta.get("controller_entry", result.meta.get("controller", ""))
     label = title or f"{result.meta.get('scenario') or result.meta.get('plant') or ''} {who}"
     if result.diverged:
@@ -93,6 +116,7 @@ def comparison_plot(results: dict[str, Any], signal: str = "error", ax: Sequence
         Artists: one list of lines per label.
     """
     names = _axes(next(iter(results.values())))
+    suffix, rows = _labels(next(iter(results.values())), len(names))
     if ax is None:
         fig = current_figure(None, (min(10.0, max(4.0, 3.4 * len(names))), 3.8))
         axs = list(fig.subplots(1, len(names), sharex=True, squeeze=False)[0])
@@ -107,9 +131,9 @@ def comparison_plot(results: dict[str, Any], signal: str = "error", ax: Sequence
             axs[i].plot(res.t, data[:, i], lw=1.0, label=label, **line_style(k))[0] for i in range(len(names))
         ]
     for i, name in enumerate(names):
-        axs[i].set_title(name)
+        axs[i].set_title(name + (suffix[i] if signal in rows else ""))
         axs[i].set_xlabel("t [s]")
-    axs[0].set_ylabel({"error": "error", "tau": "torque / force"}.get(signal, signal))
+    axs[0].set_ylabel(rows.get(signal, signal))
     axs[0].legend()
     return plot_of(art, tuple(axs))
 

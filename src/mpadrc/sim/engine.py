@@ -60,6 +60,7 @@ from mpadrc import _validate as _v
 from mpadrc.controllers.actuator import Actuator, Sensor
 from mpadrc.controllers.realization import DiscreteController, LinearController
 from mpadrc.errors import InputError
+from mpadrc.plants.units import plant_units
 from mpadrc.sim import _compile, _loop
 from mpadrc.sim.metrics import compute_metrics
 from mpadrc.sim.references import ConstantReference
@@ -738,6 +739,7 @@ def simulate(
         "plant_name": _plant_identity(plant)["name"],
         "plant_params": _plant_identity(plant)["params"],
         "axis_names": list(axes),
+        "axis_units": list(plant_units(plant, n)),
         "compiled": prep.compiled,
         "Ts": Ts,
         "duration": duration,

@@ -71,6 +71,7 @@ from mpadrc.linear.loop import as_linearization, closed_loop
 from mpadrc.linear.sampled import sampled_loop
 from mpadrc.linear.window import stability_window
 from mpadrc.plants.protocol import Linearization, default_axis_names
+from mpadrc.plants.units import plant_units
 from mpadrc.sim.engine import simulate
 from mpadrc.sim.references import ConstantReference, SinusoidReference
 
@@ -223,7 +224,8 @@ class SinusoidPoint:
 class SinusoidValidation:
     """Sinusoid runs on the nonlinear plant against the sampled linear maps.
 
-    ``plant`` is the plant's name; ``axis_names`` are the plant's (``points[i].axis`` indexes them).
+    ``plant`` is the plant's name; ``axis_names`` and ``axis_units`` are the plant's (``points[i].axis`` indexes
+    them; ``axis_units`` empty: ``rad`` on each axis).
     """
 
     points: tuple[SinusoidPoint, ...]
@@ -237,6 +239,7 @@ class SinusoidValidation:
     tolerance: float
     notes: str
     axis_names: tuple[str, ...] = ()
+    axis_units: tuple[str, ...] = ()
 
     @property
     def frequencies_hz(self) -> np.ndarray:
@@ -391,6 +394,7 @@ def validate_sinusoids(
         tolerance=tolerance,
         notes=notes,
         axis_names=s.axis_names,
+        axis_units=plant_units(s.plant, s.n),
     )
 
 

@@ -9,6 +9,7 @@ import dataclasses
 from pathlib import Path
 
 from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits
+from mpadrc.report.sections.common import axis_units
 
 __all__ = ["compute", "plan", "campaign_path"]
 
@@ -92,7 +93,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
             "Distributions of the metrics per configuration over the campaign's "
             "runs (mpadrc.plotting.distributions_plot; diverged runs counted under each box).",
             "campaign_distributions",
-            {"result": res},
+            {"result": res, "units": dict(zip(cst.scenario.axis_names, axis_units(cst.scenario), strict=True))},
         )
     ]
     desc = str(d.get("description") or "").strip().rstrip(".")

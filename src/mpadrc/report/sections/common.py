@@ -14,7 +14,7 @@ from functools import lru_cache
 import numpy as np
 
 from mpadrc.linear.sweep import linearize_points
-from mpadrc.plants.units import angle_unit, plant_units, units_text
+from mpadrc.plants.units import angle_unit, effort_word, plant_units, units_text
 
 __all__ = [
     "Tuning",
@@ -151,6 +151,12 @@ def effort_units(scen) -> tuple[str, str]:
     """The unit of the tracking error and of the control effort: ``("rad", "N m")`` when every axis is an angle,
     ``("m", "N")`` when every axis is in m, else each axis's own (``"rad / m"``, ``"N m / N"``)."""
     return units_text(axis_units(scen))
+
+
+def effort_name(scen) -> str:
+    """What the scenario plant's effort is called: ``"torque"`` (every axis an angle), ``"force"`` (every axis in
+    m) or ``"effort"`` (:func:`mpadrc.plants.units.effort_word`)."""
+    return effort_word(axis_units(scen))
 
 
 def position_word(scen) -> str:

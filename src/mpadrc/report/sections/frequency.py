@@ -22,7 +22,7 @@ from mpadrc.linear.frequency import loop_frequency_response, paper_error_maps
 from mpadrc.linear.margins import actuator_margins, broken_loop, margin_omega
 from mpadrc.linear.sampled import delay_margin_summary, sampled_loop
 from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
-from mpadrc.report.sections.common import effort_units, hold_model, tunings
+from mpadrc.report.sections.common import effort_name, effort_units, hold_model, tunings
 
 __all__ = ["compute", "plan"]
 
@@ -30,6 +30,14 @@ __all__ = ["compute", "plan"]
 #: the labelled estimate) and grid points of the scan
 DELAY_STATES = 96
 DELAY_GRID = 21
+
+
+def _gain_unit(scen) -> str:
+    """The unit of a noise-to-effort gain on the scenario's plant: ``effort/unit`` (``N m/rad``) when every axis
+    has one unit, else ``effort_i/unit_j`` (the entries of a plant that mixes angles and lengths have different
+    units, so its singular values are those of the matrix in the axes' own units)."""
+    unit, effort = effort_units(scen)
+    return f"{effort}/{unit}" if "/" not in unit else "effort_i/unit_j, the axes' own units"
 
 
 def _delay_row(scen_name: str, name: str, plant, ctrl, Ts: float) -> tuple:
@@ -200,14 +208,20 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
             delay_rows.append(_delay_row(scen.name, name, plant, ctrl, scen.Ts))
             summary[(scen.name, name)]["delay_margin_samples"] = delay_rows[-1][4]
         figs.append(_loop_sigma_figure(scen, plant, {t.entry: ctrls[t.entry] for t in tunings(scen, cfg, ctx)}))
+        word = effort_name(scen)
         figs.append(
             FigureData(
                 f"noise_to_torque_{scen.name}",
-                f"Singular values of the noise-to-torque map (measurement noise to "
-                f"commanded torque) at q0, {scen.name} plant, for every controller (dashed: the loop is unstable, the "
+                f"Singular values of the noise-to-{word} map (measurement noise to "
+                f"commanded {word}) at q0, {scen.name} plant, for every controller (dashed: the loop is unstable, the "
                 "curve is not a steady-state gain).",
                 "sigma_maps",
-                {"maps": responses, "stable": {k: summary[(scen.name, k)]["stable"] for k in responses}},
+                {
+                    "maps": responses,
+                    "stable": {k: summary[(scen.name, k)]["stable"] for k in responses},
+                    "title": f"noise to {word}: σmax (thick), σmin (thin); dashed: unstable loop",
+                    "ylabel": f"singular values ({_gain_unit(scen)})",
+                },
             )
         )
     cols = ["scenario", "tuning", "form"] + [f"sigma_max at {f:g} Hz" for f in marks] + ["peak", "peak omega (rad/s)"]
@@ -219,15 +233,15 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         tuple(err_rows),
         note=f"c0 = {c0:g} in the approximations; exact = H(s) of Eq. (48).",
     )
-    unit, effort = effort_units(study.scenarios[0])
-    gain_unit = f"{effort}/{unit}"
+    unit, _ = effort_units(study.scenarios[0])
+    gain_unit = _gain_unit(study.scenarios[0])
     ncols = ["scenario", "controller", "loop stable", f"peak sigma_max ({gain_unit})", "at omega (rad/s)"] + [
         f"sigma_max at {f:g} Hz" for f in cfg.get("frequency", "noise_hz")
     ]
     t_noise = Table(
         "frequency_noise_to_torque",
-        f"Noise-to-torque gain (commanded {'torque' if effort == 'N m' else 'effort'} per {unit} of measurement "
-        "noise) at q0.",
+        f"Noise-to-{effort_name(study.scenarios[0])} gain (commanded {effort_name(study.scenarios[0])} per "
+        f"{unit if '/' not in unit else 'unit'} of measurement noise) at q0.",
         tuple(ncols),
         tuple(noise_rows),
     )
@@ -309,8 +323,9 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
             for (sn, k), v in summary.items()
             if sn == scen.name
         ]
-        u, e = effort_units(scen)
-        paras.append(f"{scen.name}, peak noise-to-torque gain ({e}/{u}): " + "; ".join(parts) + ".")
+        paras.append(
+            f"{scen.name}, peak noise-to-{effort_name(scen)} gain ({_gain_unit(scen)}): " + "; ".join(parts) + "."
+        )
     return SectionResult(
         5, "frequency", "Frequency domain", tuple(paras), tuple(tables), tuple(figs), data={"summary": summary}
     )

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from mpadrc.report.results import SectionResult, Table, WorkUnits
-from mpadrc.report.sections.common import range_grid
+from mpadrc.report.sections.common import effort_name, range_grid
 
 __all__ = ["compute", "plan"]
 
@@ -73,7 +73,8 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
     )
     t_hold = Table(
         "plant_hold_point",
-        "At the hold point q0: diagonals of M and of B = d q''/d tau, the gravity torque N(q0) and cond M.",
+        "At the hold point q0: diagonals of M and of B = d q''/d tau, the gravity "
+        f"{' / '.join(dict.fromkeys(effort_name(sc) for sc in study.scenarios))} N(q0) and cond M.",
         ("scenario", *[f"M{i}{i}" for i in idx], *[f"B{i}{i}" for i in idx], *[f"N{i}" for i in idx], "cond M"),
         tuple(hold_rows),
     )

@@ -24,8 +24,17 @@ from typing import Any
 
 import numpy as np
 
+from mpadrc.plants.units import effort_unit
 from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
-from mpadrc.report.sections.common import PROPOSAL, axis_units, effort_units, label, position_word, run_entry
+from mpadrc.report.sections.common import (
+    PROPOSAL,
+    axis_units,
+    effort_name,
+    effort_units,
+    label,
+    position_word,
+    run_entry,
+)
 
 __all__ = [
     "compute",
@@ -147,6 +156,7 @@ class SimRun:
     tau_lo: np.ndarray
     tau_hi: np.ndarray
     axis_names: tuple[str, ...] = ("alpha", "beta", "gamma")
+    axis_units: tuple[str, ...] | None = None
 
     @property
     def metrics(self) -> SimulationMetrics:
@@ -313,6 +323,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
                 u_lo,
                 u_hi,
                 tuple(scen.axis_names),
+                axis_units(scen),
             )
             runs[(scen.name, entry)] = run
             metrics.append(SimulationMetrics.from_metrics(scen.name, entry, res.metrics))
@@ -321,7 +332,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
                 FigureData(
                     f"sim_{scen.name}_{entry}",
                     f"{scen.name}, {run.label}: {position_word(scen)} against references, tracking errors and applied "
-                    "torques" + (f" (counterpart of the paper's {paper})" if paper else "") + ".",
+                    f"{effort_name(scen)}s" + (f" (counterpart of the paper's {paper})" if paper else "") + ".",
                     "sim_run",
                     {"run": run},
                 )
@@ -331,25 +342,29 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
             figs.append(
                 FigureData(
                     f"sim_{scen.name}_compare_{signal}",
-                    f"{scen.name}: {'tracking errors' if signal == 'error' else 'applied torques'} of every controller "
-                    "overlaid (min/max envelopes).",
+                    f"{scen.name}: {'tracking errors' if signal == 'error' else f'applied {effort_name(scen)}s'} "
+                    "of every controller overlaid (min/max envelopes).",
                     "sim_compare",
                     {"runs": scen_runs, "signal": signal},
                     data_refs={"runs": {e: f"sim_{scen.name}_{e}" for e in scen_runs}},
                 )
             )
     cols = ["scenario", "controller"]
-    unit, effort = effort_units(study.scenarios[0])
-    for what in (f"RMS error ({unit})", f"max |error| ({unit})", f"control noise ({effort})", f"TV ({effort}/s)"):
-        cols += [f"{what} {a}" for a in study.scenarios[0].axis_names]
+    # each axis's column in that axis's unit (a plant may mix angles and lengths)
+    qu = axis_units(study.scenarios[0])
+    eu = tuple(effort_unit(u) for u in qu)
+    names0 = study.scenarios[0].axis_names
+    kinds = (("RMS error", qu, ""), ("max |error|", qu, ""), ("control noise", eu, ""), ("TV", eu, "/s"))
+    for what, units, suffix in kinds:
+        cols += [f"{what} ({u}{suffix}) {a}" for a, u in zip(names0, units, strict=True)]
     cols += ["saturation fraction", "diverged"]
     sc0 = study.scenarios[0]
     table = Table(
         "sim_metrics",
         f"Metrics of every run ({sc0.duration if duration is None else duration:g} s, Ts = {sc0.Ts:g} s): "
         "RMS and max tracking error after "
-        f"the transient, control noise (RMS of the torque above {sc0.noise_cutoff_hz:g} Hz), total variation per "
-        "second, fraction of periods with an axis saturated.",
+        f"the transient, control noise (RMS of the {effort_name(sc0)} above {sc0.noise_cutoff_hz:g} Hz), total "
+        "variation per second, fraction of periods with an axis saturated.",
         tuple(cols),
         tuple(m.row() for m in metrics),
         note="Definitions: mpadrc.sim.metrics. Scenario assumptions (reference, wind, noise level, Ts) are listed "
@@ -357,17 +372,17 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
     )
     axes = tuple(study.scenarios[0].axis_names)
     sat_cols = ["scenario", "controller", "predicted cycle (Hz)"]
-    sat_cols += [f"predicted |u| {a} ({effort})" for a in axes]
-    sat_cols += [f"along reference |u| {a} ({effort})" for a in axes]
-    sat_cols += ["measured cycle (Hz)"] + [f"measured |u| {a} ({effort})" for a in axes]
+    sat_cols += [f"predicted |u| {a} ({e})" for a, e in zip(axes, eu, strict=True)]
+    sat_cols += [f"along reference |u| {a} ({e})" for a, e in zip(axes, eu, strict=True)]
+    sat_cols += ["measured cycle (Hz)"] + [f"measured |u| {a} ({e})" for a, e in zip(axes, eu, strict=True)]
     sat_cols += ["circle criterion [0, 1]", "smallest proved kappa"]
     sat_table = Table(
         "sim_saturation",
         "Saturated limit cycles: the describing-function prediction (MIMO harmonic balance of the sampled loop "
         "opened at the saturations, at the hold model q0, and its mean over the hold models along the reference in "
         "the metrics window) against the cycle measured in each run (frequency from the crossings of the "
-        "commanded torque u, amplitude its fundamental), and the circle criterion (sector [0, 1]; smallest sector "
-        "[kappa, 1] proved, valid while |u_i| <= tau_max / kappa).",
+        f"commanded {effort_name(sc0)} u, amplitude its fundamental), and the circle criterion (sector [0, 1]; "
+        "smallest sector [kappa, 1] proved, valid while |u_i| <= tau_max / kappa).",
         tuple(sat_cols),
         tuple(r.row() for r in sat_rows),
         note="mpadrc.linear.saturation; '-' where no stable cycle is predicted or measured. The prediction is an "
