@@ -68,7 +68,7 @@ class WingSetup:
         Hold attitude ``(alpha, beta, gamma)``.
     frequencies_hz : tuple of float
         Drive frequencies, taken three at a time.
-    amplitude_rad : float
+    amplitude : float
         Drive amplitude of every axis.
     k, p, omega0 : float
         Per-axis loop gain (``beta0 = k / diag(B(q0))``), MP-ADRC filter pole, ESO bandwidth.
@@ -76,7 +76,7 @@ class WingSetup:
         Sample time.
     settle_s, min_window_s : float
         Settling time excluded from the sinusoid fit; shortest fit window.
-    step_rad : tuple of float
+    step : tuple of float
         Initial offset of the step run.
     fit_window : tuple of float
         Prony's fit window of the step run.
@@ -88,14 +88,14 @@ class WingSetup:
 
     q0: tuple[float, float, float] = (0.1, 0.2, 0.05)
     frequencies_hz: tuple[float, ...] = (2.0, 5.0, 11.0, 23.0, 47.0, 97.0)
-    amplitude_rad: float = 1e-3
+    amplitude: float = 1e-3
     k: float = 300.0
     p: float = 80.0
     omega0: float = 3e4
     Ts: float = 2e-6
     settle_s: float = 0.3
     min_window_s: float = 0.2
-    step_rad: tuple[float, float, float] = (1e-3, -1e-3, 5e-4)
+    step: tuple[float, float, float] = (1e-3, -1e-3, 5e-4)
     fit_window: tuple[float, float] = (0.1, 0.3)
     stability_step_rad: tuple[float, float, float] = (1e-4, -1e-4, 5e-5)
     actuator_limit: float = 30.0
@@ -140,7 +140,7 @@ def validate_sinusoids(
         plant=validation_wing(wing),
         q0=setup.q0,
         frequencies_hz=setup.frequencies_hz if frequencies_hz is None else frequencies_hz,
-        amplitude_rad=setup.amplitude_rad,
+        amplitude=setup.amplitude,
         k=setup.k,
         p=setup.p,
         omega0=setup.omega0,
@@ -174,7 +174,7 @@ def validate_step(
     return _core_step(
         plant=validation_wing(wing),
         q0=setup.q0,
-        step_rad=setup.step_rad,
+        step=setup.step,
         k=setup.k,
         p=setup.p,
         omega0=setup.omega0,
@@ -202,7 +202,7 @@ def validate_stability(wing: str = "sim1", *, setup: WingSetup = SETUP) -> Stabi
         p=setup.p,
         omega0=setup.omega0,
         Ts=setup.Ts,
-        step_rad=setup.stability_step_rad,
+        step=setup.stability_step_rad,
     )
 
 

@@ -269,7 +269,7 @@ PAPER_CONFIG = {
             "map_points": 31,
             "rootlocus_points": 80,
             "rootlocus_range": [0.001, 10000.0],
-            "window_beta_deg": [0.0, 40.0, 60.0, 70.0, 80.0],
+            "window_hold": [0.0, 40.0, 60.0, 70.0, 80.0],
             "window_grid": 481,
         },
         "eso": {"n_omega": 400, "omega_range": [0.001, 1000.0]},
@@ -298,7 +298,7 @@ PAPER_CONFIG = {
             "title": "MIMO MP-ADRC for an ornithopter wing: the paper's claims, checked",
         },
         "theorem": {
-            "box_beta_deg": [0.0, 80.0, -80.0],
+            "box_hold": [0.0, 80.0, -80.0],
             "box_percent": 10.0,
             "box_random": 16,
             "envelope_grid": [9, 9, 9],
@@ -309,15 +309,15 @@ PAPER_CONFIG = {
             "design_scenario": "sim1",
             "gain_margin": 2.0,
             "noise_limit": 100000.0,
-            "points_beta_deg": [0.0, 30.0, -30.0],
+            "points_hold": [0.0, 30.0, -30.0],
             "propose": True,
         },
         "validation": {
             "Ts": None,
-            "amplitude_rad": 0.001,
+            "amplitude": 0.001,
             "enabled": True,
             "frequencies_hz": [2.0, 5.0, 11.0, 23.0, 47.0, 97.0],
-            "hold_beta_deg": [0.0],
+            "hold": [0.0],
             "k": None,
             "min_window_s": 0.2,
             "omega0": None,
@@ -325,7 +325,7 @@ PAPER_CONFIG = {
             "plant": "study",
             "settle_s": 0.3,
             "step_fit_window": [0.1, 0.3],
-            "step_rad": None,
+            "step": None,
             "step_tolerance": 0.1,
             "tolerance": 0.05,
             "cases": ["sim1", "sim2"],
@@ -353,7 +353,7 @@ PAPER_CONFIG = {
             "map_points": 7,
             "rootlocus_points": 30,
             "rootlocus_range": [0.001, 10000.0],
-            "window_beta_deg": [0.0, 60.0, 80.0],
+            "window_hold": [0.0, 60.0, 80.0],
             "window_grid": 121,
         },
         "eso": {"n_omega": 100, "omega_range": [0.001, 1000.0]},
@@ -378,7 +378,7 @@ PAPER_CONFIG = {
             "title": "MIMO MP-ADRC for an ornithopter wing: the paper's claims, checked",
         },
         "theorem": {
-            "box_beta_deg": [0.0, 80.0, -80.0],
+            "box_hold": [0.0, 80.0, -80.0],
             "box_percent": 10.0,
             "box_random": 0,
             "envelope_grid": [3, 3, 3],
@@ -389,15 +389,15 @@ PAPER_CONFIG = {
             "design_scenario": "sim1",
             "gain_margin": 2.0,
             "noise_limit": 100000.0,
-            "points_beta_deg": [0.0],
+            "points_hold": [0.0],
             "propose": True,
         },
         "validation": {
             "Ts": None,
-            "amplitude_rad": 0.001,
+            "amplitude": 0.001,
             "enabled": True,
             "frequencies_hz": [5.0, 23.0, 97.0],
-            "hold_beta_deg": [0.0],
+            "hold": [0.0],
             "k": None,
             "min_window_s": 0.1,
             "omega0": None,
@@ -405,7 +405,7 @@ PAPER_CONFIG = {
             "plant": "study",
             "settle_s": 0.15,
             "step_fit_window": [0.08, 0.16],
-            "step_rad": None,
+            "step": None,
             "step_tolerance": 0.1,
             "tolerance": 0.05,
             "cases": ["sim1"],
@@ -423,12 +423,12 @@ def test_paper_study_configuration_is_unchanged() -> None:
                 assert got[section][key] == value, (mode, section, key, got[section][key], value)
 
 
-#: The two-link arm study's derived keys before they were derived; only ``box_beta_deg`` (the wing's +-80 deg
+#: The two-link arm study's derived keys before they were derived; only ``box_hold`` (the wing's +-80 deg
 #: parameter-box hold points, which the arm, without a Table 1 box, never used) moves, to the arm's own range.
 ARM_DERIVED = {
     "eso": {"omega_range": [1e-3, 1e3]},
     "closed_loop": {
-        "window_beta_deg": [0.0, 45.0, 90.0, 135.0],
+        "window_hold": [0.0, 45.0, 90.0, 135.0],
         "Ts_range": [1e-07, 0.1],
         "map_p_range": [1.0, 1e4],
         "approx_beta0_range": [0.01, 1e5],
@@ -436,16 +436,16 @@ ARM_DERIVED = {
         "map_omega0_range": [100.0, 1e5],
         "rootlocus_range": [0.01, 1e5],
     },
-    "tuning": {"points_beta_deg": [0.0, 45.0, -45.0]},
+    "tuning": {"points_hold": [0.0, 45.0, -45.0]},
     "frequency": {"omega_range": [0.01, 1e5], "marks_hz": [0.5, 1.0], "noise_hz": [10.0, 100.0, 1000.0]},
     "simulation": {"controllers": ["mp-adrc", "pd", "ladrc"]},
     "validation": {
-        "hold_beta_deg": [45.0],
+        "hold": [45.0],
         "k": 479.0,
         "p": 160.0,
         "omega0": 3000.0,
         "Ts": 1e-05,
-        "step_rad": [0.001, -0.001],
+        "step": [0.001, -0.001],
         "frequencies_hz": [1.0, 3.0, 7.0, 13.0, 29.0, 53.0],
         "settle_s": 0.15,
         "min_window_s": 0.2,
@@ -456,11 +456,11 @@ ARM_DERIVED = {
 
 def test_arm_study_moves_only_the_wing_box() -> None:
     cfg = load_report_study("two-link-arm").config(False)
-    assert {(s, k) for s, keys in ARM_DERIVED.items() for k in keys} | {("theorem", "box_beta_deg")} == set(DERIVED)
+    assert {(s, k) for s, keys in ARM_DERIVED.items() for k in keys} | {("theorem", "box_hold")} == set(DERIVED)
     for section, keys in ARM_DERIVED.items():
         for key, value in keys.items():
             assert json.loads(json.dumps(cfg.as_dict()[section][key])) == value, (section, key)
-    assert list(cfg.get("theorem", "box_beta_deg")) == [0.0, 180.0, -180.0]  # q0 and the ends of [-pi, pi]
+    assert list(cfg.get("theorem", "box_hold")) == [0.0, 180.0, -180.0]  # q0 and the ends of [-pi, pi]
     assert cfg.get("validation", "plant") == "scenarios"  # the schema's default (a study's own cases: "study")
 
 
@@ -471,14 +471,14 @@ def test_a_45_deg_working_range_is_accepted_and_bounds_the_hold_points(tmp_path)
     st = _study(tmp_path, "motor")
     for quick in (False, True):
         cfg = st.config(quick)
-        assert list(cfg.get("theorem", "box_beta_deg")) == [0.0, 45.0, -45.0]
-        assert list(cfg.get("closed_loop", "window_beta_deg")) == [0.0, 22.5, 45.0, -22.5, -45.0]
-        assert list(cfg.get("tuning", "points_beta_deg")) == [0.0, 22.5, -22.5]
+        assert list(cfg.get("theorem", "box_hold")) == [0.0, 45.0, -45.0]
+        assert list(cfg.get("closed_loop", "window_hold")) == [0.0, 22.5, 45.0, -22.5, -45.0]
+        assert list(cfg.get("tuning", "points_hold")) == [0.0, 22.5, -22.5]
     d = tomllib.loads((tmp_path / "motor.toml").read_text())
-    d.setdefault("theorem", {})["box_beta_deg"] = [0.0, 80.0]  # the wing's value: outside this plant's range
+    d.setdefault("theorem", {})["box_hold"] = [0.0, 80.0]  # the wing's value: outside this plant's range
     with pytest.raises(
         ConfigError,
-        match=r"^\[theorem\] box_beta_deg: 80 deg is outside the working range of "
+        match=r"^\[theorem\] box_hold: 80 deg is outside the working range of "
         r"scenario 'motor' on its axis 'shaft': \[-45, 45\] deg",
     ):
         ReportStudy.from_dict(d, source=str(tmp_path / "motor.toml"))
@@ -517,13 +517,13 @@ def test_derived_ranges_contain_the_design_and_stop_at_nyquist(tmp_path) -> None
 def test_hold_points_of_a_prismatic_axis_are_in_its_unit(tmp_path) -> None:
     st = _study(tmp_path, "rp")
     cfg = st.config(False)
-    assert list(cfg.get("closed_loop", "window_beta_deg")) == pytest.approx([0.5, 0.65, 0.8, 0.35, 0.2])
-    assert list(cfg.get("theorem", "box_beta_deg")) == pytest.approx([0.5, 0.8, 0.2])
+    assert list(cfg.get("closed_loop", "window_hold")) == pytest.approx([0.5, 0.65, 0.8, 0.35, 0.2])
+    assert list(cfg.get("theorem", "box_hold")) == pytest.approx([0.5, 0.8, 0.2])
     d = tomllib.loads((tmp_path / "rp.toml").read_text())
-    d.setdefault("closed_loop", {})["window_beta_deg"] = [0.5, 1.0]
+    d.setdefault("closed_loop", {})["window_hold"] = [0.5, 1.0]
     with pytest.raises(
         ConfigError,
-        match=r"window_beta_deg: 1 m is outside the working range of scenario 'rp' on its "
+        match=r"window_hold: 1 m is outside the working range of scenario 'rp' on its "
         r"axis 'reach': \[0.2, 0.8\] m",
     ):
         ReportStudy.from_dict(d, source=str(tmp_path / "rp.toml"))
@@ -540,7 +540,7 @@ def test_validation_gains_derived_from_the_design(tmp_path) -> None:
     v = st.config(True)["validation"]
     assert v["plant"] == "scenarios" and v["p"] == 20.0 and v["omega0"] == 400.0
     assert v["k"] == pytest.approx(0.2 / 2.0e-3)  # beta0 B = 0.2 / J
-    assert v["Ts"] <= 0.03 / 400.0 and v["step_rad"] == [1e-3]
+    assert v["Ts"] <= 0.03 / 400.0 and v["step"] == [1e-3]
     lin = hold_model(st.scenarios[0])
     poles = closed_loop(as_linearization(lin), mp_adrc(20.0, 400.0, 0.2, n=1)).poles
     sigma = -float(np.max(poles.real))

@@ -92,8 +92,8 @@ def test_linear_against_nonlinear_is_the_arms(arm_report: Path) -> None:
     step = _csv(arm_report, "validation_step")[0]
     st = validate_step(
         plant=mpadrc.plant("two-link-arm"),
-        q0=(0.0, np.deg2rad(v["hold_beta_deg"][0])),
-        step_rad=v["step_rad"],
+        q0=(0.0, np.deg2rad(v["hold"][0])),
+        step=v["step"],
         k=v["k"],
         p=v["p"],
         omega0=v["omega0"],
@@ -120,12 +120,12 @@ def _arm_study() -> dict:
     [
         (lambda d: d["theorem"].update(envelope_grid=[5, 5, 5]), r"^\[theorem\] envelope_grid: needs 2 counts"),
         (
-            lambda d: d["closed_loop"].update(window_beta_deg=[0.0, 200.0]),
-            r"^\[closed_loop\] window_beta_deg: 200 deg is outside the working range of scenario 'arm'",
+            lambda d: d["closed_loop"].update(window_hold=[0.0, 200.0]),
+            r"^\[closed_loop\] window_hold: 200 deg is outside the working range of scenario 'arm'",
         ),
         (lambda d: d["study"].update(paper="yes"), r"^\[study\] paper: must be true or false"),
         (lambda d: d["plant"].update(range_points=1), r"^\[plant\] range_points: must be >= 2"),
-        (lambda d: d["validation"].update(step_rad=[1e-3]), r"^\[validation\] step_rad: needs 2 entries"),
+        (lambda d: d["validation"].update(step=[1e-3]), r"^\[validation\] step: needs 2 entries"),
         (
             lambda d: d["validation"].update(plant="arm"),
             r"^\[validation\] plant: unknown 'arm'; valid: scenarios, study",
@@ -135,8 +135,8 @@ def _arm_study() -> dict:
             r'^\[validation\] frequencies_hz: required when plant = "study" \(nothing is derived for it\)',
         ),
         (
-            lambda d: d["validation"].update(hold_beta_deg=[200.0]),
-            r"^\[validation\] hold_beta_deg: 200 deg is outside the working range",
+            lambda d: d["validation"].update(hold=[200.0]),
+            r"^\[validation\] hold: 200 deg is outside the working range",
         ),
     ],
 )
@@ -190,10 +190,10 @@ def test_the_validation_section_runs_the_extensions_cases() -> None:
             where="its own plant",
             at="q0 = 0",
             sinusoids=partial(
-                validate_sinusoids, **common, k=100.0, amplitude_rad=1e-3, actuator=Actuator(1e3), notes="mine"
+                validate_sinusoids, **common, k=100.0, amplitude=1e-3, actuator=Actuator(1e3), notes="mine"
             ),
-            step=partial(validate_step, **common, k=100.0, step_rad=1e-3),
-            stability=partial(validate_stability, **common, step_rad=1e-4),
+            step=partial(validate_step, **common, k=100.0, step=1e-3),
+            stability=partial(validate_stability, **common, step=1e-4),
             axis_labels=("x",),
         )
         return ValidationPlan((case,), column="case", amplitude="a tiny one", note="set up by the study")

@@ -82,7 +82,7 @@ def test_the_wing_set_up_is_the_cores_functions_with_its_values() -> None:
     c = core.validate_step(
         plant=validation_wing("sim2"),
         q0=SETUP.q0,
-        step_rad=SETUP.step_rad,
+        step=SETUP.step,
         k=SETUP.k,
         p=SETUP.p,
         omega0=SETUP.omega0,

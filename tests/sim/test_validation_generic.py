@@ -25,7 +25,7 @@ def arm():
 
 def test_arm_sinusoids_agree_with_the_sampled_maps(arm) -> None:
     v = validate_sinusoids(
-        plant=arm, frequencies_hz=(3.0, 13.0, 53.0), amplitude_rad=1e-3, settle_s=0.15, min_window_s=0.2, **ARM
+        plant=arm, frequencies_hz=(3.0, 13.0, 53.0), amplitude=1e-3, settle_s=0.15, min_window_s=0.2, **ARM
     )
     assert v.axis_names == ("shoulder", "elbow") and v.plant == arm.name
     assert [pt.axis for pt in v.points] == [0, 1, 0]  # two axes per run: (3, 13) Hz, then 53 Hz
@@ -39,7 +39,7 @@ def test_arm_sinusoids_agree_with_the_sampled_maps(arm) -> None:
 
 
 def test_arm_step_decay_matches_the_slowest_pole(arm) -> None:
-    s = validate_step(plant=arm, step_rad=(1e-3, -1e-3), fit_window=(0.08, 0.2), **ARM)
+    s = validate_step(plant=arm, step=(1e-3, -1e-3), fit_window=(0.08, 0.2), **ARM)
     assert s.passed and s.rel_error < 0.10, (s.decay_sim, s.decay_continuous)
     # the nonlinear run's decay is the *sampled* loop's to well under the sampling effect itself
     assert s.decay_sim == pytest.approx(s.decay_sampled, rel=2e-3)
@@ -49,7 +49,7 @@ def test_arm_step_decay_matches_the_slowest_pole(arm) -> None:
 
 def test_arm_stability_edge_is_confirmed(arm) -> None:
     q0, p, omega0, Ts = ARM["q0"], ARM["p"], ARM["omega0"], ARM["Ts"]
-    st = validate_stability(plant=arm, q0=q0, p=p, omega0=omega0, Ts=Ts, step_rad=(1e-4, -1e-4))
+    st = validate_stability(plant=arm, q0=q0, p=p, omega0=omega0, Ts=Ts, step=(1e-4, -1e-4))
     assert st.predicted_stable == (True, False)
     assert st.spectral_radius[0] < 1.0 < st.spectral_radius[1]
     assert st.diverged == (False, True)
@@ -66,7 +66,7 @@ def test_linear_plant_matches_its_own_prediction_to_fit_accuracy(n) -> None:
         plant=plant,
         q0=np.zeros(n),
         frequencies_hz=(2.0, 7.0, 17.0, 41.0)[: max(n, 2)],
-        amplitude_rad=1e-3,
+        amplitude=1e-3,
         k=100.0,
         p=50.0,
         omega0=2000.0,
@@ -84,24 +84,24 @@ def test_a_plant_object_needs_its_own_settings(arm) -> None:
             plant=arm,
             q0=(0.0, 0.0),
             frequencies_hz=(3.0,),
-            amplitude_rad=1e-3,
+            amplitude=1e-3,
             p=160.0,
             omega0=3000.0,
             Ts=1e-5,
             settle_s=0.1,
             min_window_s=0.1,
         )
-    with pytest.raises(InputError, match=r"step_rad must be a finite scalar or 2-vector"):
-        validate_stability(plant=arm, q0=ARM["q0"], p=160.0, omega0=3000.0, Ts=1e-5, step_rad=(1e-4, 1e-4, 1e-4))
+    with pytest.raises(InputError, match=r"step must be a finite scalar or 2-vector"):
+        validate_stability(plant=arm, q0=ARM["q0"], p=160.0, omega0=3000.0, Ts=1e-5, step=(1e-4, 1e-4, 1e-4))
     with pytest.raises(InputError, match=r"q0 must be a finite scalar or 2-vector"):
-        validate_step(plant=arm, step_rad=1e-3, fit_window=(0.1, 0.2), **{**ARM, "q0": (0.1, 0.2, 0.05)})
+        validate_step(plant=arm, step=1e-3, fit_window=(0.1, 0.2), **{**ARM, "q0": (0.1, 0.2, 0.05)})
     with pytest.raises(InputError, match=r"fit_window must be 0 < start < end"):
-        validate_step(plant=arm, step_rad=1e-3, fit_window=(0.2, 0.1), **ARM)
+        validate_step(plant=arm, step=1e-3, fit_window=(0.2, 0.1), **ARM)
     # a wing set name is no plant: the wing's set-up is the paper study's (mpadrc_gouvea2023.validation)
     with pytest.raises(InputError, match=r"plant must be a plant of the plant protocol .*got str"):
-        validate_step(plant="sim1", step_rad=1e-3, fit_window=(0.1, 0.2), **{**ARM, "q0": (0.1, 0.2, 0.05)})
+        validate_step(plant="sim1", step=1e-3, fit_window=(0.1, 0.2), **{**ARM, "q0": (0.1, 0.2, 0.05)})
     with pytest.raises(InputError, match=r"actuator must be None or a mpadrc.controllers.Actuator, got float"):
-        validate_step(plant=arm, step_rad=1e-3, fit_window=(0.1, 0.2), actuator=30.0, **ARM)
+        validate_step(plant=arm, step=1e-3, fit_window=(0.1, 0.2), actuator=30.0, **ARM)
 
 
 def _linear_plant(n: int) -> LinearPlant:
@@ -120,7 +120,7 @@ def test_an_actuator_limit_below_the_drive_torque_breaks_the_linear_prediction()
         plant=plant,
         q0=np.zeros(1),
         frequencies_hz=(7.0,),
-        amplitude_rad=1e-3,
+        amplitude=1e-3,
         k=100.0,
         p=50.0,
         omega0=2000.0,
@@ -142,6 +142,4 @@ def test_an_actuator_limit_below_the_drive_torque_breaks_the_linear_prediction()
 def test_a_second_harmonic_in_the_same_run_is_rejected(arm) -> None:
     # with n = 2 the frequencies (1, 2) share a run: 2 Hz is a column of the 1 Hz fit's second harmonic
     with pytest.raises(InputError, match=r"frequencies_hz: 2 Hz is the second harmonic of 1 Hz"):
-        validate_sinusoids(
-            plant=arm, frequencies_hz=(1.0, 2.0), amplitude_rad=1e-3, settle_s=0.1, min_window_s=0.1, **ARM
-        )
+        validate_sinusoids(plant=arm, frequencies_hz=(1.0, 2.0), amplitude=1e-3, settle_s=0.1, min_window_s=0.1, **ARM)

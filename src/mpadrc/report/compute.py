@@ -146,7 +146,7 @@ def _extension(study: ReportStudy, cfg) -> ReportExtension:
 
 def propose(study: ReportStudy, cfg) -> dict[str, Any]:
     """The workbench's own tuning (:func:`mpadrc.linear.proposal.propose_tuning`) on the design scenario's plant at
-    the hold points ``q0`` with its hold axis at each value of ``[tuning] points_beta_deg`` (the wing: ``(0, beta,
+    the hold points ``q0`` with its hold axis at each value of ``[tuning] points_hold`` (the wing: ``(0, beta,
     0)``), sampled at that scenario's Ts."""
     from mpadrc.linear import as_linearization
     from mpadrc.linear.proposal import propose_tuning
@@ -154,7 +154,7 @@ def propose(study: ReportStudy, cfg) -> dict[str, Any]:
 
     name = cfg.get("tuning", "design_scenario") or study.scenarios[0].name
     scen = study.scenario(name)
-    models = [hold_model(scen, q) for q in hold_points(scen, hold_values(scen, cfg.get("tuning", "points_beta_deg")))]
+    models = [hold_model(scen, q) for q in hold_points(scen, hold_values(scen, cfg.get("tuning", "points_hold")))]
     prop = propose_tuning(
         [as_linearization(m) for m in models],
         Ts=scen.Ts,

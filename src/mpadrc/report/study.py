@@ -25,18 +25,18 @@ Format (every section but ``[study]`` optional)::
     [eso]          n_omega, omega_range (relative to omega0, two numbers)
     [theorem]      tunings (mp-adrc entries), envelope_grid (points per axis of the plant's working range,
                    one per axis; the wing: [n_alpha, n_beta, n_gamma]),
-                   trajectory_points, box_percent, box_beta_deg, box_random
-    [closed_loop]  window_grid, window_beta_deg, Ts_range, Ts_grid, approx_beta0_range, approx_points,
+                   trajectory_points, box_percent, box_hold, box_random
+    [closed_loop]  window_grid, window_hold, Ts_range, Ts_grid, approx_beta0_range, approx_points,
                    map_b_range, map_b_points, map_omega0_range, map_p_range, map_points,
                    rootlocus_range, rootlocus_points
     [tuning]       propose (the workbench's own proposal, mpadrc.linear.proposal), design_scenario,
-                   points_beta_deg, gain_margin, noise_limit
+                   points_hold, gain_margin, noise_limit
     [frequency]    n_omega, omega_range (rad/s), marks_hz, noise_hz, margins, mu_points, margin_points
     [simulation]   duration (default: each scenario's), controllers (entries of every scenario), plot_points
     [validation]   enabled, plant ("scenarios", the default: each scenario's plant at q0 with its hold axis at
-                   each hold_beta_deg, with k, p, omega0, Ts and step_rad (one entry per axis), derived from the
+                   each hold value, with k, p, omega0, Ts and step (one entry per axis), derived from the
                    first design when left out; "study": the cases of the study extension's validation hook,
-                   mpadrc.report.extension), cases (the names that hook reads), amplitude_rad, frequencies_hz,
+                   mpadrc.report.extension), cases (the names that hook reads), amplitude, frequencies_hz,
                    settle_s, min_window_s, tolerance, step_fit_window, step_tolerance (mpadrc.sim.validation)
     [campaign]     file (a campaign study, mpadrc.campaign; "" for none), runs, workers, duration
     [claims]       similar_tracking_ratio, saturation_max, robustness_ratio, robustness_fraction, error_gains,
@@ -127,12 +127,12 @@ _FIELDS: dict[str, dict[str, sc_.Field]] = {
         ),
         "trajectory_points": sc_.integer(41, low=2),
         "box_percent": sc_.positive(10.0, high=100.0, high_open=True),
-        "box_beta_deg": sc_.list_of(sc_.number(), None, doc=_DEG),
+        "box_hold": sc_.list_of(sc_.number(), None, doc=_DEG),
         "box_random": sc_.integer(0, low=0),
     },
     "closed_loop": {
         "window_grid": sc_.integer(481, low=10),
-        "window_beta_deg": sc_.list_of(sc_.number(), None, doc=_DEG),
+        "window_hold": sc_.list_of(sc_.number(), None, doc=_DEG),
         "Ts_range": sc_.list_of(sc_.positive(), None, length=2, increasing=True, doc="[low, high]; " + _AUTO),
         "Ts_grid": sc_.integer(121, low=4),
         "approx_beta0_range": sc_.list_of(sc_.positive(), None, length=2, increasing=True, doc="[low, high]; " + _AUTO),
@@ -148,7 +148,7 @@ _FIELDS: dict[str, dict[str, sc_.Field]] = {
     "tuning": {
         "propose": sc_.boolean(True),
         "design_scenario": sc_.string(""),
-        "points_beta_deg": sc_.list_of(sc_.number(), None, doc=_DEG),
+        "points_hold": sc_.list_of(sc_.number(), None, doc=_DEG),
         "gain_margin": sc_.number(2.0, low=1.0),
         "noise_limit": sc_.positive(None),
     },
@@ -182,13 +182,13 @@ _FIELDS: dict[str, dict[str, sc_.Field]] = {
             distinct=True,
             doc='plant = "study": the names of the cases, read by the study extension\'s validation hook',
         ),
-        "hold_beta_deg": sc_.list_of(sc_.number(), None, doc=_DEG),
+        "hold": sc_.list_of(sc_.number(), None, doc=_DEG),
         "k": sc_.positive(None, doc=_AUTO_VAL),
         "p": sc_.positive(None, doc=_AUTO_VAL),
         "omega0": sc_.positive(None, doc=_AUTO_VAL),
         "Ts": sc_.positive(None, doc=_AUTO_VAL),
-        "amplitude_rad": sc_.positive(1e-3),
-        "step_rad": sc_.list_of(sc_.number(), None, doc=_AUTO_VAL),
+        "amplitude": sc_.positive(1e-3),
+        "step": sc_.list_of(sc_.number(), None, doc=_AUTO_VAL),
         "frequencies_hz": sc_.list_of(sc_.positive(), None, doc=_AUTO_LOOP),
         "settle_s": sc_.positive(None, doc=_AUTO_LOOP),
         "min_window_s": sc_.positive(None, doc=_AUTO_LOOP),
@@ -481,25 +481,25 @@ def _check_sizes(mode: Mapping[str, Mapping[str, Any]], scen: Scenario, quick: b
 #: schema; :func:`derive_defaults` gives the rule of each).  A value given in the study file is used as it is.
 DERIVED: tuple[tuple[str, str], ...] = (
     ("eso", "omega_range"),
-    ("theorem", "box_beta_deg"),
-    ("closed_loop", "window_beta_deg"),
+    ("theorem", "box_hold"),
+    ("closed_loop", "window_hold"),
     ("closed_loop", "Ts_range"),
     ("closed_loop", "approx_beta0_range"),
     ("closed_loop", "map_b_range"),
     ("closed_loop", "map_omega0_range"),
     ("closed_loop", "map_p_range"),
     ("closed_loop", "rootlocus_range"),
-    ("tuning", "points_beta_deg"),
+    ("tuning", "points_hold"),
     ("frequency", "omega_range"),
     ("frequency", "marks_hz"),
     ("frequency", "noise_hz"),
     ("simulation", "controllers"),
-    ("validation", "hold_beta_deg"),
+    ("validation", "hold"),
     ("validation", "k"),
     ("validation", "p"),
     ("validation", "omega0"),
     ("validation", "Ts"),
-    ("validation", "step_rad"),
+    ("validation", "step"),
     ("validation", "frequencies_hz"),
     ("validation", "settle_s"),
     ("validation", "min_window_s"),
@@ -582,8 +582,8 @@ def derive_defaults(vals: dict[str, dict[str, Any]], scenarios) -> None:
     that axis, in degrees for an angle axis, else the axis's unit; designs: every ``[theorem] tunings`` entry of
     every scenario with its ``p``, ``omega0``, ``beta0`` and ``B = B(q0)``):
 
-    * ``box_beta_deg`` ``[v0, hi, lo]``; ``window_beta_deg`` ``v0`` and the points half-way to and at each end of
-      the range; ``points_beta_deg`` ``v0`` and the half-way points; ``[validation] hold_beta_deg`` ``[v0]``.
+    * ``box_hold`` ``[v0, hi, lo]``; ``window_hold`` ``v0`` and the points half-way to and at each end of
+      the range; ``points_hold`` ``v0`` and the half-way points; ``[validation] hold`` ``[v0]``.
     * ``map_omega0_range`` and ``map_p_range``: a decade either side of the designs' omega0 and p.
     * ``approx_beta0_range``, ``map_b_range``, ``rootlocus_range`` (``beta0 = b I``): two decades below the
       lower end and a decade above the upper end of Theorem 1's real section of K(p, omega0), loop gains in
@@ -601,7 +601,7 @@ def derive_defaults(vals: dict[str, dict[str, Any]], scenarios) -> None:
     * ``[validation]`` with ``plant = "scenarios"``: ``p``,
       ``omega0`` of the first design, ``k`` the geometric mean of ``|diag(B(q) beta0)|`` at the hold point,
       ``Ts = min(Ts, 0.03 / omega0)`` (1-2-5, so that the sampled and continuous predictions agree) and
-      ``step_rad = amplitude_rad`` with alternating signs per axis.  The run lengths from the slowest decay rate
+      ``step = amplitude`` with alternating signs per axis.  The run lengths from the slowest decay rate
       ``sigma`` of the validated loop (the exact continuous loop at the hold point with those gains, beta0_i =
       k / B_ii): ``settle_s = min_window_s = 10 / sigma`` (the start-up decayed to e^-10), ``step_fit_window``
       ``[4, 12] / sigma`` (where the slowest mode is left alone), and six ``frequencies_hz`` log-spaced from
@@ -612,10 +612,10 @@ def derive_defaults(vals: dict[str, dict[str, Any]], scenarios) -> None:
 
     v0, lo, hi, _ = _hold_range(scenarios)
     holds = {
-        ("theorem", "box_beta_deg"): [v0, hi, lo],
-        ("closed_loop", "window_beta_deg"): [v0, v0 + 0.5 * (hi - v0), hi, v0 + 0.5 * (lo - v0), lo],
-        ("tuning", "points_beta_deg"): [v0, v0 + 0.5 * (hi - v0), v0 + 0.5 * (lo - v0)],
-        ("validation", "hold_beta_deg"): [v0],
+        ("theorem", "box_hold"): [v0, hi, lo],
+        ("closed_loop", "window_hold"): [v0, v0 + 0.5 * (hi - v0), hi, v0 + 0.5 * (lo - v0), lo],
+        ("tuning", "points_hold"): [v0, v0 + 0.5 * (hi - v0), v0 + 0.5 * (lo - v0)],
+        ("validation", "hold"): [v0],
     }
     for (sec, key), points in holds.items():
         if vals[sec][key] is None:
@@ -627,7 +627,7 @@ def derive_defaults(vals: dict[str, dict[str, Any]], scenarios) -> None:
     design_keys = [k for k in DERIVED if k[0] in ("eso", "closed_loop", "frequency") and vals[k[0]][k[1]] is None]
     v = vals["validation"]
     need_validation = (
-        v["enabled"] and v["plant"] == "scenarios" and any(v[k] is None for k in ("k", "p", "omega0", "Ts", "step_rad"))
+        v["enabled"] and v["plant"] == "scenarios" and any(v[k] is None for k in ("k", "p", "omega0", "Ts", "step"))
     )
     need_times = (
         v["enabled"]
@@ -694,16 +694,16 @@ def derive_defaults(vals: dict[str, dict[str, Any]], scenarios) -> None:
         if v["omega0"] is None:
             v["omega0"] = tun.omega0
         if v["k"] is None:
-            q = hold_points(scen, hold_values(scen, v["hold_beta_deg"][:1]))[0]
+            q = hold_points(scen, hold_values(scen, v["hold"][:1]))[0]
             B = np.asarray(hold_model(scen, q).B, dtype=float)
             b0 = np.asarray(tun.beta0_value, dtype=float)
             gains = np.abs(np.diag(B @ (np.diag(b0) if b0.ndim == 1 else b0 * np.eye(scen.n) if b0.ndim == 0 else b0)))
             v["k"] = _sig(float(np.exp(np.mean(np.log(gains[gains > 0])))) if np.any(gains > 0) else 1.0, 4)
         if v["Ts"] is None:
             v["Ts"] = _floor125(min(min(Ts), 0.03 / float(v["omega0"])))
-        if v["step_rad"] is None and len({scen.n for scen in scenarios}) == 1:
-            a = float(v["amplitude_rad"])
-            v["step_rad"] = [a if i % 2 == 0 else -a for i in range(scenarios[0].n)]
+        if v["step"] is None and len({scen.n for scen in scenarios}) == 1:
+            a = float(v["amplitude"])
+            v["step"] = [a if i % 2 == 0 else -a for i in range(scenarios[0].n)]
     if need_times:
         _validation_times(v, scenarios[0])
 
@@ -718,7 +718,7 @@ def _validation_times(v, scen) -> None:
     from mpadrc.linear.loop import closed_loop
     from mpadrc.report.sections.common import hold_model, hold_points, hold_values
 
-    q = hold_points(scen, hold_values(scen, v["hold_beta_deg"][:1]))[0]
+    q = hold_points(scen, hold_values(scen, v["hold"][:1]))[0]
     lin = hold_model(scen, q)
     beta0 = float(v["k"]) / np.diag(np.asarray(lin.B, dtype=float))
     poles = closed_loop(as_linearization(lin), mp_adrc(float(v["p"]), float(v["omega0"]), beta0, n=scen.n)).poles
@@ -756,10 +756,10 @@ def _check_hold_points(cfg: StudyConfig, scenarios) -> None:
         if unit == "deg":
             lo, hi = math.degrees(lo), math.degrees(hi)
         for section, key in (
-            ("theorem", "box_beta_deg"),
-            ("closed_loop", "window_beta_deg"),
-            ("tuning", "points_beta_deg"),
-            ("validation", "hold_beta_deg"),
+            ("theorem", "box_hold"),
+            ("closed_loop", "window_hold"),
+            ("tuning", "points_hold"),
+            ("validation", "hold"),
         ):
             for v in cfg.get(section, key):
                 if not lo - 1e-9 * max(1.0, abs(lo)) <= v <= hi + 1e-9 * max(1.0, abs(hi)):
@@ -779,14 +779,14 @@ def _check_validation(v: Mapping[str, Any], scenarios) -> None:
             if v[key] is None:
                 raise InputError(f'[validation] {key}: required when plant = "study" (nothing is derived for it)')
         return
-    for key in ("k", "p", "omega0", "Ts", "step_rad"):
+    for key in ("k", "p", "omega0", "Ts", "step"):
         if v[key] is None:
             raise InputError(f'[validation] {key}: required when plant = "scenarios" (no plant-generic default)')
     for scen in scenarios:
-        if len(v["step_rad"]) != scen.n:
+        if len(v["step"]) != scen.n:
             raise InputError(
-                f"[validation] step_rad: needs {scen.n} entries (one per axis of scenario "
-                f"{scen.name!r}'s plant), got {list(v['step_rad'])}"
+                f"[validation] step: needs {scen.n} entries (one per axis of scenario "
+                f"{scen.name!r}'s plant), got {list(v['step'])}"
             )
 
 

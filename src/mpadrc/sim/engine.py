@@ -749,7 +749,7 @@ def simulate(
         "record_every": record_every,
         "tau_max": tau_meta,
         "seed": None if noise is None else noise.seed,
-        "noise_std_rad": None if std is None else std.tolist(),  # std is None exactly when noise is
+        "noise_std": None if std is None else std.tolist(),  # std is None exactly when noise is
         "feedforward": prep.ff_info,
         "feedforward_params": None if prep.ff_info is None else prep.ff_info["params"],
         "wall_s": wall,

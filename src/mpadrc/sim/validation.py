@@ -180,7 +180,7 @@ class SinusoidPoint:
 
     frequency_hz: float
     axis: int
-    amplitude_rad: float
+    amplitude: float
     error_sim: np.ndarray
     error_lin: np.ndarray
     error_lin_continuous: np.ndarray
@@ -263,7 +263,7 @@ def validate_sinusoids(
     plant,
     q0,
     frequencies_hz,
-    amplitude_rad,
+    amplitude,
     k: float,
     p: float,
     omega0: float,
@@ -284,7 +284,7 @@ def validate_sinusoids(
         Hold point (rad or m, as the axes); the reference is ``q0`` plus the sinusoids.
     frequencies_hz : sequence of float
         Distinct drive frequencies (Hz), taken n at a time.
-    amplitude_rad : float or array_like (n,)
+    amplitude : float or array_like (n,)
         Drive amplitude of each axis (a scalar for all).
     k : float
         Per-axis loop gain (rad/s): ``beta0 = k / diag(B(q0))``.
@@ -322,9 +322,9 @@ def validate_sinusoids(
                 f"frequencies_hz: {clash[0][0]:g} Hz is the second harmonic of {clash[0][1]:g} Hz in "
                 f"the same run (frequencies are taken {n} at a time); reorder or change them"
             )
-    amp = _vector("amplitude_rad", amplitude_rad, n)
+    amp = _vector("amplitude", amplitude, n)
     if np.any(amp <= 0):
-        raise InputError(f"amplitude_rad must be > 0, got {amplitude_rad!r}")
+        raise InputError(f"amplitude must be > 0, got {amplitude!r}")
     om = 2 * np.pi * np.array(freqs)
     sfr = sampled_frequency_response(s.P, ctrl, Ts=Ts, omega=om)
     cfr = loop_frequency_response(s.P, ctrl, omega=om)
@@ -366,7 +366,7 @@ def validate_sinusoids(
                 SinusoidPoint(
                     frequency_hz=f,
                     axis=j,
-                    amplitude_rad=drive[j],
+                    amplitude=drive[j],
                     error_sim=E[j],
                     error_lin=sfr["error_from_reference"].response[i][:, j] * Rj,
                     error_lin_continuous=cfr["error_from_reference"].response[i][:, j] * Rj,
@@ -447,7 +447,7 @@ def validate_step(
     *,
     plant,
     q0,
-    step_rad,
+    step,
     k: float,
     p: float,
     omega0: float,
@@ -466,7 +466,7 @@ def validate_step(
         A plant of the plant protocol, simulated as given.
     q0 : array_like (n,)
         Hold point.
-    step_rad : float or array_like (n,)
+    step : float or array_like (n,)
         Initial offset from ``q0``.
     k, p, omega0 : float
         Per-axis loop gain (``beta0 = k / diag(B(q0))``), filter pole, ESO bandwidth (rad/s).
@@ -487,7 +487,7 @@ def validate_step(
     k, p, omega0, Ts = _positive("k", k), _positive("p", p), _positive("omega0", omega0), _positive("Ts", Ts)
     s, ctrl = _setup(plant, q0, k, p, omega0)
     q0 = s.q0
-    step = _vector("step_rad", step_rad, s.n)
+    step = _vector("step", step, s.n)
     if np.ndim(fit_window) != 1 or len(fit_window) != 2:
         raise InputError(f"fit_window must be (start, end), got {fit_window!r}")
     t0, t1 = (float(x) for x in fit_window)
@@ -554,7 +554,7 @@ def validate_stability(
     p: float,
     omega0: float,
     Ts: float,
-    step_rad,
+    step,
     factor: float = 1.15,
     duration: float | None = None,
 ) -> StabilityValidation:
@@ -577,7 +577,7 @@ def validate_stability(
         MP-ADRC filter pole and ESO bandwidth (rad/s).
     Ts : float
         Sample time (s).
-    step_rad : float or array_like (n,)
+    step : float or array_like (n,)
         Initial offset from ``q0``.
     factor : float
         The two gains are ``k_edge / factor`` and ``k_edge * factor`` (> 1).
@@ -589,7 +589,7 @@ def validate_stability(
         raise InputError(f"factor must be > 1, got {factor!r}")
     s = _plant(plant, q0)
     q0, lin, P = s.q0, s.lin, s.P
-    step = _vector("step_rad", step_rad, s.n)
+    step = _vector("step", step, s.n)
     win = stability_window(
         lin.B, p, omega0, A1=lin.A1, A0=lin.A0, direction="per-axis", Ts=Ts, scan=(1.0, 1e6), n_grid=121
     )

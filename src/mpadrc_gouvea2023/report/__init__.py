@@ -44,7 +44,7 @@ def parameter_box(scen, tun, cfg):
     """Theorem 1 and the exact loop over the wing's Table 1 parameter box; None for a plant that is not the wing.
 
     The box is ``[theorem] box_percent`` wide with ``box_random`` samples, at the hold points ``q0`` with beta at
-    each of ``[theorem] box_beta_deg`` (:func:`mpadrc_gouvea2023.wing.sweep_parameter_box`).
+    each of ``[theorem] box_hold`` (:func:`mpadrc_gouvea2023.wing.sweep_parameter_box`).
 
     Parameters
     ----------
@@ -63,7 +63,7 @@ def parameter_box(scen, tun, cfg):
         tun.omega0,
         tun.beta0_value,
         percent=cfg.get("theorem", "box_percent"),
-        q_points=hold_points(scen, hold_values(scen, cfg.get("theorem", "box_beta_deg"))),
+        q_points=hold_points(scen, hold_values(scen, cfg.get("theorem", "box_hold"))),
         n_random=cfg.get("theorem", "box_random"),
         seed=0,
         c0=cfg.get("study", "c0"),

@@ -173,7 +173,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         # stability window in a scalar beta0 along the hold axis (the first tuning's p and omega0; the paper's: Table 2)
         t0 = tuns[0]
         windows = {}
-        degs = cfg.get("closed_loop", "window_beta_deg")
+        degs = cfg.get("closed_loop", "window_hold")
         for bdeg, q in zip(degs, hold_points(scen, hold_values(scen, degs)), strict=True):
             lq = hold_model(scen, q)
             w = stability_window(
@@ -276,7 +276,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         )
         # sampled-data limit on Ts
         cases = {t.entry: t.beta0_value for t in tuns}
-        lim0 = windows[cfg.get("closed_loop", "window_beta_deg")[0]]
+        lim0 = windows[cfg.get("closed_loop", "window_hold")[0]]
         if lim0.intervals:
             lo, hi = lim0.intervals[0]
             cases["window centre"] = float(np.sqrt(lo * hi))

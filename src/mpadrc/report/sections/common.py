@@ -165,15 +165,15 @@ def position_word(scen) -> str:
 
 
 def hold_unit(scen) -> str:
-    """The unit the study's hold-point keys (``*_beta_deg``) use on :func:`hold_axis`: ``"deg"`` for an angle axis
-    (unit ``rad``), else the axis's own unit (``"m"`` for a prismatic axis)."""
+    """The unit the study's hold-point keys (``*_hold`` and ``[validation] hold``) use on :func:`hold_axis`:
+    ``"deg"`` for an angle axis (unit ``rad``), else the axis's own unit (``"m"`` for a prismatic axis)."""
     u = axis_units(scen)[hold_index(scen)]
     return "deg" if angle_unit(u) else u
 
 
 def hold_values(scen, values) -> np.ndarray:
-    """The study's hold-point values (``*_beta_deg`` keys: degrees on an angle axis, the axis's own unit
-    otherwise) in the axis's unit (rad or m), for :func:`hold_points`."""
+    """The study's hold-point values (``*_hold`` keys and ``[validation] hold``: degrees on an angle axis, the
+    axis's own unit otherwise) in the axis's unit (rad or m), for :func:`hold_points`."""
     v = np.asarray(values, dtype=float)
     return np.deg2rad(v) if hold_unit(scen) == "deg" else v
 

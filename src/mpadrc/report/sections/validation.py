@@ -4,9 +4,9 @@ against the slowest exact pole, and two gains either side of the sampled window'
 simulated stability).
 
 ``[validation] plant = "scenarios"`` validates each scenario's plant through the plant protocol (its ``linearize``
-at the hold point, its axis names), at ``q0`` with the plant's second axis at each ``hold_beta_deg``
+at the hold point, its axis names), at ``q0`` with the plant's second axis at each ``hold``
 (:func:`~mpadrc.report.sections.common.hold_points`), with the study's ``k``, ``p``, ``omega0``, ``Ts``,
-``amplitude_rad`` and ``step_rad`` (the stability runs start at a tenth of that step): the plant as given, no
+``amplitude`` and ``step`` (the stability runs start at a tenth of that step): the plant as given, no
 noise, no actuator limit.  ``plant = "study"`` runs the cases of the study's extension instead
 (:attr:`mpadrc.report.extension.ReportExtension.validation`, a :class:`~mpadrc.report.extension.ValidationPlan`:
 the study's own plants and set-up, the names in ``[validation] cases``); the ``[validation]`` keys the runs
@@ -45,12 +45,12 @@ def _scenario_plan(study, v) -> ValidationPlan:
 
     cases = []
     gains = {key: v[key] for key in ("k", "p", "omega0", "Ts")}
-    step = np.asarray(v["step_rad"], dtype=float)
+    step = np.asarray(v["step"], dtype=float)
     for scen in study.scenarios:
         plant = scen.plant()
         names = tuple(getattr(plant, "axis_names", None) or default_axis_names(scen.n))
-        for i, q in enumerate(hold_points(scen, hold_values(scen, v["hold_beta_deg"]))):
-            one = len(v["hold_beta_deg"]) == 1
+        for i, q in enumerate(hold_points(scen, hold_values(scen, v["hold"]))):
+            one = len(v["hold"]) == 1
             label = scen.name if one else f"{scen.name} ({point_text(scen.axis_names, q, axis_units(scen))})"
             common = {"plant": plant, "q0": q, "p": gains["p"], "omega0": gains["omega0"], "Ts": gains["Ts"]}
             cases.append(
@@ -59,15 +59,15 @@ def _scenario_plan(study, v) -> ValidationPlan:
                     key=scen.name if one else f"{scen.name}_{i}",
                     where=f"the plant of scenario {scen.name!r} ({plant.name})",
                     at=f"q0 = ({point_text(names, np.asarray(q, dtype=float), axis_units(scen))})",
-                    sinusoids=partial(validate_sinusoids, **common, k=gains["k"], amplitude_rad=v["amplitude_rad"]),
-                    step=partial(validate_step, **common, k=gains["k"], step_rad=step),
-                    stability=partial(validate_stability, **common, step_rad=step / 10.0),
+                    sinusoids=partial(validate_sinusoids, **common, k=gains["k"], amplitude=v["amplitude"]),
+                    step=partial(validate_step, **common, k=gains["k"], step=step),
+                    stability=partial(validate_stability, **common, step=step / 10.0),
                 )
             )
     return ValidationPlan(
         tuple(cases),
         column="plant",
-        amplitude=f"amplitude {v['amplitude_rad']:g} per axis",
+        amplitude=f"amplitude {v['amplitude']:g} per axis",
         note=(
             f"Tolerance {v['tolerance']:g}; each scenario's plant as given (no noise, no actuator limit), held at "
             f"its hold point by MP-ADRC's integral action; beta0 = k / B_ii(q0) with k = {v['k']:g} rad/s, "
@@ -244,5 +244,5 @@ def plan(study, cfg) -> WorkUnits:
         folder = Path(study.path).parent if study.path else None
         n = len(_plan(study, cfg, load_extension(cfg.get("study", "extension"), folder)).cases)
     else:
-        n = len(study.scenarios) * len(cfg.get("validation", "hold_beta_deg"))
+        n = len(study.scenarios) * len(cfg.get("validation", "hold"))
     return WorkUnits("validation", n, n)
