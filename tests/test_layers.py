@@ -143,6 +143,50 @@ def test_nothing_below_plotting_imports_matplotlib(path):
     assert not [n for n in names if n.split(".")[0] == "matplotlib"]
 
 
+# ------------------------------------------------------------------ the wing is one plant among others
+#: The modules outside ``mpadrc.plants`` that name the wing's class (import ``mpadrc.plants.wing`` or say
+#: ``WingModel``), each with its reason.  Every other module reaches a plant through the protocol
+#: (:mod:`mpadrc.plants.protocol`; the wing's two models through ``plant_models``).
+WING_NAMERS = {
+    "__init__.py": "the lazy facade's table of public names (mpadrc.WingModel)",
+    "config/plant_spec.py": "builds the built-in plant a [plant] name = 'wing' table names",
+    "sim/bench.py": "benchmarks the wing's compiled kernel",
+}
+
+
+def _names_the_wing(path: Path) -> bool:
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module:
+            if node.module == "mpadrc.plants.wing" or (
+                node.module == "mpadrc.plants" and any(a.name == "wing" for a in node.names)
+            ):
+                return True
+        elif isinstance(node, ast.Import) and any(a.name == "mpadrc.plants.wing" for a in node.names):
+            return True
+        elif isinstance(node, ast.Name | ast.Attribute | ast.Constant):
+            word = getattr(node, "id", None) or getattr(node, "attr", None) or getattr(node, "value", None)
+            if isinstance(word, str) and (word == "WingModel" or "mpadrc.plants.wing" in word):
+                return True
+    return False
+
+
+def test_only_the_listed_modules_name_the_wing():
+    """The generic layers know no wing: the report's Theorem 1 section shows any plant's models side by side
+    through the protocol, not by asking for the wing (issue 20)."""
+    found = {p.relative_to(SRC).as_posix() for p in FILES if unit_of_file(p) != "plants" and _names_the_wing(p)}
+    assert found == set(WING_NAMERS), (
+        f"unlisted: {sorted(found - set(WING_NAMERS))}; gone: {sorted(set(WING_NAMERS) - found)}"
+    )
+    assert "report/sections/theorem.py" not in found
+
+
+def test_the_wing_finder_sees_the_wing():
+    """The finder is not blind (so the test above cannot pass on nothing)."""
+    assert _names_the_wing(SRC / "config" / "plant_spec.py")
+    assert not _names_the_wing(SRC / "report" / "sections" / "theorem.py")
+
+
 # ------------------------------------------------------------------ the study package beside the core
 STUDY = Path(mpadrc.__file__).resolve().parent.parent / "mpadrc_gouvea2023"
 STUDY_FILES = sorted(STUDY.rglob("*.py"))

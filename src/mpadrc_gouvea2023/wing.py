@@ -21,8 +21,11 @@ import numpy as np
 from mpadrc.errors import InputError
 from mpadrc.linear import DEFAULT_KAPPA, sweep_points
 from mpadrc.linear.sweep import PointSweep
+from mpadrc.plants.wing import VARIANT_LABELS
 
 __all__ = [
+    "MODELS",
+    "model_name",
     "WING_SETS",
     "wing_model",
     "hold_torque",
@@ -33,6 +36,16 @@ __all__ = [
     "wing_inertia_enclosure",
     "wing_plants",
 ]
+
+#: The wing's two models, in the order the report shows them (:meth:`mpadrc.WingModel.models`, docs/wing-model.md).
+MODELS: tuple[str, ...] = tuple(VARIANT_LABELS)
+
+
+def model_name(variant: str | None) -> str:
+    """How the report names a wing model (``variant``: ``"derived"``, ``"appendix-a"``, or None for a plant that
+    is not the wing): the label of :meth:`mpadrc.WingModel.models`."""
+    return VARIANT_LABELS[variant][0] if variant in VARIANT_LABELS else "the plant's model"
+
 
 #: CLI names of the wing parameter sets (paper Table 1).
 WING_SETS: dict[str, str] = {"sim1": "gouvea2023-sim1", "sim2": "gouvea2023-sim2"}

@@ -1,12 +1,22 @@
-"""The plant protocol's data types: Linearization, WorkingRange, PlantKernel."""
+"""The plant protocol's data types: Linearization, WorkingRange, PlantKernel, and a plant's models of itself."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
+from mpadrc import LinearPlant, WingModel
 from mpadrc.errors import InputError
-from mpadrc.plants.protocol import Linearization, PlantKernel, WorkingRange, state_matrix
+from mpadrc.plants.protocol import (
+    OWN_MODEL,
+    Linearization,
+    PlantKernel,
+    PlantModel,
+    WorkingRange,
+    own_model,
+    plant_models,
+    state_matrix,
+)
 
 
 def _lin(n=2, p=2, axis_names=None):
@@ -75,3 +85,47 @@ def test_plant_kernel_freezes_prm():
     assert k.prm.dtype == np.float64 and not k.prm.flags.writeable
     with pytest.raises(InputError):
         PlantKernel(accel=None, computed_torque=None, prm=[], n=0)
+
+
+# ------------------------------------------------------------------ a plant's models of itself (issue 20)
+class _Offers:
+    """A stand-in plant whose ``models()`` returns what the test gives it."""
+
+    def __init__(self, make):
+        self._make = make
+
+    def models(self):
+        return self._make(self)
+
+
+def test_a_plant_without_models_has_its_own_one():
+    plant = LinearPlant(A1=np.zeros((2, 2)), A0=np.zeros((2, 2)), B=np.eye(2))
+    models = plant_models(plant)
+    assert list(models) == [OWN_MODEL]
+    assert models[OWN_MODEL] == PlantModel(OWN_MODEL, "the plant's model", plant) and own_model(plant).plant is plant
+
+
+def test_the_wing_offers_its_two_models_in_order():
+    wing = WingModel.from_set("gouvea2023-sim2", variant="appendix-a")
+    models = plant_models(wing)
+    assert list(models) == ["derived", "appendix-a"]
+    assert [m.label for m in models.values()] == ["derived M", "Appendix A M (as printed)"]
+    assert own_model(wing).name == "appendix-a" and models["appendix-a"].plant is wing
+    other = models["derived"].plant
+    assert other.variant == "derived" and other.params == wing.params and other.aero == wing.aero
+    assert not np.allclose(other.inertia(np.zeros(3)), wing.inertia(np.zeros(3)))  # two plants, not one twice
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda p: (), "one or more PlantModel"),
+        (lambda p: ("derived",), "one or more PlantModel"),
+        (lambda p: (PlantModel("a", "A", p), PlantModel("a", "B", object())), "names must be distinct"),
+        (lambda p: (PlantModel("a", "A", object()),), "the plant itself"),
+        (lambda p: (PlantModel("a", "A", p), PlantModel("b", "B", p)), "exactly once"),
+    ],
+)
+def test_models_breaking_the_rules_are_refused(make, message):
+    with pytest.raises(InputError, match=message):
+        plant_models(_Offers(make))

@@ -17,6 +17,7 @@ from mpadrc.report.sections.common import tuning
 from mpadrc_gouvea2023.readings import table2_readings
 from mpadrc_gouvea2023.report import EXTENSION
 from mpadrc_gouvea2023.report import readings as rd
+from mpadrc_gouvea2023.wing import model_name
 
 VARIANTS = ("derived", "appendix-a")
 
@@ -56,7 +57,7 @@ def test_theorem_models_match_a_direct_computation(study):
     assert _max_re(wd, pt, tun.p, tun.omega0, tun.beta0_value, b_only=True) > 0
     assert _max_re(wa, pt, tun.p, tun.omega0, tun.beta0_value, b_only=True) < 0
     table = th.models_table({("sim1", tun.entry, v): m for v, m in found.items()})
-    assert table.column("model") == [th.model_name(v) for v in VARIANTS]
+    assert table.column("model") == ["derived M", "Appendix A M (as printed)"] == [m.label for m in found.values()]
     assert table.column("envelope stable") == [f"{m.envelope_stable}/{m.envelope_points}" for m in found.values()]
 
 
@@ -80,7 +81,7 @@ def test_readings_under_both_models_match_a_direct_count(study):
     row = dict(zip(t.columns, next(r for r in t.rows if r[0] == "unit-gain-plant"), strict=True))
     for v in VARIANTS:
         u = next(r for r in by_model[v] if r.reading.id == "unit-gain-plant").wings[0]
-        assert row[f"sim1, {th.model_name(v)}: envelope stable"] == f"{u.envelope_stable}/{u.envelope_points}"
+        assert row[f"sim1, {model_name(v)}: envelope stable"] == f"{u.envelope_stable}/{u.envelope_points}"
     assert "differ for unit-gain-plant" in rd.models_paragraph(by_model)
 
 

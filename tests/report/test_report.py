@@ -97,11 +97,14 @@ def test_paper_text_keeps_the_paper(report: Path) -> None:
     md = (report / "report.md").read_text()
     for phrase in (
         "for Table 2 the loop gain exceeds 0.878 omega0",
-        "over the Table 1 box.",
+        "over the Table 1 parameter box.",
         "Table 2 as printed, the scenario's other entries, and the workbench's proposal",
         "| Table 2 beta0 inside |",
         " wing, c0 = 1, for each tuning",
         " wing, log-polar scale",
+        "The wing's models side by side (derived M (the scenarios' model): our derivation",
+        "What rate does this wing need for 1 mrad rms tracking of the flapping reference",
+        "(counterpart of the paper's Figs. 11, 13, 15)",
     ):
         assert phrase in md, phrase
     assert __import__("re").search(r"designed on the \w+ wing at \d+ hold points", md)

@@ -1,7 +1,7 @@
 """The plants: one protocol (:mod:`~mpadrc.plants.protocol`), its implementations and the registry.
 
 * :mod:`~mpadrc.plants.protocol`: ``Plant``, ``Linearization``, ``PlantKernel``, ``WorkingRange``,
-  ``SymbolicModel``;
+  ``SymbolicModel``, ``PlantModel`` and ``plant_models`` (the alternative models a plant offers of itself);
 * :mod:`~mpadrc.plants.wing`: the ornithopter wing of the paper (``WingModel``, Eq. (1)-(3),
   Appendix A), with :mod:`~mpadrc.plants.aero`, :mod:`~mpadrc.plants.kernels`,
   :mod:`~mpadrc.plants.derivation` and :mod:`~mpadrc.plants.generate`;
@@ -21,6 +21,8 @@ from typing import Any
 _LAZY: dict[str, str] = {
     "Plant": "mpadrc.plants.protocol",
     "PlantKernel": "mpadrc.plants.protocol",
+    "PlantModel": "mpadrc.plants.protocol",
+    "plant_models": "mpadrc.plants.protocol",
     "Linearization": "mpadrc.plants.protocol",
     "WorkingRange": "mpadrc.plants.protocol",
     "LinearPlant": "mpadrc.plants.linear",

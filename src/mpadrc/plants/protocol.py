@@ -13,7 +13,10 @@ One protocol for every plant (``docs/plants.md``):
   model of Eq. (21) ``x'' ~ -A1 x' - A0 x + G + B tau`` about a point;
 * :class:`PlantKernel`: the compiled functions and the float64 parameter
   array the simulation engine calls (it never asks which plant it has);
-* :class:`WorkingRange`: the box of ``q`` the analysis sweeps and certifies.
+* :class:`WorkingRange`: the box of ``q`` the analysis sweeps and certifies;
+* :class:`PlantModel` and :func:`plant_models`: the alternative models a plant
+  may offer of itself (optional ``models()``; the wing: its derived inertia and
+  the printed Appendix A one), the plant itself by default.
 
 Kernel calling convention (binding for every plant)::
 
@@ -29,7 +32,9 @@ definite; ``out`` is then undefined).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Any, Protocol, cast, runtime_checkable
 
 import numpy as np
@@ -45,6 +50,8 @@ __all__ = [
     "Linearization",
     "Plant",
     "PlantKernel",
+    "PlantModel",
+    "OWN_MODEL",
     "STATUS_OK",
     "STATUS_SINGULAR_INERTIA",
     "SymbolicModel",
@@ -52,6 +59,8 @@ __all__ = [
     "COND_LIMIT",
     "default_axis_names",
     "input_matrix",
+    "plant_models",
+    "own_model",
     "state_matrix",
 ]
 
@@ -463,3 +472,57 @@ class Plant(Protocol):
     def kernel(self) -> PlantKernel:
         """The compiled kernel for the engine."""
         ...
+
+
+#: Name of the one model of a plant that offers no ``models()`` (:func:`plant_models`).
+OWN_MODEL = "own"
+
+
+@dataclass(frozen=True)
+class PlantModel:
+    """One model a plant offers of itself (:func:`plant_models`).
+
+    Attributes
+    ----------
+    name : str
+        Its key (the wing's ``"derived"``, ``"appendix-a"``); :data:`OWN_MODEL` for a plant with one model.
+    label : str
+        How reports name it in captions and column heads (``"derived M"``).
+    plant : Plant
+        The plant under this model (same parameters and options otherwise); the plant itself for its own model.
+    description : str
+        What the model is, for captions (``"our derivation, docs/wing-model.md"``); may be empty.
+    """
+
+    name: str
+    label: str
+    plant: Any
+    description: str = ""
+
+
+def plant_models(plant: Any) -> Mapping[str, PlantModel]:
+    """The models ``plant`` offers of itself, by name in the plant's order (an optional capability).
+
+    A plant with alternative models of itself has ``models()``, returning a sequence of :class:`PlantModel` with
+    distinct names, one of whose ``plant`` is ``plant`` itself (the same object: its own model,
+    :func:`own_model`).  A plant without it has one model, ``{OWN_MODEL: PlantModel(OWN_MODEL, "the plant's
+    model", plant)}``.  InputError when ``models()`` breaks these rules.
+    """
+    get = getattr(plant, "models", None)
+    if get is None:
+        return MappingProxyType({OWN_MODEL: PlantModel(OWN_MODEL, "the plant's model", plant)})
+    found = tuple(get())
+    where = f"{type(plant).__name__}.models()"
+    if not found or not all(isinstance(m, PlantModel) for m in found):
+        raise InputError(f"{where} must return one or more PlantModel, got {found!r}")
+    by_name = {m.name: m for m in found}
+    if len(by_name) != len(found):
+        raise InputError(f"{where}: model names must be distinct, got {[m.name for m in found]}")
+    if sum(m.plant is plant for m in found) != 1:
+        raise InputError(f"{where} must list the plant itself (the same object) exactly once, as its own model")
+    return MappingProxyType(by_name)
+
+
+def own_model(plant: Any) -> PlantModel:
+    """The model ``plant`` is, among :func:`plant_models` (the entry whose ``plant`` is ``plant``)."""
+    return next(m for m in plant_models(plant).values() if m.plant is plant)

@@ -45,12 +45,18 @@ from mpadrc.plants.kernels import (
     wing_acceleration_reference,
     wing_computed_torque,
 )
-from mpadrc.plants.protocol import Energy, Linearization, PlantKernel, WorkingRange
+from mpadrc.plants.protocol import Energy, Linearization, PlantKernel, PlantModel, WorkingRange
 
-__all__ = ["AXIS_NAMES", "BETA_MAX_RAD", "KernelArgs", "VARIANTS", "WORKING_RANGE", "WingModel"]
+__all__ = ["AXIS_NAMES", "BETA_MAX_RAD", "KernelArgs", "VARIANTS", "VARIANT_LABELS", "WORKING_RANGE", "WingModel"]
 
 #: Variant names accepted by :class:`WingModel`.
 VARIANTS: tuple[str, ...] = tuple(VARIANT_INDEX)
+
+#: How reports name each variant, and what it is (:meth:`WingModel.models`).
+VARIANT_LABELS: dict[str, tuple[str, str]] = {
+    "derived": ("derived M", "our derivation, docs/wing-model.md"),
+    "appendix-a": ("Appendix A M (as printed)", "the paper's printed inertia"),
+}
 
 #: Edge of the working envelope, ``|beta| <= 80 deg``.
 BETA_MAX_RAD: float = math.radians(80.0)
@@ -190,6 +196,14 @@ class WingModel:
     def with_variant(self, variant: str) -> WingModel:
         """The same wing with another variant."""
         return WingModel(self.params, variant=variant, aero=self.aero)
+
+    def models(self) -> tuple[PlantModel, ...]:
+        """The wing's two models of itself, derived then Appendix A (:func:`mpadrc.plants.protocol.plant_models`):
+        this wing for its own variant, :meth:`with_variant` for the other."""
+        return tuple(
+            PlantModel(v, label, self if v == self.variant else self.with_variant(v), description)
+            for v, (label, description) in VARIANT_LABELS.items()
+        )
 
     def without_aero(self) -> WingModel:
         """The same wing with aerodynamics switched off (``tau_v = 0``)."""

@@ -4,14 +4,15 @@
 * :func:`compute_study` computes every section into a frozen :class:`StudyResults` (no drawing);
 * :func:`write_report` turns results into files; :func:`build_report` does all three atomically;
 * :class:`ReportExtension` is what a study package adds: its own sections (``[study] extension``), and the
-  :class:`ValidationPlan` of :class:`ValidationCase` its validation hook returns.
+  :class:`ValidationPlan` of :class:`ValidationCase` its validation hook returns, and the :class:`Wording` of
+  the generic sections.
 
 ``mpadrc report`` is the command line over :func:`build_report`.
 """
 
 from mpadrc.report.build import DEFAULT_OUT, BuildResult, build_report
 from mpadrc.report.compute import compute_study
-from mpadrc.report.extension import ReportExtension, ValidationCase, ValidationPlan
+from mpadrc.report.extension import ReportExtension, ValidationCase, ValidationPlan, Wording
 from mpadrc.report.results import FigureData, SectionResult, StudyResults, Table, WorkUnits
 from mpadrc.report.study import DEFAULT_STUDY, ReportStudy, StudyConfig, load_report_study
 from mpadrc.report.writer import REPORT_FILES, write_report
@@ -31,6 +32,7 @@ __all__ = [
     "WorkUnits",
     "ValidationCase",
     "ValidationPlan",
+    "Wording",
     "build_report",
     "compute_study",
     "load_report_study",

@@ -287,9 +287,6 @@ def _compute(study: ReportStudy, quick: bool, progress: Any, pool) -> StudyResul
         },
     }
     sections = tuple(out[k] for k in order)
-    if not cfg.get("study", "paper"):  # numbered in order, titles without the paper's wing
-        sections = tuple(
-            dataclasses.replace(s, number=i + 1, title=s.title.replace(" for the wing", ""))
-            for i, s in enumerate(sections)
-        )
+    if not cfg.get("study", "paper"):  # numbered in order
+        sections = tuple(dataclasses.replace(s, number=i + 1) for i, s in enumerate(sections))
     return StudyResults(title=study.title, meta=MappingProxyType(meta), sections=sections)

@@ -16,10 +16,17 @@ when given, is a picklable function run in a helper process beside the sections;
 ``ctx.prefetched``.
 
 Two hooks serve the core's Theorem 1 section for a plant whose parameters the study knows: ``enclosure(scen,
-percent, variant)`` returns a rigorous :class:`~mpadrc.linear.certificate.SymbolicInertia` of the scenario
-plant's ``M`` (over a box of +/- ``percent`` % of its parameters when ``percent`` is not None), or None to use
-the core's :func:`~mpadrc.linear.certificate.plant_enclosure`; ``parameter_box(scen, tun, cfg)`` returns a
+percent, model)`` returns a rigorous :class:`~mpadrc.linear.certificate.SymbolicInertia` of the scenario
+plant's ``M`` under its model ``model`` (a name of :func:`~mpadrc.plants.protocol.plant_models`), over a box
+of +/- ``percent`` % of its parameters when ``percent`` is not None, or None to use the core's
+:func:`~mpadrc.linear.certificate.plant_enclosure`; ``parameter_box(scen, tun, cfg)`` returns a
 :class:`~mpadrc.linear.sweep.PointSweep` over such a box, or None for none.
+
+``wording`` (a :class:`Wording`) is how the core's generic sections name what only the study knows: its plant
+(``"wing"`` in place of ``"plant"``), its parameter box, its tunings, its reference, the figures its runs are
+counterparts of, and a premise its study states; a study
+without an extension gets the generic words.  Everything else a section prints (units, models, numbers) comes
+from the plant and the results.
 
 One hook serves the core's linear-versus-nonlinear section (:mod:`mpadrc.report.sections.validation`) for a
 study that validates plants of its own set-up: with ``[validation] plant = "study"`` the section runs the cases
@@ -30,14 +37,55 @@ read), in place of each scenario's plant.
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 from mpadrc.errors import ConfigError
 
-__all__ = ["ReportExtension", "ValidationCase", "ValidationPlan", "load_extension"]
+__all__ = ["ReportExtension", "ValidationCase", "ValidationPlan", "Wording", "load_extension", "wording"]
+
+
+@dataclass(frozen=True)
+class Wording:
+    """The study's words in the core's generic sections (the defaults: any study's).
+
+    Attributes
+    ----------
+    plant : str
+        What a scenario's plant is called in captions (``"sim1 plant"``; the paper study: ``"wing"``).  A study that
+        names it other than ``"plant"`` also has it in the Theorem 1 section's title ("Theorem 1 for the wing").
+    parameter_box : str
+        The name of the parameter box the extension's ``parameter_box`` sweeps and ``enclosure`` encloses, in
+        captions (the paper study: ``"the Table 1 parameter box"``).
+    tunings : str
+        What the analysed tunings are, in the ``theorem_tunings`` caption before the workbench's proposal.
+    premise : str
+        A clause the study adds to the statement of Theorem 1's omitted premise ("'omega0 chosen conveniently'
+        must mean c0 B beta0 << omega0; CLAUSE."), empty for none.
+    tuning_names : mapping of str to str
+        How the study names a tuning entry in a column head (the paper study: ``"mp-adrc"`` is ``"Table 2"``);
+        an entry not listed is named by itself.
+    reference : str
+        What the scenarios' reference is, in the design-space question ("... tracking of the REFERENCE").
+    figures : mapping of (str, str) to str
+        ``(scenario, controller entry) -> what its simulation figure is the counterpart of`` (the paper study:
+        ``"the paper's Figs. 11, 13, 15"``), for the simulation captions; a run not listed has none.
+    """
+
+    plant: str = "plant"
+    parameter_box: str = "the study's parameter box"
+    tunings: str = "the scenario's entries"
+    premise: str = ""
+    tuning_names: Mapping[str, str] = field(default_factory=dict)
+    reference: str = "reference"
+    figures: Mapping[tuple[str, str], str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "tuning_names", MappingProxyType(dict(self.tuning_names)))
+        object.__setattr__(self, "figures", MappingProxyType(dict(self.figures)))
 
 
 @dataclass(frozen=True)
@@ -57,11 +105,14 @@ class ReportExtension:
     prefetch : callable or None
         Work run beside the sections (its future is ``ctx.prefetched``).
     enclosure : callable or None
-        ``(scen, percent, variant) -> SymbolicInertia or None``.
+        ``(scen, percent, model) -> SymbolicInertia or None`` (``model``: a name of the scenario plant's
+        :func:`~mpadrc.plants.protocol.plant_models`).
     parameter_box : callable or None
         ``(scen, tun, cfg) -> PointSweep or None``.
     validation : callable or None
         ``(study, cfg) -> ValidationPlan``: the cases of ``[validation] plant = "study"``.
+    wording : Wording
+        The study's words in the generic sections.
     """
 
     plant: Any = None
@@ -72,6 +123,14 @@ class ReportExtension:
     enclosure: Callable[..., Any] | None = None
     parameter_box: Callable[..., Any] | None = None
     validation: Callable[..., Any] | None = None
+    wording: Wording = field(default_factory=Wording)
+
+
+def wording(ctx: Any) -> Wording:
+    """The :class:`Wording` of the study computed in ``ctx`` (a :class:`~mpadrc.report.results.StudyContext`, or
+    None): its extension's, else the generic one."""
+    ext = None if ctx is None else getattr(ctx, "extension", None)
+    return Wording() if ext is None else ext.wording
 
 
 @dataclass(frozen=True)

@@ -6,23 +6,25 @@
 * :mod:`~mpadrc_gouvea2023.report.claims` -- the paper's claims, each with its criterion, evidence and verdict;
 
 and the cases of the core's linear-versus-nonlinear section (``[validation] plant = "study"``): the Table 1 wings
-of ``[validation] cases`` with the wing's set-up (:func:`mpadrc_gouvea2023.validation.validation_plan`).
+of ``[validation] cases`` with the wing's set-up (:func:`mpadrc_gouvea2023.validation.validation_plan`); and the
+study's words in the core's generic sections (:class:`mpadrc.report.Wording`: the wing, the Table 1 parameter box,
+Table 2).
 """
 
 from __future__ import annotations
 
 from mpadrc.plants.derivation import appendix_findings
 from mpadrc.plants.wing import WingModel
-from mpadrc.report import ReportExtension
+from mpadrc.report import ReportExtension, Wording
 from mpadrc.report.sections.common import hold_points, hold_values
 from mpadrc_gouvea2023 import wing as _wing
 from mpadrc_gouvea2023.report import claims, plant, readings
 from mpadrc_gouvea2023.validation import validation_plan
 
-__all__ = ["EXTENSION", "enclosure", "parameter_box"]
+__all__ = ["EXTENSION", "PAPER_FIGURES", "enclosure", "parameter_box"]
 
 
-def enclosure(scen, percent, variant):
+def enclosure(scen, percent, model):
     """The rigorous enclosure of the scenario wing's M (:func:`mpadrc_gouvea2023.wing.wing_inertia_enclosure`);
     None for a plant that is not the wing.
 
@@ -32,12 +34,12 @@ def enclosure(scen, percent, variant):
         The scenario whose plant is enclosed.
     percent : float or None
         The Table 1 box of +/- ``percent`` %, or None for the set's values.
-    variant : str
-        The wing model (``"derived"``, ``"appendix-a"``).
+    model : str
+        The wing model (``"derived"``, ``"appendix-a"``: :meth:`mpadrc.WingModel.models`).
     """
     if not isinstance(scen.plant(), WingModel):
         return None
-    return _wing.wing_inertia_enclosure(scen.params_name, percent, variant)
+    return _wing.wing_inertia_enclosure(scen.params_name, percent, model)
 
 
 def parameter_box(scen, tun, cfg):
@@ -72,6 +74,16 @@ def parameter_box(scen, tun, cfg):
     )
 
 
+#: The paper's figures each simulation run corresponds to (Sec. 7; Sim 2 repeats Sim 1's set as Figs. 21-26).
+PAPER_FIGURES: dict[tuple[str, str], str] = {
+    ("sim1", "mp-adrc"): "Figs. 11, 13, 15",
+    ("sim1", "pd-1e-4"): "Figs. 12, 14, 16",
+    ("sim1", "pd-1e-3"): "Figs. 17, 18",
+    ("sim1", "pd-1e-2"): "Figs. 19, 20",
+    ("sim2", "mp-adrc"): "Figs. 21-26 (MP-ADRC)",
+    ("sim2", "pd-1e-4"): "Figs. 21-26 (PD)",
+}
+
 #: What the paper study adds to the core report (:mod:`mpadrc.report.extension`).
 EXTENSION = ReportExtension(
     plant=plant,
@@ -82,4 +94,13 @@ EXTENSION = ReportExtension(
     enclosure=enclosure,
     parameter_box=parameter_box,
     validation=validation_plan,
+    wording=Wording(
+        plant="wing",
+        parameter_box="the Table 1 parameter box",
+        tunings="Table 2 as printed, the scenario's other entries",
+        premise="for Table 2 the loop gain exceeds 0.878 omega0 by a factor of hundreds to thousands",
+        tuning_names={"mp-adrc": "Table 2"},
+        reference="flapping reference",
+        figures={key: f"the paper's {figs}" for key, figs in PAPER_FIGURES.items()},
+    ),
 )

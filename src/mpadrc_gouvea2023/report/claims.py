@@ -38,8 +38,9 @@ from mpadrc.report.sections.closed_loop import ClosedLoopData
 from mpadrc.report.sections.common import entry_type, hold_model, trajectory
 from mpadrc.report.sections.common import tunings as all_tunings
 from mpadrc.report.sections.simulations import SimulationsData
-from mpadrc.report.sections.theorem import MODELS, TheoremData, model_name
+from mpadrc.report.sections.theorem import TheoremData
 from mpadrc_gouvea2023.readings import premise_failure
+from mpadrc_gouvea2023.wing import MODELS, model_name
 
 __all__ = [
     "compute",
@@ -741,11 +742,11 @@ def _models_text(models, entry: str, what: str) -> str:
         return ""
     if what == "printed":
         body = "; ".join(
-            f"{s}, {model_name(m.model)}: conditions at q0 {'hold' if m.printed_holds_q0 else 'fail'}" for s, m in rows
+            f"{s}, {m.label}: conditions at q0 {'hold' if m.printed_holds_q0 else 'fail'}" for s, m in rows
         )
     else:
         body = "; ".join(
-            f"{s}, {model_name(m.model)}: max Re at q0 {fmt(m.max_real_q0)} rad/s, stable at "
+            f"{s}, {m.label}: max Re at q0 {fmt(m.max_real_q0)} rad/s, stable at "
             f"{m.envelope_stable} of {m.envelope_points} envelope points"
             for s, m in rows
         )

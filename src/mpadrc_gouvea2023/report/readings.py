@@ -24,8 +24,8 @@ from mpadrc.report.results import FigureData, Subsection, Table, WorkUnits, fmt,
 from mpadrc.report.sections.common import hold_model, trajectory
 from mpadrc.report.sections.simulations import SimRun, SimulationsData, envelope
 from mpadrc.report.sections.simulations import entries as sim_entries
-from mpadrc.report.sections.theorem import MODELS, model_name
 from mpadrc_gouvea2023.readings import ReadingResult, premise_failure, table2_readings
+from mpadrc_gouvea2023.wing import MODELS, model_name
 
 __all__ = [
     "compute",

@@ -28,6 +28,7 @@ from mpadrc.linear import (
 from mpadrc.linear.maps import stability_map
 from mpadrc.linear.polynomial import FORMS
 from mpadrc.linear.rootlocus import gain_locus
+from mpadrc.report.extension import wording
 from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
 from mpadrc.report.sections.common import (
     beta0_text,
@@ -204,7 +205,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
                 f"{t0.omega0:g}), {scen.name} plant at q = q0 with {hold_axis(scen)} varied; stable where max Re < 0.",
                 "stability_window",
                 {"windows": windows, "marks": {t.entry: t.beta0 for t in tuns}}
-                | ({} if cfg.get("study", "paper") else {"axis": hold_axis(scen), "unit": hold_unit(scen)}),
+                | {"axis": hold_axis(scen), "unit": hold_unit(scen)},
             )
         )
         # maps over (beta0, omega0) and (beta0, p), with Theorem 1's region; root locus in beta0
@@ -359,7 +360,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
             "stable beta0",
             "lower edge",
             "upper edge",
-            ("Table 2" if cfg.get("study", "paper") else t_first) + " beta0 inside",
+            wording(ctx).tuning_names.get(t_first, t_first) + " beta0 inside",
         ),
         tuple(w.row() for w in win_rows),
     )

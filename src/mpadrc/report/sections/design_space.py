@@ -17,6 +17,7 @@ from typing import TypedDict
 import numpy as np
 
 from mpadrc.controllers import controller_type
+from mpadrc.report.extension import wording
 from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
 from mpadrc.sim.engine import default_transient
 
@@ -122,7 +123,7 @@ def compute(study, cfg, ctx, progress=None, number: int = 10, quick: bool = Fals
     from mpadrc.design import design_space, rate_needed
 
     s = settings(study, cfg, quick)
-    paper = bool(cfg.get("study", "paper"))  # the paper study's wording stays; any other study's is the plant's
+    words = wording(ctx)
     scen = study.scenarios[0]
     from mpadrc.report.sections.common import effort_units
 
@@ -273,8 +274,8 @@ def compute(study, cfg, ctx, progress=None, number: int = 10, quick: bool = Fals
     reach = sum(1 for p in best if p.swing_ok and p.tracking <= TARGET)
     goal = {"rad": f"{TARGET * 1e3:g} mrad", "m": f"{TARGET * 1e3:g} mm"}.get(unit, f"{TARGET:g} {unit}")
     paras = (
-        f"What rate does this {'wing' if paper else 'plant'} need for {goal} rms tracking of the "
-        f"{'flapping ' if paper else ''}reference (worst axis, with the scenario's sensor noise and "
+        f"What rate does this {words.plant} need for {goal} rms tracking of the "
+        f"{words.reference} (worst axis, with the scenario's sensor noise and "
         f"{_limits(scen.actuator.tau_max, effort)} actuators)? {answer[:1].upper()}{answer[1:]}.",
         text,
     )
@@ -286,7 +287,7 @@ def compute(study, cfg, ctx, progress=None, number: int = 10, quick: bool = Fals
             f"{reach} of them also {'reaches' if reach == 1 else 'reach'} {goal}); the trade-off at each rate; "
             "float32's shift of the slowest decay (direct Ad and the exported delta form).",
             "design_space",
-            {"space": space, "target": TARGET} | ({} if paper else {"units": (unit, effort)}),
+            {"space": space, "target": TARGET, "units": (unit, effort)},
         ),
     )
     return SectionResult(

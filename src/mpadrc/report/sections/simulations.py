@@ -1,6 +1,7 @@
 """Section 6, the simulations of the study's scenarios (the paper study: Simulations 1 and 2 on the nonlinear
-wing): positions against references, tracking errors and torques for every controller entry (for the paper the
-counterparts of its Figs. 11-26), a metrics table and the saturated limit cycles.
+wing): positions against references, tracking errors and torques for every controller entry (each run's caption
+names what it is the counterpart of when the study's extension says, :attr:`mpadrc.report.Wording.figures`), a
+metrics table and the saturated limit cycles.
 
 Every run is :meth:`mpadrc.sim.scenario.Scenario.run` (the compiled sampled-data engine); the metrics are
 :class:`mpadrc.sim.result.Metrics`.  Only a min/max envelope of each signal (``plot_points`` bins) is kept for
@@ -24,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from mpadrc.report.extension import wording
 from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
 from mpadrc.report.sections.common import PROPOSAL, axis_units, effort_units, label, position_word, run_entry
 
@@ -37,18 +39,7 @@ __all__ = [
     "SimulationsData",
     "SaturationRow",
     "saturation_row",
-    "PAPER_FIGURES",
 ]
-
-#: The paper's figures each run corresponds to (Sec. 7; Sim 2 repeats Sim 1's set as Figs. 21-26).
-PAPER_FIGURES: dict[tuple[str, str], str] = {
-    ("sim1", "mp-adrc"): "Figs. 11, 13, 15",
-    ("sim1", "pd-1e-4"): "Figs. 12, 14, 16",
-    ("sim1", "pd-1e-3"): "Figs. 17, 18",
-    ("sim1", "pd-1e-2"): "Figs. 19, 20",
-    ("sim2", "mp-adrc"): "Figs. 21-26 (MP-ADRC)",
-    ("sim2", "pd-1e-4"): "Figs. 21-26 (PD)",
-}
 
 
 def envelope(t: np.ndarray, x: np.ndarray, bins: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -316,12 +307,12 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
             )
             runs[(scen.name, entry)] = run
             metrics.append(SimulationMetrics.from_metrics(scen.name, entry, res.metrics))
-            paper = PAPER_FIGURES.get((scen.name, entry), "") if cfg.get("study", "paper") else ""
+            counterpart = wording(ctx).figures.get((scen.name, entry), "")
             figs.append(
                 FigureData(
                     f"sim_{scen.name}_{entry}",
                     f"{scen.name}, {run.label}: {position_word(scen)} against references, tracking errors and applied "
-                    "torques" + (f" (counterpart of the paper's {paper})" if paper else "") + ".",
+                    "torques" + (f" (counterpart of {counterpart})" if counterpart else "") + ".",
                     "sim_run",
                     {"run": run},
                 )

@@ -1,15 +1,17 @@
-"""Section 3, Theorem 1 for the wing: every condition with its margin, at the hold point, over the envelope,
-along the reference trajectory and over the Table 1 parameter box; the Gershgorin picture of c0 B beta0;
+"""Section 3, Theorem 1 for the scenarios' plants: every condition with its margin, at the hold point, over the
+envelope, along the reference trajectory and over the study's parameter box; the Gershgorin picture of c0 B beta0;
 Theorem 1 corrected (the stability region K of eig(B beta0), :func:`mpadrc.linear.corrected_theorem1`), its
 figure (K with the eigenvalues and discs, log-polar) and its certificate over the working envelope and the
 study's parameter box (:func:`mpadrc.linear.certify`; the box and its enclosure come from the study's extension,
-:mod:`mpadrc.report.extension`, which may also attach subsections such as the paper study's 3.1).
+:mod:`mpadrc.report.extension`, which may also attach subsections of its own).
 
-The wing has two models (docs/wing-model.md): our derivation (``"derived"``, the scenarios' default) and the printed
-Appendix A (``"appendix-a"``).  Every table but ``theorem_models`` uses the scenario's model and its caption names
-it; ``theorem_models`` (:func:`model_findings`) puts the model-dependent findings of each tuning side by side under
-both: Theorem 1 as printed and corrected at q0, the exact loop at q0 and over the envelope grid, and the
-certificate over the working envelope at the set's parameters.
+A plant may offer alternative models of itself (:func:`mpadrc.plants.protocol.plant_models`, docs/plants.md).
+Every table but ``theorem_models`` uses the scenario plant's own model, and when a plant offers several its caption
+names it; ``theorem_models`` (:func:`model_findings`) puts the model-dependent findings of each tuning side by side
+under every model of a plant that offers more than one: Theorem 1 as printed and corrected at q0, the exact loop at
+q0 and over the envelope grid, and the certificate over the working envelope at the set's parameters.  The study's
+words (what its plant is called, its parameter box) come from its extension's
+:class:`~mpadrc.report.extension.Wording`; units from the plant's axes.
 
 Conditions (signs restored, docs/theorem1.md): -Lambda and -c0 B beta0 Hurwitz, sigma_m(c0 B beta0) >> M1,
 sigma_m(Lambda1 c0 B beta0) >> M0, sigma_m(c0 B beta0) >> sigma_M(Lambda), ">>" meaning ratio >= kappa.
@@ -31,7 +33,8 @@ from mpadrc.linear import sweep as lw
 from mpadrc.linear.batch import CONDITION_IDS
 from mpadrc.linear.certificate import plant_enclosure
 from mpadrc.linear.region import region_picture
-from mpadrc.plants.wing import WingModel
+from mpadrc.plants.protocol import own_model, plant_models
+from mpadrc.report.extension import wording
 from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
 from mpadrc.report.sections.common import (
     _linearized,
@@ -53,19 +56,7 @@ __all__ = [
     "TheoremData",
     "ModelFindings",
     "model_findings",
-    "MODELS",
-    "model_name",
 ]
-
-#: The wing's two models, in the order the report shows them (docs/wing-model.md).
-MODELS = ("derived", "appendix-a")
-_MODEL_NAMES = {"derived": "derived M", "appendix-a": "Appendix A M (as printed)"}
-
-
-def model_name(variant) -> str:
-    """How the report names a wing model (``variant``: ``"derived"``, ``"appendix-a"``, or None for a plant that
-    is not the wing) in captions and column heads."""
-    return _MODEL_NAMES.get(variant, "the plant's model") if variant is not None else "the plant's model"
 
 
 @dataclass(frozen=True)
@@ -104,12 +95,15 @@ class TheoremSummary:
 
 @dataclass(frozen=True)
 class ModelFindings:
-    """The model-dependent findings of one tuning on one scenario's wing under one model (:func:`model_findings`).
+    """The model-dependent findings of one tuning on one scenario's plant under one of its models
+    (:func:`model_findings`).
 
     Attributes
     ----------
     model : str
-        The wing's variant (``"derived"`` or ``"appendix-a"``).
+        The model's name (:attr:`mpadrc.plants.protocol.PlantModel.name`).
+    label : str
+        How the report names it (:attr:`mpadrc.plants.protocol.PlantModel.label`).
     printed_holds_q0, corrected_holds_q0 : bool
         Theorem 1 as printed (signs restored, ratio >= kappa) and corrected, at the hold point q0.
     max_real_q0 : float
@@ -125,12 +119,22 @@ class ModelFindings:
     certificate_cells : int
         Cells proved (certified) or examined.
     failing_point : tuple of float or None
-        Centre ``(alpha, beta, gamma)`` of the failing cell (rad), None when certified.
+        Centre of the failing cell in the plant's coordinates (one per axis, in ``axis_units``), None when
+        certified.
     failing_max_real : float or None
         Exact loop (B only) at that centre, rad/s.
+    axis_names, axis_units : tuple of str
+        The plant's axes and their units (:mod:`mpadrc.plants.units`), for the failing point's text.
+    description : str
+        What the model is (:attr:`mpadrc.plants.protocol.PlantModel.description`).
+    own : bool
+        The model is the scenario plant's own (the one the other tables use).
+    certificate_rigorous : bool
+        The certificate's enclosure is rigorous (interval arithmetic on a symbolic M).
     """
 
     model: str
+    label: str
     printed_holds_q0: bool
     corrected_holds_q0: bool
     max_real_q0: float
@@ -141,12 +145,18 @@ class ModelFindings:
     certificate_cells: int
     failing_point: tuple[float, ...] | None
     failing_max_real: float | None
+    axis_names: tuple[str, ...] = ()
+    axis_units: tuple[str, ...] = ()
+    description: str = ""
+    own: bool = False
+    certificate_rigorous: bool = True
 
 
 @dataclass(frozen=True)
 class TheoremData:
     """What section 3 hands later sections: one :class:`TheoremSummary` per ``(scenario, tuning entry)`` (the
-    scenario's model), and for the wing one :class:`ModelFindings` per ``(scenario, tuning entry, model)``."""
+    scenario plant's own model), and for a plant offering several models one :class:`ModelFindings` per
+    ``(scenario, tuning entry, model name)``, in the plant's order of its models."""
 
     summary: Mapping[tuple[str, str], TheoremSummary]
     models: Mapping[tuple[str, str, str], ModelFindings] = field(default_factory=dict)
@@ -166,7 +176,7 @@ def sweeps(scen, tun, cfg, ctx=None) -> dict[str, lw.PointSweep]:
     return plant_sweeps(scen, tun, cfg, ctx)
 
 
-#: Refinement budget of the report's certificate (cells examined per tuning and wing).
+#: Refinement budget of the report's certificate (cells examined per tuning and plant model).
 CERTIFICATE_CELLS = 3000
 
 PRINTED = (
@@ -175,13 +185,16 @@ PRINTED = (
     "H(s) = omega0^3/(s+omega0)^3 in place of the constant c0, the A1 = A0 = 0 loop is "
     "det(s^3 (s+omega0)^3 I + omega0^3 (s+p)^2 B beta0), stable iff every eigenvalue of B beta0 lies in the "
     "region K(p, omega0), whose real section is about (p/2, 0.878 omega0) for p << omega0 (8/9 omega0 in "
-    "the limit). 'omega0 chosen conveniently' must mean c0 B beta0 << omega0; for Table 2 the loop gain "
-    "exceeds 0.878 omega0 by a factor of hundreds to thousands."
+    "the limit). 'omega0 chosen conveniently' must mean c0 B beta0 << omega0."
 )
-#: :data:`PRINTED` for a study of another plant: the same premise, without the paper's Table 2.
-PRINTED_GENERIC = PRINTED.replace(
-    "; for Table 2 the loop gain exceeds 0.878 omega0 by a factor of hundreds to thousands.", "."
-)
+
+
+def printed_text(premise: str = "") -> str:
+    """:data:`PRINTED`, with the study's clause on the premise (:attr:`mpadrc.report.extension.Wording.premise`)
+    after ``c0 B beta0 << omega0`` when given."""
+    return PRINTED[:-1] + f"; {premise}." if premise else PRINTED
+
+
 CORRECTED = (
     "Theorem 1 corrected (docs/theorem1.md): (i) every Gershgorin disc of B beta0 (rows, or columns) "
     "inside K(p, omega0) and (ii) ||[A0 A1] T||_inf < 1, T the nominal loop's transfer from a disturbance "
@@ -196,66 +209,69 @@ CORRECTED = (
 
 def _certificate(scen, tun, cfg, ctx=None):
     """The certificate of one tuning over the scenario plant's working range (over the study's parameter box too
-    when its extension encloses the plant's M, :mod:`mpadrc.report.extension`)."""
+    when its extension encloses the plant's M, :mod:`mpadrc.report.extension`), and whether it is over that box
+    (the extension's enclosure, with ``[theorem] box_percent`` given)."""
 
     plant = scen.plant()
-    enc = _enclosure(ctx, scen, cfg.get("theorem", "box_percent"), scen.variant)
+    percent = cfg.get("theorem", "box_percent")
+    enc = _enclosure(ctx, scen, percent, own_model(plant).name)
+    boxed = enc is not None and percent is not None
     if enc is None:  # the best enclosure the protocol gives (flagged when it is not rigorous)
         enc = plant_enclosure(plant)
     wr = plant.working_range
-    return (
-        certify(enc, tun.p, tun.omega0, tun.beta0_value, q_lo=wr.q_lo, q_hi=wr.q_hi, max_cells=CERTIFICATE_CELLS)
-        if enc is not None
-        else None
-    )
+    cert = certify(enc, tun.p, tun.omega0, tun.beta0_value, q_lo=wr.q_lo, q_hi=wr.q_hi, max_cells=CERTIFICATE_CELLS)
+    return cert, boxed
 
 
 _ENCLOSURES: dict = {}
 
 
-def _enclosure(ctx, scen, percent, variant):
-    """The study extension's enclosure of the scenario plant's M (None without one), once per set and model."""
+def _enclosure(ctx, scen, percent, model):
+    """The study extension's enclosure of the scenario plant's M under its model ``model`` (None without one), once
+    per set and model."""
     ext = None if ctx is None else ctx.extension
     if ext is None or ext.enclosure is None:
         return None
-    key = (scen.params_name, None if percent is None else float(percent), variant)
+    key = (scen.params_name, None if percent is None else float(percent), model)
     if key not in _ENCLOSURES:
-        _ENCLOSURES[key] = ext.enclosure(scen, percent, variant)
+        _ENCLOSURES[key] = ext.enclosure(scen, percent, model)
     return _ENCLOSURES[key]
 
 
-def model_findings(scen, tun, cfg, variant: str, ctx=None) -> ModelFindings:
-    """The model-dependent findings of one tuning on the scenario's wing under the model ``variant``.
+def model_findings(scen, tun, cfg, model: str, ctx=None) -> ModelFindings:
+    """The model-dependent findings of one tuning on the scenario's plant under its model ``model``.
 
-    The wing is the scenario's (same parameter set, aerodynamics) with :meth:`mpadrc.WingModel.with_variant`;
-    q0 and the envelope grid (``[theorem] envelope_grid`` over the working range) are the scenario's and the
-    study's, so the two models are compared on the same points.  The exact loop's poles are those of
+    The plant is the scenario's under that model (:func:`mpadrc.plants.protocol.plant_models`: same parameter set
+    and options otherwise); q0 and the envelope grid (``[theorem] envelope_grid`` over the working range) are the
+    scenario's and the study's, so the models are compared on the same points.  The exact loop's poles are those of
     :func:`mpadrc.linear.sweep_points` (the same batched computation as the ``theorem_sweeps`` table).  The
     certificate is :func:`mpadrc.linear.certify` of the model's symbolic M (the study extension's ``enclosure``,
     interval arithmetic; without one the protocol's, flagged when not rigorous) over the working envelope at the
-    set's parameters, with the
-    budget :data:`CERTIFICATE_CELLS`: "certified" is a proof over the whole envelope, "counterexample" a cell
-    whose centre has an eigenvalue of B beta0 outside K (the A1 = A0 = 0 loop unstable there), "not proved" the
-    budget ran out without either.
+    set's parameters, with the budget :data:`CERTIFICATE_CELLS`: "certified" is a proof over the whole envelope,
+    "counterexample" a cell whose centre has an eigenvalue of B beta0 outside K (the A1 = A0 = 0 loop unstable
+    there), "not proved" the budget ran out without either.
 
     Parameters
     ----------
     scen : Scenario
-        A scenario whose plant is the wing.
+        The scenario.
     tun : Tuning
         The MP-ADRC tuning.
     cfg : the study's configuration
         ``[study] kappa, c0`` and ``[theorem] envelope_grid``.
-    variant : str
-        ``"derived"`` or ``"appendix-a"``.
+    model : str
+        A name of the scenario plant's models (:func:`mpadrc.plants.protocol.plant_models`); InputError for
+        another.
     """
-    plant = scen.plant()
-    if not isinstance(plant, WingModel):
-        raise InputError(f"scenario {scen.name!r}: model_findings needs the wing, got {type(plant).__name__}")
-    wing = plant.with_variant(variant)
+    base = scen.plant()
+    offered = plant_models(base)
+    if model not in offered:
+        raise InputError(f"scenario {scen.name!r}: the plant has no model {model!r}; valid: {', '.join(offered)}")
+    chosen = offered[model]
+    model_plant = chosen.plant
     kappa, c0 = cfg.get("study", "kappa"), cfg.get("study", "c0")
     q0 = np.asarray(scen.q0, dtype=float)
-    lin = wing.linearize(q0)
+    lin = model_plant.linearize(q0)
     th = theorem1(lin.B, tun.p, tun.omega0, tun.beta0_value, A1=lin.A1, A0=lin.A0, c0=c0, kappa=kappa)
     cr = corrected_theorem1(lin.B, tun.p, tun.omega0, tun.beta0_value, A1=lin.A1, A0=lin.A0)
     names = tuple(scen.axis_names)
@@ -272,15 +288,15 @@ def model_findings(scen, tun, cfg, variant: str, ctx=None) -> ModelFindings:
         kappa=kappa,
     )
     grid = cfg.get("theorem", "envelope_grid")
-    Q = range_grid(wing, grid if np.isscalar(grid) else tuple(grid))
-    A1, A0, B = _linearized(wing, Q)
+    Q = range_grid(model_plant, grid if np.isscalar(grid) else tuple(grid))
+    A1, A0, B = _linearized(model_plant, Q)
     env = lw.sweep_points(
         B, tun.p, tun.omega0, tun.beta0_value, A1=A1, A0=A0, points=Q, point_names=names, c0=c0, kappa=kappa
     )
     mr = np.asarray(env.batch.max_real_part)
-    wr = wing.working_range
+    wr = model_plant.working_range
     cert = certify(
-        _enclosure(ctx, scen, None, variant) or plant_enclosure(wing),
+        _enclosure(ctx, scen, None, model) or plant_enclosure(model_plant),
         tun.p,
         tun.omega0,
         tun.beta0_value,
@@ -290,8 +306,10 @@ def model_findings(scen, tun, cfg, variant: str, ctx=None) -> ModelFindings:
     )
     f = cert.failing
     status = "certified" if cert.certified else ("counterexample" if cert.counterexample else "not proved")
+    n = len(names)
     return ModelFindings(
-        model=variant,
+        model=model,
+        label=chosen.label,
         printed_holds_q0=th.holds,
         corrected_holds_q0=cr.holds,
         max_real_q0=float(hold.batch.max_real_part[0]),
@@ -300,21 +318,27 @@ def model_findings(scen, tun, cfg, variant: str, ctx=None) -> ModelFindings:
         envelope_worst=float(mr.max()),
         certificate=status,
         certificate_cells=int(cert.n_cells),
-        failing_point=None if f is None else tuple(0.5 * (a + b) for a, b in zip(f.lo[:3], f.hi[:3], strict=True)),
+        failing_point=None if f is None else tuple(0.5 * (a + b) for a, b in zip(f.lo[:n], f.hi[:n], strict=True)),
         failing_max_real=None if f is None else cert.centre_max_real_part,
+        axis_names=names,
+        axis_units=tuple(axis_units(scen)),
+        description=chosen.description,
+        own=chosen.plant is base,
+        certificate_rigorous=bool(cert.rigorous),
     )
 
 
-def models_table(models: Mapping[tuple[str, str, str], ModelFindings]) -> Table:
+def models_table(models: Mapping[tuple[str, str, str], ModelFindings], plant: str = "plant") -> Table:
     """The ``theorem_models`` table: every finding of :class:`ModelFindings`, a row per scenario, tuning and model
-    (``models``: :attr:`TheoremData.models`)."""
+    (``models``: :attr:`TheoremData.models`; ``plant``: what the study calls its plant,
+    :attr:`mpadrc.report.extension.Wording.plant`)."""
     rows = []
     for (sname, entry, _), m in models.items():
         rows.append(
             (
                 sname,
                 entry,
-                model_name(m.model),
+                m.label,
                 m.printed_holds_q0,
                 m.corrected_holds_q0,
                 m.max_real_q0,
@@ -322,16 +346,30 @@ def models_table(models: Mapping[tuple[str, str, str], ModelFindings]) -> Table:
                 m.envelope_worst,
                 m.certificate,
                 m.certificate_cells,
-                "-" if m.failing_point is None else point_text(("alpha", "beta", "gamma"), m.failing_point),
+                "-" if m.failing_point is None else point_text(m.axis_names, m.failing_point, m.axis_units),
                 m.failing_max_real,
             )
         )
+    by_label: dict[str, list[ModelFindings]] = {}
+    for m in models.values():
+        by_label.setdefault(m.label, []).append(m)
+    described = []
+    for label, ms in by_label.items():
+        own = sum(m.own for m in ms)
+        whose = "" if not own else (" (the scenarios' model)" if own == len(ms) else " (some scenarios' model)")
+        text = ms[0].description
+        described.append(f"{label}{whose}" + (f": {text}" if text else ""))
+    enclosure = (
+        "interval enclosure of that model's symbolic M"
+        if all(m.certificate_rigorous for m in models.values())
+        else "the best enclosure of that model's M: a sampled Lipschitz bound, not rigorous, where the study gives "
+        "no symbolic M"
+    )
     return Table(
         "theorem_models",
-        "The wing's two models side by side (derived M: our derivation, the scenarios' model; "
-        "Appendix A M: the paper's printed inertia; docs/wing-model.md): Theorem 1 as printed and corrected at the "
+        f"The {plant}'s models side by side ({'; '.join(described)}): Theorem 1 as printed and corrected at the "
         "hold point q0, the exact loop at q0 and at the hold points of the envelope grid, and the certificate "
-        "(mpadrc.linear.certify, interval enclosure of that model's symbolic M) over the working envelope at the "
+        f"(mpadrc.linear.certify, {enclosure}) over the working envelope at the "
         f"set's parameters (refinement budget {CERTIFICATE_CELLS} cells).",
         (
             "scenario",
@@ -353,33 +391,30 @@ def models_table(models: Mapping[tuple[str, str, str], ModelFindings]) -> Table:
     )
 
 
-def models_paragraph(models: Mapping[tuple[str, str, str], ModelFindings]) -> str:
+def models_paragraph(models: Mapping[tuple[str, str, str], ModelFindings], plant: str = "plant") -> str:
     """One sentence per scenario and tuning whose findings differ between the models (``models``:
-    :attr:`TheoremData.models`), naming both."""
-    order = list(models)
-    keys = sorted({(s, e) for s, e, _ in models}, key=lambda k: order.index((k[0], k[1], MODELS[0])))
+    :attr:`TheoremData.models`; ``plant`` as in :func:`models_table`), naming each."""
+    by_key: dict[tuple[str, str], list[ModelFindings]] = {}
+    for (s, e, _), m in models.items():
+        by_key.setdefault((s, e), []).append(m)
     parts = []
-    for s, e in keys:
-        a, b = (models[(s, e, v)] for v in MODELS)
-        if (a.certificate, a.envelope_stable, a.max_real_q0 < 0) == (
-            b.certificate,
-            b.envelope_stable,
-            b.max_real_q0 < 0,
-        ):
+    for (s, e), ms in by_key.items():
+        if len({(m.certificate, m.envelope_stable, m.max_real_q0 < 0) for m in ms}) == 1:
             continue
         parts.append(
             f"{s}, {e}: "
             + "; ".join(
-                f"{model_name(m.model)}: stable at {m.envelope_stable} of {m.envelope_points} envelope points, "
+                f"{m.label}: stable at {m.envelope_stable} of {m.envelope_points} envelope points, "
                 f"certificate {_cert_text(m)}"
-                for m in (a, b)
+                for m in ms
             )
         )
-    same = "" if parts else " Every tuning has the same findings under both."
+    counts = {len(ms) for ms in by_key.values()}
+    each = "both" if counts == {2} else "each"
+    same = "" if parts else f" Every tuning has the same findings under {each}."
     return (
-        "The model-dependent findings under both models of the wing (table theorem_models)."
-        + same
-        + (" Where they differ: " + ". ".join(parts) + "." if parts else "")
+        f"The model-dependent findings under {each} model{'s' if each == 'both' else ''} of the {plant} "
+        "(table theorem_models)." + same + (" Where they differ: " + ". ".join(parts) + "." if parts else "")
     )
 
 
@@ -388,32 +423,32 @@ def _cert_text(m: ModelFindings) -> str:
         return f"proved over the envelope ({m.certificate_cells} cells)"
     if m.certificate == "counterexample":
         return (
-            f"counterexample at {point_text(('alpha', 'beta', 'gamma'), m.failing_point)} "
+            f"counterexample at {point_text(m.axis_names, m.failing_point, m.axis_units)} "
             f"(max Re {fmt(m.failing_max_real)} rad/s)"
         )
     return f"not proved within {m.certificate_cells} cells"
 
 
-def _units(names, scen, paper: bool):
-    """The units :func:`~mpadrc.report.sections.common.point_text` shows for ``names`` (the scenario plant's axes,
-    ``t`` in s); None for the paper study (its wing's angles in degrees, as always)."""
-    if paper:
-        return None
+def _units(names, scen):
+    """The units :func:`~mpadrc.report.sections.common.point_text` shows for ``names``: the scenario plant's axis
+    units (:mod:`mpadrc.plants.units`), ``t`` in s, none for another name (a parameter of a box)."""
     by_name = dict(zip(scen.axis_names, axis_units(scen), strict=True))
     return tuple("s" if n == "t" else by_name.get(n, "") for n in names)
 
 
 def compute(study, cfg, ctx, progress=None) -> SectionResult:
     kappa, c0 = cfg.get("study", "kappa"), cfg.get("study", "c0")
-    paper = bool(cfg.get("study", "paper"))
-    thing = "wing" if paper else "plant"  # the paper study's wording stays; any other study's is the plant's
+    words = wording(ctx)
+    thing = words.plant
     cond_rows, sweep_rows, figs, summary = [], [], [], {}
     corr_rows, cert_rows = [], []
+    sweeps_seen: list[dict] = []
     models: dict[tuple[str, str, str], ModelFindings] = {}
-    wing_study = all(isinstance(sc.plant(), WingModel) for sc in study.scenarios)
-    own = {sc.variant for sc in study.scenarios} if wing_study else {None}
-    # the model the single-model tables use, named in their captions (the wing's: a plant has one model)
-    mname = "" if not wing_study else f" ({model_name(next(iter(own))) if len(own) == 1 else 'each scenario model'})"
+    several = any(len(plant_models(sc.plant())) > 1 for sc in study.scenarios)
+    own = {own_model(sc.plant()).label for sc in study.scenarios}
+    # the model the single-model tables use, named in their captions when a plant offers several
+    mname = "" if not several else f" ({next(iter(own)) if len(own) == 1 else 'each scenario model'})"
+    boxed_all = True  # every certificate is over the study's parameter box (the extension's enclosure)
     for scen in study.scenarios:
         lin = hold_model(scen)
         gdata = {}
@@ -449,7 +484,8 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
                     f"{scen.name}, {entry}\np = {tun.p:g}, omega0 = {tun.omega0:g}, beta0 = {beta0_text(tun.beta0)}",
                 )
             )
-            cert = _certificate(scen, tun, cfg, ctx)
+            cert, boxed = _certificate(scen, tun, cfg, ctx)
+            boxed_all = boxed_all and boxed
             f = cert.failing
             cert_rows.append(
                 (
@@ -464,7 +500,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
                     else point_text(
                         cert.names,
                         tuple(0.5 * (a + b) for a, b in zip(f.lo, f.hi, strict=True)),
-                        _units(cert.names, scen, paper),
+                        _units(cert.names, scen),
                     ),
                     cert.centre_max_real_part if cert.centre_max_real_part is not None else float("nan"),
                     cert.reason,
@@ -474,10 +510,12 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
                 margin = (c.lhs - c.rhs) if c.relation == ">" else (c.ratio / kappa - 1.0)
                 cond_rows.append((scen.name, entry, c.id, c.text, c.lhs, c.rhs, c.ratio, margin, c.holds))
             gdata[entry] = th.gershgorin
-            if wing_study:
-                for variant in MODELS:
-                    models[(scen.name, entry, variant)] = model_findings(scen, tun, cfg, variant, ctx)
+            offered = plant_models(scen.plant())
+            if len(offered) > 1:
+                for name in offered:
+                    models[(scen.name, entry, name)] = model_findings(scen, tun, cfg, name, ctx)
             sw = sweeps(scen, tun, cfg, ctx)
+            sweeps_seen.append(sw)
             for where, s in sw.items():
                 for cid in (*CONDITION_IDS, "exact_stability"):
                     w = s.worst[cid]
@@ -490,7 +528,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
                             cid,
                             w.margin,
                             w.holds_everywhere,
-                            point_text(s.point_names, w.point, _units(s.point_names, scen, paper)),
+                            point_text(s.point_names, w.point, _units(s.point_names, scen)),
                         )
                     )
             summary[(scen.name, entry)] = TheoremSummary(
@@ -533,11 +571,12 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         tuple(cond_rows),
         note="M1 is never defined in the paper; it is read as sigma_M(A1) (docs/theorem1.md). M0 = sigma_M(A0).",
     )
+    swept_box = any("parameter box" in s for s in sweeps_seen)
     t_sweep = Table(
         "theorem_sweeps",
         f"Worst margin of every condition, and of exact stability (-max Re of the exact "
         f"loop's poles, rad/s){mname}, over the envelope, along the reference trajectory"
-        + (" and over the Table 1 box." if paper else "."),
+        + (f" and over {words.parameter_box}." if swept_box else "."),
         ("scenario", "tuning", "set", "points", "quantity", "worst margin", "holds everywhere", "worst at"),
         tuple(sweep_rows),
     )
@@ -583,8 +622,8 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         f"The corrected condition certified cell by cell{mname} over the plant's working "
         "range"
         + (
-            " and the Table 1 parameter box (mpadrc.linear.certify; interval enclosure of the symbolic M"
-            if cfg.get("study", "paper")
+            f" and {words.parameter_box} (mpadrc.linear.certify; interval enclosure of the symbolic M"
+            if boxed_all and cert_rows
             else " (mpadrc.linear.certify; the plant's best enclosure of M: a sampled "
             "Lipschitz bound, not rigorous, where the plant gives no symbolic M: column 'rigorous')"
         )
@@ -604,11 +643,11 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         tuple(cert_rows),
     )
     paras.insert(0, CORRECTED)
-    paras.insert(0, PRINTED if paper else PRINTED_GENERIC)
+    paras.insert(0, printed_text(words.premise))
     tables = [t_cond, t_corr, t_cert, t_sweep]
     if models:
-        tables.append(models_table(models))
-        paras.append(models_paragraph(models))
+        tables.append(models_table(models, thing))
+        paras.append(models_paragraph(models, thing))
     prop = ctx.proposal
     if prop is not None:
         d = prop.as_dict()
@@ -617,7 +656,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
             Table(
                 "theorem_tunings",
                 "The MP-ADRC tunings analysed: "
-                + ("Table 2 as printed, the scenario's other entries" if paper else "the scenario's entries")
+                + words.tunings
                 + ", and the workbench's proposal (mpadrc.linear.proposal.propose_tuning).",
                 ("tuning", "p (rad/s)", "omega0 (rad/s)", "beta0", "label"),
                 tuple(
@@ -633,7 +672,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
     return SectionResult(
         3,
         "theorem",
-        "Theorem 1 for the wing",
+        "Theorem 1" + ("" if thing == "plant" else f" for the {thing}"),
         tuple(paras),
         tuple(tables),
         tuple(figs),
