@@ -99,11 +99,12 @@ def compare_engines(baseline_src: Path, rounds: int) -> None:
     print(f"ratio this/previous: {ratio:.3f}; load after: {_load()}")
 
 
-def _arm_functions(style: str):
+def _arm_functions(style: str, **options):
     """The two-link arm of mpadrc.plants.arm written as numpy functions (Spong et al. 2006, Sec. 7.4.2).
 
     ``style``: ``"filled"`` (arrays from ``np.empty`` filled entry by entry), ``"lists"`` (``np.array`` of
     nested lists, the way one writes it on paper) or ``"python"`` (reads a dict global: numba cannot compile it).
+    ``options``: more keywords of ``MechanicalPlant.from_functions`` (``cache=False``).
     """
     from mpadrc.params import PELICAN as P
     from mpadrc.plants.mechanical import MechanicalPlant
@@ -168,6 +169,7 @@ def _arm_functions(style: str):
         gravity=fns[2],
         name=f"two-link-arm (functions, {style})",
         axis_names=("shoulder", "elbow"),
+        **options,
     )
 
 

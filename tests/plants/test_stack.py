@@ -243,3 +243,19 @@ def test_a_copy_that_disagrees_is_not_used(monkeypatch, arm_symbolic):
     assert plant.compiled
     _assert_same_as(plant, arm_symbolic)
     assert _allocates(plant)  # the functions as written: heap arrays again
+
+
+@pytest.mark.parametrize("cache", [True, False])
+def test_the_benchmark_switch_compiles_the_functions_as_written(monkeypatch, arm_symbolic, cache):
+    # benchmarks/bench_stack.py times plain numba with mechanical._STACKIFY = False: on both routes (the disk
+    # cache and in memory) that kernel must be the functions as written (heap arrays), with the same results
+    from mpadrc.plants import mechanical
+
+    monkeypatch.setattr(mechanical, "_STACKIFY", False)
+    plant = MechanicalPlant.from_functions(
+        2, inertia=af.inertia, coriolis=af.coriolis, gravity=af.gravity, name="arm plain numba", cache=cache
+    )
+    assert plant.compiled
+    assert plant.cache_hit is False
+    assert _allocates(plant)
+    _assert_same_as(plant, arm_symbolic)

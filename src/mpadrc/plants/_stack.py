@@ -4,9 +4,22 @@ A ``from_functions`` plant's ``inertia``, ``coriolis`` and ``gravity`` return
 new arrays.  Compiled by numba as written, each call heap-allocates its
 result (``NRT_MemInfo_alloc`` and a reference count), and ``np.array`` of
 nested lists also allocates one list per row: about 12 heap allocations per
-RK4 period, which made the compiled arm 2-5x slower than the ``from_symbolic``
-arm (whose generated kernel allocates nothing).  numba has no escape
-analysis, and LLVM cannot remove the calls to the allocator.
+RK4 period, where the generated ``from_symbolic`` kernel allocates none.
+numba has no escape analysis, and LLVM cannot remove the calls to the
+allocator.
+
+What this module buys, against the standard tool it replaces (numba
+compiling the same functions as written: ``mechanical._STACKIFY = False``):
+``benchmarks/bench_stack.py`` runs the engine on the two-link arm written
+with filled ``np.empty`` and with ``np.array`` of nested lists, and on a
+4-axis plant with ``np.zeros``, ``np.array`` and an external force, with
+the rewrite on and off in alternation.  Every one runs more controller
+periods per second with it: by the most for nested lists (which plain
+numba builds as heap lists, one per row, before the array), by the least
+for the 4-axis plant, whose per-period work outside the user's functions is
+larger.  Compile time and a cached process's start are the same within the
+noise.  The figures, with
+their spread and machine load, are in ``benchmarks/README.md``.
 
 :func:`stackify` makes a *copy* of a user function in which
 

@@ -78,6 +78,9 @@ __all__ = ["MechanicalPlant", "cache_dir"]
 _COMPLEX_STEP = 1e-20
 #: Largest n whose (n, n) Cholesky scratch lives on the kernel's stack (32 KB); above, on the heap.
 _STACK_SCRATCH_MAX = 64
+#: Whether ``from_functions`` kernels try the stackified copies of the user's functions first
+#: (:mod:`mpadrc.plants._stack`). Only ``benchmarks/bench_stack.py`` sets it False, to time plain numba.
+_STACKIFY = True
 
 
 def cache_dir() -> Path:
@@ -556,7 +559,7 @@ def _cached_kernels(users: Mapping[str, Callable | None], n: int, q0, qd0) -> _C
     """
     stacked = {k: None if f is None else stackify_source(f) for k, f in users.items()}
     variants = []
-    if any(v is not None for v in stacked.values()):
+    if _STACKIFY and any(v is not None for v in stacked.values()):
         variants.append({k: None if f is None else (stacked[k] or (f, None)) for k, f in users.items()})
     variants.append({k: None if f is None else (f, None) for k, f in users.items()})
     reasons = []
@@ -659,7 +662,7 @@ def _functions_backend(n, inertia, coriolis, gravity, external, potential, name,
     compiled = False
     if not reasons:
         # first with the results of np.empty/zeros/array on the kernel's stack (_stack.stackify), then as written
-        for stack in (True, False):
+        for stack in (True, False) if _STACKIFY else (False,):
             fns = {k: None if f is None else (stackify(f) or f) if stack else f for k, f in users.items()}
             if stack and all(fns[k] is users[k] for k in fns):
                 continue
