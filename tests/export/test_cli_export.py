@@ -414,4 +414,4 @@ def test_header_units_come_from_the_plants_axes(tmp_path, capsys):
     assert main([*argv, "--out", str(tmp_path / "c")]) == 0, capsys.readouterr().err
     h = (tmp_path / "c" / "rp.h").read_text()
     assert "measured coordinates, rad, m" in h and "tau_max = [20, 30] [N m, N] per axis" in h
-    assert "torque of this period, [N m, N]" in h
+    assert "effort of this period, [N m, N]" in h  # an effort: a torque on theta, a force on r

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import ctypes
 import json
+import re
 import subprocess
 from types import SimpleNamespace
 
@@ -109,7 +110,13 @@ def test_exported_controller_steps_like_the_engine(user, tmp_path, capsys, name,
     assert f"measured coordinates, {', '.join(case.units)}" in header
     efforts = [{"m": "N", "rad": "N m"}[u] for u in case.units]
     effort = efforts[0] if len(set(efforts)) == 1 else "[" + ", ".join(efforts) + "]"
-    assert f"torque of this period, {effort};" in header and f"the last applied torque ({effort})" in header
+    # the effort named for the axes: a force on metres, a torque on angles, an effort on both; the method's
+    # name (the computed torque of Eq. (76)) stays
+    word = {frozenset({"m"}): "force", frozenset({"rad"}): "torque"}.get(frozenset(case.units), "effort")
+    assert f"{word} of this period, {effort};" in header and f"the last applied {word} ({effort})" in header
+    if word != "torque":
+        for text in (header, readme, (out / "nu.c").read_text()):
+            assert re.findall(r"(?<!computed )(?<!computed-)\btorque", text) == []
     assert f"] {effort}) until the next sample" in readme
     assert f"{case.n} ax{'i' if case.n == 1 else 'e'}s" in readme
     # the C in the loop against the engine
