@@ -176,7 +176,7 @@ def test_a_bad_positive_number_reads_the_same_in_every_file(value, problem):
 
 
 def test_unknown_keys_sections_and_choices_read_the_same_in_every_file():
-    for make, section in ((_scenario, "noise"), (_campaign, "seeds"), (_report, "claims")):
+    for make, section in ((_scenario, "noise"), (_campaign, "seeds"), (_report, "simulation")):
         assert re.fullmatch(rf"\[{section}\] colour: unknown key; valid: [a-z_, ]+", _msg(make(section, "colour", 1)))
     for make in (_scenario, _campaign, _report):
         assert re.fullmatch(r"\[extras\]: unknown section; valid: [a-z_, ]+", _msg(make("extras", "k", 1)))

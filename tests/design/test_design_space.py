@@ -83,9 +83,10 @@ def test_section_quick(monkeypatch):
     """The report section on the paper study's first scenario, two rates: a proposal at 1 us meets 1 mrad."""
     from mpadrc.report import load_report_study
     from mpadrc.report.sections import design_space as sec
+    from mpadrc_gouvea2023.report import DESIGN_SPACE  # the paper study's grid, given by its extension
 
     monkeypatch.setitem(
-        sec.SETTINGS, "quick", {"Ts": (1e-6, 1e-4), "duration": 0.3, "transient_s": 0.15, "noise_fractions": ()}
+        DESIGN_SPACE, "quick", {"Ts": (1e-6, 1e-4), "duration": 0.3, "transient_s": 0.15, "noise_fractions": ()}
     )
     study = load_report_study("paper")
     res = sec.compute(study, study.config(True), {}, None, quick=True)

@@ -282,7 +282,8 @@ PAPER_CONFIG = {
             "noise_hz": [100.0, 1000.0, 10000.0],
             "omega_range": [0.1, 10000000.0],
         },
-        "plant": {"grid_alpha": 37, "grid_beta": 33, "range_points": 9, "sets": ["gouvea2023-sim1", "gouvea2023-sim2"]},
+        "plant": {"range_points": 9},
+        "wing": {"grid_alpha": 37, "grid_beta": 33, "sets": ["gouvea2023-sim1", "gouvea2023-sim2"]},
         "simulation": {
             "controllers": ["mp-adrc", "pd-1e-4", "pd-1e-3", "pd-1e-2", "ladrc", "mp-adrc-workbench"],
             "duration": None,
@@ -293,7 +294,6 @@ PAPER_CONFIG = {
             "description": "Plant, ESO, Theorem 1, the exact loop and Simulations 1-2 of the paper, with "
             "the workbench's verdict on each claim.",
             "kappa": 10.0,
-            "paper": True,
             "scenarios": ["sim1.toml", "sim2.toml"],
             "title": "MIMO MP-ADRC for an ornithopter wing: the paper's claims, checked",
         },
@@ -366,14 +366,14 @@ PAPER_CONFIG = {
             "noise_hz": [100.0, 1000.0, 10000.0],
             "omega_range": [0.1, 10000000.0],
         },
-        "plant": {"grid_alpha": 9, "grid_beta": 9, "range_points": 9, "sets": ["gouvea2023-sim1", "gouvea2023-sim2"]},
+        "plant": {"range_points": 9},
+        "wing": {"grid_alpha": 9, "grid_beta": 9, "sets": ["gouvea2023-sim1", "gouvea2023-sim2"]},
         "simulation": {"controllers": ["mp-adrc", "pd-1e-4", "pd-1e-3"], "duration": 0.04, "plot_points": 200},
         "study": {
             "c0": 1.0,
             "description": "Plant, ESO, Theorem 1, the exact loop and Simulations 1-2 of the paper, with "
             "the workbench's verdict on each claim.",
             "kappa": 10.0,
-            "paper": True,
             "scenarios": ["sim1.toml", "sim2.toml"],
             "title": "MIMO MP-ADRC for an ornithopter wing: the paper's claims, checked",
         },
@@ -657,11 +657,12 @@ def test_rp_report_speaks_of_the_arm_in_its_units(rp) -> None:
     ds = _csv(folder, "design_space")
     assert {"rms error (rad / m)", "control noise (N m / N)"} <= set(ds[0])
     # the frequency and simulation sections name the same mixed units, not the wing's rad and N m alone
-    assert "peak sigma_max (N m / N/rad / m)" in _csv(folder, "frequency_noise_to_torque")[0]
+    # (a noise gain of mixed units is said to be in the axes' own units, entry by entry)
+    assert "peak sigma_max (effort_i/unit_j, the axes' own units)" in _csv(folder, "frequency_noise_to_torque")[0]
     sim = _csv(folder, "sim_metrics")[0]
-    assert any(k.startswith("RMS error (rad / m)") for k in sim) and not any(
-        k.startswith("RMS error (rad) ") for k in sim
-    )
+    # each axis's columns in that axis's unit: the angle's in rad and N m, the reach's in m and N
+    assert {"RMS error (m) reach", "control noise (N) reach", "TV (N/s) reach"} <= set(sim), list(sim)
+    assert sum(k.startswith("RMS error (rad) ") for k in sim) == 1 and not any("rad / m" in k for k in sim)
 
 
 @pytest.mark.slow

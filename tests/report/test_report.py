@@ -284,6 +284,21 @@ def test_failed_build_leaves_nothing(tmp_path, monkeypatch) -> None:
     assert (out / "report.md").is_file() and sorted(p.name for p in tmp_path.iterdir()) == ["rep"]
 
 
+def test_an_extension_adds_tables_of_its_own_never_the_cores() -> None:
+    """A study extension's keys are tables of its own: one naming a core section is refused; the paper study's
+    ``[wing]`` and ``[claims]`` are in its schema and in no other study's."""
+    from mpadrc.config import schema as sc_
+    from mpadrc.errors import InputError
+    from mpadrc.report import ReportExtension
+    from mpadrc.report.study import report_schema
+    from mpadrc_gouvea2023.report import EXTENSION
+
+    with pytest.raises(InputError, match=r"its settings name the core's section\(s\) \['plant'\]"):
+        report_schema(ReportExtension(settings={"plant": {"grid": sc_.integer(3)}}))
+    assert {"wing", "claims"} <= set(report_schema(EXTENSION).sections)
+    assert not {"wing", "claims"} & set(report_schema().sections)
+
+
 def test_study_validation_messages() -> None:
     from mpadrc.report.study import ReportStudy
 
@@ -291,8 +306,15 @@ def test_study_validation_messages() -> None:
         ReportStudy.from_dict({"study": {"title": "x"}})
     with pytest.raises(ValueError, match=r"\[theorem\] tunings: 'pd-1e-4' is a pd entry"):
         ReportStudy.from_dict({"study": {"scenarios": ["sim1"]}, "theorem": {"tunings": ["pd-1e-4"]}})
+    paper_ext = {"scenarios": ["sim1"], "extension": "mpadrc_gouvea2023.report"}
     with pytest.raises(ValueError, match=r"\[claims\] saturation_max: must be finite and in \(0, 1\]"):
-        ReportStudy.from_dict({"study": {"scenarios": ["sim1"]}, "claims": {"saturation_max": 2.0}})
+        ReportStudy.from_dict({"study": paper_ext, "claims": {"saturation_max": 2.0}})  # the extension's own keys
+    with pytest.raises(ValueError, match=r"^\[claims\]: unknown section; valid: .*\bvalidation\b"):
+        ReportStudy.from_dict({"study": {"scenarios": ["sim1"]}, "claims": {"saturation_max": 0.5}})  # none
+    with pytest.raises(ValueError, match=r"^\[quick\.wing\] grid_alpha: "):
+        ReportStudy.from_dict({"study": paper_ext, "quick": {"wing": {"grid_alpha": 1}}})
+    with pytest.raises(ValueError, match=r"^\[wing\] grid_alpha: 2000 x 2000 = 4e\+06 points of the plant map"):
+        ReportStudy.from_dict({"study": paper_ext, "wing": {"grid_alpha": 2000, "grid_beta": 2000}})  # its cap
     st = ReportStudy.from_dict({"study": {"scenarios": ["sim1"]}, "quick": {"simulation": {"duration": 0.05}}})
     assert st.config(quick=True).get("simulation", "duration") == 0.05
     assert st.config().get("simulation", "duration") is None  # default: each scenario's own duration

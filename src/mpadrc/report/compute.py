@@ -30,7 +30,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-from mpadrc.report.extension import ReportExtension, load_extension
+from mpadrc.report.extension import ReportExtension, study_extension
 from mpadrc.report.results import StudyContext, StudyResults, WorkUnits
 from mpadrc.report.sections import (
     campaign,
@@ -138,10 +138,8 @@ def plan_stages(study: ReportStudy, quick: bool) -> StagePlan:
 
 
 def _extension(study: ReportStudy, cfg) -> ReportExtension:
-    """The study's extension (:mod:`mpadrc.report.extension`; a module installed or beside the study file), or an
-    empty one."""
-    folder = Path(study.path).parent if study.path else None
-    return load_extension(cfg.get("study", "extension"), folder) or ReportExtension()
+    """The study's extension (:func:`mpadrc.report.extension.study_extension`), or an empty one."""
+    return study_extension(study, cfg)
 
 
 def propose(study: ReportStudy, cfg) -> dict[str, Any]:
@@ -287,6 +285,6 @@ def _compute(study: ReportStudy, quick: bool, progress: Any, pool) -> StudyResul
         },
     }
     sections = tuple(out[k] for k in order)
-    if not cfg.get("study", "paper"):  # numbered in order
+    if not ext.numbered:  # numbered in order (a study that cites its own numbers keeps them)
         sections = tuple(dataclasses.replace(s, number=i + 1) for i, s in enumerate(sections))
     return StudyResults(title=study.title, meta=MappingProxyType(meta), sections=sections)

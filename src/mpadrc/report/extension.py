@@ -45,7 +45,15 @@ from typing import Any
 
 from mpadrc.errors import ConfigError
 
-__all__ = ["ReportExtension", "ValidationCase", "ValidationPlan", "Wording", "load_extension", "wording"]
+__all__ = [
+    "ReportExtension",
+    "ValidationCase",
+    "ValidationPlan",
+    "Wording",
+    "load_extension",
+    "study_extension",
+    "wording",
+]
 
 
 @dataclass(frozen=True)
@@ -73,6 +81,8 @@ class Wording:
     figures : mapping of (str, str) to str
         ``(scenario, controller entry) -> what its simulation figure is the counterpart of`` (the paper study:
         ``"the paper's Figs. 11, 13, 15"``), for the simulation captions; a run not listed has none.
+    simulations_title : str
+        The simulation section's title (the paper study: ``"Simulations 1 and 2"``).
     """
 
     plant: str = "plant"
@@ -82,6 +92,7 @@ class Wording:
     tuning_names: Mapping[str, str] = field(default_factory=dict)
     reference: str = "reference"
     figures: Mapping[tuple[str, str], str] = field(default_factory=dict)
+    simulations_title: str = "Simulations"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "tuning_names", MappingProxyType(dict(self.tuning_names)))
@@ -113,6 +124,23 @@ class ReportExtension:
         ``(study, cfg) -> ValidationPlan``: the cases of ``[validation] plant = "study"``.
     wording : Wording
         The study's words in the generic sections.
+    settings : mapping of str to mapping of str to Field
+        Tables of the study file's own keys, ``{section: {key: field}}`` (:mod:`mpadrc.config.schema` fields):
+        checked as the core's keys are, ``[quick.SECTION]`` included, and read by the extension's sections as
+        ``cfg.get(section, key)``.  A section the core has already is refused.
+    grid_sizes : callable or None
+        ``(mode) -> {(section, key): (evaluations, how counted, cap, what one is)}``: the sizes of the grids the
+        study's own keys ask for (``mode`` maps each section to its resolved keys), refused up front over their
+        cap as the core's grids are (:data:`~mpadrc.report.study.GRID_CAPS`).
+    design_space : mapping of str to mapping or None
+        The design-space section's grid by mode (``"full"``, ``"quick"``: ``Ts``, ``duration``, ``transient_s``,
+        ``noise_fractions``) in place of the one derived from the first scenario.
+    numbered : bool
+        True: the sections keep their fixed numbers (the paper study's report, whose numbers its text cites);
+        False: they are numbered in order.
+    own_plant : str
+        Non-empty: the study judges its own plant, and replacing it (``mpadrc report --plant``) is refused with
+        this reason.
     """
 
     plant: Any = None
@@ -124,6 +152,16 @@ class ReportExtension:
     parameter_box: Callable[..., Any] | None = None
     validation: Callable[..., Any] | None = None
     wording: Wording = field(default_factory=Wording)
+    settings: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    grid_sizes: Callable[[Mapping[str, Mapping[str, Any]]], Mapping[tuple[str, str], tuple[Any, ...]]] | None = None
+    design_space: Mapping[str, Mapping[str, Any]] | None = None
+    numbered: bool = False
+    own_plant: str = ""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "settings", MappingProxyType({s: MappingProxyType(dict(f)) for s, f in self.settings.items()})
+        )
 
 
 def wording(ctx: Any) -> Wording:
@@ -230,3 +268,10 @@ def load_extension(name: str, folder: str | Path | None = None) -> ReportExtensi
     if not isinstance(ext, ReportExtension):
         raise ConfigError(f"[study] extension: {name!r} has no EXTENSION (a mpadrc.report.extension.ReportExtension)")
     return ext
+
+
+def study_extension(study: Any, cfg: Any) -> ReportExtension:
+    """The extension of ``study`` (a :class:`~mpadrc.report.study.ReportStudy`) named by ``cfg``'s ``[study]
+    extension`` (installed, or beside the study file), or an empty one."""
+    folder = Path(study.path).parent if getattr(study, "path", "") else None
+    return load_extension(cfg.get("study", "extension"), folder) or ReportExtension()

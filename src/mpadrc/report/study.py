@@ -18,10 +18,10 @@ The paper study sets every one of them explicitly (``paper.toml``).
 
 Format (every section but ``[study]`` optional)::
 
-    [study]        title, scenarios (names or paths, relative to the study file), kappa, c0, paper (true: the
-                   paper study's own sections, the wing's Table 1 and Appendix A and the claims table)
-    [plant]        sets (Table 1 set names), grid_alpha, grid_beta (the paper study's wing section);
-                   range_points (per axis of the working range, every other study)
+    [study]        title, scenarios (names or paths, relative to the study file), kappa, c0, description,
+                   extension (a module whose EXTENSION adds the study's own sections and keys,
+                   mpadrc.report.extension)
+    [plant]        range_points (per axis of the working range)
     [eso]          n_omega, omega_range (relative to omega0, two numbers)
     [theorem]      tunings (mp-adrc entries), envelope_grid (points per axis of the plant's working range,
                    one per axis; the wing: [n_alpha, n_beta, n_gamma]),
@@ -39,8 +39,7 @@ Format (every section but ``[study]`` optional)::
                    mpadrc.report.extension), cases (the names that hook reads), amplitude, frequencies_hz,
                    settle_s, min_window_s, tolerance, step_fit_window, step_tolerance (mpadrc.sim.validation)
     [campaign]     file (a campaign study, mpadrc.campaign; "" for none), runs, workers, duration
-    [claims]       similar_tracking_ratio, saturation_max, robustness_ratio, robustness_fraction, error_gains,
-                   eso_bandwidth_per_gain
+    [SECTION]      the study extension's own tables (ReportExtension.settings)
     [quick]        sub-tables with the same keys as the sections above, replacing them in quick mode
 """
 
@@ -59,7 +58,6 @@ from mpadrc.config import bundled_file, file_errors, read_toml, resolve_relative
 from mpadrc.config import schema as sc_
 from mpadrc.controllers.registry import controller_type
 from mpadrc.errors import InputError
-from mpadrc.params import resolve_set_name
 from mpadrc.sim.scenario import Scenario, load_scenario, scenario_path
 
 __all__ = [
@@ -103,15 +101,11 @@ _FIELDS: dict[str, dict[str, sc_.Field]] = {
         "kappa": sc_.positive(10.0),
         "c0": sc_.positive(1.0, high=1.0),
         "description": sc_.string(""),
-        "paper": sc_.boolean(False),
         "extension": sc_.string(
             "", doc="a module whose EXTENSION (mpadrc.report.extension.ReportExtension) adds the study's own sections"
         ),
     },
     "plant": {
-        "sets": sc_.list_of(sc_.string(nonempty=True), ["gouvea2023-sim1", "gouvea2023-sim2"], distinct=True),
-        "grid_alpha": sc_.integer(37, low=2),
-        "grid_beta": sc_.integer(33, low=2),
         "range_points": sc_.integer(9, low=2),
     },
     "eso": {
@@ -204,25 +198,24 @@ _FIELDS: dict[str, dict[str, sc_.Field]] = {
         "workers": sc_.integer(2, low=0),
         "duration": sc_.positive(None),
     },
-    "claims": {
-        "similar_tracking_ratio": sc_.number(2.0, low=1.0),
-        "saturation_max": sc_.positive(0.05, high=1.0),
-        "robustness_ratio": sc_.number(2.0, low=1.0),
-        "robustness_fraction": sc_.positive(
-            0.01, high=1.0, doc="C9/C10: RMS error on the changed wing <= this x the reference amplitude, every axis"
-        ),
-        "error_gains": sc_.list_of(
-            sc_.positive(), [1e3, 1e4, 1e5, 1e6], increasing=True, doc="C3: per-axis loop gains k (1/s), at least two"
-        ),
-        "eso_bandwidth_per_gain": sc_.positive(30.0, doc="C3: omega0 / k when omega0 grows with the gain"),
-    },
 }
 _SECTIONS = tuple(_FIELDS)
 
 
-def report_schema() -> sc_.Schema:
-    """The keys of a report study file (``[quick.SECTION]`` tables take the same keys)."""
-    return sc_.Schema({s: sc_.Table(f) for s, f in _FIELDS.items()})
+def _fields(extension: Any = None) -> dict[str, Mapping[str, sc_.Field]]:
+    """The core's keys by section, and the tables of ``extension``'s own keys
+    (:attr:`~mpadrc.report.extension.ReportExtension.settings`; a section the core has is refused)."""
+    own = dict(getattr(extension, "settings", None) or {})
+    clash = sorted(set(own) & set(_FIELDS))
+    if clash:
+        raise InputError(f"[study] extension: its settings name the core's section(s) {clash}; use a table of its own")
+    return {**_FIELDS, **own}
+
+
+def report_schema(extension: Any = None) -> sc_.Schema:
+    """The keys of a report study file (``[quick.SECTION]`` tables take the same keys), with the tables of the
+    study extension's own keys when ``extension`` (a :class:`~mpadrc.report.extension.ReportExtension`) has any."""
+    return sc_.Schema({s: sc_.Table(f) for s, f in _fields(extension).items()})
 
 
 #: Default values of every key, by section.
@@ -296,7 +289,13 @@ class ReportStudy:
         scenario's plant and/or parameter set (``mpadrc report --plant``, ``--params``; the campaign's scenario
         too).
         """
-        schema = report_schema()
+        from mpadrc.report.extension import load_extension
+
+        folder = Path(source).parent if source else Path(".")
+        named = data.get("study", {}).get("extension", "") if isinstance(data.get("study"), Mapping) else ""
+        extension = load_extension(named, folder) if isinstance(named, str) else None  # its keys, checked too
+        fields = _fields(extension)
+        schema = report_schema(extension)
         parsed = {k: v for k, v in schema.check(data, extra=("quick",)).items() if k != "quick"}
         if "study" not in parsed or "scenarios" not in parsed["study"]:
             raise InputError("[study] scenarios: required (a list of scenario names or files)")
@@ -306,24 +305,18 @@ class ReportStudy:
         quick = schema.check(quick_raw, prefix="quick.")
         if "study" in quick and "scenarios" in quick["study"]:
             raise InputError("[quick.study] scenarios: the quick study must use the same scenarios")
-        base = {s: {k: f.default for k, f in _FIELDS[s].items()} for s in _SECTIONS}
+        base = {s: {k: f.default for k, f in fields[s].items()} for s in fields}
         for s, v in parsed.items():
             base[s].update(v)
-        for s in _SECTIONS:  # normalise defaults to the validated types
+        for s in fields:  # normalise defaults to the validated types
             for k, v in base[s].items():
                 if v is not None and k not in parsed.get(s, {}):
-                    base[s][k] = _FIELDS[s][k].check(v, sc_.where(s, k))
-        for name in base["plant"]["sets"]:
-            try:
-                resolve_set_name(name)
-            except ValueError as exc:
-                raise InputError(f"[plant] sets: {exc}") from None
-        if base["study"]["paper"] and plant is not None:
+                    base[s][k] = fields[s][k].check(v, sc_.where(s, k))
+        if extension is not None and extension.own_plant and plant is not None:
             raise InputError(
-                "plant: the paper study (paper = true) judges the paper's wing; give a study of "
-                "your own with --study (e.g. a copy of the bundled two-link-arm.toml)"
+                f"plant: {extension.own_plant}; give a study of your own with --study (e.g. a copy of the "
+                "bundled two-link-arm.toml)"
             )
-        folder = Path(source).parent if source else Path(".")
         scenarios = []
         for name in base["study"]["scenarios"]:
             try:
@@ -397,7 +390,7 @@ class ReportStudy:
                         f"[theorem] envelope_grid: needs {scen.n} counts (one per axis of scenario "
                         f"{scen.name!r}'s plant), got {list(grid)}"
                     )
-                _check_sizes(mode, scen, is_quick)
+                _check_sizes(mode, scen, is_quick, extension)
         freeze = lambda d: MappingProxyType({s: MappingProxyType(v) for s, v in d.items()})  # noqa: E731
         study = cls(
             path=source,
@@ -423,7 +416,6 @@ class ReportStudy:
 #: stops a mistyped size (``map_points = 5000`` is 2.5*10^5 closed-loop eigenvalue problems a map, minutes; ``[eso]
 #: n_omega = 300000000`` is ~40 GiB of frequency responses, ~143 B a point).
 GRID_CAPS: dict[tuple[str, str], tuple[int, str, float]] = {
-    ("plant", "grid_alpha"): (10**6, "points of the plant map (grid_alpha x grid_beta)", 2e-5),
     ("plant", "range_points"): (10**6, "points of the working range (range_points ** n)", 2e-5),
     ("eso", "n_omega"): (10**6, "frequencies of the ESO responses (~143 B each)", 2e-5),
     ("theorem", "envelope_grid"): (10**5, "Theorem 1 evaluations (one per envelope point)", 5e-4),
@@ -446,7 +438,6 @@ def grid_sizes(mode: Mapping[str, Mapping[str, Any]], n: int) -> dict[tuple[str,
     ``{(section, key): (evaluations, how they were counted)}``."""
     out: dict[tuple[str, str], tuple[int, str]] = {}
     pl, th, cl = mode["plant"], mode["theorem"], mode["closed_loop"]
-    out[("plant", "grid_alpha")] = (pl["grid_alpha"] * pl["grid_beta"], f"{pl['grid_alpha']} x {pl['grid_beta']}")
     out[("plant", "range_points")] = (pl["range_points"] ** n, f"{pl['range_points']} ** {n}")
     grid = th["envelope_grid"]
     counts = [int(grid)] * n if not isinstance(grid, (list, tuple)) else [int(g) for g in grid]
@@ -461,14 +452,17 @@ def grid_sizes(mode: Mapping[str, Mapping[str, Any]], n: int) -> dict[tuple[str,
     return out
 
 
-def _check_sizes(mode: Mapping[str, Mapping[str, Any]], scen: Scenario, quick: bool) -> None:
-    """Refuse a grid over its cap (:data:`GRID_CAPS`), or a plant too large for the dense analysis
-    (:data:`mpadrc.linear.plant.MAX_ANALYSIS_N`), naming the key, the estimate and the limit."""
+def _check_sizes(mode: Mapping[str, Mapping[str, Any]], scen: Scenario, quick: bool, extension: Any = None) -> None:
+    """Refuse a grid over its cap (:data:`GRID_CAPS`, and the study extension's ``grid_sizes``), or a plant too
+    large for the dense analysis (:data:`mpadrc.linear.plant.MAX_ANALYSIS_N`), naming the key, the estimate and the
+    limit."""
     from mpadrc.linear.plant import check_analysis_size
 
     check_analysis_size(scen.n, f"[study] scenarios: {scen.name!r}")
-    for (sec, key), (size, how) in grid_sizes(mode, scen.n).items():
-        cap, what, each = GRID_CAPS[(sec, key)]
+    sizes = {k: (size, how, *GRID_CAPS[k]) for k, (size, how) in grid_sizes(mode, scen.n).items()}
+    if extension is not None and extension.grid_sizes is not None:
+        sizes.update(extension.grid_sizes(mode))
+    for (sec, key), (size, how, cap, what, each) in sizes.items():
         if size > cap:
             where = f"[quick] {sec}.{key}" if quick else f"[{sec}] {key}"
             raise InputError(

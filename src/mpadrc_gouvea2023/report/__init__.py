@@ -13,6 +13,8 @@ Table 2).
 
 from __future__ import annotations
 
+from mpadrc import parameter_sets
+from mpadrc.config import schema as sc_
 from mpadrc.plants.derivation import appendix_findings
 from mpadrc.plants.wing import WingModel
 from mpadrc.report import ReportExtension, Wording
@@ -21,7 +23,7 @@ from mpadrc_gouvea2023 import wing as _wing
 from mpadrc_gouvea2023.report import claims, plant, readings
 from mpadrc_gouvea2023.validation import validation_plan
 
-__all__ = ["EXTENSION", "PAPER_FIGURES", "enclosure", "parameter_box"]
+__all__ = ["DESIGN_SPACE", "EXTENSION", "PAPER_FIGURES", "SETTINGS", "enclosure", "grid_sizes", "parameter_box"]
 
 
 def enclosure(scen, percent, model):
@@ -84,6 +86,54 @@ PAPER_FIGURES: dict[tuple[str, str], str] = {
     ("sim2", "pd-1e-4"): "Figs. 21-26 (PD)",
 }
 
+#: The study file's own tables (``paper.toml``): ``[wing]`` the sets and the (alpha, beta) map of section 1,
+#: ``[claims]`` the criteria of the claims table.
+SETTINGS = {
+    "wing": {
+        "sets": sc_.list_of(
+            sc_.string(choices=(*parameter_sets(), *_wing.WING_SETS)),
+            ["gouvea2023-sim1", "gouvea2023-sim2"],
+            distinct=True,
+            doc="the Table 1 sets of section 1 (full names, or sim1 / sim2)",
+        ),
+        "grid_alpha": sc_.integer(37, low=2, doc="alpha points of the plant map over [-pi, pi]"),
+        "grid_beta": sc_.integer(33, low=2, doc="beta points of the plant map over the working envelope"),
+    },
+    "claims": {
+        "similar_tracking_ratio": sc_.number(2.0, low=1.0),
+        "saturation_max": sc_.positive(0.05, high=1.0),
+        "robustness_ratio": sc_.number(2.0, low=1.0),
+        "robustness_fraction": sc_.positive(
+            0.01, high=1.0, doc="C9/C10: RMS error on the changed wing <= this x the reference amplitude, every axis"
+        ),
+        "error_gains": sc_.list_of(
+            sc_.positive(), [1e3, 1e4, 1e5, 1e6], increasing=True, doc="C3: per-axis loop gains k (1/s), at least two"
+        ),
+        "eso_bandwidth_per_gain": sc_.positive(30.0, doc="C3: omega0 / k when omega0 grows with the gain"),
+    },
+}
+
+
+def grid_sizes(mode):
+    """The plant map's size, ``grid_alpha x grid_beta`` points (each a model evaluation, about 2e-5 s), capped at
+    10^6 as the core's grids are (:data:`mpadrc.report.study.GRID_CAPS`)."""
+    w = mode["wing"]
+    size = w["grid_alpha"] * w["grid_beta"]
+    what = "points of the plant map (grid_alpha x grid_beta)"
+    return {("wing", "grid_alpha"): (size, f"{w['grid_alpha']} x {w['grid_beta']}", 10**6, what, 2e-5)}
+
+
+#: The design-space section's grid (the sample times around the paper's 1e-4 s, the run and its transient).
+DESIGN_SPACE = {
+    "full": {
+        "Ts": (1e-6, 2e-6, 5e-6, 1e-5, 2e-5, 5e-5, 1e-4, 1e-3, 1e-2),
+        "duration": 0.5,
+        "transient_s": 0.25,
+        "noise_fractions": (0.3, 0.1),
+    },
+    "quick": {"Ts": (1e-6, 1e-5, 1e-4), "duration": 0.3, "transient_s": 0.15, "noise_fractions": (0.1,)},
+}
+
 #: What the paper study adds to the core report (:mod:`mpadrc.report.extension`).
 EXTENSION = ReportExtension(
     plant=plant,
@@ -102,5 +152,11 @@ EXTENSION = ReportExtension(
         tuning_names={"mp-adrc": "Table 2"},
         reference="flapping reference",
         figures={key: f"the paper's {figs}" for key, figs in PAPER_FIGURES.items()},
+        simulations_title="Simulations 1 and 2",
     ),
+    settings=SETTINGS,
+    grid_sizes=grid_sizes,
+    design_space=DESIGN_SPACE,
+    numbered=True,
+    own_plant="the paper study judges the paper's wing",
 )

@@ -61,8 +61,8 @@ def difference_sizes(set_name: str, n_alpha: int, n_beta: int, gamma: float = 0.
 
 
 def compute(study, cfg, ctx, progress=None) -> SectionResult:
-    sets = [resolve_set_name(s) for s in cfg.get("plant", "sets")]
-    na, nb = cfg.get("plant", "grid_alpha"), cfg.get("plant", "grid_beta")
+    sets = [resolve_set_name(s) for s in cfg.get("wing", "sets")]
+    na, nb = cfg.get("wing", "grid_alpha"), cfg.get("wing", "grid_beta")
     t_sets = Table(
         "plant_sets",
         "Table 1 of the paper: wing parameter sets (SI units).",

@@ -1,6 +1,6 @@
 """Subsection 3.1 of the Theorem 1 section, what Table 2 most likely meant: each reading of its gains, the paper's
 text for and against it, the exact loop's stability on both wings, and the most plausible reading simulated beside
-Table 2 as printed.  Paper study only (``[study] paper = true``); :func:`mpadrc.report.compute_study` computes it
+Table 2 as printed.  Paper study only (its extension adds it); :func:`mpadrc.report.compute_study` computes it
 after the simulations (whose printed Table 2 run it reuses) and attaches it to section 3.
 
 The readings are evaluated under the scenarios' model of the wing (table ``table2_readings``) and under both

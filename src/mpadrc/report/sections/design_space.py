@@ -1,7 +1,8 @@
 """Section "From analysis to hardware: the design space": what each sample rate buys (:mod:`mpadrc.design.space`).
 
-Self-contained: the paper study's settings are :data:`SETTINGS` (full and quick); any other study's are derived
-from its first scenario by :func:`settings` (the sample-time grid around the scenario's Ts, the run length from its
+Self-contained: a study extension may give the section's grid (full and quick,
+:attr:`mpadrc.report.extension.ReportExtension.design_space`); any other study's is derived from its first scenario
+by :func:`settings` (the sample-time grid around the scenario's Ts, the run length from its
 reference); the plant, reference, actuator and sensor noise are those of the study's first scenario.  For each Ts
 of the grid, the fastest MP-ADRC proposal at that rate (:func:`mpadrc.linear.proposal.propose_front`: certified by
 the exact sampled loop over the reference's box) and a noise-limited one, each run in the nonlinear loop from rest;
@@ -17,11 +18,11 @@ from typing import TypedDict
 import numpy as np
 
 from mpadrc.controllers import controller_type
-from mpadrc.report.extension import wording
+from mpadrc.report.extension import study_extension, wording
 from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
 from mpadrc.sim.engine import default_transient
 
-__all__ = ["SETTINGS", "compute", "plan"]
+__all__ = ["NOISE_FRACTIONS", "compute", "plan", "settings"]
 
 
 class _Setting(TypedDict):
@@ -33,18 +34,11 @@ class _Setting(TypedDict):
     noise_fractions: tuple[float, ...]
 
 
-SETTINGS: dict[str, _Setting] = {
-    "full": {
-        "Ts": (1e-6, 2e-6, 5e-6, 1e-5, 2e-5, 5e-5, 1e-4, 1e-3, 1e-2),
-        "duration": 0.5,
-        "transient_s": 0.25,
-        "noise_fractions": (0.3, 0.1),
-    },
-    "quick": {"Ts": (1e-6, 1e-5, 1e-4), "duration": 0.3, "transient_s": 0.15, "noise_fractions": (0.1,)},
-}
+#: The noise levels of the noise-limited proposals, as fractions of the scenario's (by mode).
+NOISE_FRACTIONS: dict[str, tuple[float, ...]] = {"full": (0.3, 0.1), "quick": (0.1,)}
 #: The tracking target the section answers for (rms, worst axis, in the axes' unit: 1 mrad, or 1 mm).
 TARGET = 1e-3
-#: The derived sample-time grids, relative to the scenario's Ts (the paper's :data:`SETTINGS` about 1e-4 s).
+#: The derived sample-time grids, relative to the scenario's Ts.
 TS_FACTORS = {"full": (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 10.0, 100.0), "quick": (0.01, 0.1, 1.0)}
 #: The longest run a derived grid allows, in samples (the smallest Ts is dropped below ``duration / MAX_STEPS``).
 MAX_STEPS = 5_000_000
@@ -53,18 +47,26 @@ MIN_SAMPLES_PER_PERIOD = 20
 
 
 def settings(study, cfg, quick: bool = False) -> _Setting:
-    """The section's grid: :data:`SETTINGS` for the paper study; for any other, derived from its first scenario.
+    """The section's grid: the study extension's (``design_space``) when it gives one; else derived from the study's
+    first scenario.
 
     Derived: ``Ts`` the scenario's ``Ts`` times :data:`TS_FACTORS` (two decades below to two above), without the
     periods that sample the fastest reference component fewer than :data:`MIN_SAMPLES_PER_PERIOD` times or that
     would need more than :data:`MAX_STEPS` samples per run; ``duration`` the scenario's transient plus one period of
     its slowest reference component (a constant reference: the scenario's duration), at most the study's run length
     (``[simulation] duration``, else the scenario's); ``transient_s`` the scenario's, at most half the run;
-    ``noise_fractions`` those of :data:`SETTINGS`.
+    ``noise_fractions`` those of :data:`NOISE_FRACTIONS`.
     """
     mode = "quick" if quick else "full"
-    if cfg.get("study", "paper"):
-        return SETTINGS[mode]
+    own = study_extension(study, cfg).design_space
+    if own is not None:
+        g = own[mode]
+        return {
+            "Ts": tuple(float(t) for t in g["Ts"]),
+            "duration": float(g["duration"]),
+            "transient_s": float(g["transient_s"]),
+            "noise_fractions": tuple(float(f) for f in g.get("noise_fractions", NOISE_FRACTIONS[mode])),
+        }
     scen = study.scenarios[0]
     freqs = np.atleast_1d(np.asarray(getattr(scen.reference, "frequency_hz", ()), dtype=float))
     freqs = freqs[freqs > 0]
@@ -79,7 +81,7 @@ def settings(study, cfg, quick: bool = False) -> _Setting:
         "Ts": grid or (float(scen.Ts),),
         "duration": duration,
         "transient_s": transient,
-        "noise_fractions": SETTINGS[mode]["noise_fractions"],
+        "noise_fractions": NOISE_FRACTIONS[mode],
     }
 
 

@@ -412,8 +412,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
             paras.append(f"{scen.name} assumptions: " + "; ".join(scen.assumptions) + ".")
     for msg in warned:
         paras.append(f"Engine warning ({msg})")
-    paper_study = cfg.get("study", "paper") and [s.name for s in study.scenarios] == ["sim1", "sim2"]
-    title = "Simulations 1 and 2" if paper_study else "Simulations"
+    title = wording(ctx).simulations_title
     return SectionResult(
         6,
         "simulations",
