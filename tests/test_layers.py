@@ -26,6 +26,7 @@ RANK = {
     "errors": 0,
     "_validate": 1,
     "_procs": 1,
+    "_progress": 1,
     "_cache": 1,
     "_forkserver_preload": 2,
     "params": 2,

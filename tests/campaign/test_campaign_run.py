@@ -14,13 +14,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 from _campaign_helpers import quick_dict, study
+from _progress_helpers import frames
 
 from mpadrc.campaign import (
     QUANTILES,
     CampaignStudy,
     InlineBackend,
     LocalBackend,
-    ProgressBar,
     WorkerLost,
     load_campaign,
     run_campaign,
@@ -311,17 +311,18 @@ def test_records_round_trip_exactly(reference):
         RunRecord.from_dict({"index": 1})
 
 
-def test_progress_bar_on_a_pipe_writes_few_lines():
+def test_progress_counts_resumed_runs_from_the_start_in_plain_lines(quick, tmp_path, capsys):
+    """Off a terminal the bar is a line per tenth of the runs; a resumed campaign's bar starts at the runs it read
+    back and its total is the whole campaign.  progress=True draws on stderr, False nowhere."""
+    out = tmp_path / "camp"
+    run_campaign(quick, workers=0, out=out, max_new_runs=2, progress=False)
+    assert capsys.readouterr().err == ""
+    run_campaign(quick, workers=0, out=out, resume=True, max_new_runs=2, progress=True)
+    assert [(p, d, t) for p, d, t, _ in frames(capsys.readouterr().err)] == [("campaign", 3, 9), ("campaign", 4, 9)]
     buf = io.StringIO()
-    bar = ProgressBar(300, stream=buf)
-    for _ in range(300):
-        bar.update()
-    bar.close()
-    lines = buf.getvalue().splitlines()
-    assert 2 <= len(lines) <= 11 and lines[-1].startswith("[" + "#" * 30 + "] 300/300 runs")
-    quiet = io.StringIO()
-    ProgressBar(5, stream=quiet, enabled=False).update(5)
-    assert quiet.getvalue() == ""
+    run_campaign(quick, workers=0, out=out, resume=True, progress=buf)
+    assert "\r" not in buf.getvalue()
+    assert [(p, d, t) for p, d, t, _ in frames(buf.getvalue())] == [("campaign", d, 9) for d in range(5, 10)]
 
 
 def test_bad_api_arguments(quick, tmp_path):

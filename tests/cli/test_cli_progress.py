@@ -1,18 +1,17 @@
 """The progress bars of ``mpadrc simulate`` and ``mpadrc tune``: drawn on a terminal only, totals fixed from the start.
 
-stderr is replaced by a fake terminal (a StringIO whose ``isatty()`` is True); the bar redraws its line in place
-(``\\r`` + erase), so each frame is one piece between those.
+stderr is replaced by a fake terminal (a StringIO whose ``isatty()`` is True); tqdm redraws the line in place
+(``\\r`` before each frame), so each frame is one piece between those.
 """
 
 from __future__ import annotations
 
 import io
-import re
 import sys
 
-from mpadrc.cli import main
+from _progress_helpers import frames as parse_frames
 
-FRAME = re.compile(r"\[[#.]+\] (\w+)\s+(\d+)/(\d+)\s+[\d.]+ s  (.*)")
+from mpadrc.cli import main
 
 
 class _Tty(io.StringIO):
@@ -20,22 +19,12 @@ class _Tty(io.StringIO):
         return True
 
 
-def _frames(text: str) -> list[tuple[str, int, int, str]]:
-    out = []
-    for piece in text.replace("\n", "").split("\r\x1b[2K"):
-        if piece:
-            m = FRAME.fullmatch(piece)
-            assert m, piece
-            out.append((m.group(1), int(m.group(2)), int(m.group(3)), m.group(4)))
-    return out
-
-
 def _run_tty(monkeypatch, capsys, argv: list[str]) -> tuple[str, list]:
     tty = _Tty()
     with monkeypatch.context() as m:
         m.setattr(sys, "stderr", tty)
         assert main(argv) == 0
-    return capsys.readouterr().out, _frames(tty.getvalue())
+    return capsys.readouterr().out, parse_frames(tty.getvalue())
 
 
 def _check_bar(frames, phase: str) -> int:
@@ -75,7 +64,9 @@ def test_tune_plot_dir_stages_counted_up_front(monkeypatch, capsys, tmp_path):
     _, frames = _run_tty(monkeypatch, capsys, TUNE + ["--plot-dir", str(tmp_path / "f")])
     total = _check_bar(frames, "tune")
     assert total == 1 + 1 + 8  # windows, margins at --beta0, eight figure stages
-    assert [f[1] for f in frames] == list(range(total + 1))  # every stage drawn once, then the end
+    assert frames[0][1:] == (0, total, None)  # the bar as it starts, before the first stage
+    assert [f[1] for f in frames[1:]] == list(range(total + 1))  # every stage drawn once, then the end
+    assert frames[1][3] == "beta0 windows" and frames[-1][3] == "done"
     assert len(list((tmp_path / "f").iterdir())) >= 8
 
 
@@ -86,3 +77,14 @@ def test_tune_rate_proposal_stage_and_no_bar_without_plots(monkeypatch, capsys):
     assert frames == []
     _, frames = _run_tty(monkeypatch, capsys, ["tune", "--B", "[[1000]]", "--Ts", "1e-4", "--propose", "--no-progress"])
     assert frames == []
+
+
+def test_an_error_after_the_bar_started_is_a_line_of_its_own(monkeypatch, capsys):
+    """The bar is ended (its line closed) before the one error line, not overwritten by a later redraw."""
+    tty = _Tty()
+    with monkeypatch.context() as m:
+        m.setattr(sys, "stderr", tty)
+        assert main(["tune", "--B", "[[1000]]", "--propose"]) == 2  # the proposal's inputs are read in its stage
+    *bar, last = tty.getvalue().split("\n")[:-1]
+    assert last == "mpadrc tune: error: --propose needs --Ts"
+    assert parse_frames("\n".join(bar))[-1][1:3] == (0, 1)  # stopped before its one stage (--B: no nonlinear check)

@@ -27,7 +27,6 @@ from mpadrc.campaign.backends import (
 )
 from mpadrc.campaign.execute import RunContext, context_for, run_one
 from mpadrc.campaign.plan import RunSpec, Sample, draw_sample, plan_runs
-from mpadrc.campaign.progress import ProgressBar
 from mpadrc.campaign.records import STATUSES, RunRecord, metric_columns
 from mpadrc.campaign.runner import CampaignResult, load_campaign, run_campaign
 from mpadrc.campaign.store import read_journal
@@ -43,7 +42,6 @@ __all__ = [
     "InlineBackend",
     "LocalBackend",
     "MetricSummary",
-    "ProgressBar",
     "QUANTILES",
     "RunContext",
     "RunRecord",

@@ -16,10 +16,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
+from mpadrc._progress import Progress
 from mpadrc.campaign.backends import Backend, DaskBackend, InlineBackend, LocalBackend, WorkerLost
 from mpadrc.campaign.execute import context_for
 from mpadrc.campaign.plan import RunSpec, plan_runs
-from mpadrc.campaign.progress import ProgressBar
 from mpadrc.campaign.records import RunRecord, axes_of, columns, parameters_of
 from mpadrc.campaign.store import (
     JOURNAL,
@@ -207,7 +207,8 @@ def run_campaign(
     resume : bool
         Continue the journal in ``out``: finished runs are read back, not rerun.
     progress : bool or file
-        Draw a progress bar (on stderr, or on the given stream).
+        Draw a progress bar (on stderr, or on the given stream): redrawn in place on a terminal, elsewhere a line
+        per tenth of the runs; resumed runs are counted from the start.
     max_new_runs : int, optional
         Stop after this many new runs (the result is then incomplete; resume continues).
     announce : callable, optional
@@ -286,8 +287,13 @@ def _run(
     own = backend is None and bool(todo)
     be = _backend(workers, scheduler) if own else backend
     new: list[RunRecord] = []
-    bar = ProgressBar(
-        total, len(done), stream=None if isinstance(progress, bool) else progress, enabled=bool(progress), label="runs"
+    bar = Progress(
+        total,
+        done=len(done),
+        phase="campaign",
+        unit="run",
+        stream=None if isinstance(progress, bool) else progress,
+        enabled=bool(progress),
     )
     described = be.describe() if be is not None else "none (all runs resumed)"
 

@@ -73,10 +73,8 @@ def run(args: argparse.Namespace) -> int:
                 if (out / "report.json").is_file()
                 else f"nothing was written to {out}"
             )
-            bar_line = args.progress and sys.stderr.isatty()  # end the progress bar's line first
-            print(
-                f"{chr(10) if bar_line else ''}mpadrc report: stopped by {name}; {kept}; run the same command "
-                f"again to build it",
+            print(  # (build_report has ended the progress bar's line)
+                f"mpadrc report: stopped by {name}; {kept}; run the same command again to build it",
                 file=sys.stderr,
                 flush=True,
             )

@@ -239,63 +239,65 @@ def _loop_setup(actuator, sensor, n: int, anti_windup: str | None = None) -> dic
 def run(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
-    from mpadrc.cli._progress import SimulationBar
+    from mpadrc._progress import SimulationBar
     from mpadrc.sim.scenario import load_scenario
 
     out = check_output_path(args.out, (".npz", ".csv"), "--out") if args.out else None
     plot = check_output_path(args.plot, (".png", ".svg", ".pdf"), "--plot") if args.plot else None
-    bar = SimulationBar(getattr(args, "progress", True))
-    if args.plant is not None and args.scenario is None:
-        res, label, run_plant, setup = _plant_run(args, progress=bar)
-    else:
-        for flag, value in (
-            ("--Kp", args.Kp),
-            ("--Kv", args.Kv),
-            ("--omega-c", args.omega_c),
-            ("--r", args.r),
-            ("--B-hat", args.B_hat),
-            ("--q0", args.q0),
-            ("--feedforward-params", args.feedforward_params),
-        ):
-            if value is not None:
-                raise InputError(f"{flag} applies to a run of --plant without --scenario (a scenario file gives it)")
-        plant = args.plant
-        scenario = "sim1" if args.scenario is None else args.scenario
-        if args.variant and plant is None:
-            base = load_scenario(scenario, params=args.params)
-            plant = {"name": "wing", "variant": args.variant, "params": base.params_name}
-        scen = load_scenario(scenario, plant=plant, params=args.params)
-        changes: dict[str, Any] = {}
-        if args.substeps is not None:
-            changes["substeps"] = _int(args.substeps, "--substeps", 1)
-        if args.noise_std is not None or args.seed is not None:
-            changes["noise"] = _noise(args, scen.noise)
-        if args.tau_max is not None:  # the limit only: the scenario's delay, drive and converter stay
-            changes["actuator"] = replace(scen.actuator, tau_max=_tau_max(args.tau_max).tau_max)
-        if changes:
-            scen = replace(scen, **changes)
-        overrides: dict[str, Any] = {}
-        if args.beta0 is not None:
-            overrides["beta0"] = parse_json_matrix(args.beta0, "--beta0")
-        if args.p is not None:
-            overrides["p"] = parse_positive(args.p, "--p")
-        if args.omega0 is not None:
-            overrides["omega0"] = parse_positive(args.omega0, "--omega0")
-        if args.tau_d is not None:
-            overrides["tau_d"] = parse_positive(args.tau_d, "--tau-d")
-        Ts = parse_positive(args.Ts, "--Ts") if args.Ts is not None else None
-        duration = parse_positive(args.duration, "--duration") if args.duration is not None else None
-        scen.controller(args.controller, **overrides)  # validate gains before running
-        res = scen.run(args.controller, Ts=Ts, duration=duration, progress=bar, **overrides)
-        run_plant = scen.plant()
-        setup = _loop_setup(scen.actuator, scen.sensor, scen.n, scen.anti_windup)
-        label = (
-            scen.label(args.controller)
-            if args.controller in scen.controllers
-            or any(c["type"] == args.controller for c in scen.controllers.values())
-            else args.controller
-        )
-    bar.finish("diverged" if res.diverged else "done")
+    with SimulationBar(getattr(args, "progress", True)) as bar:  # an error ends its line before the message
+        if args.plant is not None and args.scenario is None:
+            res, label, run_plant, setup = _plant_run(args, progress=bar)
+        else:
+            for flag, value in (
+                ("--Kp", args.Kp),
+                ("--Kv", args.Kv),
+                ("--omega-c", args.omega_c),
+                ("--r", args.r),
+                ("--B-hat", args.B_hat),
+                ("--q0", args.q0),
+                ("--feedforward-params", args.feedforward_params),
+            ):
+                if value is not None:
+                    raise InputError(
+                        f"{flag} applies to a run of --plant without --scenario (a scenario file gives it)"
+                    )
+            plant = args.plant
+            scenario = "sim1" if args.scenario is None else args.scenario
+            if args.variant and plant is None:
+                base = load_scenario(scenario, params=args.params)
+                plant = {"name": "wing", "variant": args.variant, "params": base.params_name}
+            scen = load_scenario(scenario, plant=plant, params=args.params)
+            changes: dict[str, Any] = {}
+            if args.substeps is not None:
+                changes["substeps"] = _int(args.substeps, "--substeps", 1)
+            if args.noise_std is not None or args.seed is not None:
+                changes["noise"] = _noise(args, scen.noise)
+            if args.tau_max is not None:  # the limit only: the scenario's delay, drive and converter stay
+                changes["actuator"] = replace(scen.actuator, tau_max=_tau_max(args.tau_max).tau_max)
+            if changes:
+                scen = replace(scen, **changes)
+            overrides: dict[str, Any] = {}
+            if args.beta0 is not None:
+                overrides["beta0"] = parse_json_matrix(args.beta0, "--beta0")
+            if args.p is not None:
+                overrides["p"] = parse_positive(args.p, "--p")
+            if args.omega0 is not None:
+                overrides["omega0"] = parse_positive(args.omega0, "--omega0")
+            if args.tau_d is not None:
+                overrides["tau_d"] = parse_positive(args.tau_d, "--tau-d")
+            Ts = parse_positive(args.Ts, "--Ts") if args.Ts is not None else None
+            duration = parse_positive(args.duration, "--duration") if args.duration is not None else None
+            scen.controller(args.controller, **overrides)  # validate gains before running
+            res = scen.run(args.controller, Ts=Ts, duration=duration, progress=bar, **overrides)
+            run_plant = scen.plant()
+            setup = _loop_setup(scen.actuator, scen.sensor, scen.n, scen.anti_windup)
+            label = (
+                scen.label(args.controller)
+                if args.controller in scen.controllers
+                or any(c["type"] == args.controller for c in scen.controllers.values())
+                else args.controller
+            )
+        bar.finish("diverged" if res.diverged else "done")
     if out is not None:
         res.save(out)
     if plot is not None:

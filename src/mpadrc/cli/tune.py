@@ -777,13 +777,14 @@ def _nonlinear_line(v: dict, units=None) -> str:
 
 def run(args) -> int:
     """Run ``mpadrc tune``; returns 0 (bad input raises ValueError -> exit 2)."""
-    from mpadrc.cli._progress import cli_progress
+    from mpadrc._progress import Progress
 
     wanted = getattr(args, "progress", True)
     if args.propose and args.p is None and args.omega0 is None:
-        prog = cli_progress(wanted, 1 if args.B is not None else 2, "tune")  # proposal (+ nonlinear check)
-        rate = _clean(_rate_proposal(args, prog))
-        prog.finish()
+        # proposal (+ nonlinear check); drawn on a terminal only (stderr stays the one error line)
+        with Progress(1 if args.B is not None else 2, phase="tune", enabled=wanted, log=False) as prog:
+            rate = _clean(_rate_proposal(args, prog))
+            prog.finish()
         print(json.dumps(rate, allow_nan=False) if args.json else _rate_table(rate))
         return 0
     if args.p is None or args.omega0 is None:
@@ -793,98 +794,98 @@ def run(args) -> int:
     # stages counted from the arguments: windows, margins (with --beta0), proposal, figures
     figures = FIGURE_STAGES + (inp["Ts"] is not None)  # the sampled loop's figure with --Ts
     n_stages = 1 + (inp["beta0"] is not None) + bool(args.propose) + (figures if plot_dir is not None else 0)
-    prog = cli_progress(wanted and (args.propose or plot_dir is not None), n_stages, "tune")
-    prog.stage("beta0 windows")
-    from mpadrc.controllers import mp_adrc
-    from mpadrc.linear import actuator_margins, closed_loop, propose_tuning, sampled_loop, stability_window
+    with Progress(n_stages, phase="tune", enabled=wanted and (args.propose or plot_dir is not None), log=False) as prog:
+        prog.stage("beta0 windows")
+        from mpadrc.controllers import mp_adrc
+        from mpadrc.linear import actuator_margins, closed_loop, propose_tuning, sampled_loop, stability_window
 
-    P, p, w0, Ts = inp["plant"], inp["p"], inp["omega0"], inp["Ts"]
-    lo, hi = inp["b_range"]
-    B = np.asarray(P.B)
-    if np.any(np.diag(B) == 0):
-        raise InputError("--B must have a nonzero diagonal (beta0 scales each axis by its diagonal entry)")
-    one_sign = bool(np.all(np.diag(B) > 0) or np.all(np.diag(B) < 0))
-    # the scalar window: beta0 = sign b I with sign = sign(diag B); a mixed-sign diagonal: both signs tried,
-    # the first stable one kept (else +), and win.alternative = "per-axis"
-    delay = inp["delay"]
-    win = stability_window(P.B, p, w0, A1=P.A1, A0=P.A0, Ts=Ts, scan=(lo, hi), n_grid=241, delay=delay)
-    sign = win.sign
-    assert sign is not None  # the default (scalar) direction has one sign
-    d: dict = {
-        "p": p,
-        "omega0": w0,
-        "Ts": Ts,
-        "source": inp["source"],
-        "sign": sign,
-        "beta0_range": [lo, hi],  # the JSON keeps the signed scalar beta0 = sign * b
-        "beta0_window": [[sign * a, sign * b] for a, b in win.intervals],
-    }
-    if Ts is not None:
-        assert win.intervals_sampled is not None  # a window with Ts has its sampled intervals
-        d["beta0_window_sampled"] = [[sign * a, sign * b] for a, b in win.intervals_sampled]
-        d["delay_samples"] = delay
-    wk = None
-    per_axis = args.direction == "per-axis" or win.alternative == "per-axis"
-    if per_axis or not win.intervals:  # the per-axis window: asked for, the alternative, or for the hint
-        wk = stability_window(
-            P.B, p, w0, A1=P.A1, A0=P.A0, direction="per-axis", Ts=Ts, scan=(1e-3, 1e9), n_grid=241, delay=delay
-        )
-    if win.alternative is not None:
-        d["alternative"] = win.alternative
-    if per_axis:
-        assert wk is not None  # computed above whenever per_axis
-        d["per_axis_window"] = [list(x) for x in wk.intervals]
-        if Ts is not None:
-            assert wk.intervals_sampled is not None  # a window with Ts has its sampled intervals
-            d["per_axis_window_sampled"] = [list(x) for x in wk.intervals_sampled]
-    if not win.intervals:
-        d["hint"] = _hint(B, one_sign, wk, args.direction, lo, hi)
-    beta0_diag = inp["beta0"]
-    if beta0_diag is not None:
-        prog.stage("closed loop and margins at beta0")
-        ctrl = mp_adrc(p, w0, beta0_diag, n=P.n)
-        loop = closed_loop(P, ctrl)
-        ev = {
-            "beta0": beta0_diag.tolist(),
-            "stable": loop.stability.holds,  # true only when proved (ClosedLoop.stability)
-            "status": loop.stability.status,
-            "stable_estimate": loop.stable,
-            "max_real_part": loop.max_real_part,
-            "poles": [[z.real, z.imag] for z in loop.poles[:6]],
+        P, p, w0, Ts = inp["plant"], inp["p"], inp["omega0"], inp["Ts"]
+        lo, hi = inp["b_range"]
+        B = np.asarray(P.B)
+        if np.any(np.diag(B) == 0):
+            raise InputError("--B must have a nonzero diagonal (beta0 scales each axis by its diagonal entry)")
+        one_sign = bool(np.all(np.diag(B) > 0) or np.all(np.diag(B) < 0))
+        # the scalar window: beta0 = sign b I with sign = sign(diag B); a mixed-sign diagonal: both signs tried,
+        # the first stable one kept (else +), and win.alternative = "per-axis"
+        delay = inp["delay"]
+        win = stability_window(P.B, p, w0, A1=P.A1, A0=P.A0, Ts=Ts, scan=(lo, hi), n_grid=241, delay=delay)
+        sign = win.sign
+        assert sign is not None  # the default (scalar) direction has one sign
+        d: dict = {
+            "p": p,
+            "omega0": w0,
+            "Ts": Ts,
+            "source": inp["source"],
+            "sign": sign,
+            "beta0_range": [lo, hi],  # the JSON keeps the signed scalar beta0 = sign * b
+            "beta0_window": [[sign * a, sign * b] for a, b in win.intervals],
         }
-        if loop.stability.holds:
-            ev["margins"] = actuator_margins(P, ctrl, mu_points=60).summary()
-        if Ts is not None:  # the sampled loop (with the delay) broken at the plant input, up to Nyquist
-            from mpadrc.linear.sampled_frequency import sampled_broken_loop, sampled_margins
+        if Ts is not None:
+            assert win.intervals_sampled is not None  # a window with Ts has its sampled intervals
+            d["beta0_window_sampled"] = [[sign * a, sign * b] for a, b in win.intervals_sampled]
+            d["delay_samples"] = delay
+        wk = None
+        per_axis = args.direction == "per-axis" or win.alternative == "per-axis"
+        if per_axis or not win.intervals:  # the per-axis window: asked for, the alternative, or for the hint
+            wk = stability_window(
+                P.B, p, w0, A1=P.A1, A0=P.A0, direction="per-axis", Ts=Ts, scan=(1e-3, 1e9), n_grid=241, delay=delay
+            )
+        if win.alternative is not None:
+            d["alternative"] = win.alternative
+        if per_axis:
+            assert wk is not None  # computed above whenever per_axis
+            d["per_axis_window"] = [list(x) for x in wk.intervals]
+            if Ts is not None:
+                assert wk.intervals_sampled is not None  # a window with Ts has its sampled intervals
+                d["per_axis_window_sampled"] = [list(x) for x in wk.intervals_sampled]
+        if not win.intervals:
+            d["hint"] = _hint(B, one_sign, wk, args.direction, lo, hi)
+        beta0_diag = inp["beta0"]
+        if beta0_diag is not None:
+            prog.stage("closed loop and margins at beta0")
+            ctrl = mp_adrc(p, w0, beta0_diag, n=P.n)
+            loop = closed_loop(P, ctrl)
+            ev = {
+                "beta0": beta0_diag.tolist(),
+                "stable": loop.stability.holds,  # true only when proved (ClosedLoop.stability)
+                "status": loop.stability.status,
+                "stable_estimate": loop.stable,
+                "max_real_part": loop.max_real_part,
+                "poles": [[z.real, z.imag] for z in loop.poles[:6]],
+            }
+            if loop.stability.holds:
+                ev["margins"] = actuator_margins(P, ctrl, mu_points=60).summary()
+            if Ts is not None:  # the sampled loop (with the delay) broken at the plant input, up to Nyquist
+                from mpadrc.linear.sampled_frequency import sampled_broken_loop, sampled_margins
 
-            sl = sampled_loop(P, ctrl, Ts=Ts, delay=delay)
-            ev["sampled"] = {"stable": sl.stability.holds, "status": sl.stability.status, "delay_samples": delay}
-            if sl.stability.holds:
-                ev["sampled"]["margins"] = [
-                    {
-                        "gain_margin_lower": m.gain_margin_lower,
-                        "gain_margin_upper": m.gain_margin_upper,
-                        "phase_margin_deg": m.phase_margin_deg,
-                        "omega_phase_margin": m.omega_phase_margin,
-                        "delay_margin_samples": m.delay_margin_samples,
-                    }
-                    for m in sampled_margins(sampled_broken_loop(P, ctrl, Ts=Ts, delay=delay))
-                ]
-        d["evaluation"] = ev
-    if args.propose:
-        prog.stage("proposal")
-        pr = propose_tuning(P, Ts=Ts, gain_margin=inp["gain_margin"], noise_limit=inp["noise_limit"])
-        d["proposal"] = pr.as_dict()
-    if plot_dir is not None:
-        if beta0_diag is None:
-            if win.intervals:
-                a, b = max(win.intervals, key=lambda x: x[1] / x[0])
-                beta0_diag = sign * math.sqrt(a * b) * np.ones(P.n)
-            else:
-                beta0_diag = sign * math.sqrt(lo * hi) * np.ones(P.n)
-        d["figures"] = _figures(inp, plot_dir, beta0_diag, win, prog)
-        d["figures_beta0"] = np.asarray(beta0_diag).tolist()
-    prog.finish()
+                sl = sampled_loop(P, ctrl, Ts=Ts, delay=delay)
+                ev["sampled"] = {"stable": sl.stability.holds, "status": sl.stability.status, "delay_samples": delay}
+                if sl.stability.holds:
+                    ev["sampled"]["margins"] = [
+                        {
+                            "gain_margin_lower": m.gain_margin_lower,
+                            "gain_margin_upper": m.gain_margin_upper,
+                            "phase_margin_deg": m.phase_margin_deg,
+                            "omega_phase_margin": m.omega_phase_margin,
+                            "delay_margin_samples": m.delay_margin_samples,
+                        }
+                        for m in sampled_margins(sampled_broken_loop(P, ctrl, Ts=Ts, delay=delay))
+                    ]
+            d["evaluation"] = ev
+        if args.propose:
+            prog.stage("proposal")
+            pr = propose_tuning(P, Ts=Ts, gain_margin=inp["gain_margin"], noise_limit=inp["noise_limit"])
+            d["proposal"] = pr.as_dict()
+        if plot_dir is not None:
+            if beta0_diag is None:
+                if win.intervals:
+                    a, b = max(win.intervals, key=lambda x: x[1] / x[0])
+                    beta0_diag = sign * math.sqrt(a * b) * np.ones(P.n)
+                else:
+                    beta0_diag = sign * math.sqrt(lo * hi) * np.ones(P.n)
+            d["figures"] = _figures(inp, plot_dir, beta0_diag, win, prog)
+            d["figures_beta0"] = np.asarray(beta0_diag).tolist()
+        prog.finish()
     d = _clean(d)
     if args.json:
         print(json.dumps(d, allow_nan=False))

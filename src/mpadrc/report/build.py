@@ -12,12 +12,12 @@ import shutil
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import IO
 
 from mpadrc._procs import remove_stale, temp_name
+from mpadrc._progress import Progress
 from mpadrc.config import check_out_dir
 from mpadrc.report.compute import compute_study, plan_stages
-from mpadrc.report.progress import Progress
 from mpadrc.report.results import StudyResults
 from mpadrc.report.study import ReportStudy, load_report_study
 from mpadrc.report.writer import write_report
@@ -45,15 +45,16 @@ def build_report(
     out: str | Path | None = None,
     *,
     quick: bool = False,
-    progress: bool | Any = True,
+    progress: bool | IO[str] = True,
 ) -> BuildResult:
     """Build a report: ``study`` (a path, or None for the paper study) into ``out`` (default ``reports/paper``).
 
     ``quick``: the study's ``[quick]`` settings (smaller grids and shorter runs, for a fast check).
 
-    ``progress``: True draws a bar on stderr whose total is the study's plan of stages
-    (:func:`~mpadrc.report.compute.plan_stages`: computing and drawing), False none, or a
-    :class:`~mpadrc.report.progress.Progress` of the caller's (sized with that plan's ``total``).
+    ``progress``: True draws a bar on stderr, a text stream draws it there, False draws none.  Its total is the
+    study's plan of stages (:func:`~mpadrc.report.compute.plan_stages`: computing and drawing), fixed before the
+    first stage; the bar is named ``compute``, then ``figures``.  On a terminal it is redrawn in place, elsewhere
+    each stage is one line.
 
     Raises ValueError (naming the key or argument) before computing anything when the study file or the output
     folder is invalid.
@@ -62,31 +63,34 @@ def build_report(
     target = Path(DEFAULT_OUT if out is None else out)
     remove_stale(target.resolve())  # what a killed build left (a swapped-out previous report is put back)
     folder = check_out_dir(target, replaces=REPORT_MARKER, name="out")
-    if progress is True:  # one total for the whole build, computing and drawing, known before either starts
-        prog = Progress(plan_stages(st, quick).total)
-    elif progress is False or progress is None:
-        prog = Progress(1, enabled=False)
-    else:
-        prog = progress
-    t0 = time.perf_counter()
-    results = compute_study(st, quick=quick, progress=prog)
-    t1 = time.perf_counter()
-    prog.phase("figures")
-    tmp = folder.resolve().parent / temp_name(folder.resolve().name, "tmp")
-    old = folder.resolve().parent / temp_name(folder.resolve().name, "old")
+    prog = Progress(  # one total for the whole build, computing and drawing, known before either starts
+        plan_stages(st, quick).total if progress else 1,
+        phase="compute",
+        stream=None if isinstance(progress, bool) else progress,
+        enabled=bool(progress),
+    )
     try:
-        if tmp.exists():
-            shutil.rmtree(tmp)
-        write_report(results, tmp, progress=prog)
-        if folder.exists():
-            folder.rename(old)
-        tmp.rename(folder)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        if old.exists() and not folder.exists():
-            old.rename(folder)
-        raise
-    shutil.rmtree(old, ignore_errors=True)
-    t2 = time.perf_counter()
-    prog.finish(f"report written to {folder}")
+        t0 = time.perf_counter()
+        results = compute_study(st, quick=quick, progress=prog)
+        t1 = time.perf_counter()
+        prog.phase("figures")
+        tmp = folder.resolve().parent / temp_name(folder.resolve().name, "tmp")
+        old = folder.resolve().parent / temp_name(folder.resolve().name, "old")
+        try:
+            if tmp.exists():
+                shutil.rmtree(tmp)
+            write_report(results, tmp, progress=prog)
+            if folder.exists():
+                folder.rename(old)
+            tmp.rename(folder)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            if old.exists() and not folder.exists():
+                old.rename(folder)
+            raise
+        shutil.rmtree(old, ignore_errors=True)
+        t2 = time.perf_counter()
+        prog.finish(f"report written to {folder}")
+    finally:
+        prog.close()  # an interrupted build ends the bar's line where it stopped (finish() already closed it)
     return BuildResult(folder=folder, results=results, compute_s=t1 - t0, write_s=t2 - t1)

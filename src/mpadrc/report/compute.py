@@ -181,8 +181,8 @@ def compute_study(study: ReportStudy, quick: bool = False, progress: Any = None)
         A validated study (:func:`mpadrc.report.load_report_study`).
     quick : bool
         Use the ``[quick]`` sizes (tests, CI).
-    progress : Progress, optional
-        Receives one ``stage(name)`` call per stage.
+    progress : object, optional
+        Receives one ``stage(name)`` call per stage (the build's progress bar).
     """
     pool = _prefetch_pool() if _extension(study, study.config(quick)).prefetch is not None else None
     try:

@@ -271,7 +271,8 @@ def compute(study, cfg, ctx, sections: dict | None = None, progress=None) -> Sub
     study, cfg, ctx : as every section
     sections : dict, optional
         Sections already computed; the printed Table 2 run is reused from ``"simulations"`` when it is there.
-    progress : Progress, optional
+    progress : object, optional
+        Receives one ``stage(name)`` call per stage (the build's progress bar).
     """
     if progress is not None:
         progress.stage("Table 2 readings")
