@@ -79,7 +79,7 @@ class Progress:
     done : int
         Already done (a resumed campaign's runs): counted from the start, not in the rate.
     phase : str
-        The bar's name (``compute``, ``tune``, ``runs``).
+        The bar's name (``compute``, ``tune``, ``campaign``).
     unit : str
         What is counted (``stage``, ``run``, ``period``).
     stream : text stream, optional
