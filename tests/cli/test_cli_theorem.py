@@ -129,6 +129,8 @@ def test_wing_is_refused_the_plant_route_names_it(capsys):
         "plant": "wing",
         "params": "gouvea2023-sim2",
         "q": [0.0, 0.3, 0.0],
+        "q_source": "--q",
+        "q_in_working_range": True,
         "qd": [0.0, 0.0, 0.0],
         "operating_point": "hold (qdd = 0)",
     }

@@ -114,3 +114,16 @@ def test_each_design_says_how_much_delay_it_tolerates():
     assert how.startswith("scanned") and d is not None and d > 0.1
     assert sampled_loop(P, ctrl, Ts=Ts, delay=0.98 * d).stability.holds
     assert sampled_loop(P, ctrl, Ts=Ts, delay=1.02 * d).stability.fails
+
+
+def test_the_certified_box_covers_a_slow_references_whole_period():
+    """A 0.2 Hz sinusoid reaches its minimum at 3.75 s: the box the design space certifies (the reference sampled
+    over one period of its slowest component at least, not a fixed 1 s) covers it."""
+    from mpadrc.report.sections.design_space import _box
+    from mpadrc.sim import SinusoidReference
+
+    ref = SinusoidReference(amplitude=(0.5, 0.1), frequency_hz=(0.2, 0.2), offset=(0.0, 0.05))
+    lo, hi = _box(ref, None, 1.0)
+    assert lo == pytest.approx([-0.5, -0.05], abs=1e-6) and hi == pytest.approx([0.5, 0.15], abs=1e-6)
+    lo1, _ = _box(SinusoidReference(amplitude=(0.5,), frequency_hz=(4.0,)), None, 0.5)
+    assert lo1 == pytest.approx([-0.5], abs=1e-5)  # a fast reference: 1 s covers it, as before

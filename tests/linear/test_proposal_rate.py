@@ -211,3 +211,22 @@ def test_the_doubling_sum_solves_the_stein_equation():
     ref = __import__("scipy.linalg", fromlist=["solve_discrete_lyapunov"]).solve_discrete_lyapunov(M, Q)
     assert np.linalg.norm(M @ P @ M.T + Q - P) <= 1e-9 * np.linalg.norm(P)
     np.testing.assert_allclose(P, ref, rtol=1e-7, atol=1e-9 * np.abs(ref).max())
+
+
+@pytest.mark.parametrize("Ts", [1e-3, 1e-4, 2e-7])
+def test_default_grids_stay_inside_the_sampling_rule(Ts):
+    """The default candidates satisfy the rule the engine warns about (|lambda| Ts <= 0.5 for ZOH): at Ts = 1 ms
+    the omega0 grid was 1e3..300 rad/s, so a 1 ms proposal had omega0 Ts = 1 and warned in its own report."""
+    import warnings
+
+    import mpadrc
+    from mpadrc.controllers import SampledESOWarning
+    from mpadrc.linear.proposal import propose_tuning
+
+    plant = mpadrc.LinearPlant(A1=np.array([[-0.5]]), A0=np.array([[0.0]]), B=np.array([[2.0]]))
+    t = propose_tuning(plant, Ts=Ts)
+    assert t.omega0 * Ts <= 0.3 + 1e-12 and t.p * Ts <= 0.5
+    ctrl = mpadrc.mp_adrc(t.p, t.omega0, t.beta0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SampledESOWarning)
+        ctrl.discretize(Ts)

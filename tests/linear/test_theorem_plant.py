@@ -45,6 +45,8 @@ def test_plant_equals_its_linearization_given_as_matrices(capsys, q):
         "plant": "two-link-arm",
         "params": arm.params_name,
         "q": qv.tolist(),
+        "q_source": "the centre of the plant's working range" if q is None else "--q",
+        "q_in_working_range": True,
         "qd": [0.0, 0.0],
         "operating_point": "hold (qdd = 0)",
     }

@@ -46,6 +46,20 @@ def _clean(text: str, case) -> None:
 # --------------------------------------------------------------------------- theorem
 
 
+def test_theorem_without_q_holds_the_plant_at_its_working_ranges_centre(user, capsys) -> None:
+    """The rail's range is [0, 0.4] m: without ``--q`` the hold point is its centre, 0.2 m (zeros would be its
+    edge), said so; a point outside the range is analysed and said to be outside."""
+    argv = ["theorem", "--plant", f"{user / 'plants.py'}:slide", "--p", "10", "--omega0", "200", "--beta0", "5"]
+    rc, js, err = _run(capsys, *argv, "--json")
+    assert rc == 0, err
+    src = json.loads(js)["source"]
+    assert src["q"] == pytest.approx([0.2]) and src["q_source"] == "the centre of the plant's working range"
+    assert src["q_in_working_range"] is True
+    rc, out, err = _run(capsys, *argv, "--q", "0.9")
+    assert rc == 0, err
+    assert "q = [0.9]   (outside the plant's working range)" in out
+
+
 @pytest.mark.parametrize("name", IDS)
 def test_theorem_at_the_start_agrees_with_the_library(user, capsys, name) -> None:
     """``mpadrc theorem --plant plants.py:FACTORY --q q0 --Ts``: exit 0, the exact and sampled verdicts and the
@@ -309,3 +323,13 @@ def test_a_three_axis_scenario_without_reference_does_not_flap(user) -> None:
     path.write_text(text)
     ref = load_scenario(path).reference.evaluate(np.array([0.0, 0.05, 0.1]))
     assert np.all(ref.r == ref.r[0]) and np.all(ref.r_dot == 0.0)
+
+
+def test_a_scenarios_plant_replaced_by_a_bad_inertia_is_named_as_the_plant(user, capsys) -> None:
+    """``--scenario FILE --plant FACTORY`` with M = -1: the plant is named, at the scenario's q0, never a
+    controller entry (whose build merely read the plant first)."""
+    argv = ["simulate", "--scenario", str(user / "slide-sim.toml"), "--plant", f"{user / 'plants.py'}:bad_inertia"]
+    rc, _, err = _run(capsys, *argv, "--duration", "0.01", "--no-progress")
+    assert rc == 2 and err.count("\n") == 1, err
+    assert err.startswith("mpadrc simulate: error: [plant] at [scenario] q0 = ") and "not positive definite" in err
+    assert "[controllers." not in err

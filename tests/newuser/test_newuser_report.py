@@ -137,7 +137,8 @@ def test_design_space_sentences_agree_with_its_table(report) -> None:
     rows = _csv(folder, "design_space")
     col = next(c for c in rows[0] if c.startswith("rms error"))
     m = re.search(
-        r"for (1 mm|1 mrad|0\.001 m / rad) rms tracking.*?(The longest sample period of the grid that reaches it "
+        r"for (1 mm|1 mrad|1 mrad on its angle axes and 1 mm on its length axes) rms tracking.*?(The longest sample "
+        r"period of the grid that reaches it "
         r"is ([\d.e+-]+?) s\.|No rate of the grid reaches it)",
         para,
     )
@@ -163,26 +164,28 @@ def test_design_space_box_covers_the_scenarios_start(report) -> None:
 
 
 def test_simulation_sentence_agrees_with_its_table(report) -> None:
-    """'NAME: RMS error X UNIT (worst axis), saturated Y % of the time' per controller: X the worst axis of the
-    table's RMS errors (to its 3 printed digits), Y its saturation fraction (to the printed percent)."""
+    """'NAME: RMS error X UNIT (worst axis), saturated Y % of the time' per controller (one unit on every axis: X
+    the worst of the table's RMS errors to its 3 printed digits), or 'NAME: RMS error X1 U1 (AXIS1), X2 U2
+    (AXIS2), ...' on a plant that mixes units (each axis in its own: the largest of metres and radians together
+    means nothing); Y its saturation fraction (to the printed percent)."""
     case, folder = report
     para = _section(folder, "simulations")["paragraphs"][0]
     rows = {r["controller"]: r for r in _csv(folder, "sim_metrics")}
-    found = re.findall(
-        r"([\w-]+): RMS error ([\d.e+-]+) ([^(]+?) \(worst axis(?:, ([\w-]+); each axis in its unit)?\), "
-        r"saturated (\d+) %",
-        para,
-    )
+    found = re.findall(r"([\w-]+): RMS error (.+?), saturated (\d+) %", para)
     assert {f[0] for f in found} == set(rows), (para, list(rows))
-    for name, rms, unit, axis, sat in found:
+    for name, text, sat in found:
         row = rows[name]
-        worst = max(float(v) for k, v in row.items() if k.startswith("RMS error"))
-        assert float(rms) == pytest.approx(worst, rel=6e-3), (name, rms, worst)
         assert int(sat) == round(100 * float(row["saturation fraction"])), (name, sat, row["saturation fraction"])
         if len(set(case.units)) == 1:
-            assert unit.strip() == case.units[0] and not axis, (unit, axis)
-        else:  # the worst axis named, in its own unit
-            assert unit.strip() == case.units[case.axes.index(axis)], (unit, axis)
+            m = re.fullmatch(r"([\d.e+-]+) (\S+) \(worst axis\)", text)
+            assert m and m[2] == case.units[0], text
+            worst = max(float(v) for k, v in row.items() if k.startswith("RMS error"))
+            assert float(m[1]) == pytest.approx(worst, rel=6e-3), (name, m[1], worst)
+        else:
+            got = re.findall(r"([\d.e+-]+) (\S+) \(([\w-]+)\)", text)
+            assert [(u, a) for _, u, a in got] == list(zip(case.units, case.axes, strict=True)), text
+            for v, u, a in got:
+                assert float(v) == pytest.approx(float(row[f"RMS error ({u}) {a}"]), rel=6e-3), (a, v)
 
 
 def test_frequency_sentence_agrees_with_its_table(report) -> None:
@@ -221,10 +224,10 @@ def test_no_unformatted_numbers(report) -> None:
         assert not long, (where, long, text)
 
 
-def test_worst_axis_of_mixed_axes_names_its_unit(report) -> None:
+def test_mixed_axes_are_never_compared_across_units(report) -> None:
+    """On a plant that mixes metres and radians no sentence picks a 'worst axis' of the simulations."""
     case, folder = report
     if len(set(case.units)) == 1:
-        pytest.skip("one unit on every axis: the worst axis's unit is that unit (test_simulation_sentence_...)")
+        pytest.skip("one unit on every axis: the worst axis is the largest number (test_simulation_sentence_...)")
     para = _section(folder, "simulations")["paragraphs"][0]
-    units = re.findall(r"RMS error [\d.e+-]+ ([^(]+?) \(worst axis(?:, [^;)]+; each axis in its unit)?\)", para)
-    assert units and all(u.strip() in ("m", "rad") for u in units), units
+    assert "RMS error" in para and "worst axis" not in para, para

@@ -133,3 +133,26 @@ def test_result_plot_labels_from_a_run_of_a_metre_plant():
     fig = Figure()
     result_plot(res, fig=fig)
     assert [fig.axes[k].get_ylabel() for k in range(3)] == ["position (m)", "error (m)", "force (N)"]
+
+
+def test_loop_maps_carry_the_plants_units():
+    """The channel maps of the exact loop give their units from the plant's axes (through its Linearization):
+    m and N on a carriage, rad and N m on the wing, "the axes' own units" on a plant that mixes them."""
+    import mpadrc
+    from mpadrc.linear.frequency import loop_frequency_response
+
+    def units(plant, q, beta0):
+        fr = loop_frequency_response(plant.linearize(q), mpadrc.mp_adrc(10.0, 100.0, beta0), omega=[1.0, 10.0])
+        return {k: m.units for k, m in fr.maps.items()}
+
+    def lp(u):
+        return mpadrc.LinearPlant(A1=np.zeros((2, 2)), A0=np.zeros((2, 2)), B=np.eye(2), axis_units=u)
+
+    assert units(lp(("m", "m")), [0, 0], [1, 1]) == {
+        "error_from_reference": "m/m",
+        "error_from_disturbance": "m/(m/s^2)",
+        "torque_from_reference": "N/m",
+        "torque_from_noise": "N/m",
+    }
+    assert units(mpadrc.plant("two-link-arm"), [0, 0], [1, 1])["torque_from_noise"] == "N m/rad"
+    assert set(units(lp(("m", "rad")), [0, 0], [1, 1]).values()) == {"the axes' own units"}

@@ -143,3 +143,23 @@ def test_a_second_harmonic_in_the_same_run_is_rejected(arm) -> None:
     # with n = 2 the frequencies (1, 2) share a run: 2 Hz is a column of the 1 Hz fit's second harmonic
     with pytest.raises(InputError, match=r"frequencies_hz: 2 Hz is the second harmonic of 1 Hz"):
         validate_sinusoids(plant=arm, frequencies_hz=(1.0, 2.0), amplitude=1e-3, settle_s=0.1, min_window_s=0.1, **ARM)
+
+
+def test_a_slow_loops_stability_edge_is_run_long_enough_to_diverge():
+    """Outside the edge the sampled loop grows at ln(rho)/Ts = 8/s: 0.2 s of it is a growth of 5, not the 100
+    of the divergence test.  The run lasts until the growth would pass 10^4, so the outside gain diverges and
+    the edge is confirmed (it was reported as not confirmed with a fixed 0.2 s)."""
+    import math
+
+    import mpadrc
+    from mpadrc.sim.validation import validate_stability
+
+    plant = mpadrc.LinearPlant(
+        A1=np.array([[-0.5]]), A0=np.array([[0.0]]), B=np.array([[0.2]]), name="slow", axis_units=("m",)
+    )
+    r = validate_stability(plant=plant, q0=[0.0], p=12.0, omega0=400.0, Ts=1e-3, step=1e-3)
+    rate = math.log(r.spectral_radius[1]) / 1e-3
+    assert 1.0 < r.spectral_radius[1] and rate * 0.2 < math.log(100.0)  # 0.2 s would not have shown it
+    assert r.t[1][-1] >= 0.99 * math.log(1e4) / rate
+    assert r.predicted_stable == (True, False) and r.diverged == (False, True) and r.passed
+    assert r.growth[1] > 100.0 > r.growth[0]

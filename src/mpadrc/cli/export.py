@@ -66,7 +66,8 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument(
         "--tau-max",
         dest="tau_max",
-        help="actuator limit, N m: a number or a JSON list per axis (default: the scenario's)",
+        help="actuator limit in each axis's effort unit (N m on an angle, N on a length): a number or a JSON list "
+        "per axis (default: the scenario's)",
     )
     p.add_argument(
         "--delay",
@@ -165,7 +166,10 @@ def _build(args):
     if Ts is None:
         raise InputError("--Ts is required with --controller")
     if tau_max is None:
-        raise InputError("--tau-max is required with --controller (N m; the actuator limit of your hardware)")
+        raise InputError(
+            "--tau-max is required with --controller (the actuator limit of your hardware: N m on an angle axis, "
+            "N on a length)"
+        )
     t = args.controller
     entry = controller_type(t)
     extra = sorted(set(overrides) - set(entry.flags))

@@ -91,7 +91,6 @@ def _table(res: dict) -> str:
         "m": {"M": "kg", "C": "kg/s", "N": "N", "B": "1/kg"},  # every axis a length (prismatic joints)
     }
     u = si[units[0]] if len(units) == 1 and units[0] in si else {"M": "", "C": "", "N": "", "B": ""}
-    rate = {"rad": "rad/s", "m": "m/s"}.get(units[0], "") if len(units) == 1 else ""
     title = f"{res['plant']} model" + (f": {res['params']}" if res["params"] else "")
     title += f", variant {res['variant']}" if "variant" in res else ""
     outside = ""
@@ -101,9 +100,9 @@ def _table(res: dict) -> str:
         outside = "   (outside the plant's working range)"
     lines = [
         title,
-        f"axes {', '.join(res['axis_names'])} ({'/'.join(units)})",
-        f"q  = {vec(res['q'], units[0] if len(units) == 1 else '')}" + outside,
-        f"qd = {vec(res['qd'], rate)}",
+        "axes " + ", ".join(f"{a} ({u})" for a, u in zip(res["axis_names"], res["axis_units"], strict=True)),
+        f"q  = {vec(res['q'], res['axis_units'])}" + outside,
+        f"qd = {vec(res['qd'], [f'{u}/s' for u in res['axis_units']])}",
         "",
         *matrix_lines("M", res["M"], u["M"]),
         *matrix_lines("C", res["C"], u["C"]),

@@ -24,9 +24,9 @@ ESO, Eq. 48-49; see docs/theorem1.md).  With ``--plant NAME|FILE.py:FUNCTION
 ``mpadrc tune``, :func:`mpadrc.config.plant_spec.plant_from_spec`; ``--variant``
 is passed as the plant's ``variant`` option, the wing's model variant) A1, A0
 and B come from that plant's linearization at the hold point ``(q, qd = 0)``
-(unless ``--A1`` / ``--A0`` are given), ``--q`` in the plant's axes defaulting
-to rest (zeros; for the wing, ``--plant wing --params sim1``, the angles
-alpha, beta, gamma in rad); with ``--B`` they default to zero.  ``--window``
+(unless ``--A1`` / ``--A0`` are given), ``--q`` in the plant's axes' units defaulting
+to the centre of the plant's working range (rest, zeros, for the built-in plants, whose ranges are symmetric); a
+point outside the range is analysed and said to be outside; with ``--B`` they default to zero.  ``--window``
 adds the exact stability window in a scalar beta0
 (:func:`mpadrc.linear.stability_window`), printed signed (``sign`` times the
 scale b); for a diagonal of B of both signs both signs are tried
@@ -84,8 +84,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--params", help="parameter set of --plant")
     p.add_argument(
         "--q",
-        help="operating point q of --plant in its axes (comma-separated, JSON list or @FILE.json; the wing's "
-        "angles alpha,beta,gamma in rad); default: rest, zeros",
+        help="operating point q of --plant, one coordinate per axis in the axes' units (comma-separated, JSON list "
+        "or @FILE.json); default the centre of the plant's working range",
     )
     p.add_argument(
         "--variant", help="plant option of --plant: the wing's model variant, derived (default) or appendix-a"
@@ -156,7 +156,13 @@ def _inputs(args) -> dict:
         options = {"variant": args.variant} if args.variant is not None else {}
         plant = plant_from_spec(args.plant, args.params, **options)
         n = int(plant.n)
-        q = parse_vector(args.q, "--q", n) if args.q is not None else np.zeros(n)
+        wr = plant.working_range
+        if args.q is not None:
+            q, q_source = parse_vector(args.q, "--q", n), "--q"
+        else:  # the centre of the working range (rest, zeros, for a range symmetric about 0: the built-ins')
+            q = 0.5 * (np.asarray(wr.q_lo, dtype=float) + np.asarray(wr.q_hi, dtype=float))
+            q_source = "the centre of the plant's working range"
+        inside = bool(np.all((q >= np.asarray(wr.q_lo)) & (q <= np.asarray(wr.q_hi))))
         lin = plant.linearize(q)
         B = np.asarray(lin.B, dtype=float)
         if B.shape != (n, n):
@@ -169,6 +175,8 @@ def _inputs(args) -> dict:
             "params": getattr(plant, "params_name", None),
             **options,
             "q": q.tolist(),
+            "q_source": q_source,
+            "q_in_working_range": inside,
             "qd": [0.0] * n,
             "operating_point": "hold (qdd = 0)",
         }
@@ -327,6 +335,8 @@ def _table(d: dict) -> str:
     if src["kind"] == "plant":
         label = ", ".join(x for x in (src["params"], src.get("variant")) if x)
         where = f" {src['plant']}" + (f" ({label})" if label else "") + f" q = {src['q']}"
+        where += f" ({src['q_source']})" if src.get("q_source") != "--q" else ""
+        where += "   (outside the plant's working range)" if src.get("q_in_working_range") is False else ""
     L.append(f"source: {src['kind']}{where}")
     L.append("")
     L.append(f"{'condition':<28} {'lhs':>12} {'rel':>3} {'rhs':>12} {'ratio':>12}  holds")

@@ -38,6 +38,7 @@ H(s) B beta0 (s+p)^2`` -- a second, independent route to the state-space map
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -51,6 +52,7 @@ from mpadrc.linear.loop import (
 )
 from mpadrc.linear.plant import as_linearization
 from mpadrc.linear.sampled import sampled_pieces
+from mpadrc.plants.units import plant_units, units_text
 
 __all__ = [
     "CHANNELS",
@@ -206,11 +208,21 @@ def _channel_blocks(H: np.ndarray, s: np.ndarray, n: int) -> dict[str, np.ndarra
 
 
 _UNITS = {
-    "error_from_reference": "rad/rad",
-    "error_from_disturbance": "rad/(rad/s^2)",
-    "torque_from_reference": "N m/rad",
-    "torque_from_noise": "N m/rad",
+    "error_from_reference": "{u}/{u}",
+    "error_from_disturbance": "{u}/({u}/s^2)",
+    "torque_from_reference": "{e}/{u}",
+    "torque_from_noise": "{e}/{u}",
 }
+
+
+def _units(plant: Any) -> dict[str, str]:
+    """The unit of each channel map on ``plant``'s axes (:func:`mpadrc.plants.units.units_text`: ``rad`` and
+    ``N m`` on angles, ``m`` and ``N`` on lengths); a plant that mixes them: "the axes' own units" (entry i, j
+    in output_i per input_j)."""
+    unit, effort = units_text(plant_units(plant, int(plant.n)))
+    if "/" in unit:
+        return dict.fromkeys(_UNITS, "the axes' own units")
+    return {k: v.format(u=unit, e=effort) for k, v in _UNITS.items()}
 
 
 def loop_frequency_response(
@@ -243,7 +255,8 @@ def loop_frequency_response(
     H = transfer_matrices(ls.A, ls.B, ls.C, ls.D, w)
     blocks = _channel_blocks(H, 1j * w, ls.n)
     lab = label or ctrl.name
-    maps = {k: _map(k, f"{lab}: {k.replace('_', ' ')}", w, v, _UNITS[k]) for k, v in blocks.items()}
+    units = _units(plant)
+    maps = {k: _map(k, f"{lab}: {k.replace('_', ' ')}", w, v, units[k]) for k, v in blocks.items()}
     stable = bool(np.max(np.linalg.eigvals(ls.A).real) < 0.0)
     return LoopFrequencyResponse(controller=ctrl.name, label=lab, omega=frozen(w), maps=maps, stable=stable)
 
@@ -323,7 +336,8 @@ def sampled_frequency_response(
         "torque_from_reference": Tr[:, Uo],
         "torque_from_noise": H[:, Uo, W],
     }
-    maps = {k: _map(k, f"{lab}: {k.replace('_', ' ')}", w, v, _UNITS[k]) for k, v in blocks.items()}
+    units = _units(plant)
+    maps = {k: _map(k, f"{lab}: {k.replace('_', ' ')}", w, v, units[k]) for k, v in blocks.items()}
     stable = bool(np.max(np.abs(np.linalg.eigvals(Ad))) < 1.0)
     return LoopFrequencyResponse(controller=ctrl.name, label=lab, omega=frozen(w), maps=maps, stable=stable)
 

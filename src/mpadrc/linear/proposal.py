@@ -206,11 +206,13 @@ def propose_tuning(
     noise_limit : float, optional
         Limit on the peak effort-from-noise gain (N m/rad on angle axes, N/m on metre axes).
     units : (str, str), optional
-        The plant's position and effort units (``("rad", "N m")``), which the criterion's text gives the noise
-        peak in; without them it is said per unit of sensor noise.
+        The plant's position and effort units (``("rad", "N m")``; a plant that mixes them: ``"rad / m"``,
+        :func:`mpadrc.plants.units.units_text`, said to be in the axes' own units), which the criterion's text
+        gives the noise peak in; without them it is said per unit of sensor noise.
     p_values, omega0_values : array, optional
-        Search grids (defaults: p in 10..640 rad/s, omega0 from 1e3 to
-        ``0.3/Ts`` rad/s, log spaced).
+        Search grids (defaults: p in 10..640 rad/s with ``p Ts <= LAMBDA_TS_MAX``, omega0 from 1e3 (or
+        ``0.01/Ts`` when ``0.3/Ts`` is below 1e3) to ``0.3/Ts`` rad/s, log spaced: every default candidate is
+        inside the sampling rule the engine warns about, :class:`~mpadrc.controllers.SampledESOWarning`).
     n_k : int
         Loop gains per (p, omega0).
     nominal : int
@@ -236,8 +238,17 @@ def propose_tuning(
     if np.any(dB == 0.0):
         raise InputError("the nominal B needs a nonzero diagonal (beta0_i = k / B_ii)")
     d = 1.0 / dB
-    ps = np.geomspace(10.0, 640.0, 7) if p_values is None else np.asarray(p_values, dtype=float).ravel()
-    ws = np.geomspace(1e3, 0.3 / Ts, 6) if omega0_values is None else np.asarray(omega0_values, dtype=float).ravel()
+    if p_values is None:  # the default grid within the sampling rule (p is a controller mode: p Ts <= 0.5)
+        ps = np.geomspace(10.0, 640.0, 7)
+        ps = ps[ps * Ts <= LAMBDA_TS_MAX] if np.any(ps * Ts <= LAMBDA_TS_MAX) else np.array([LAMBDA_TS_MAX / Ts])
+    else:
+        ps = np.asarray(p_values, dtype=float).ravel()
+    w_hi = 0.3 / Ts  # the ESO's poles at -omega0: omega0 Ts <= 0.3, inside the sampling rule
+    ws = (
+        np.geomspace(1e3 if w_hi > 1e3 else w_hi / 30.0, w_hi, 6)
+        if omega0_values is None
+        else np.asarray(omega0_values, dtype=float).ravel()
+    )
     for name, arr in (("p_values", ps), ("omega0_values", ws)):
         if arr.size == 0 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
             raise InputError(f"{name} must be a non-empty list of finite numbers > 0")
@@ -312,7 +323,13 @@ def propose_tuning(
         f"(beta0_i = k/B_ii) gives the slowest pole at -{c.decay_rate:.4g} rad/s over {len(pl)} point(s), "
         f"stable at the gains 1/{gm:g}, 1, {gm:g} continuous and sampled (floating point; max spectral radius "
         f"{c.sampled_radius:.6f}); noise-to-effort peak {c.noise_peak:.4g} "
-        + (f"{units[1]}/{units[0]}. " if units is not None else "per unit of sensor noise. ")
+        + (
+            f"{units[1]}/{units[0]}. "
+            if units is not None and "/" not in units[0]
+            else "per unit of sensor noise (entry i, j in effort_i per unit_j, the axes' own units). "
+            if units is not None
+            else "per unit of sensor noise. "
+        )
         + ("; ".join(why) if why else "it is the fastest candidate on the grid")
     )
     return TuningProposal(

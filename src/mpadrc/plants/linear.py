@@ -318,6 +318,7 @@ class LinearPlant:
             xdd0=self.acceleration(q, qd, tau, t),
             method="exact",
             axis_names=self.axis_names,
+            axis_units=self.axis_units,
         )
 
     # ------------------------------------------------------------------ kernel

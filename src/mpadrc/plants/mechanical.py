@@ -1195,7 +1195,17 @@ class MechanicalPlant:
             method = "central-difference"
         G = qdd0 + A1 @ qd + A0 @ q - B @ tau
         return Linearization(
-            A1=A1, A0=A0, B=B, G=G, x0=q, xd0=qd, tau0=tau, xdd0=qdd0, method=method, axis_names=self.axis_names
+            A1=A1,
+            A0=A0,
+            B=B,
+            G=G,
+            x0=q,
+            xd0=qd,
+            tau0=tau,
+            xdd0=qdd0,
+            method=method,
+            axis_names=self.axis_names,
+            axis_units=self.axis_units,
         )
 
     def _jacobians_complex(self, q, qd, tau, t):

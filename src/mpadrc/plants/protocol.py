@@ -180,6 +180,9 @@ class Linearization:
         How the Jacobians were obtained (``"exact"``, ``"complex-step"``).
     axis_names : tuple of str
         Names of the ``n`` axes, from the plant (default ``q0, q1, ...``).
+    axis_units : tuple of str or None
+        Units of the ``n`` axes, from the plant (``"rad"``, ``"m"``; None: not given, read as ``rad``,
+        :func:`mpadrc.plants.units.plant_units`).
     """
 
     A1: np.ndarray
@@ -194,6 +197,7 @@ class Linearization:
     wind0: np.ndarray | None = None
     method: str = "exact"
     axis_names: tuple[str, ...] | None = None
+    axis_units: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         for name in ("A1", "A0", "B", "G", "x0", "xd0", "tau0", "xdd0", "E", "wind0"):
@@ -208,6 +212,11 @@ class Linearization:
             if len(names) != n:
                 raise InputError(f"axis_names must have {n} entries, got {len(names)}")
             object.__setattr__(self, "axis_names", names)
+        if self.axis_units is not None:
+            units = tuple(str(u) for u in self.axis_units)
+            if len(units) != n:
+                raise InputError(f"axis_units must have {n} entries, got {len(units)}")
+            object.__setattr__(self, "axis_units", units)
 
     @property
     def n(self) -> int:

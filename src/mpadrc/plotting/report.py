@@ -138,16 +138,19 @@ def stability_window(data: Mapping[str, Any], fig: Figure | None = None) -> Figu
     ax = fig.add_subplot()
     axis, unit = data.get("axis", "β"), data.get("unit", "deg")  # the hold axis and its unit (the wing's beta)
     for k, (bdeg, w) in enumerate(data["windows"].items()):
-        ax.plot(w.grid, w.max_real_part, label=f"{axis} = {bdeg:g} {unit}", **line_style(k))
+        ax.plot(w.grid, w.max_real_part, label=f"{axis} = {bdeg:.4g} {unit}", **line_style(k))
     first = next(iter(data["windows"].values()))
     for i, (lo, hi) in enumerate(first.intervals):
         ax.axvspan(lo, hi, color=OKABE_ITO[2], alpha=0.15, label=f"stable (first {axis})" if i == 0 else None)
     for name, b0 in data["marks"].items():
         arr = np.asarray(b0, dtype=float)
         marks = np.diag(arr) if arr.ndim == 2 else np.atleast_1d(arr)  # a full matrix: its diagonal on this axis
+        scalar = bool(np.all(marks == marks[0])) and (arr.ndim < 2 or np.count_nonzero(arr - np.diag(marks)) == 0)
         for v in marks:
-            ax.axvline(float(v), color="k", ls=":", lw=0.8)
-        ax.text(float(np.max(marks)), 0.0, f" {name}", rotation=90, va="bottom", fontsize=8)
+            ax.axvline(float(v), color="k" if scalar else "0.55", ls=":", lw=0.8)
+        # a design that is not a scalar beta0 has no point on this axis: its entries are marked, labelled so
+        tag = f" {name}" if scalar else f" {name} (entries of its beta0, not a scalar)"
+        ax.text(float(np.max(marks)), 0.0, tag, rotation=90, va="bottom", fontsize=8)
     ax.axhline(0.0, color="0.4", lw=0.8)
     ax.set_xscale("log")
     _slog(ax)

@@ -30,6 +30,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+from mpadrc.errors import InputError
 from mpadrc.report.extension import ReportExtension, study_extension
 from mpadrc.report.results import StudyContext, StudyResults, WorkUnits
 from mpadrc.report.sections import (
@@ -153,16 +154,22 @@ def propose(study: ReportStudy, cfg) -> dict[str, Any]:
     name = cfg.get("tuning", "design_scenario") or study.scenarios[0].name
     scen = study.scenario(name)
     models = [hold_model(scen, q) for q in hold_points(scen, hold_values(scen, cfg.get("tuning", "points_hold")))]
-    prop = propose_tuning(
-        [as_linearization(m) for m in models],
-        Ts=scen.Ts,
-        gain_margin=cfg.get("tuning", "gain_margin"),
-        noise_limit=cfg.get("tuning", "noise_limit"),
-        units=effort_units(scen),
-    )
+    try:
+        prop = propose_tuning(
+            [as_linearization(m) for m in models],
+            Ts=scen.Ts,
+            gain_margin=cfg.get("tuning", "gain_margin"),
+            noise_limit=cfg.get("tuning", "noise_limit"),
+            units=effort_units(scen),
+        )
+    except InputError as exc:
+        raise InputError(
+            f"[tuning] propose: {exc} (scenario {name!r}, Ts = {scen.Ts:g} s); set propose = false to leave the "
+            "workbench proposal out"
+        ) from None
     tun = Tuning(
         PROPOSAL,
-        f"MP-ADRC, workbench proposal (designed on {name}; not the paper's)",
+        f"MP-ADRC, workbench proposal (designed on {name}{study_extension(study, cfg).wording.proposal_note})",
         float(prop.p),
         float(prop.omega0),
         tuple(float(x) for x in prop.beta0),

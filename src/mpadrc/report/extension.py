@@ -83,6 +83,9 @@ class Wording:
         ``"the paper's Figs. 11, 13, 15"``), for the simulation captions; a run not listed has none.
     simulations_title : str
         The simulation section's title (the paper study: ``"Simulations 1 and 2"``).
+    proposal_note : str
+        Appended to the workbench proposal's label after the scenario it was designed on (the paper study:
+        ``"; not the paper's"``).
     """
 
     plant: str = "plant"
@@ -93,6 +96,7 @@ class Wording:
     reference: str = "reference"
     figures: Mapping[tuple[str, str], str] = field(default_factory=dict)
     simulations_title: str = "Simulations"
+    proposal_note: str = ""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "tuning_names", MappingProxyType(dict(self.tuning_names)))

@@ -95,6 +95,12 @@ def _md_cell(v: Any, anchors: Mapping[str, str]) -> str:
     return fmt(v).replace("|", "\\|").replace("\n", " ")
 
 
+def _md_head(c: str) -> str:
+    """A column head as a Markdown table cell: ``|`` escaped (``max |error|``), so the head row has one cell per
+    column."""
+    return c.replace("|", "\\|").replace("\n", " ")
+
+
 def _html_cell(v: Any, anchors: Mapping[str, str]) -> str:
     if isinstance(v, str) and v.startswith("#") and v[1:] in anchors:
         return f'<a href="{html.escape(v)}">{html.escape(anchors[v[1:]])}</a>'
@@ -271,7 +277,7 @@ def _md_body(s: SectionResult | Subsection, anchors: Mapping[str, str], figure_f
         out += [p, ""]
     for t in s.tables:
         out += [f"**Table `{t.id}`.** {t.caption} ([CSV](data/{t.id}.csv))", ""]
-        out += ["| " + " | ".join(t.columns) + " |", "|" + "---|" * len(t.columns)]
+        out += ["| " + " | ".join(_md_head(c) for c in t.columns) + " |", "|" + "---|" * len(t.columns)]
         out += ["| " + " | ".join(_md_cell(v, anchors) for v in r) + " |" for r in t.rows]
         out += [""] + ([f"*{t.note}*", ""] if t.note else [])
     for f in s.figures:

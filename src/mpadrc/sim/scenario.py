@@ -513,6 +513,10 @@ class Scenario:
             n=n,
             built_plant=plant,
         )
+        try:  # the plant where the runs start, before any controller reads it (a bad M is the plant's fault)
+            plant.linearize(np.array(scen.q0), np.array(scen.qd0))
+        except InputError as exc:
+            raise ConfigError(f"[plant] at [scenario] q0 = {list(scen.q0)}: {exc}") from None
         for name in ctrls:  # build every controller (and the PD's model) once: bad gains fail here
             scen.controller(name)
             scen.feedforward_plant(name)

@@ -547,6 +547,11 @@ class StabilityValidation:
         return (self.predicted_stable == (True, False)) and (self.diverged == (False, True))
 
 
+#: The most periods a run of :func:`validate_stability` takes (a loop that grows more slowly is not judged by a
+#: longer run: the run's growth is reported, and ``diverged`` is then False).
+STABILITY_MAX_PERIODS = 2_000_000
+
+
 def validate_stability(
     *,
     plant,
@@ -582,7 +587,9 @@ def validate_stability(
     factor : float
         The two gains are ``k_edge / factor`` and ``k_edge * factor`` (> 1).
     duration : float, optional
-        Run length (s); default ``30`` time constants of the spectral radius, within [0.01, 0.2] s.
+        Run length (s); default ``30`` time constants of the spectral radius, at least 0.01 s, at most the time
+        the outside gain's loop needs to grow by 10^4 (at least 0.2 s; at most :data:`STABILITY_MAX_PERIODS`
+        periods), so that a slow plant's unstable side has the time to diverge.
     """
     p, omega0, Ts = _positive("p", p), _positive("omega0", omega0), _positive("Ts", Ts)
     if not (math.isfinite(factor) and factor > 1):
@@ -600,13 +607,17 @@ def validate_stability(
     d = win.direction
     s0 = float(np.max(np.abs(step)))
     preds, rads, divs, grows, ts, es = [], [], [], [], [], []
-    for kk in ks:
-        ctrl = mp_adrc(p, omega0, kk * d)
-        sl = sampled_loop(P, ctrl, Ts=Ts)
+    ctrls = [mp_adrc(p, omega0, kk * d) for kk in ks]
+    loops = [sampled_loop(P, c, Ts=Ts) for c in ctrls]
+    # long enough for the outside gain's growth (rate ln(rho)/Ts) to pass 10^4, 100 times the divergence
+    # threshold below: at least 0.2 s, at most STABILITY_MAX_PERIODS periods
+    grow_rate = max(math.log(max(loops[1].spectral_radius, 1.0 + 1e-12)) / Ts, 1e-300)
+    cap = min(max(0.2, math.log(1e4) / grow_rate), STABILITY_MAX_PERIODS * Ts)
+    for ctrl, sl in zip(ctrls, loops, strict=True):
         rads.append(sl.spectral_radius)
         preds.append(sl.stable)
         rate = abs(math.log(sl.spectral_radius)) / Ts
-        dur = duration if duration is not None else min(0.2, max(0.01, 30.0 / max(rate, 1.0)))
+        dur = duration if duration is not None else min(cap, max(0.01, 30.0 / max(rate, 1.0)))
         # No actuator limit: the linear stability edge itself is checked (with a limit and the
         # back-calculation rule the unstable side settles into a bounded limit cycle).
         res = simulate(

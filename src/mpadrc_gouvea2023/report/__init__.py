@@ -153,6 +153,7 @@ EXTENSION = ReportExtension(
         reference="flapping reference",
         figures={key: f"the paper's {figs}" for key, figs in PAPER_FIGURES.items()},
         simulations_title="Simulations 1 and 2",
+        proposal_note="; not the paper's",
     ),
     settings=SETTINGS,
     grid_sizes=grid_sizes,

@@ -18,6 +18,7 @@ from typing import TypedDict
 import numpy as np
 
 from mpadrc.controllers import controller_type
+from mpadrc.plants.units import effort_unit
 from mpadrc.report.extension import study_extension, wording
 from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
 from mpadrc.sim.engine import default_transient
@@ -104,19 +105,27 @@ def trend_words(slope: float | None, rises: str, falls: str, flat: str) -> str:
     return f"{word} (log-log slope {slope:.2g})"
 
 
-def _box(reference, q0=None) -> tuple[list[float], list[float]]:
-    """The box the runs visit: the reference's (its amplitude about its offset, from its samples over 1 s) and the
-    scenario's start ``q0`` (a constant reference away from q0 is a step the design must hold too)."""
-    t = np.linspace(0.0, 1.0, 2001)
+def _box(reference, q0=None, duration: float = 1.0) -> tuple[list[float], list[float]]:
+    """The box the runs visit: the reference's (from its samples, 2000 a second, over the longest of 1 s, the runs'
+    ``duration`` and one period of its slowest component) and the scenario's start ``q0`` (a constant reference
+    away from q0 is a step the design must hold too)."""
+    freqs = np.atleast_1d(np.asarray(getattr(reference, "frequency_hz", ()), dtype=float))
+    freqs = freqs[freqs > 0]
+    span = max(1.0, float(duration), float(1.0 / freqs.min()) if freqs.size else 0.0)
+    t = np.linspace(0.0, span, min(int(round(2000 * span)) + 1, 200_001))
     r = reference.evaluate(t).r
     if q0 is not None:
         r = np.vstack([r, np.asarray(q0, dtype=float)[None, :]])
     return r.min(axis=0).tolist(), r.max(axis=0).tolist()
 
 
-def _limits(tau_max, effort: str = "N m") -> str:
-    """``30 N m`` for one limit, ``(150, 15) N m`` for one per axis (``effort``: the unit)."""
+def _limits(tau_max, effort: str = "N m", efforts: tuple[str, ...] = ()) -> str:
+    """``30 N m`` for one limit, ``(150, 15) N m`` for one per axis (``effort``: the unit); with ``efforts`` of
+    more than one unit (a plant that mixes angles and lengths), each limit with its own: ``(80 N, 10 N m)``."""
     t = np.atleast_1d(np.asarray(tau_max, dtype=float))
+    if len(set(efforts)) > 1:
+        t = np.broadcast_to(t, (len(efforts),))
+        return "(" + ", ".join(f"{v:g} {e}" for v, e in zip(t, efforts, strict=True)) + ")"
     return f"{t[0]:g} {effort}" if np.all(t == t[0]) else "(" + ", ".join(f"{v:g}" for v in t) + f") {effort}"
 
 
@@ -127,14 +136,14 @@ def compute(study, cfg, ctx, progress=None, number: int = 10, quick: bool = Fals
     s = settings(study, cfg, quick)
     words = wording(ctx)
     scen = study.scenarios[0]
-    from mpadrc.report.sections.common import effort_units
+    from mpadrc.report.sections.common import axis_units, effort_units
 
     unit, effort = effort_units(scen)
     fixed = {}
     for name, c in scen.controllers.items():
         if controller_type(c["type"]).modified_plant:
             fixed[name] = (float(c["p"]), float(c["omega0"]), c["beta0"])
-    box = _box(scen.reference, scen.q0)
+    box = _box(scen.reference, scen.q0, s["duration"])
 
     class _P:
         def __call__(self, text):
@@ -211,7 +220,7 @@ def compute(study, cfg, ctx, progress=None, number: int = 10, quick: bool = Fals
         tables.append(
             Table(
                 "design_space_fixed",
-                "The scenario's fixed MP-ADRC designs at each Ts: sampled spectral radius at q = 0 "
+                "The scenario's fixed MP-ADRC designs at each Ts: sampled spectral radius at the runs' start q0 "
                 "and float32 against double.",
                 (
                     "design",
@@ -275,10 +284,13 @@ def compute(study, cfg, ctx, progress=None, number: int = 10, quick: bool = Fals
     swing = sum(1 for p in best if p.swing_ok)
     reach = sum(1 for p in best if p.swing_ok and p.tracking <= TARGET)
     goal = {"rad": f"{TARGET * 1e3:g} mrad", "m": f"{TARGET * 1e3:g} mm"}.get(unit, f"{TARGET:g} {unit}")
+    if "/" in unit:  # a plant that mixes angles and lengths: the target on each axis in its own unit
+        goal = f"{TARGET * 1e3:g} mrad on its angle axes and {TARGET * 1e3:g} mm on its length axes"
     paras = (
         f"What rate does this {words.plant} need for {goal} rms tracking of the "
-        f"{words.reference} (worst axis, with the scenario's sensor noise and "
-        f"{_limits(scen.actuator.tau_max, effort)} actuators)? {answer[:1].upper()}{answer[1:]}.",
+        f"{words.reference} ({'worst axis' if '/' not in unit else 'every axis'}, with the scenario's sensor "
+        f"noise and {_limits(scen.actuator.tau_max, effort, tuple(effort_unit(u) for u in axis_units(scen)))} "
+        f"actuators)? {answer[:1].upper()}{answer[1:]}.",
         text,
     )
     figs = (

@@ -395,13 +395,14 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         units = axis_units(scen)
         for entry in names:
             m = runs[(scen.name, entry)].metrics
-            k = int(np.argmax(m.rms_error))
-            # one unit on every axis: the largest number is the worst axis; mixed units: the worst axis named
-            # with its own unit (the largest of metres and radians together means nothing)
+            # one unit on every axis: the largest number is the worst axis; mixed units: every axis in its own
+            # unit (the largest of metres and radians together means nothing)
             worst = (
                 f"{fmt(max(m.rms_error), 3)} {effort_units(scen)[0]} (worst axis)"
                 if len(set(units)) == 1
-                else f"{fmt(m.rms_error[k], 3)} {units[k]} (worst axis, {scen.axis_names[k]}; each axis in its unit)"
+                else ", ".join(
+                    f"{fmt(v, 3)} {u} ({a})" for v, u, a in zip(m.rms_error, units, scen.axis_names, strict=True)
+                )
             )
             parts.append(
                 f"{entry}: RMS error {worst}, saturated "

@@ -667,7 +667,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         )
         paras.append(
             f"Workbench proposal, designed on the {ctx.proposal_scenario} {thing} at {d['n_points']} hold "
-            f"points: {d['reason']} Criterion: {d['criterion']}."
+            f"points: {d['reason'].rstrip('.')}. Criterion: {d['criterion']}."
         )
     return SectionResult(
         3,

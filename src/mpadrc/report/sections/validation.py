@@ -28,7 +28,7 @@ from mpadrc.errors import ConfigError
 from mpadrc.plants.protocol import default_axis_names
 from mpadrc.report.extension import ReportExtension, ValidationCase, ValidationPlan, load_extension
 from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
-from mpadrc.report.sections.common import axis_units, hold_points, hold_values, point_text
+from mpadrc.report.sections.common import axis_units, effort_name, hold_points, hold_values, point_text
 from mpadrc.report.sections.simulations import envelope
 
 __all__ = ["compute", "plan"]
@@ -157,7 +157,8 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
             FigureData(
                 f"validation_{case.key}",
                 f"Linear against nonlinear on {case.where} at {case.at}: fitted "
-                "amplitudes of error and torque against the sampled linear maps (left pair), the decay of a small step "
+                f"amplitudes of error and {effort_name(study.scenarios[0])} against the sampled linear maps (left "
+                "pair), the decay of a small step "
                 "against the slowest exact pole, and two gains either side of the window's upper edge.",
                 "validation",
                 {"sinusoids": sv, "step": st_small, "stability": sb_small},
@@ -168,7 +169,8 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         "validation_sinusoids",
         f"Small sinusoids ({amp_text}) about q0: relative errors of the "
         "fitted "
-        "complex amplitudes of error and torque against the sampled-data linear prediction (and against the "
+        f"complex amplitudes of error and {effort_name(study.scenarios[0])} against the sampled-data linear "
+        "prediction (and against the "
         "continuous one).",
         (
             first,
