@@ -470,11 +470,13 @@ def _table(d: dict) -> str:
             + {"holds": "STABLE (proved)", "fails": "UNSTABLE (proved)"}.get(e["status"], "INCONCLUSIVE (not proved)")
             + f", max Re = {num(e['max_real_part'], 'rad/s')}"
         )
+        names = list(src.get("axis_names") or [])
         if e.get("margins"):
             m = e["margins"]
             for i, lp in enumerate(m["loops"]):
+                who = names[i] if i < len(names) else i
                 L.append(
-                    f"  actuator {i}: GM {span(lp['gain_margin_lower'], lp['gain_margin_upper'])}, "
+                    f"  actuator {who}: GM {span(lp['gain_margin_lower'], lp['gain_margin_upper'])}, "
                     f"PM {num(lp['phase_margin_deg'], 'deg')}, disk alpha {num(lp['disk_alpha'])}"
                 )
             L.append(
@@ -488,7 +490,8 @@ def _table(d: dict) -> str:
             L.append(f"  sampled at Ts = {num(d['Ts'], 's')}{late}: {word}")
             for i, lp in enumerate(sm.get("margins", ())):
                 L.append(
-                    f"    actuator {i} (up to Nyquist): GM {span(lp['gain_margin_lower'], lp['gain_margin_upper'])}, "
+                    f"    actuator {names[i] if i < len(names) else i} (up to Nyquist): "
+                    f"GM {span(lp['gain_margin_lower'], lp['gain_margin_upper'])}, "
                     f"PM {num(lp['phase_margin_deg'], 'deg')}, delay margin {num(lp['delay_margin_samples'])} samples"
                 )
     if "proposal" in d:

@@ -219,7 +219,8 @@ def _units(plant: Any) -> dict[str, str]:
     """The unit of each channel map on ``plant``'s axes (:func:`mpadrc.plants.units.units_text`: ``rad`` and
     ``N m`` on angles, ``m`` and ``N`` on lengths); a plant that mixes them: "the axes' own units" (entry i, j
     in output_i per input_j)."""
-    unit, effort = units_text(plant_units(plant, int(plant.n)))
+    n = int(plant.n) if hasattr(plant, "n") else int(np.asarray(plant, dtype=float).shape[0])  # a plant or a B
+    unit, effort = units_text(plant_units(plant, n))
     if "/" in unit:
         return dict.fromkeys(_UNITS, "the axes' own units")
     return {k: v.format(u=unit, e=effort) for k, v in _UNITS.items()}

@@ -223,9 +223,18 @@ def validation_plot(result, ax: tuple[Axes, Axes] | None = None) -> Plot:
 
 
 @styled
-def step_validation_plot(result, ax: Axes | None = None) -> Plot:
+def _error_label(units) -> str:
+    """The y label of ``max_i |e_i|``: with the axes' one unit, or said to mix them."""
+    units = tuple(units or ())
+    if len(set(units)) > 1:
+        return "max_i |q_i - q*_i| (each axis in its unit)"
+    return f"max_i |q_i - q*_i| ({units[0]})" if units else "max_i |q_i - q*_i|"
+
+
+def step_validation_plot(result, ax: Axes | None = None, *, units=None) -> Plot:
     """``max |e(t)|`` of the :class:`StepValidation` ``result`` with the slowest exact pole's decay drawn
-    through the fit window, on ``ax`` (default: pyplot's current axes)."""
+    through the fit window, on ``ax`` (default: pyplot's current axes); ``units``: the plant's axis units for
+    the y label (default none)."""
     ax = _axes(ax)
     out: dict[str, Artist] = {
         "error": ax.semilogy(result.t, result.error_norm, label="nonlinear sim max|e|", **line_style(0))[0]
@@ -243,7 +252,7 @@ def step_validation_plot(result, ax: Axes | None = None) -> Plot:
         )[0]
     out["window"] = ax.axvspan(t0, t1, color="0.9")
     ax.set_xlabel("t (s)")
-    ax.set_ylabel("max_i |q_i - q*_i| (rad)")
+    ax.set_ylabel(_error_label(units))
     ax.set_title(
         f"step: fitted decay {result.decay_sim:.4g} vs pole {result.decay_continuous:.4g} rad/s "
         f"({result.rel_error:.2%})",
@@ -254,9 +263,9 @@ def step_validation_plot(result, ax: Axes | None = None) -> Plot:
 
 
 @styled
-def stability_validation_plot(result, ax: Axes | None = None) -> Plot:
+def stability_validation_plot(result, ax: Axes | None = None, *, units=None) -> Plot:
     """The two runs of the :class:`StabilityValidation` ``result`` (just inside / outside the window edge), on
-    ``ax`` (default: pyplot's current axes)."""
+    ``ax`` (default: pyplot's current axes); ``units``: the plant's axis units for the y label (default none)."""
     ax = _axes(ax)
     out = {
         "stable": ax.semilogy(
@@ -273,7 +282,7 @@ def stability_validation_plot(result, ax: Axes | None = None) -> Plot:
         )[0],
     }
     ax.set_xlabel("t (s)")
-    ax.set_ylabel("max_i |q_i - q*_i| (rad)")
+    ax.set_ylabel(_error_label(units))
     ax.set_title(f"either side of the sampled window edge k = {result.k_edge:.5g} rad/s", fontsize=9)
     ax.legend(loc="best", fontsize=7.5)
     return plot_of(out, ax)

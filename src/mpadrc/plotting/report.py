@@ -455,8 +455,9 @@ def validation(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
     assert isinstance(sub, np.ndarray)  # 2 x 1 subfigures come as an array of them
     validation_plot(data["sinusoids"], ax=sub[0].subplots(1, 2))
     ax_step, ax_stab = sub[1].subplots(1, 2)
-    step_validation_plot(data["step"], ax_step)
-    stability_validation_plot(data["stability"], ax_stab)
+    units = tuple(getattr(data["sinusoids"], "axis_units", ()) or ()) or None  # the plant's, on the sinusoids
+    step_validation_plot(data["step"], ax_step, units=units)
+    stability_validation_plot(data["stability"], ax_stab, units=units)
     for ax in ax_step, ax_stab:
         for line in ax.get_lines():
             line.set_rasterized(True)
