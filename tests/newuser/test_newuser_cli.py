@@ -39,8 +39,8 @@ def _clean(text: str, case) -> None:
     """No wing word, and no unit the plant's axes do not have."""
     assert wing_words(text) == [], (case.name, wing_words(text), text)
     assert unit_slips(text, case.units) == [], (case.name, unit_slips(text, case.units))
-    if set(case.units) == {"m", "rad"}:
-        assert "m / rad" in text and "rad / m" not in text  # the axes' order: surge, sway, heave (m), yaw (rad)
+    if set(case.units) == {"m", "rad"}:  # mixed: each entry in its unit, never a joined "m / rad" after a vector
+        assert "m / rad" not in text and "rad / m" not in text, text
 
 
 # --------------------------------------------------------------------------- theorem
@@ -102,7 +102,8 @@ def test_model_names_the_plant_in_its_units(user, capsys, name) -> None:
     assert rc == 0, err
     plant = load_plant(user, case.factory)
     assert out.splitlines()[0] == f"{plant.name} model" and "None" not in out
-    assert ", ".join(case.axes) in out.splitlines()[1]
+    # each axis with its own unit ("surge (m), ..., yaw (rad)": never "m/rad", which reads as metres per radian)
+    assert out.splitlines()[1] == "axes " + ", ".join(f"{a} ({u})" for a, u in zip(case.axes, case.units, strict=True))
     assert wing_words(out) == [] and unit_slips(out, case.units) == [], out
     if set(case.units) == {"m"}:
         assert "M (kg) =" in out and "N (N) =" in out and "B = dq''/dtau (1/kg) =" in out
@@ -180,12 +181,17 @@ def test_tune_text_speaks_in_the_plants_units(proposals, name) -> None:
     text, d = proposals[name]
     _clean(text, case)
     eff = {"m": "N", "rad": "N m"}
-    units = " / ".join(dict.fromkeys(case.units))
-    efforts = " / ".join(dict.fromkeys(eff[u] for u in case.units))
     check = next(line for line in text.splitlines() if "nonlinear check" in line)
-    assert f"] {units}, step" in check and f"tau_max [{', '.join(f'{t:g}' for t in case.tau_max)}] {efforts}" in check
     noise = next(line for line in text.splitlines() if line.strip().startswith("noise:"))
-    assert f"{efforts} rms per {units} rms" in noise, noise
+    limits = ", ".join(f"{t:g}" for t in case.tau_max)
+    if len(set(case.units)) == 1:  # one unit: after each vector, and the noise gain in effort per unit
+        u, e = case.units[0], eff[case.units[0]]
+        assert f"] {u}, step" in check and f"tau_max [{limits}] {e}" in check, check
+        assert f"{e} rms per {u} rms" in noise, noise
+    else:  # mixed: each entry with its own unit, and the noise gain said to be in the axes' own units
+        each = ", ".join(f"{t:g} {eff[u]}" for t, u in zip(case.tau_max, case.units, strict=True))
+        assert f"tau_max [{each}]" in check and " m, " in check and " rad]" in check, check
+        assert "the axes' own units" in noise and "rad / m" not in noise, noise
 
 
 # --------------------------------------------------------------------------- simulate
