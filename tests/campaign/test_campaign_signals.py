@@ -93,7 +93,7 @@ def test_a_stopped_sweep_leaves_no_process_and_resumes_to_the_same_csv(sig, grou
         watch.kill_left()
         if proc.poll() is None:
             proc.kill()
-    assert rc == EXIT[sig]
+    assert rc == EXIT[sig], (tmp_path / "log").read_text(errors="replace")[-3000:]  # the sweep's stderr on a miss
     log = (tmp_path / "log").read_text()
     first = log.splitlines()[0]
     assert first.startswith("mpadrc sweep: writing campaign 'quick' in ") and str(out) in first

@@ -123,7 +123,8 @@ def _arm_study() -> dict:
             lambda d: d["closed_loop"].update(window_hold=[0.0, 200.0]),
             r"^\[closed_loop\] window_hold: 200 deg is outside the working range of scenario 'arm'",
         ),
-        (lambda d: d["study"].update(paper="yes"), r"^\[study\] paper: must be true or false"),
+        (lambda d: d["study"].update(kappa="yes"), r"^\[study\] kappa: must be a number"),
+        (lambda d: d["study"].update(paper=True), r"^\[study\] paper: unknown key; valid: "),  # the core has no paper
         (lambda d: d["plant"].update(range_points=1), r"^\[plant\] range_points: must be >= 2"),
         (lambda d: d["validation"].update(step=[1e-3]), r"^\[validation\] step: needs 2 entries"),
         (

@@ -116,7 +116,13 @@ SETTINGS = {
 
 def grid_sizes(mode):
     """The plant map's size, ``grid_alpha x grid_beta`` points (each a model evaluation, about 2e-5 s), capped at
-    10^6 as the core's grids are (:data:`mpadrc.report.study.GRID_CAPS`)."""
+    10^6 as the core's grids are (:data:`mpadrc.report.study.GRID_CAPS`).
+
+    Parameters
+    ----------
+    mode : mapping
+        One mode's resolved configuration, section to keys (its ``[wing]`` table is read).
+    """
     w = mode["wing"]
     size = w["grid_alpha"] * w["grid_beta"]
     what = "points of the plant map (grid_alpha x grid_beta)"
