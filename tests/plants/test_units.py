@@ -36,3 +36,13 @@ def test_plant_units_are_the_plants_or_rad():
 
     assert plant_units(Bare()) == ("rad", "rad")
     assert plant_units(Bare(), 3) == ("rad",) * 3
+
+
+def test_gain_unit_one_phrase_for_every_output():
+    """The noise-to-effort gain's unit: effort per position on one kind of axis, the one mixed-unit phrase
+    (used by the report, tune and the proposal's text) on a plant with both."""
+    from mpadrc.plants.units import MIXED_GAIN_UNIT, gain_unit
+
+    assert gain_unit(("rad", "rad")) == "N m/rad"
+    assert gain_unit(("m",), per=" per ") == "N per m"
+    assert gain_unit(("m", "rad")) == MIXED_GAIN_UNIT == "effort_i/unit_j, the axes' own units"

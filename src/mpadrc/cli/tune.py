@@ -52,7 +52,7 @@ import numpy as np
 from mpadrc.cli._format import num, span, vec
 from mpadrc.cli._parse import parse_json_matrix, parse_positive, parse_vector
 from mpadrc.errors import InputError
-from mpadrc.plants.units import effort_unit, plant_units, units_text
+from mpadrc.plants.units import MIXED_GAIN_UNIT, effort_unit, gain_unit, plant_units, units_text
 
 if TYPE_CHECKING:
     from mpadrc.plants.protocol import Linearization
@@ -758,13 +758,10 @@ _STATUS_WORD = {"holds": "STABLE (proved)", "fails": "UNSTABLE (proved)", "incon
 
 
 def _gain_unit(units) -> str:
-    """The unit of a noise-to-effort gain: ``N m per rad`` (every axis an angle), ``N per m``; on a plant that
-    mixes angles and lengths the matrix's entries carry different units, and its singular values are those of the
-    matrix in the axes' own units (said so)."""
-    unit, effort = units_text(units)
-    if "/" in unit:
-        return f"(entry i, j in {effort.replace(' / ', ' or ')} per {unit.replace(' / ', ' or ')}: the axes' own units)"
-    return f"{effort} per {unit}"
+    """The unit of a noise-to-effort gain as the text prints it: ``N m per rad``, or the mixed plant's
+    (:func:`mpadrc.plants.units.gain_unit`) in parentheses."""
+    g = gain_unit(units, per=" per ")
+    return f"({g})" if g == MIXED_GAIN_UNIT else g
 
 
 def _nonlinear_line(v: dict, units=None) -> str:

@@ -46,6 +46,7 @@ from mpadrc.linear.plant import as_linearization
 from mpadrc.linear.sampled import _discrete_matrix
 from mpadrc.linear.tuning import siso_window
 from mpadrc.plants.protocol import Linearization
+from mpadrc.plants.units import MIXED_GAIN_UNIT
 
 __all__ = [
     "CRITERION",
@@ -326,7 +327,7 @@ def propose_tuning(
         + (
             f"{units[1]}/{units[0]}. "
             if units is not None and "/" not in units[0]
-            else "per unit of sensor noise (entry i, j in effort_i per unit_j, the axes' own units). "
+            else f"per unit of sensor noise ({MIXED_GAIN_UNIT}). "
             if units is not None
             else "per unit of sensor noise. "
         )

@@ -12,7 +12,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-__all__ = ["angle_unit", "effort_unit", "effort_word", "plant_units", "units_text"]
+__all__ = ["MIXED_GAIN_UNIT", "angle_unit", "effort_unit", "effort_word", "gain_unit", "plant_units", "units_text"]
+
+#: The unit of an effort-per-position gain (a noise-to-effort map) on a plant that mixes angles and lengths: its
+#: entries carry different units, and its singular values are those of the matrix in the axes' own units.
+MIXED_GAIN_UNIT = "effort_i/unit_j, the axes' own units"
 
 #: Spellings of the radian, the unit of an angle axis.
 _RADIAN = ("rad", "radian", "radians")
@@ -56,3 +60,11 @@ def units_text(units: Sequence[str]) -> tuple[str, str]:
     if len(set(units)) == 1:
         return units[0], efforts[0]
     return " / ".join(dict.fromkeys(units)), " / ".join(dict.fromkeys(efforts))
+
+
+def gain_unit(units: Sequence[str], per: str = "/") -> str:
+    """The unit of an effort-per-position gain on axes of units ``units``: ``N m/rad`` (every axis an angle),
+    ``N/m`` (every axis in m), joined by ``per`` (``" per "``: ``N m per rad``); :data:`MIXED_GAIN_UNIT` on a
+    plant that mixes them."""
+    unit, effort = units_text(units)
+    return MIXED_GAIN_UNIT if "/" in unit else f"{effort}{per}{unit}"

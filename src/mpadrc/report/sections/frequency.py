@@ -21,8 +21,9 @@ from mpadrc.linear import as_linearization
 from mpadrc.linear.frequency import loop_frequency_response, paper_error_maps
 from mpadrc.linear.margins import actuator_margins, broken_loop, margin_omega
 from mpadrc.linear.sampled import delay_margin_summary, sampled_loop
+from mpadrc.plants.units import gain_unit
 from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
-from mpadrc.report.sections.common import effort_name, effort_units, hold_model, tunings
+from mpadrc.report.sections.common import axis_units, effort_name, effort_units, hold_model, tunings
 
 __all__ = ["compute", "plan"]
 
@@ -33,11 +34,8 @@ DELAY_GRID = 21
 
 
 def _gain_unit(scen) -> str:
-    """The unit of a noise-to-effort gain on the scenario's plant: ``effort/unit`` (``N m/rad``) when every axis
-    has one unit, else ``effort_i/unit_j`` (the entries of a plant that mixes angles and lengths have different
-    units, so its singular values are those of the matrix in the axes' own units)."""
-    unit, effort = effort_units(scen)
-    return f"{effort}/{unit}" if "/" not in unit else "effort_i/unit_j, the axes' own units"
+    """The unit of a noise-to-effort gain on the scenario's plant (:func:`mpadrc.plants.units.gain_unit`)."""
+    return gain_unit(axis_units(scen))
 
 
 def _delay_row(scen_name: str, name: str, plant, ctrl, Ts: float) -> tuple:
