@@ -1,10 +1,10 @@
 """Benchmark of the wing acceleration kernel (paper Eq. (2), aerodynamics on, 8 span points).
 
 Run ``python benchmarks/bench_acceleration.py``.  Prints the median time per
-call of :func:`mpadrc.plants.kernels.wing_acceleration` called from a
+call of :func:`mpadrc_gouvea2023.plant.kernels.wing_acceleration` called from a
 numba-compiled loop (the way the simulation engine calls it), beside the
 plain-numpy evaluation of the same function
-(:func:`mpadrc.plants.kernels.wing_acceleration_reference`), their ratio and
+(:func:`mpadrc_gouvea2023.plant.kernels.wing_acceleration_reference`), their ratio and
 the 0.5 us target of issue 2.  Each numba figure is the median over
 ``REPEATS`` timed batches of ``N_CALLS`` calls on varying states (so nothing
 is hoisted out of the loop); the result is accumulated and printed so that the
@@ -20,7 +20,8 @@ import numba
 import numpy as np
 
 import mpadrc
-from mpadrc.plants.kernels import VARIANT_INDEX, wing_acceleration, wing_acceleration_reference
+from mpadrc_gouvea2023.plant import WingModel
+from mpadrc_gouvea2023.plant.kernels import VARIANT_INDEX, wing_acceleration, wing_acceleration_reference
 
 N_CALLS = 200_000
 REPEATS = 15
@@ -58,7 +59,7 @@ def _states(n: int, seed: int) -> np.ndarray:
 
 
 def bench(variant: str, aero: bool = True) -> tuple[float, float, float]:
-    wing = mpadrc.WingModel.from_set("gouvea2023-sim1", variant=variant)
+    wing = WingModel.from_set("gouvea2023-sim1", variant=variant)
     if not aero:
         wing = wing.without_aero()
     args = wing.kernel_args()

@@ -48,9 +48,13 @@ import numpy as np
 import mpadrc
 from mpadrc.controllers import Actuator, mp_adrc
 from mpadrc.sim.engine import simulate
-from mpadrc.sim.references import default_flapping
 from mpadrc.sim.signals import ConstantWind, WhiteNoise
-wing = mpadrc.WingModel.from_set("gouvea2023-sim1")
+try:
+    from mpadrc_gouvea2023.plant import WingModel, default_flapping
+except ImportError:  # a tree from before the wing moved into the study package
+    from mpadrc import WingModel
+    from mpadrc.sim.references import default_flapping
+wing = WingModel.from_set("gouvea2023-sim1")
 ctrl = mp_adrc(80.0, 3e4, [7.4, 7.1, 0.29])
 ref = default_flapping(); r0 = ref.evaluate(np.array([0.0]))
 kw = dict(wind=ConstantWind((2.0, 0.0, 0.0)), noise=WhiteNoise(1e-5, seed=1), Ts=1e-6, actuator=Actuator(30.0),
@@ -177,10 +181,11 @@ def compare_plants(rounds: int) -> None:
     import mpadrc
     from mpadrc.controllers import Actuator, mp_adrc
     from mpadrc.sim.engine import simulate
-    from mpadrc.sim.references import SinusoidReference, default_flapping
+    from mpadrc.sim.references import SinusoidReference
     from mpadrc.sim.signals import ConstantWind, WhiteNoise
+    from mpadrc_gouvea2023.plant import WingModel, default_flapping
 
-    wing = mpadrc.WingModel.from_set("gouvea2023-sim1")
+    wing = WingModel.from_set("gouvea2023-sim1")
     wref = default_flapping()
     w0 = wref.evaluate(np.array([0.0]))
     wkw = dict(
@@ -252,9 +257,10 @@ t = time.perf_counter()
 import numpy as np, mpadrc
 from mpadrc.controllers import Actuator, mp_adrc
 from mpadrc.sim.engine import simulate
+from mpadrc_gouvea2023.plant import WingModel
 which = sys.argv[1]
 if which == "wing":
-    plant, ctrl = mpadrc.WingModel.from_set("gouvea2023-sim1"), mp_adrc(80.0, 3e4, [7.4, 7.1, 0.29])
+    plant, ctrl = WingModel.from_set("gouvea2023-sim1"), mp_adrc(80.0, 3e4, [7.4, 7.1, 0.29])
 else:
     plant = mpadrc.plant("two-link-arm")
     ctrl = mp_adrc(20.0, 2000.0, 200.0 * np.diag(plant.inertia(np.zeros(2))))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mpadrc.plants import _wing_generated as gen
+from mpadrc_gouvea2023.plant import _generated as gen
 
 BETA_MAX = np.deg2rad(80.0)
 VARIANTS = ("derived", "appendix-a")

@@ -17,6 +17,8 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, settings
 
+from mpadrc_gouvea2023.plant import WingModel
+
 # Hypothesis profiles.  "ci" (the default): derandomized, so every run of the suite, on any machine, tries the
 # same examples, and no example database is written; the failures it ever found are kept as explicit
 # @example cases beside their tests.  "random": fresh random examples each run, with the local database, for
@@ -82,9 +84,8 @@ def bundled_toml(analysis_dir):
 @pytest.fixture(scope="module")
 def sim1_wing():
     """The paper's Sim 1 wing (``gouvea2023-sim1``, derived variant)."""
-    import mpadrc
 
-    return mpadrc.WingModel.from_set("gouvea2023-sim1")
+    return WingModel.from_set("gouvea2023-sim1")
 
 
 @pytest.fixture(scope="module")

@@ -96,7 +96,7 @@ def test_the_walk_sees_the_public_api():
     for name in (
         "mpadrc.sim.engine.simulate",
         "mpadrc.controllers.modified_plant.mp_adrc",
-        "mpadrc.plants.wing.WingModel",
+        "mpadrc_gouvea2023.plant.wing.WingModel",
         "mpadrc.report.build.build_report",
     ):
         assert name in objects

@@ -11,6 +11,8 @@ EXCEPTIONS with their reason, and each must still exist (so the list does not ro
 from __future__ import annotations
 
 import ast
+import re
+import tokenize
 from pathlib import Path
 
 import pytest
@@ -144,48 +146,44 @@ def test_nothing_below_plotting_imports_matplotlib(path):
     assert not [n for n in names if n.split(".")[0] == "matplotlib"]
 
 
-# ------------------------------------------------------------------ the wing is one plant among others
-#: The modules outside ``mpadrc.plants`` that name the wing's class (import ``mpadrc.plants.wing`` or say
-#: ``WingModel``), each with its reason.  Every other module reaches a plant through the protocol
-#: (:mod:`mpadrc.plants.protocol`; the wing's two models through ``plant_models``).
-WING_NAMERS = {
-    "__init__.py": "the lazy facade's table of public names (mpadrc.WingModel)",
-    "config/plant_spec.py": "builds the built-in plant a [plant] name = 'wing' table names",
-    "sim/bench.py": "benchmarks the wing's compiled kernel",
-}
+# ------------------------------------------------------------------ the core names no paper's plant
+#: Words that name the paper's plant, its parameter sets or its study: none may appear in any token of the core
+#: (code, strings, docstrings, comments), so that a maintainer opening ``src/mpadrc`` reads a control library.
+#: The paper itself stays cited where the core implements its equations (MP-ADRC, Eq. (25)-(43)).
+PAPER_WORDS = re.compile(r"(?i)\b(wing's|wings?|ornithopters?|WingModel|WingParams|AeroParams|gouvea2023\w*|sim[12])\b")
 
 
-def _names_the_wing(path: Path) -> bool:
-    tree = ast.parse(path.read_text(encoding="utf-8"))
-    for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom) and node.module:
-            if node.module == "mpadrc.plants.wing" or (
-                node.module == "mpadrc.plants" and any(a.name == "wing" for a in node.names)
+def _paper_words(path: Path) -> list[tuple[int, str]]:
+    """(line, word) of every paper word in a token of the file at ``path``."""
+    out = []
+    with path.open("rb") as fh:
+        for tok in tokenize.tokenize(fh.readline):
+            if tok.type in (tokenize.NAME, tokenize.STRING, tokenize.COMMENT) or tok.type == getattr(
+                tokenize, "FSTRING_MIDDLE", -1
             ):
-                return True
-        elif isinstance(node, ast.Import) and any(a.name == "mpadrc.plants.wing" for a in node.names):
-            return True
-        elif isinstance(node, ast.Name | ast.Attribute | ast.Constant):
-            word = getattr(node, "id", None) or getattr(node, "attr", None) or getattr(node, "value", None)
-            if isinstance(word, str) and (word == "WingModel" or "mpadrc.plants.wing" in word):
-                return True
-    return False
+                for m in PAPER_WORDS.finditer(tok.string):
+                    out.append((tok.start[0] + tok.string[: m.start()].count("\n"), m.group(0)))
+    return out
 
 
-def test_only_the_listed_modules_name_the_wing():
-    """The generic layers know no wing: the report's Theorem 1 section shows any plant's models side by side
-    through the protocol, not by asking for the wing (issue 20)."""
-    found = {p.relative_to(SRC).as_posix() for p in FILES if unit_of_file(p) != "plants" and _names_the_wing(p)}
-    assert found == set(WING_NAMERS), (
-        f"unlisted: {sorted(found - set(WING_NAMERS))}; gone: {sorted(set(WING_NAMERS) - found)}"
+@pytest.mark.parametrize("path", FILES, ids=lambda p: p.relative_to(SRC).as_posix())
+def test_the_core_names_no_paper_plant(path):
+    """Nothing in the core names the wing, its sets or its scenarios (issue 20): the wing is the paper study's
+    plant, offered by name through the entry point ``mpadrc.plants``."""
+    found = _paper_words(path)
+    assert not found, f"{path.relative_to(SRC)}: " + ", ".join(f"line {ln} {w!r}" for ln, w in found[:8])
+
+
+def test_the_paper_word_finder_sees_the_words(tmp_path):
+    """The finder is not blind (so the test above cannot pass on nothing): a name, a docstring, a comment and an
+    f-string part are each found; a word that merely contains the letters is not."""
+    f = tmp_path / "m.py"
+    f.write_text(
+        '''"""Doc of the Wing."""\nx = WingModel  # the sim1 set\ny = f"{x} wing\'s"\nz = "swing, following"\n'''
     )
-    assert "report/sections/theorem.py" not in found
-
-
-def test_the_wing_finder_sees_the_wing():
-    """The finder is not blind (so the test above cannot pass on nothing)."""
-    assert _names_the_wing(SRC / "config" / "plant_spec.py")
-    assert not _names_the_wing(SRC / "report" / "sections" / "theorem.py")
+    assert [w for _, w in _paper_words(f)] == ["Wing", "WingModel", "sim1", "wing's"]
+    study = Path(mpadrc.__file__).resolve().parent.parent / "mpadrc_gouvea2023" / "plant" / "wing.py"
+    assert _paper_words(study), "the study's own wing module names the wing"
 
 
 # ------------------------------------------------------------------ the study package beside the core

@@ -17,11 +17,6 @@ except PackageNotFoundError:  # a source tree on sys.path that was never install
 
 # public name -> module that defines it
 _LAZY: dict[str, str] = {
-    "WingParams": "mpadrc.params",
-    "AeroParams": "mpadrc.params",
-    "parameter_sets": "mpadrc.params",
-    "get_parameter_set": "mpadrc.params",
-    "WingModel": "mpadrc.plants.wing",
     "LinearPlant": "mpadrc.plants.linear",
     "MechanicalPlant": "mpadrc.plants.mechanical",
     "plant": "mpadrc.plants.registry",

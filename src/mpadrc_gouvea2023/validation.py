@@ -107,7 +107,7 @@ SETUP: WingSetup = WingSetup()
 
 def validation_wing(wing: str = "sim1"):
     """The wing of the Table 1 set ``wing`` (``"sim1"``, ``"sim2"`` or a full set name), derived model, with its
-    aerodynamics off (:meth:`~mpadrc.plants.wing.WingModel.without_aero`)."""
+    aerodynamics off (:meth:`~mpadrc_gouvea2023.plant.wing.WingModel.without_aero`)."""
     return build_plant("wing", wing).without_aero()
 
 

@@ -1,7 +1,7 @@
 """The paper's wing (Table 1 sets) and Theorem 1 with exact stability over its sets of operating points: the
 working envelope, the flapping trajectory and the Table 1 parameter box.
 
-The wing of Eq. (1)-(3) (:class:`mpadrc.plants.wing.WingModel`) is put into
+The wing of Eq. (1)-(3) (:class:`mpadrc_gouvea2023.plant.wing.WingModel`) is put into
 the class of Eq. (21) locally: at an operating point ``(q, qd)`` with the
 torque ``tau0`` that holds it (``qdd = 0``; along a trajectory, the computed
 torque that produces the reference acceleration), the wing model's
@@ -21,7 +21,7 @@ import numpy as np
 from mpadrc.errors import InputError
 from mpadrc.linear import DEFAULT_KAPPA, sweep_points
 from mpadrc.linear.sweep import PointSweep
-from mpadrc.plants.wing import VARIANT_LABELS
+from mpadrc_gouvea2023.plant.wing import VARIANT_LABELS
 
 __all__ = [
     "MODELS",
@@ -37,13 +37,13 @@ __all__ = [
     "wing_plants",
 ]
 
-#: The wing's two models, in the order the report shows them (:meth:`mpadrc.WingModel.models`, docs/wing-model.md).
+#: The wing's two models, in the order the report shows them (:meth:`WingModel.models`, docs/wing-model.md).
 MODELS: tuple[str, ...] = tuple(VARIANT_LABELS)
 
 
 def model_name(variant: str | None) -> str:
     """How the report names a wing model (``variant``: ``"derived"``, ``"appendix-a"``, or None for a plant that
-    is not the wing): the label of :meth:`mpadrc.WingModel.models`."""
+    is not the wing): the label of :meth:`WingModel.models`."""
     return VARIANT_LABELS[variant][0] if variant in VARIANT_LABELS else "the plant's model"
 
 
@@ -63,7 +63,7 @@ def _percent(percent) -> float:
 
 
 def wing_model(name: str, variant: str = "derived"):
-    """The :class:`~mpadrc.plants.wing.WingModel` of ``name``.
+    """The :class:`~mpadrc_gouvea2023.plant.wing.WingModel` of ``name``.
 
     Parameters
     ----------
@@ -72,7 +72,7 @@ def wing_model(name: str, variant: str = "derived"):
     variant : str
         ``"derived"`` (our derivation) or ``"appendix-a"`` (the printed model).
     """
-    from mpadrc.plants.wing import WingModel
+    from mpadrc_gouvea2023.plant.wing import WingModel
 
     return WingModel.from_set(WING_SETS.get(name, name), variant=variant)
 
@@ -264,10 +264,10 @@ def sweep_parameter_box(
     c0, kappa : float
         As in :func:`sweep_points`.
     variant : str
-        Model variant of :class:`~mpadrc.plants.wing.WingModel` (``"derived"`` or ``"appendix-a"``).
+        Model variant of :class:`~mpadrc_gouvea2023.plant.wing.WingModel` (``"derived"`` or ``"appendix-a"``).
     """
-    from mpadrc.params import get_parameter_set
-    from mpadrc.plants.wing import WingModel
+    from mpadrc_gouvea2023.plant.params import get_parameter_set
+    from mpadrc_gouvea2023.plant.wing import WingModel
 
     pct = _percent(percent)
     base = get_parameter_set(WING_SETS.get(set_name, set_name))
@@ -316,8 +316,8 @@ def wing_inertia_enclosure(set_name: str = "sim1", percent: float | None = None,
         ``"derived"`` or ``"appendix-a"``.
     """
     from mpadrc.linear.certificate import SymbolicInertia
-    from mpadrc.params import get_parameter_set
     from mpadrc.plants import derivation
+    from mpadrc_gouvea2023.plant.params import get_parameter_set
 
     base = get_parameter_set(WING_SETS.get(set_name, set_name))
     s = derivation.symbols()

@@ -7,15 +7,15 @@ import json
 import numpy as np
 import pytest
 
-import mpadrc
 from mpadrc.cli import main
+from mpadrc_gouvea2023.plant import WingModel
 
 
 def test_json_output_matches_the_api(capsys):
     rc = main(["model", "--params", "sim1", "--q", "0.1,0.2,0.3", "--qd", "1,2,3", "--json"])
     assert rc == 0
     res = json.loads(capsys.readouterr().out)
-    wing = mpadrc.WingModel.from_set("gouvea2023-sim1")
+    wing = WingModel.from_set("gouvea2023-sim1")
     q, qd = [0.1, 0.2, 0.3], [1.0, 2.0, 3.0]
     assert res["params"] == "gouvea2023-sim1" and res["variant"] == "derived"
     np.testing.assert_allclose(res["M"], wing.inertia(q), rtol=1e-15)
@@ -29,7 +29,7 @@ def test_json_output_matches_the_api(capsys):
 def test_appendix_variant_and_default_qd(capsys):
     assert main(["model", "--params", "sim2", "--q", "[0, 0.5, 0]", "--variant", "appendix-a", "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
-    wing = mpadrc.WingModel.from_set("sim2", variant="appendix-a")
+    wing = WingModel.from_set("sim2", variant="appendix-a")
     np.testing.assert_allclose(res["M"], wing.inertia([0, 0.5, 0]), rtol=1e-15)
     np.testing.assert_array_equal(res["C"], np.zeros((3, 3)))
 

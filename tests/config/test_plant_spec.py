@@ -107,17 +107,19 @@ def test_scenario_for_the_arm_has_n_vectors():
     s = load_scenario("two-link-arm-sim")
     assert s.n == 2 and s.params_name == "kelly2005-pelican" and s.q0 == (0.0, 0.0)
     assert s.actuator.tau_max == (150.0, 15.0) or np.array_equal(s.actuator.tau_max, [150.0, 15.0])
-    assert s.variant is None and s.aero is None
+    assert s.variant is None
 
 
-def test_legacy_wing_keys_still_work():
-    data = tomllib.loads((bundled_file("sim2")).read_text())
+def test_a_scenario_without_its_plant_is_refused():
+    """No plant is the default: a file without ``[plant]`` is refused naming the three ways, and the keys that
+    once named a plant inside ``[scenario]`` are unknown keys."""
+    data = tomllib.loads((bundled_file("two-link-arm-sim")).read_text())
     table = data.pop("plant")
-    data["scenario"].update(params="sim2", variant=table["variant"])
-    legacy = Scenario.from_dict(data)
-    assert legacy.params_name == "gouvea2023-sim2" and legacy.variant == "derived" and legacy.n == 3
-    data["scenario"]["params"] = "sim3"
-    with pytest.raises(ConfigError, match=r"^\[scenario\] params: .*'sim3'"):
+    with pytest.raises(ConfigError, match=r"^\[plant\]: required section \(name = .*factory = .*kind = \"linear\""):
+        Scenario.from_dict(data)
+    data["plant"] = table
+    data["scenario"]["params"] = table["params"]
+    with pytest.raises(ConfigError, match=r"^\[scenario\] params: unknown key; valid: "):
         Scenario.from_dict(data)
 
 
@@ -193,13 +195,13 @@ BAD_ARM_SCENARIO = [
     (lambda d: d["actuator"].pop("tau_max"), r"^\[actuator\] tau_max: required"),
     (lambda d: d["noise"].update(std=[1e-5, 1e-5, 1e-5]), r"^\[noise\] std: must have 2 entries"),
     (lambda d: d["reference"].update(amplitude=[0.1]), r"^\[reference\] amplitude: must have 2 entries"),
-    (lambda d: d.update(reference={"kind": "default-flapping"}), r"^\[reference\] kind: default-flapping is the wing"),
+    (lambda d: d.update(reference={"kind": "flapping"}), r"^\[reference\] kind: unknown 'flapping'; valid: sinusoid"),
     (
         lambda d: d.update(wind={"kind": "constant", "velocity_m_s": [1.0, 0.0, 0.0]}),
         r"^\[wind\] kind: the plant .* has no wind input",
     ),
-    (lambda d: d.update(aero={"span_points": 4}), r"^\[aero\]: the plant .* has no aerodynamics"),
-    (lambda d: d["scenario"].update(params="kelly2005-pelican"), r"^\[scenario\] params: give the plant's params"),
+    (lambda d: d.update(aero={"span_points": 4}), r"^\[aero\]: unknown section; valid: actuator, controllers"),
+    (lambda d: d["plant"].update(options={"aero": {}}), r"^\[plant\] options: unknown option\(s\) \['aero'\]"),
     (
         lambda d: d["controllers"]["pd"].update(feedforward_params="nope"),
         r"^\[controllers.pd\] feedforward_params: .*'nope'",

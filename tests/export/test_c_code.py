@@ -17,7 +17,7 @@ from mpadrc.export.wordlength import (
     reference_step,
     step_error_bound,
 )
-from mpadrc.plants.wing import WingModel
+from mpadrc_gouvea2023.plant.wing import WingModel
 
 WING = WingModel.from_set("gouvea2023-sim1")
 TAU_MAX = np.array([30.0, 25.0, 5.0])
@@ -193,7 +193,7 @@ def test_closed_loop_matches_engine(tmp_path, name):
     """
     from mpadrc.controllers import Actuator
     from mpadrc.sim.engine import simulate
-    from mpadrc.sim.references import default_flapping
+    from mpadrc_gouvea2023.plant import default_flapping
 
     Ts, steps = 2e-4, 500
     d = np.diag(WING.input_matrix(np.zeros(3)))

@@ -11,7 +11,7 @@ from _ccompile import CController, compile_shared
 from mpadrc.controllers import augmented_pd, ladrc, mp_adrc
 from mpadrc.errors import InputError
 from mpadrc.export import generate_c
-from mpadrc.plants.wing import WingModel
+from mpadrc_gouvea2023.plant.wing import WingModel
 
 WING = WingModel.from_set("gouvea2023-sim1")
 TAU_MAX = np.array([30.0, 25.0, 5.0])

@@ -16,7 +16,7 @@ from mpadrc.errors import InputError
 from mpadrc.export import delta_form, innovation_form
 from mpadrc.export.wordlength import quantization_shift
 from mpadrc.linear.loop import as_linearization
-from mpadrc.plants.wing import WingModel
+from mpadrc_gouvea2023.plant.wing import WingModel
 
 WING = WingModel.from_set("gouvea2023-sim1")
 WORKBENCH = (80.0, 3e5, [2.42, 2.32, 0.094])  # paper/sim1.toml, [controllers.mp-adrc-workbench]

@@ -36,8 +36,8 @@ def test_enclosure_agrees_with_the_plant_and_bounds_sampled_variation(wing_box):
     enc0 = wing_inertia_enclosure("sim1")
     for q in ([0.0, 0.0, 0.0], [0.7, -1.1, 0.4], [-2.9, 0.3, 1.2]):
         assert np.allclose(enc0.inertia(np.array(q)), w.inertia(q), rtol=1e-12, atol=0)
-    from mpadrc.params import get_parameter_set
-    from mpadrc.plants.wing import WingModel
+    from mpadrc_gouvea2023.plant.params import get_parameter_set
+    from mpadrc_gouvea2023.plant.wing import WingModel
 
     base = get_parameter_set("gouvea2023-sim1")
     for _ in range(6):
@@ -83,7 +83,7 @@ def test_interval_arithmetic_primitives():
 
 
 def test_table2_counterexample_on_the_envelope(wing_box):
-    from mpadrc.plants.wing import WORKING_RANGE
+    from mpadrc_gouvea2023.plant.wing import WORKING_RANGE
 
     c = certify(wing_box, 80.0, 3e4, 5000.0, q_lo=WORKING_RANGE.q_lo, q_hi=WORKING_RANGE.q_hi)
     assert not c.certified and c.counterexample and c.centre_max_real_part > 1e5
@@ -92,15 +92,15 @@ def test_table2_counterexample_on_the_envelope(wing_box):
 def test_workbench_tuning_counterexample_at_large_beta(wing_box):
     """The workbench tuning (designed at |beta| <= 30 deg) is not stable on the whole envelope: the certificate
     stops at a cell whose centre has an unstable exact loop, which we re-check independently."""
-    from mpadrc.plants.wing import WORKING_RANGE
+    from mpadrc_gouvea2023.plant.wing import WORKING_RANGE
     from mpadrc_gouvea2023.wing import wing_linearization
 
     c = certify(wing_box, 80.0, 3e5, WB, q_lo=WORKING_RANGE.q_lo, q_hi=WORKING_RANGE.q_hi)
     assert not c.certified and c.counterexample
     z = 0.5 * (np.array(c.failing.lo) + np.array(c.failing.hi))
     assert abs(z[1]) > np.deg2rad(45)
-    from mpadrc.params import get_parameter_set
-    from mpadrc.plants.wing import WingModel
+    from mpadrc_gouvea2023.plant.params import get_parameter_set
+    from mpadrc_gouvea2023.plant.wing import WingModel
 
     base = get_parameter_set("gouvea2023-sim1")
     w = WingModel(base.with_changes(wing_mass_kg=z[3], chord_m=z[4], span_m=z[5]))
@@ -203,7 +203,7 @@ def test_decision_and_scope_of_a_proved_range():
 def test_table2_decision_fails_with_the_counterexample_point(wing_box):
     """The witness is the centre point, its B and an eigenvalue proved outside K; an independent 40-digit
     check (tests/linear/test_bset.py's reference) finds the exact loop there unstable."""
-    from mpadrc.plants.wing import WORKING_RANGE
+    from mpadrc_gouvea2023.plant.wing import WORKING_RANGE
     from tests.linear.test_bset import mp_max_real
 
     c = certify(wing_box, 80.0, 3e4, 5000.0, q_lo=WORKING_RANGE.q_lo, q_hi=WORKING_RANGE.q_hi)

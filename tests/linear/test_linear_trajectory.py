@@ -4,15 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 
-import mpadrc
 from mpadrc.controllers import mp_adrc
 from mpadrc.linear import as_linearization, closed_loop, theorem1
-from mpadrc.sim.references import default_flapping
+from mpadrc_gouvea2023.plant import WingModel, default_flapping
 from mpadrc_gouvea2023.wing import sweep_trajectory, wing_linearization
 
 
 def test_trajectory_sweep_matches_pointwise_exact_loops():
-    wing = mpadrc.WingModel.from_set("gouvea2023-sim1")
+    wing = WingModel.from_set("gouvea2023-sim1")
     t = np.linspace(0.0, 0.25, 9)  # one flapping period at 4 Hz
     sig = default_flapping().evaluate(t)
     beta0 = [2.42, 2.32, 0.094]

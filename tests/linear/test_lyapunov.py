@@ -9,6 +9,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from mpadrc.linear.lyapunov import lambda_min_lower_bound, stability_decision
+from mpadrc_gouvea2023.plant import WingModel
 
 
 def _mp_spectrum(A, dps=50):
@@ -116,11 +117,10 @@ def test_discrete_verdict_never_contradicts_the_reference(seed, m, exponent, sig
 def test_wing_loop_at_the_window_edges():
     """Sim 1 at rest, Table 2's p, omega0: stable for 0.0301 < beta0 < 0.754 (closed form of the window);
     just inside both edges the certificate holds, Table 2's beta0 = 5000 and beta0 = 0.7545 fail."""
-    import mpadrc
     from mpadrc.controllers import mp_adrc
     from mpadrc.linear import closed_loop
 
-    lin = mpadrc.WingModel.from_set("gouvea2023-sim1").linearize([0.0, 0.0, 0.0])
+    lin = WingModel.from_set("gouvea2023-sim1").linearize([0.0, 0.0, 0.0])
     verdicts = {
         b: stability_decision(closed_loop(lin, mp_adrc(80, 3e4, b, n=3)).A).status
         for b in (0.0302, 0.15, 0.75, 0.7545, 5000.0)

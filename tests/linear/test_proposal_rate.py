@@ -18,6 +18,7 @@ from mpadrc.linear.proposal import (
     sampled_noise_gain,
 )
 from mpadrc.linear.sampled import _discrete_matrix, sampled_loop, sampled_pieces
+from mpadrc_gouvea2023.plant import WingModel
 
 B_WING0 = np.diag([1352.1, 1406.6, 34913.6])  # the wing's B at q = 0 (a linear plant of Eq. (21))
 
@@ -100,7 +101,7 @@ def test_wing_proposal_from_rest_does_not_swing():
     import mpadrc
     from mpadrc.linear.proposal import plant_points
     from mpadrc.sim.engine import simulate
-    from mpadrc.sim.references import default_flapping
+    from mpadrc_gouvea2023.plant import default_flapping
 
     wing = mpadrc.plant("wing")
     pr = propose_at_rate(plant_points(wing, box_points([-0.1, -0.5, -0.3], [0.1, 0.5, 0.3])), Ts=1e-5)
@@ -111,7 +112,7 @@ def test_wing_proposal_from_rest_does_not_swing():
         warnings.simplefilter("ignore", SampledESOWarning)
         for aw in ("back-calculation", "clamp"):
             res = simulate(
-                mpadrc.WingModel.from_set("gouvea2023-sim1"),
+                WingModel.from_set("gouvea2023-sim1"),
                 pr.controller(anti_windup=aw),
                 ref,
                 Ts=1e-5,

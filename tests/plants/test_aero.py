@@ -1,4 +1,4 @@
-"""Tests of the quasi-steady blade-element aerodynamics (mpadrc.plants.aero).
+"""Tests of the quasi-steady blade-element aerodynamics (mpadrc_gouvea2023.plant.aero).
 
 Notation: K = rho C_N C / 2, g = [0, cos a, -sin a cos b] (so that
 omega_b,y = g . qd), l the span.  In still air v_n(r) = r omega_b,y and
@@ -14,8 +14,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mpadrc.params import AeroParams, get_parameter_set
-from mpadrc.plants.aero import (
+from mpadrc_gouvea2023.plant.aero import (
     aero_kernel_params,
     aero_torque,
     aero_torque_chordwise_kernel,
@@ -25,6 +24,7 @@ from mpadrc.plants.aero import (
     chord_quadrature,
     span_quadrature,
 )
+from mpadrc_gouvea2023.plant.params import AeroParams, get_parameter_set
 
 WING = get_parameter_set("gouvea2023-sim1")
 PRM = aero_kernel_params(WING)
@@ -243,7 +243,7 @@ def test_switched_off_writes_zeros():
 
 
 def test_kernel_params_match_wing_model_if_available():
-    wing_mod = pytest.importorskip("mpadrc.plants.wing")
+    wing_mod = pytest.importorskip("mpadrc_gouvea2023.plant.wing")
     model = wing_mod.WingModel.from_set("gouvea2023-sim1")
     np.testing.assert_array_equal(model.kernel_params(), PRM)
 

@@ -118,7 +118,7 @@ def test_registry_lists_and_rejects():
     av = mpadrc.plants.available()
     assert av["two-link-arm"] == ("kelly2005-pelican",) and av["rigid-body"] == ("nesc-apollo",)
     assert av["wing"] == ("gouvea2023-sim1", "gouvea2023-sim2")
-    with pytest.raises(InputError, match="unknown plant 'arm'; valid: wing, two-link-arm, rigid-body"):
+    with pytest.raises(InputError, match="unknown plant 'arm'; valid: two-link-arm, rigid-body, wing"):
         mpadrc.plant("arm")
     with pytest.raises(InputError, match="valid: kelly2005-pelican"):
         mpadrc.plant("two-link-arm", "pelican")

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 import mpadrc
 from mpadrc.plants.linear import LinearPlant
 from mpadrc.plants.protocol import Linearization
+from mpadrc_gouvea2023.plant import WingModel
 
 
 def _random_plant(rng, n, p, g="const"):
@@ -57,7 +58,7 @@ def test_acceleration_is_equation_21_and_linear():
 
 
 def test_wing_linearization_has_the_same_result_type():
-    wing = mpadrc.WingModel.from_set("sim1")
+    wing = WingModel.from_set("sim1")
     lin = wing.linearization([0.1, 0.2, 0.3], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
     assert isinstance(lin, Linearization) and lin.n == 3 and lin.method == "complex-step"
     # the wing's local model can be wrapped in the generic class

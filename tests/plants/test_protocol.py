@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mpadrc import LinearPlant, WingModel
+from mpadrc import LinearPlant
 from mpadrc.errors import InputError
 from mpadrc.plants.protocol import (
     OWN_MODEL,
@@ -17,6 +17,7 @@ from mpadrc.plants.protocol import (
     plant_models,
     state_matrix,
 )
+from mpadrc_gouvea2023.plant import WingModel
 
 
 def _lin(n=2, p=2, axis_names=None):

@@ -11,11 +11,10 @@ from _wing_helpers import VARIANTS, random_states
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import mpadrc
-from mpadrc.params import AeroParams, WingParams
-from mpadrc.plants.aero import aero_torque, aero_torque_reference
-from mpadrc.plants.kernels import wing_acceleration_reference
-from mpadrc.plants.wing import WingModel
+from mpadrc_gouvea2023.plant.aero import aero_torque, aero_torque_reference
+from mpadrc_gouvea2023.plant.kernels import wing_acceleration_reference
+from mpadrc_gouvea2023.plant.params import AeroParams, WingParams
+from mpadrc_gouvea2023.plant.wing import WingModel
 
 Q = np.array([0.1, 0.2, 0.3])
 QD = np.array([1.0, -2.0, 0.5])
@@ -25,11 +24,11 @@ WIND = np.array([1.0, -2.0, 3.0])
 
 @pytest.fixture(params=VARIANTS)
 def wing(request) -> WingModel:
-    return mpadrc.WingModel.from_set("gouvea2023-sim1", variant=request.param)
+    return WingModel.from_set("gouvea2023-sim1", variant=request.param)
 
 
 def test_defaults_and_shapes(wing):
-    assert mpadrc.WingModel.from_set("sim1").variant == "derived"
+    assert WingModel.from_set("sim1").variant == "derived"
     assert wing.inertia(Q).shape == (3, 3)
     assert wing.coriolis(Q, QD).shape == (3, 3)
     assert wing.gravity(Q).shape == (3,)
@@ -211,3 +210,30 @@ def test_model_is_immutable():
     args = w.kernel_args()
     args.prm[0] = 1.0  # a copy
     assert w.kernel_params()[0] == w.params.wing_mass_kg
+
+
+def test_the_study_scenarios_write_out_the_flapping_reference():
+    """sim1 and sim2 write the flapping profile as a sinusoid table: it is default_flapping(4 Hz), bit for bit."""
+    import numpy as np
+
+    from mpadrc.sim.scenario import load_scenario
+    from mpadrc_gouvea2023.plant import default_flapping
+
+    t = np.linspace(0.0, 0.5, 1001)
+    want = default_flapping(4.0).evaluate(t)
+    for name in ("sim1", "sim2", "wing-bench"):
+        got = load_scenario(name).reference.evaluate(t)
+        for a, b in zip(got, want, strict=True):
+            assert np.array_equal(a, b), name
+
+
+def test_the_wing_is_offered_by_name_with_its_aerodynamics_as_an_option():
+    import mpadrc
+    from mpadrc.errors import InputError
+    from mpadrc_gouvea2023.plant import AeroParams
+
+    assert mpadrc.plants.available()["wing"] == ("gouvea2023-sim1", "gouvea2023-sim2")
+    w = mpadrc.plant("wing", "sim2", aero={"span_points": 4, "enabled": False})
+    assert w.params.name == "gouvea2023-sim2" and w.aero == AeroParams(span_points=4, enabled=False)
+    with pytest.raises(InputError, match=r"^option aero: unknown key\(s\) \['rho'\]; valid: air_density_kg_m3"):
+        mpadrc.plant("wing", aero={"rho": 1.2})

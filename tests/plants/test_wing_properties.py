@@ -9,9 +9,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
-from mpadrc.params import get_parameter_set
-from mpadrc.plants.kernels import wing_acceleration
-from mpadrc.plants.wing import WingModel
+from mpadrc_gouvea2023.plant.kernels import wing_acceleration
+from mpadrc_gouvea2023.plant.params import get_parameter_set
+from mpadrc_gouvea2023.plant.wing import WingModel
 
 SETS = ("gouvea2023-sim1", "gouvea2023-sim2")
 angle = st.floats(-np.pi, np.pi, allow_nan=False)

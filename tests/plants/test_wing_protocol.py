@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import mpadrc
-from mpadrc.plants.kernels import wing_acceleration
 from mpadrc.plants.protocol import Plant
+from mpadrc_gouvea2023.plant.kernels import wing_acceleration
 
 
 @pytest.mark.parametrize("variant", ["derived", "appendix-a"])

@@ -8,12 +8,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mpadrc import WingModel
 from mpadrc.linear import verdict
 from mpadrc.report import load_report_study
 from mpadrc.report.results import StudyContext
 from mpadrc.report.sections import theorem as th
 from mpadrc.report.sections.common import tuning
+from mpadrc_gouvea2023.plant import WingModel
 from mpadrc_gouvea2023.readings import table2_readings
 from mpadrc_gouvea2023.report import EXTENSION
 from mpadrc_gouvea2023.report import readings as rd

@@ -138,9 +138,9 @@ def test_table2_readings_sit_inside_theorem_1(report: Path) -> None:
 
 
 def test_numbers_equal_the_library(report: Path) -> None:
-    from mpadrc import WingModel
     from mpadrc.linear import stability_window, theorem1, verdict
     from mpadrc.sim.scenario import load_scenario
+    from mpadrc_gouvea2023.plant import WingModel
     from mpadrc_gouvea2023.wing import wing_linearization
 
     cfg = load_report_study().config(quick=True)

@@ -23,10 +23,11 @@ import mpadrc
 from mpadrc.controllers import Actuator, Sensor, augmented_pd, mp_adrc
 from mpadrc.controllers.actuator import quantize
 from mpadrc.errors import InputError
-from mpadrc.params import AeroParams
 from mpadrc.sim.engine import simulate, simulate_continuous
 from mpadrc.sim.references import ConstantReference, SinusoidReference
 from mpadrc.sim.signals import WhiteNoise
+from mpadrc_gouvea2023.plant import WingModel
+from mpadrc_gouvea2023.plant.params import AeroParams
 
 INF = math.inf
 
@@ -54,10 +55,10 @@ REF2 = SinusoidReference(amplitude=(0.1, 0.05), frequency_hz=(3.0, 5.0), phase_r
 
 # ------------------------------------------------------------------ everything off
 def test_every_element_off_is_bit_identical_to_a_run_without_the_keywords():
-    wing = mpadrc.WingModel.from_set("gouvea2023-sim1", aero=AeroParams(enabled=False))
+    wing = WingModel.from_set("gouvea2023-sim1", aero=AeroParams(enabled=False))
     ctrl = mp_adrc(80.0, 3e4, 0.5, n=3)
     kw = dict(Ts=2e-6, duration=5e-3, noise=WhiteNoise(1e-4, seed=5))
-    from mpadrc.sim.references import default_flapping
+    from mpadrc_gouvea2023.plant import default_flapping
 
     a = simulate(wing, ctrl, default_flapping(), actuator=Actuator(5.0), **kw)
     off = Actuator(5.0, bandwidth=INF, rate_limit=None, delay=0, bits=None, resolution=None)

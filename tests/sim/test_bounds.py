@@ -24,16 +24,17 @@ from mpadrc.cli import main
 from mpadrc.config import bundled_file
 from mpadrc.controllers import Actuator, Sensor, mp_adrc
 from mpadrc.errors import InputError
-from mpadrc.params import AeroParams
 from mpadrc.sim import engine
 from mpadrc.sim.references import SinusoidReference
 from mpadrc.sim.signals import WhiteNoise
+from mpadrc_gouvea2023.plant import WingModel
+from mpadrc_gouvea2023.plant.params import AeroParams
 
 ARM = ["--plant", "two-link-arm", "--controller", "mp-adrc", "--p", "80", "--omega0", "3e3", "--beta0", "5"]
 
 
 def wing_noaero():
-    return mpadrc.WingModel.from_set("gouvea2023-sim1", aero=AeroParams(enabled=False))
+    return WingModel.from_set("gouvea2023-sim1", aero=AeroParams(enabled=False))
 
 
 def linear_plant(n: int = 2):

@@ -9,17 +9,18 @@ from scipy.integrate import solve_ivp
 
 import mpadrc
 from mpadrc.controllers import Actuator, augmented_pd, ladrc, mp_adrc
-from mpadrc.params import AeroParams
 from mpadrc.sim.engine import DEFAULT_RECORD_SAMPLES, simulate, simulate_continuous
 from mpadrc.sim.references import ConstantReference, SinusoidReference
 from mpadrc.sim.result import SimulationResult
 from mpadrc.sim.signals import ConstantWind, WhiteNoise
+from mpadrc_gouvea2023.plant import WingModel
+from mpadrc_gouvea2023.plant.params import AeroParams
 
 NOSAT = Actuator(tau_max=float("inf"))
 
 
 def wing_noaero():
-    return mpadrc.WingModel.from_set("gouvea2023-sim1", aero=AeroParams(enabled=False))
+    return WingModel.from_set("gouvea2023-sim1", aero=AeroParams(enabled=False))
 
 
 def generic_plant():
@@ -170,7 +171,7 @@ def test_rk4_converges_at_fourth_order():
 
 
 def test_saturation_never_exceeded_and_counted():
-    wing = mpadrc.WingModel.from_set("gouvea2023-sim1")
+    wing = WingModel.from_set("gouvea2023-sim1")
     res = simulate(
         wing,
         augmented_pd(4096.0, 89.6, 1e-4, n=3),
@@ -186,13 +187,13 @@ def test_saturation_never_exceeded_and_counted():
 
 
 def ref_flap():
-    from mpadrc.sim.references import default_flapping
+    from mpadrc_gouvea2023.plant import default_flapping
 
     return default_flapping()
 
 
 def test_same_seed_is_bit_identical_and_seeds_differ():
-    wing = mpadrc.WingModel.from_set("gouvea2023-sim1")
+    wing = WingModel.from_set("gouvea2023-sim1")
     kw = dict(wind=ConstantWind((2.0, 0.0, 1.0)), Ts=1e-6, duration=3e-3)
     ctrl = mp_adrc(80.0, 3e4, 0.5, n=3)
     a = simulate(wing, ctrl, ref_flap(), noise=WhiteNoise(1e-4, seed=11), **kw)
@@ -239,7 +240,7 @@ def test_decimated_recording_keeps_a_million_steps_small(tmp_path):
 
 
 def test_result_roundtrip_and_conversions(tmp_path):
-    wing = mpadrc.WingModel.from_set("gouvea2023-sim1")
+    wing = WingModel.from_set("gouvea2023-sim1")
     res = simulate(
         wing, mp_adrc(80.0, 3e4, 0.5, n=3), ref_flap(), Ts=1e-6, duration=5e-3, noise=WhiteNoise(1e-4, seed=1)
     )
@@ -275,7 +276,7 @@ def test_bad_arguments_raise(kwargs, match):
 @pytest.mark.parametrize("variant", ["derived", "appendix-a"])
 def test_pd_feedforward_is_the_computed_torque_of_eq76(variant):
     """With zero feedback gains the PD's command is M(q_d) q_d'' + C(q_d, q_d') q_d' + N(q_d) (Eq. 76)."""
-    wing = mpadrc.WingModel.from_set("gouvea2023-sim1", variant=variant)
+    wing = WingModel.from_set("gouvea2023-sim1", variant=variant)
     ref = ref_flap()
     res = simulate(
         wing, augmented_pd(0.0, 0.0, 1e-3, n=3), ref, Ts=1e-5, duration=0.05, actuator=NOSAT, record_every=500

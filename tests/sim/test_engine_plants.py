@@ -22,6 +22,7 @@ from mpadrc.sim import _compile
 from mpadrc.sim.engine import simulate
 from mpadrc.sim.references import ConstantReference, SinusoidReference
 from mpadrc.sim.signals import ConstantWind, WhiteNoise
+from mpadrc_gouvea2023.plant import WingModel
 
 DATA = Path(__file__).parent / "data"
 
@@ -373,11 +374,12 @@ def test_loop_module_is_keyed_by_kernel_code_across_processes():
 # ------------------------------------------------------------------ the wing against main's engine
 def _wing_cases():
     """Each case as ``(plant, controller, reference, keywords of simulate)``, run by :func:`_run`."""
-    from mpadrc.sim.references import CallableReference, default_flapping
+    from mpadrc.sim.references import CallableReference
+    from mpadrc_gouvea2023.plant import default_flapping
     from mpadrc.sim.signals import GustyWind, OneMinusCosineGust, TurbulentWind
 
-    w1 = mpadrc.WingModel.from_set("gouvea2023-sim1")
-    w2 = mpadrc.WingModel.from_set("gouvea2023-sim2", variant="appendix-a")
+    w1 = WingModel.from_set("gouvea2023-sim1")
+    w2 = WingModel.from_set("gouvea2023-sim2", variant="appendix-a")
     ref = default_flapping()
     r0 = ref.evaluate(np.array([0.0]))
     A = Actuator(30.0)
@@ -619,6 +621,6 @@ def test_linear_runs_unchanged_from_main(case, monkeypatch):
 
 @pytest.mark.parametrize("case", ["A", "B", "C", "D", "H"])
 def test_wing_runs_unchanged_from_main(case, monkeypatch):
-    if not hasattr(mpadrc.WingModel, "kernel"):
+    if not hasattr(WingModel, "kernel"):
         pytest.skip("the wing's contract kernel (plants branch) is not merged yet")
     _compare_with_main(case, _wing_cases()[case], monkeypatch)

@@ -15,9 +15,9 @@ from mpadrc.sim.references import (
     CallableReference,
     ConstantReference,
     SinusoidReference,
-    default_flapping,
     reference_kernel,
 )
+from mpadrc_gouvea2023.plant import default_flapping
 
 
 @njit

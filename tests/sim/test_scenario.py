@@ -51,7 +51,7 @@ def test_ladrc_nominal_b_comes_from_sim1_in_both_scenarios():
         (lambda d: d.update(extra={}), r"\[extra\]: unknown section"),
         (lambda d: d["noise"].update(std=-1.0), r"\[noise\] std: must be finite and >= 0"),
         (lambda d: d["reference"].update(kind="square"), r"\[reference\] kind: unknown 'square'"),
-        (lambda d: d["aero"].update(span_points=0), r"\[aero\]"),
+        (lambda d: d["plant"]["options"]["aero"].update(span_points=0), r"^\[plant\] options: .*span_points"),
         (lambda d: d["actuator"].update(anti_windup="maybe"), r"\[actuator\] anti_windup"),
         (lambda d: d["scenario"].update(transient_s=5.0), r"transient_s: must be < duration"),
     ],

@@ -3,11 +3,11 @@
 Examples
 --------
 ``mpadrc export --controller mp-adrc --p 80 --omega0 3000 --beta0 '[2.42,2.32,0.094]' --Ts 1e-3 --tau-max 30 --out c/``
-``mpadrc export --scenario sim1 --name pd-1e-3 --Ts 1e-4 --precision float --prefix wing_pd --out c/``
+``mpadrc export --scenario two-link-arm-sim --name pd --Ts 1e-4 --precision float --prefix arm_pd --out c/``
 
 Gains as ``mpadrc simulate`` takes them: MP-ADRC ``--p --omega0 --beta0``; standard ADRC
 ``--B-hat --omega0 --omega-c`` (or ``--K1 --K2``); PD ``--Kp --Kv --tau-d`` with
-``--plant NAME|FILE.py:FACTORY [--params SET]`` (the wing: ``--plant wing --params sim1``) for the computed
+``--plant NAME|FILE.py:FACTORY [--params SET]`` for the computed
 torque of Eq. (76) (generated from the plant's symbolic model, :func:`mpadrc.export.plant_model_c`; or
 ``--no-feedforward``).  The number of axes comes from the gains, the plant or ``--n``; scalar gains with
 neither are refused.  Or ``--scenario FILE --name ENTRY`` (the
@@ -40,7 +40,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         "the analysis and the engine use, sampled exactly (ZOH) at --Ts.",
     )
     p.add_argument("--controller", help="mp-adrc, ladrc or pd (with gains below)")
-    p.add_argument("--scenario", help="a scenario (sim1, sim2 or a TOML file) to take the controller from")
+    p.add_argument("--scenario", help="a scenario (a bundled name or a TOML file) to take the controller from")
     p.add_argument("--name", help="the scenario's controller entry (with --scenario)")
     p.add_argument("--p", help="MP-ADRC filter pole p, rad/s")
     p.add_argument("--omega0", help="observer bandwidth omega0, rad/s (MP-ADRC, standard ADRC)")
@@ -54,12 +54,12 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--tau-d", dest="tau_d", help="PD derivative filter time constant, s")
     p.add_argument(
         "--plant",
-        help="the plant: a built-in NAME (wing, two-link-arm, rigid-body) or "
+        help="the plant: a NAME of mpadrc.plants.available() (two-link-arm, rigid-body, ...) or "
         "FILE.py:FACTORY / MODULE:FACTORY (its symbolic model gives the PD's computed torque; its n the "
         "number of axes)",
     )
-    p.add_argument("--params", help="parameter set of --plant (the wing's: sim1, sim2 or a set name)")
-    p.add_argument("--variant", choices=("derived", "appendix-a"), default=None, help="wing model variant")
+    p.add_argument("--params", help="parameter set of --plant (default: its first)")
+    p.add_argument("--variant", default=None, help="the plant's model variant, for a plant that offers several")
     p.add_argument("--no-feedforward", dest="no_ff", action="store_true", help="PD without the computed torque")
     p.add_argument("--n", help="number of axes when every gain is a scalar and no plant is given")
     p.add_argument("--Ts", help="sample period, s (default: the scenario's)")

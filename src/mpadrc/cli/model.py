@@ -1,10 +1,9 @@
-"""``mpadrc model``: a plant's M, C, N, B and eig(M) at one state (for the wing: Eq. (1)-(3)).
+"""``mpadrc model``: a plant's M, C, N, B and eig(M) at one state.
 
 Examples
 --------
-``mpadrc model --params sim1 --q 0.1,0.2,0.3``
-``mpadrc model --params sim1 --q 0.1,0.2,0.3 --qd 1,0,0 --variant appendix-a --json``
 ``mpadrc model --plant two-link-arm --q 0.3,-0.2``
+``mpadrc model --plant rigid-body --q 0.1,0.2,0.3 --qd 1,0,0 --json``
 ``mpadrc model --plant arm.py:make_plant --params my-set --q @q.json``
 """
 
@@ -17,7 +16,7 @@ import numpy as np
 
 from mpadrc.cli._format import matrix_lines, vec
 from mpadrc.cli._parse import parse_vector
-from mpadrc.params import resolve_set_name
+from mpadrc.errors import InputError
 
 __all__ = ["add_parser", "run"]
 
@@ -26,22 +25,19 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``model`` on the ``mpadrc`` subparsers."""
     p = subparsers.add_parser(
         "model",
-        help="print M, C, N, B and eig(M) of a plant (default the wing) at a state",
+        help="print M, C, N, B and eig(M) of a plant at a state",
         description="Evaluate a plant's dynamics at one state: inertia M(q), Coriolis C(q, qd), "
-        "gravity N(q), input matrix B = dq''/dtau (M^-1 for a mechanical plant) and the eigenvalues of M. "
-        "Without --plant: the wing of Eq. (1)-(3) (Appendix A).",
+        "gravity N(q), input matrix B = dq''/dtau (M^-1 for a mechanical plant) and the eigenvalues of M.",
     )
     p.add_argument(
         "--plant",
-        help="a built-in plant NAME (wing, two-link-arm, rigid-body) or FILE.py:FACTORY / "
-        "MODULE:FACTORY (default the wing)",
+        help="a plant NAME (mpadrc.plants.available(): two-link-arm, rigid-body, those installed packages "
+        "offer) or FILE.py:FACTORY / MODULE:FACTORY (required)",
     )
-    p.add_argument(
-        "--params", help="parameter set (for the wing: gouvea2023-sim1 (default), gouvea2023-sim2, sim1, sim2)"
-    )
+    p.add_argument("--params", help="the plant's parameter set (default: its first)")
     p.add_argument("--q", required=True, help="coordinates, one per axis (a,b,c, a JSON list or @FILE.json)")
     p.add_argument("--qd", help="rates, one per axis (default zeros)")
-    p.add_argument("--variant", help="the wing's model variant: derived (default) or appendix-a")
+    p.add_argument("--variant", help="the plant's model variant, for a plant that offers several")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     return p
 
@@ -49,13 +45,12 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def _evaluate(args) -> dict:
     from mpadrc.config.plant_spec import plant_from_spec
 
-    spec = args.plant if args.plant is not None else "wing"
+    if args.plant is None:
+        from mpadrc.plants.registry import available
+
+        raise InputError(f"--plant: required (a NAME of {', '.join(available())}, or FILE.py:FACTORY)")
     options = {"variant": args.variant} if args.variant else {}
-    if args.params is None and spec == "wing":
-        params = "gouvea2023-sim1"
-    else:
-        params = resolve_set_name(args.params) if spec == "wing" and args.params else args.params
-    plant = plant_from_spec(spec, params, **options)
+    plant = plant_from_spec(args.plant, args.params, **options)
     n = plant.n
     q = parse_vector(args.q, "--q", n)
     qd = parse_vector(args.qd, "--qd", n) if args.qd is not None else np.zeros(n)
@@ -76,9 +71,8 @@ def _evaluate(args) -> dict:
         "eig_M": np.linalg.eigvalsh(0.5 * (M + M.T)).tolist(),
     }
     variant = getattr(plant, "variant", None)
-    if variant is not None:  # the wing
+    if variant is not None:  # a plant with several models
         res["variant"] = variant
-        res["in_envelope"] = plant.in_envelope(q)
     return res
 
 
@@ -94,9 +88,7 @@ def _table(res: dict) -> str:
     title = f"{res['plant']} model" + (f": {res['params']}" if res["params"] else "")
     title += f", variant {res['variant']}" if "variant" in res else ""
     outside = ""
-    if "in_envelope" in res and not res["in_envelope"]:
-        outside = "   (outside the envelope |beta| <= 80 deg)"
-    elif res["in_working_range"] is False:
+    if res["in_working_range"] is False:
         outside = "   (outside the plant's working range)"
     lines = [
         title,

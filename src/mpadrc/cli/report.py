@@ -30,7 +30,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--plant",
-        help="replace every scenario's plant: a built-in NAME (wing, two-link-arm, rigid-body), "
+        help="replace every scenario's plant: a NAME of mpadrc.plants.available(), "
         "FILE.py:FUNCTION (relative to the current folder) or MODULE:FUNCTION",
     )
     p.add_argument("--params", help="the plant's parameter set (with --plant, or replacing the scenarios' own)")

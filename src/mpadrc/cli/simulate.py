@@ -2,10 +2,10 @@
 
 Two ways to name the run:
 
-* a scenario file (``--scenario sim1|sim2|FILE.toml``), optionally with its plant replaced
+* a scenario (``--scenario NAME|FILE.toml``, NAME a bundled scenario), optionally with its plant replaced
   (``--plant NAME|FILE.py:FACTORY [--params SET]``) and its gains overridden;
 * a plant alone (``--plant ... [--params SET]`` without ``--scenario``): then the run is given in full on the
-  command line, with no defaults taken from the paper: ``--controller mp-adrc|ladrc|pd`` with its gains
+  command line, with no defaults: ``--controller mp-adrc|ladrc|pd`` with its gains
   (MP-ADRC ``--p --omega0 --beta0``; ADRC ``--omega0 --omega-c [--B-hat]``; PD ``--Kp --Kv --tau-d``),
   ``--Ts``, ``--duration`` and ``--tau-max`` (the actuator limit, a number or one per axis),
   plus optional ``--r`` (a constant reference, default the start ``--q0``), ``--q0``, ``--noise-std``,
@@ -55,14 +55,14 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         "augmented PD. With a scenario, its gains are used as given unless overridden; with --plant alone, "
         "give the controller, its gains, --Ts, --duration and --tau-max.",
     )
-    p.add_argument("--scenario", help="sim1, sim2 or a scenario TOML file (default sim1 unless --plant is given)")
+    p.add_argument("--scenario", help="a bundled scenario name or a scenario TOML file (or give --plant)")
     p.add_argument(
         "--plant",
-        help="a built-in plant NAME (wing, two-link-arm, rigid-body) or FILE.py:FACTORY / "
+        help="a plant NAME (mpadrc.plants.available()) or FILE.py:FACTORY / "
         "MODULE:FACTORY (replaces the scenario's plant; alone: a run given on the command line)",
     )
-    p.add_argument("--params", help="the plant's parameter set (sim1, sim2 or a full name for the wing)")
-    p.add_argument("--variant", choices=("derived", "appendix-a"), help="wing model variant")
+    p.add_argument("--params", help="the plant's parameter set")
+    p.add_argument("--variant", help="the plant's model variant, for a plant that offers several")
     p.add_argument(
         "--controller",
         default="mp-adrc",
@@ -262,10 +262,12 @@ def run(args: argparse.Namespace) -> int:
                         f"{flag} applies to a run of --plant without --scenario (a scenario file gives it)"
                     )
             plant = args.plant
-            scenario = "sim1" if args.scenario is None else args.scenario
+            if args.scenario is None:
+                raise InputError("--scenario: give a scenario (a bundled name or a TOML file), or --plant")
+            scenario = args.scenario
             if args.variant and plant is None:
                 base = load_scenario(scenario, params=args.params)
-                plant = {"name": "wing", "variant": args.variant, "params": base.params_name}
+                plant = {**base.plant_spec.as_dict(), "variant": args.variant}
             scen = load_scenario(scenario, plant=plant, params=args.params)
             changes: dict[str, Any] = {}
             if args.substeps is not None:

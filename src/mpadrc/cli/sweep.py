@@ -2,7 +2,7 @@
 
 Examples
 --------
-``mpadrc sweep --study sim1`` (the bundled ``campaign-sim1.toml``; or a path)
+``mpadrc sweep --study quick`` (a bundled ``campaign-NAME.toml`` by NAME; or a path)
 ``mpadrc sweep --study quick --workers 2 --runs 5 --out /tmp/quick --json``
 ``mpadrc sweep --study my-campaign.toml --scheduler tcp://10.0.0.5:8786 --resume``
 
@@ -45,16 +45,18 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``sweep`` on the ``mpadrc`` subparsers."""
     p = subparsers.add_parser(
         "sweep",
-        help="run a robustness campaign (Monte Carlo over wings, seeds and gain grids)",
+        help="run a robustness campaign (Monte Carlo over plant parameters, seeds and gain grids)",
         description="Run every case of a campaign study file: the nonlinear simulation and the exact linear "
         "verdict at the scenario's hold point, on a local process pool or a Dask cluster. Writes the journal "
         "runs.jsonl (append-only, resumable), results.csv (and results.parquet with pyarrow), summary.json and "
         "figures into --out. See docs/campaigns.md.",
     )
-    p.add_argument("--study", required=True, help="study TOML file, or a bundled name (quick, sim1, paper-campaign)")
+    p.add_argument(
+        "--study", required=True, help="study TOML file, or a bundled name (campaign-NAME.toml: e.g. two-link-arm)"
+    )
     p.add_argument(
         "--plant",
-        help="replace the scenario's plant: a built-in NAME (wing, two-link-arm, rigid-body), "
+        help="replace the scenario's plant: a NAME of mpadrc.plants.available(), "
         "FILE.py:FUNCTION (relative to the current folder) or MODULE:FUNCTION",
     )
     p.add_argument("--params", help="the plant's parameter set (with --plant, or replacing the scenario's own)")

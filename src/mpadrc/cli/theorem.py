@@ -3,7 +3,7 @@
 Examples
 --------
 ``mpadrc theorem --B '[[1352,0,0],[0,1407,0],[0,0,34914]]' --p 80 --omega0 3e4 --beta0 5000``
-``mpadrc theorem --plant wing --params sim1 --q 0,0,0 --p 80 --omega0 3e4 --beta0 5000 --Ts 1e-5 --json``
+``mpadrc theorem --plant two-link-arm --q 0,0 --p 160 --omega0 3000 --beta0 [148.9,5.247] --Ts 1e-4 --json``
 ``mpadrc theorem --plant two-link-arm --q 0.3,-0.2 --p 80 --omega0 3e4 --beta0 5 --window``
 ``mpadrc theorem --B '[[1400]]' --p 80 --omega0 3e4 --beta0 10 --Ts 1e-5 --delay 0.5``
 ``mpadrc theorem --B-lo '[[950,0],[0,1400]]' --B-hi '[[1050,40],[40,1600]]' --p 80 --omega0 3e4 --beta0 1``
@@ -22,7 +22,7 @@ Without ``--omega`` or ``--c0``, c0 = H(0) = 1 (the steady-state gain of the
 ESO, Eq. 48-49; see docs/theorem1.md).  With ``--plant NAME|FILE.py:FUNCTION
 [--params SET] [--variant V]`` (the resolver of ``mpadrc simulate`` and
 ``mpadrc tune``, :func:`mpadrc.config.plant_spec.plant_from_spec`; ``--variant``
-is passed as the plant's ``variant`` option, the wing's model variant) A1, A0
+is passed as the plant's ``variant`` option) A1, A0
 and B come from that plant's linearization at the hold point ``(q, qd = 0)``
 (unless ``--A1`` / ``--A0`` are given), ``--q`` in the plant's axes' units defaulting
 to the centre of the plant's working range (rest, zeros, for the built-in plants, whose ranges are symmetric); a
@@ -87,9 +87,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         help="operating point q of --plant, one coordinate per axis in the axes' units (comma-separated, JSON list "
         "or @FILE.json); default the centre of the plant's working range",
     )
-    p.add_argument(
-        "--variant", help="plant option of --plant: the wing's model variant, derived (default) or appendix-a"
-    )
+    p.add_argument("--variant", help="plant option of --plant: its model variant, for a plant that offers several")
     p.add_argument("--p", required=True, help="filter pole p > 0, rad/s (Eq. 26)")
     p.add_argument("--omega0", required=True, help="ESO bandwidth omega0 > 0, rad/s (Eq. 39)")
     p.add_argument(

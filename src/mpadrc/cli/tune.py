@@ -2,17 +2,17 @@
 
 Examples
 --------
-``mpadrc tune --plant wing --params sim1 --q 0,0,0 --p 80 --omega0 3e4 --Ts 1e-6 --json``
+``mpadrc tune --plant two-link-arm --q 0,0 --p 160 --omega0 3000 --Ts 1e-4 --json``
 ``mpadrc tune --B '[[1352,0,0],[0,1407,0],[0,0,34914]]' --p 80 --omega0 3e4 --beta0-range 1e-3,10``
-``mpadrc tune --plant wing --params sim1 --variant appendix-a --p 80 --omega0 3e4 --Ts 1e-6 --propose --plot-dir figs``
-``mpadrc tune --plant wing --params sim1 --Ts 1e-5 --propose --q-lo -0.1,-0.5,-0.3 --q-hi 0.1,0.5,0.3`` (at a rate)
+``mpadrc tune --plant rigid-body --p 80 --omega0 3e4 --Ts 1e-6 --propose --plot-dir figs``
+``mpadrc tune --plant rigid-body --Ts 1e-5 --propose --q-lo -0.1,-0.5,-0.3 --q-hi 0.1,0.5,0.3`` (at a rate)
 ``mpadrc tune --plant two-link-arm --Ts 1e-3 --propose --range-fraction 0.25``
 ``mpadrc tune --plant arm.py:make --q 0.3,-0.5 --p 20 --omega0 300 --Ts 1e-3 --beta0 [30,30]``
 
 ``--plant`` (a built-in name or ``FILE.py:FACTORY``, with ``--params SET`` and, passed as the plant's
-``variant`` option, ``--variant``: the wing's model variant) with ``--p``/``--omega0`` takes the plant's local
-Eq. (21) model at the hold point ``--q`` (default the centre of its working range: rest for the wing,
-``--plant wing --params sim1``, whose range is symmetric); the text output's units are the plant's
+``variant`` option, ``--variant``) with ``--p``/``--omega0`` takes the plant's local
+Eq. (21) model at the hold point ``--q`` (default the centre of its working range: rest for a plant whose range is
+symmetric); the text output's units are the plant's
 ``axis_units`` (:mod:`mpadrc.plants.units`).
 
 ``beta0_window`` lists the intervals of the scalar beta0 (times I) on which
@@ -75,7 +75,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     src.add_argument("--B", help="input matrix B as a JSON n x n matrix")
     src.add_argument(
         "--plant",
-        help="a built-in plant NAME (wing, two-link-arm, rigid-body) or FILE.py:FUNCTION / MODULE:FUNCTION "
+        help="a plant NAME of mpadrc.plants.available() or FILE.py:FUNCTION / MODULE:FUNCTION "
         "returning a plant (as mpadrc simulate): with --p, --omega0 its model at the hold point --q; with "
         "--propose --Ts a design at that rate over its working points",
     )
@@ -95,8 +95,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--variant",
-        choices=("derived", "appendix-a"),
-        help="plant option of --plant: the wing's model variant, derived (default) or appendix-a",
+        help="plant option of --plant: its model variant, for a plant that offers several",
     )
     p.add_argument("--p", help="filter pole p > 0, rad/s (Eq. 26); required unless --propose")
     p.add_argument("--omega0", help="ESO bandwidth omega0 > 0, rad/s (Eq. 39); required unless --propose")

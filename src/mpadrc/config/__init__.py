@@ -1,7 +1,8 @@
 """Reading the project's TOML files (scenario, campaign study, report study) and finding the bundled ones.
 
-The bundled analysis files (the paper's scenarios ``sim1``/``sim2``, the report studies ``paper`` and
-``two-link-arm``, the campaign studies ``campaign-quick``...) are package data in ``mpadrc/analysis/``,
+The bundled analysis files (the two-link arm's and the rigid body's scenarios, the report study ``two-link-arm``,
+the campaign study ``campaign-two-link-arm``) are package data in ``mpadrc/analysis/`` (a study package adds
+its own folder through the entry point ``mpadrc.studies``),
 read through :mod:`importlib.resources`, so a non-editable install finds them from any directory.  In a
 checkout, ``analysis/`` at the top is a link to that folder.
 """
@@ -72,7 +73,7 @@ def bundled_file(name: str, prefix: str = "") -> Path | None:
     Parameters
     ----------
     name : str
-        A bare name (no folder, no ``.toml``): ``"sim1"``, ``"paper"``, ``"quick"``...
+        A bare name (no folder, no ``.toml``): ``"two-link-arm-sim"``, ``"two-link-arm"``...
     prefix : str
         Prepended to the file stem (``"campaign-"`` for campaign studies).
 
@@ -90,7 +91,7 @@ def bundled_file(name: str, prefix: str = "") -> Path | None:
 
 def resolve_relative(text: str, base_dir: Path | None, where: str) -> str:
     """A file named in a study: a path relative to ``base_dir`` (the study's folder) or absolute, else a bundled
-    name (``sim1``); returns the bundled name or the resolved absolute path.  ``where`` labels the error."""
+    name (``two-link-arm-sim``); returns the bundled name or the resolved absolute path.  ``where`` labels the error."""
     p = Path(text)
     if not p.is_absolute() and base_dir is not None:
         p = base_dir / p

@@ -6,10 +6,10 @@ One resolver for scenario, study and campaign files and for the commands (``simu
 
 Three ways to name a plant (exactly one per table)::
 
-    [plant]                                   # a built-in plant (mpadrc.plants.available())
-    name = "wing"
-    params = "gouvea2023-sim1"                # its parameter set (optional: the plant's default)
-    variant = "derived"                       # a plant option (the wing's model variant)
+    [plant]                                   # a plant by name (mpadrc.plants.available())
+    name = "two-link-arm"
+    params = "kelly2005-pelican"              # its parameter set (optional: the plant's default)
+    variant = "..."                           # the plant's variant option, for a plant with several models
     options = { ... }                         # further keyword options of the plant (optional)
 
     [plant]                                   # the user's own plant, built by a factory function
@@ -65,26 +65,15 @@ _PROTOCOL = ("n", "acceleration", "linearize", "kernel")
 
 def builtin_plants() -> dict[str, tuple[str, ...]]:
     """The built-in plant names and their parameter sets (:func:`mpadrc.plants.available`)."""
-    import mpadrc.plants as plants
+    from mpadrc.plants.registry import available
 
-    available = getattr(plants, "available", None)
-    if available is not None:
-        return dict(available())
-    from mpadrc.params import parameter_sets  # the registry predates nothing but the wing
-
-    return {"wing": tuple(parameter_sets())}
+    return dict(available())
 
 
 def _make_builtin(name: str, params: str | None, options: Mapping[str, Any]) -> Any:
-    import mpadrc
+    from mpadrc.plants.registry import plant
 
-    factory = getattr(mpadrc, "plant", None)
-    if factory is not None:
-        return factory(name, params, **options)
-    from mpadrc.params import get_parameter_set
-    from mpadrc.plants.wing import WingModel
-
-    return WingModel(params=get_parameter_set(params or "gouvea2023-sim1"), **options)
+    return plant(name, params, **options)
 
 
 @dataclass(frozen=True)
@@ -122,7 +111,7 @@ class PlantSpec:
     # ------------------------------------------------------------------ views
     @property
     def label(self) -> str:
-        """A short name: ``"wing gouvea2023-sim1"``, ``"arm.py:make_plant"``, ``"linear n=2"``."""
+        """A short name: ``"two-link-arm kelly2005-pelican"``, ``"arm.py:make_plant"``, ``"linear n=2"``."""
         if self.kind == "linear":
             return f"linear n={len(self._linear_matrices()['B'])}"
         head = self.name if self.kind == "builtin" else self.factory
@@ -157,7 +146,7 @@ class PlantSpec:
 
     # ------------------------------------------------------------------ build
     def build(self, **extra: Any) -> Any:
-        """Make the plant (``extra``: more keyword options, e.g. the wing's ``aero``).
+        """Make the plant (``extra``: more keyword options of the plant).
 
         Raises
         ------
@@ -476,7 +465,7 @@ def plant_from_spec(
     Parameters
     ----------
     spec : str, mapping or PlantSpec
-        ``"wing"``, ``"two-link-arm"``, ``"arm.py:make_plant"``, ``"mypkg.plants:make_plant"``, a ``[plant]``
+        ``"two-link-arm"``, ``"arm.py:make_plant"``, ``"mypkg.plants:make_plant"``, a ``[plant]``
         table, or a parsed spec.
     params : str, optional
         The parameter set (``--params``); replaces the spec's.
@@ -485,7 +474,7 @@ def plant_from_spec(
     where : str
         The label of error messages.
     **options
-        Further keyword options of the plant (``variant="appendix-a"``, ``aero=AeroParams(...)``).
+        Further keyword options of the plant (:attr:`mpadrc.plants.registry.PlantEntry.options`).
 
     Returns
     -------
@@ -494,8 +483,8 @@ def plant_from_spec(
 
     Examples
     --------
-    >>> plant_from_spec("wing", "sim2").n
-    3
+    >>> plant_from_spec("two-link-arm").n
+    2
     >>> plant_from_spec({"kind": "linear", "B": [[2.0, 0.0], [0.0, 3.0]]}).n
     2
     """

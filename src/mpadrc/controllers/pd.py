@@ -8,7 +8,7 @@ separately and subtracting equals filtering ``e = q - q_d`` once; the
 realization uses the single filter (n states instead of 2n, the same
 transfer from every input).  The feed-forward uses the reference's exact
 derivatives and is marked ``feedforward="computed-torque"``: it is a
-function of the reference only, evaluated with the wing model by whoever
+function of the reference only, evaluated with the plant model by whoever
 closes the loop.
 """
 

@@ -15,7 +15,7 @@ it knows neither the actuator limit nor how far the plant is asked to move.  Run
   observer at Ts = 10 ms (omega0 <= 40 rad/s) is too slow to reject it, and the elbow swings to twice its
   initial error without ever saturating.
 
-The rule here: keep the linear proposal when it validates (the wing's do: nothing changes for it).  Otherwise
+The rule here: keep the linear proposal when it validates (nothing changes for a plant whose proposal does).  Otherwise
 search the candidates of the same sampled scan, over a wider omega0 grid (a fast rate may run a slow design)
 and over both structures of beta0 (``diagonal`` and ``decoupled`` ``k B(q_nom)^-1``, which makes
 ``B beta0 = k I`` at the nominal point), with the nonlinear run as the final filter.  The search starts at

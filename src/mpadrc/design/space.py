@@ -188,7 +188,7 @@ def design_space(
     Parameters
     ----------
     plant : Plant
-        Any plant of the protocol (the wing, the arm, yours), simulated (and linearized at
+        Any plant of the protocol (a built-in one, one a package offers, yours), simulated (and linearized at
         :func:`~mpadrc.linear.proposal.box_points` of ``box``).
     Ts_values : sequence of float
         Sample periods, s.
@@ -314,11 +314,9 @@ def design_space(
         "noise_std": None if noise is None else list(noise.std),
         "noise_fractions": list(noise_fractions),
     }
-    label = (
-        f"wing {plant.params.name} ({plant.variant})"
-        if hasattr(plant, "variant")
-        else f"{plant.name} {getattr(plant, 'params_name', '') or ''}".strip()
-    )
+    label = f"{plant.name} {getattr(plant, 'params_name', '') or ''}".strip()
+    if getattr(plant, "variant", None):
+        label += f" ({plant.variant})"
     return DesignSpace(
         plant=label,
         Ts_values=Ts_values,

@@ -1,7 +1,7 @@
 """The plant's M(q), C(q, qd), N(q) and the computed torque of Eq. (76) as C99, from the symbolic derivation.
 
 The expressions are the ones the simulation's generated numeric code is made
-from (:mod:`mpadrc.plants.derivation` for the wing), printed by sympy's C
+from (a symbolic model: :class:`~mpadrc.plants.protocol.SymbolicModel`), printed by sympy's C
 code printer after common-subexpression elimination, with the parameter set's
 numbers substituted.  Any plant with symbolic ``M``, ``C`` and ``N`` in the
 symbols ``q``, ``qd`` can be exported the same way (:func:`symbolic_plant_c`); :func:`plant_model_c` does it for a
@@ -157,7 +157,7 @@ def symbolic_plant_c(
 
 def plant_model_c(plant, *, prefix: str, rname: str, precision: str) -> PlantC:
     """:func:`symbolic_plant_c` of a plant's own expressions: ``plant.symbolic_model()``
-    (:class:`~mpadrc.plants.protocol.SymbolicModel`: the wing, the two-link arm, the rigid body, any
+    (:class:`~mpadrc.plants.protocol.SymbolicModel`: the two-link arm, the rigid body, any
     ``MechanicalPlant.from_symbolic``), with its parameter set's numbers.
 
     Parameters

@@ -65,9 +65,8 @@ Enclosures
 ----------
 * :class:`SymbolicInertia`: interval arithmetic on the sympy expression of ``M(q, theta)`` (sums, products,
   integer and real powers, sin, cos), vectorized over cells, every operation rounded outward by one ulp
-  (``numpy.nextafter``; sin and cos by four ulps): **rigorous**.  The wing:
-  the paper study's ``mpadrc_gouvea2023.wing.wing_inertia_enclosure``; the arm and the rigid body from their
-  ``symbolic_model()``.
+  (``numpy.nextafter``; sin and cos by four ulps): **rigorous**.  Any plant with a
+  ``symbolic_model()`` (the arm, the rigid body, a study's plant) or an enclosure a study builds itself.
 * :class:`ConstantInertia`: a plant with constant B (LinearPlant, Eq. 21): exact, one cell.
 * :class:`SampledLipschitzInertia`: any plant of the protocol through ``inertia(q)`` only: a Lipschitz bound
   per coordinate estimated from central differences on a grid, times a safety factor 2.  **Not rigorous**

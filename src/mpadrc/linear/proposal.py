@@ -6,7 +6,7 @@ continuous loop over every given operating point, subject to
 
 1. *gain margin*: the exact loop is stable at every operating point for
    every simultaneous actuator gain ``g`` in ``[1/gm, gm]`` (checked at
-   ``g = 1/gm, 1, gm``; with the per-axis loops of the wing each in its own
+   ``g = 1/gm, 1, gm``; with per-axis loops each in its own
    window this is the range that matters, and the window scan of
    :mod:`mpadrc.linear.tuning` is exact in g);
 2. *sampling*: the sampled-data loop at ``Ts`` (ZOH controller, exact plant

@@ -11,7 +11,7 @@ Directions.  ``"scalar"`` (the default): ``d = s 1`` with ``s`` the sign of
 diag B (paper Assumption 3 asks beta0 to carry the sign of B), so the window
 of ``B = -1000`` equals that of ``B = +1000``.  ``"per-axis"``: ``d_i = 1 /
 B_ii``, the same per-axis gain ``b_i beta0_i = b`` on every axis (the natural
-diagonal tuning for the wing, whose B is 25x lighter on gamma).  Or any
+diagonal tuning for a plant whose B differs much from axis to axis).  Or any
 vector of ``n`` nonzero numbers.  When diag B has entries of both signs (or
 a zero), no sign of the scalar follows Assumption 3: both ``s = +1`` and
 ``s = -1`` are scanned and the first with a stable interval is kept (``+1``

@@ -2,13 +2,12 @@
 
 * :mod:`~mpadrc.plants.protocol`: ``Plant``, ``Linearization``, ``PlantKernel``, ``WorkingRange``,
   ``SymbolicModel``, ``PlantModel`` and ``plant_models`` (the alternative models a plant offers of itself);
-* :mod:`~mpadrc.plants.wing`: the ornithopter wing of the paper (``WingModel``, Eq. (1)-(3),
-  Appendix A), with :mod:`~mpadrc.plants.aero`, :mod:`~mpadrc.plants.kernels`,
-  :mod:`~mpadrc.plants.derivation` and :mod:`~mpadrc.plants.generate`;
-* :mod:`~mpadrc.plants.mechanical`: ``MechanicalPlant`` (any n, from sympy or from functions);
+* :mod:`~mpadrc.plants.mechanical`: ``MechanicalPlant`` (any n, from sympy or from functions), with
+  :mod:`~mpadrc.plants.derivation` (Christoffel terms) and :mod:`~mpadrc.plants.generate` (its numeric code);
 * :mod:`~mpadrc.plants.linear`: ``LinearPlant``, Eq. (21);
-* :mod:`~mpadrc.plants.builtin` and :mod:`~mpadrc.plants.registry`: the two-link arm, the rigid
-  body, ``available()`` and ``plant(name, params)``.
+* :mod:`~mpadrc.plants.arm`, :mod:`~mpadrc.plants.rigid_body` and :mod:`~mpadrc.plants.registry`: the
+  two-link arm, the rigid body, ``available()``, ``plant(name, params)`` and ``PlantEntry`` (the plants
+  installed packages offer by name).
 
 Names are loaded lazily, so that importing a submodule stays cheap.
 """
@@ -30,7 +29,6 @@ _LAZY: dict[str, str] = {
     "Energy": "mpadrc.plants.protocol",
     "SymbolicModel": "mpadrc.plants.protocol",
     "PythonFallbackWarning": "mpadrc.plants._compile",
-    "WingModel": "mpadrc.plants.wing",
     "available": "mpadrc.plants.registry",
     "plant": "mpadrc.plants.registry",
 }

@@ -1,4 +1,4 @@
-"""The plant protocol: what every plant (wing, mechanical, linear Eq. (21)) offers.
+"""The plant protocol: what every plant (mechanical, linear Eq. (21), yours) offers.
 
 One protocol for every plant (``docs/plants.md``):
 
@@ -6,7 +6,7 @@ One protocol for every plant (``docs/plants.md``):
 
   .. math:: M(q)\\,\\ddot q + C(q, \\dot q)\\,\\dot q + N(q) = \\tau + \\tau_{ext}(q, \\dot q, t)
 
-  (paper Eq. (1) for the wing), ``acceleration``, one ``linearize`` returning
+  (paper Eq. (1)), ``acceleration``, one ``linearize`` returning
   one result type, the parameter set it was built from, its working range and
   the compiled kernel it hands the engine;
 * :class:`Linearization`: the one linear-analysis result type, the local
@@ -15,7 +15,7 @@ One protocol for every plant (``docs/plants.md``):
   array the simulation engine calls (it never asks which plant it has);
 * :class:`WorkingRange`: the box of ``q`` the analysis sweeps and certifies;
 * :class:`PlantModel` and :func:`plant_models`: the alternative models a plant
-  may offer of itself (optional ``models()``; the wing: its derived inertia and
+  may offer of itself (optional ``models()``; e.g. a derived inertia and
   the printed Appendix A one), the plant itself by default.
 
 Kernel calling convention (binding for every plant)::
@@ -173,7 +173,7 @@ class Linearization:
     xdd0 : numpy.ndarray (n,)
         Acceleration at the operating point (zero only at an equilibrium).
     E : numpy.ndarray (n, n_wind) or None
-        ``d(x'')/d(wind)`` for plants with aerodynamics (the wing); None otherwise.
+        ``d(x'')/d(wind)`` for plants with aerodynamics; None otherwise.
     wind0 : numpy.ndarray (n_wind,) or None
         Wind at the operating point (plants with aerodynamics only).
     method : str
@@ -332,7 +332,7 @@ class PlantKernel:
     n : int
         Number of axes.
     n_wind : int
-        Length of the ``wind`` argument (3 for the wing, 0 without aerodynamics).
+        Length of the ``wind`` argument (e.g. 3 for a wind velocity in world axes, 0 without aerodynamics).
     compiled : bool
         False when ``accel``/``computed_torque`` are plain Python (slow path).
     transition : tuple or None
@@ -436,8 +436,7 @@ class WorkingRange:
 
 @runtime_checkable
 class Plant(Protocol):
-    """Every plant: :class:`~mpadrc.plants.wing.WingModel`,
-    :class:`~mpadrc.plants.mechanical.MechanicalPlant`,
+    """Every plant: :class:`~mpadrc.plants.mechanical.MechanicalPlant`,
     :class:`~mpadrc.plants.linear.LinearPlant` (Eq. (21)).
 
     Methods take and return numpy arrays of shape ``(n,)`` / ``(n, n)``; bad
@@ -464,8 +463,8 @@ class Plant(Protocol):
         ...
 
     def external(self, q, qd, t: float = 0.0, wind=None) -> np.ndarray:
-        """External torque ``tau_ext(q, qd, t)`` (the wing's aerodynamics); zeros if none.  ``wind``: the
-        plant's wind input (``n_wind`` values, m/s for the wing), None for still air or none."""
+        """External torque ``tau_ext(q, qd, t)`` (e.g. aerodynamics); zeros if none.  ``wind``: the
+        plant's wind input (``n_wind`` values, e.g. m/s), None for still air or none."""
         ...
 
     def acceleration(self, q, qd, tau, t: float = 0.0, wind=None) -> np.ndarray:
@@ -494,13 +493,13 @@ class PlantModel:
     Attributes
     ----------
     name : str
-        Its key (the wing's ``"derived"``, ``"appendix-a"``); :data:`OWN_MODEL` for a plant with one model.
+        Its key (e.g. ``"derived"``, ``"printed"``); :data:`OWN_MODEL` for a plant with one model.
     label : str
         How reports name it in captions and column heads (``"derived M"``).
     plant : Plant
         The plant under this model (same parameters and options otherwise); the plant itself for its own model.
     description : str
-        What the model is, for captions (``"our derivation, docs/wing-model.md"``); may be empty.
+        What the model is, for captions (``"our derivation"``); may be empty.
     """
 
     name: str

@@ -31,7 +31,7 @@ def design_space_plot(
     target : float, optional
         A tracking target (in the error's unit) drawn as a line.
     units : (str, str)
-        The units of the tracking error and of the control effort (the wing's: rad, N m).
+        The units of the tracking error and of the control effort (e.g. rad, N m).
 
     Returns
     -------
@@ -89,7 +89,7 @@ def design_space_plot(
 
 def report_figure(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
     """The report's figure kind ``"design_space"``: ``data["space"]`` drawn by :func:`design_space_plot`
-    (``data["units"]``: the error's and the effort's units, default the wing's)."""
+    (``data["units"]``: the error's and the effort's units, default rad and N m)."""
     if fig is None:
         fig = Figure(figsize=(14, 4.2))
     units = tuple(data.get("units") or ("rad", "N m"))

@@ -133,10 +133,10 @@ def _slog(ax, axis: str = "y", linthresh: float = 1.0) -> None:
 
 def stability_window(data: Mapping[str, Any], fig: Figure | None = None) -> Figure:
     """Rightmost exact pole against scalar beta0 (:class:`~mpadrc.linear.window.StabilityWindow`), one line per hold
-    point (``data["axis"]``, ``data["unit"]``: the hold axis's name and unit; default the wing's beta in deg)."""
+    point (``data["axis"]``, ``data["unit"]``: the hold axis's name and unit; default q and no unit)."""
     fig = _fig(fig, (7.5, 4.5))
     ax = fig.add_subplot()
-    axis, unit = data.get("axis", "β"), data.get("unit", "deg")  # the hold axis and its unit (the wing's beta)
+    axis, unit = data.get("axis", "q"), data.get("unit", "")  # the hold axis and its unit
     for k, (bdeg, w) in enumerate(data["windows"].items()):
         ax.plot(w.grid, w.max_real_part, label=f"{axis} = {bdeg:.4g} {unit}", **line_style(k))
     first = next(iter(data["windows"].values()))
@@ -191,13 +191,9 @@ def approx_vs_exact(data: Mapping[str, Any], fig: Figure | None = None) -> Figur
 
 
 def _axes(run) -> tuple[str, ...]:
-    """The run's axis names (the wing's alpha, beta, gamma for runs that do not carry them)."""
+    """The run's axis names (q1, q2, ... for runs that do not carry them)."""
     names = tuple(getattr(run, "axis_names", ()) or ())
-    return (
-        names
-        if len(names) == run.q_lo.shape[1]
-        else (AXES if run.q_lo.shape[1] == 3 else tuple(f"q{i + 1}" for i in range(run.q_lo.shape[1])))
-    )
+    return names if len(names) == run.q_lo.shape[1] else tuple(f"q{i + 1}" for i in range(run.q_lo.shape[1]))
 
 
 def _run_units(run, n: int) -> tuple[tuple[str, ...], tuple[str, ...]]:

@@ -21,8 +21,8 @@ from mpadrc.plotting.style import line_style, styled
 
 __all__ = ["result_plot", "comparison_plot", "save_result_figure"]
 
-#: The wing's axes (results without axis names).
-AXES = ("alpha", "beta", "gamma")
+#: Axis names of results that carry none (their first three).
+AXES = ("q1", "q2", "q3")
 
 
 def _axes(result: Any) -> tuple[str, ...]:

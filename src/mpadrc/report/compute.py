@@ -145,8 +145,8 @@ def _extension(study: ReportStudy, cfg) -> ReportExtension:
 
 def propose(study: ReportStudy, cfg) -> dict[str, Any]:
     """The workbench's own tuning (:func:`mpadrc.linear.proposal.propose_tuning`) on the design scenario's plant at
-    the hold points ``q0`` with its hold axis at each value of ``[tuning] points_hold`` (the wing: ``(0, beta,
-    0)``), sampled at that scenario's Ts."""
+    the hold points ``q0`` with its hold axis at each value of ``[tuning] points_hold`` (``(0, x, 0)`` for
+    a 3-axis plant held along its second axis), sampled at that scenario's Ts."""
     from mpadrc.linear import as_linearization
     from mpadrc.linear.proposal import propose_tuning
     from mpadrc.report.sections.common import effort_units, hold_model, hold_points, hold_values

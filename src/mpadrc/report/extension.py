@@ -23,7 +23,7 @@ of +/- ``percent`` % of its parameters when ``percent`` is not None, or None to 
 :class:`~mpadrc.linear.sweep.PointSweep` over such a box, or None for none.
 
 ``wording`` (a :class:`Wording`) is how the core's generic sections name what only the study knows: its plant
-(``"wing"`` in place of ``"plant"``), its parameter box, its tunings, its reference, the figures its runs are
+(its own word in place of ``"plant"``), its parameter box, its tunings, its reference, the figures its runs are
 counterparts of, and a premise its study states; a study
 without an extension gets the generic words.  Everything else a section prints (units, models, numbers) comes
 from the plant and the results.
@@ -63,8 +63,8 @@ class Wording:
     Attributes
     ----------
     plant : str
-        What a scenario's plant is called in captions (``"sim1 plant"``; the paper study: ``"wing"``).  A study that
-        names it other than ``"plant"`` also has it in the Theorem 1 section's title ("Theorem 1 for the wing").
+        What a scenario's plant is called in captions (``"plant"``; a study may name it its own way).  A study that
+        names it other than ``"plant"`` also has it in the Theorem 1 section's title ("Theorem 1 for the arm").
     parameter_box : str
         The name of the parameter box the extension's ``parameter_box`` sweeps and ``enclosure`` encloses, in
         captions (the paper study: ``"the Table 1 parameter box"``).

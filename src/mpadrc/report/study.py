@@ -1,6 +1,6 @@
 """Report study files (TOML): what a report computes, validated strictly before any computation.
 
-A study names the scenarios (``sim1.toml``, ``sim2.toml``... relative to the study file, or bundled names),
+A study names the scenarios (``arm-sim.toml``... relative to the study file, or bundled names),
 the controller entries to simulate, the tunings to analyse and the sizes of
 every grid; ``[quick]`` holds smaller sizes for tests and CI.  The paper study
 is the bundled ``paper`` (``mpadrc_gouvea2023/study/paper.toml``, package data of the study package).
@@ -24,7 +24,7 @@ Format (every section but ``[study]`` optional)::
     [plant]        range_points (per axis of the working range)
     [eso]          n_omega, omega_range (relative to omega0, two numbers)
     [theorem]      tunings (mp-adrc entries), envelope_grid (points per axis of the plant's working range,
-                   one per axis; the wing: [n_alpha, n_beta, n_gamma]),
+                   one per axis: [n_q1, n_q2, ...]),
                    trajectory_points, box_percent, box_hold, box_random
     [closed_loop]  window_grid, window_hold, Ts_range, Ts_grid, approx_beta0_range, approx_points,
                    map_b_range, map_b_points, map_omega0_range, map_p_range, map_points,

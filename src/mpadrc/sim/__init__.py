@@ -4,7 +4,7 @@
   hold at ``Ts``, RK4 between samples; :func:`simulate_continuous` the continuous-time loop.  Both return a
   :class:`SimulationResult` (arrays and :class:`Metrics`).
 * References (:mod:`~mpadrc.sim.references`): :class:`ConstantReference`, :class:`SinusoidReference`,
-  :class:`CallableReference`, :func:`default_flapping` (an assumption: the paper only draws its profile);
+  :class:`CallableReference`;
   trajectories: :class:`QuinticReference`, :class:`WaypointReference`, :func:`minimum_jerk` (durations from
   :func:`quintic_duration`), checked against a plant's limits by :class:`TrajectoryLimits`
   (:class:`ReferenceEnvelope`).
@@ -33,7 +33,6 @@ _LAZY: dict[str, str] = {
     "ConstantReference": "mpadrc.sim.references",
     "SinusoidReference": "mpadrc.sim.references",
     "CallableReference": "mpadrc.sim.references",
-    "default_flapping": "mpadrc.sim.references",
     "QuinticReference": "mpadrc.sim.references",
     "WaypointReference": "mpadrc.sim.references",
     "minimum_jerk": "mpadrc.sim.references",

@@ -2,7 +2,7 @@
 
 :func:`simulate` runs any :class:`~mpadrc.controllers.LinearController`
 (MP-ADRC, standard ADRC, augmented PD) on any plant of the plant protocol
-(``docs/plants.md``: the wing, a :class:`~mpadrc.MechanicalPlant`, the linear
+(``docs/plants.md``: a :class:`~mpadrc.MechanicalPlant`, the linear
 plant of Eq. (21), a user's own), with ``n`` axes:
 
 * every period ``Ts`` the plant's coordinates are measured once,
@@ -87,16 +87,16 @@ DEFAULT_RECORD_SAMPLES = 200_000
 MAX_PERIODS = 10**9
 #: Most RK4 substeps in one controller period.  The compiled loop returns to Python between periods at the
 #: finest (:data:`CHUNK_SECONDS`), so one period must end within a fraction of a second for Ctrl-C to be honoured:
-#: an RK4 step of the Sim 1 wing with aerodynamics costs about 1 us (four calls of its ~200 ns acceleration,
+#: an RK4 step of a 3-axis plant with aerodynamics costs about 1 us (four calls of its ~200 ns acceleration,
 #: ``benchmarks/README.md``), so 10^5 substeps are about 0.1 s a period.  The bundled scenarios use 1.
 MAX_SUBSTEPS = 10**5
-#: Most integration steps (periods x substeps) of one run: 10^10 RK4 steps of the Sim 1 wing are about three
+#: Most integration steps (periods x substeps) of one run: 10^10 RK4 steps of that plant are about three
 #: hours of one core (``benchmarks/README.md``: ~10^6 steps/s); the longest run :data:`MAX_PERIODS` allows with
 #: ten substeps.
 MAX_INTEGRATION_STEPS = 10**10
 #: Most estimated work of one run, in the engine's work units (about one multiply-add of the loop each, see
 #: :func:`loop_work`; 1-3 ns a unit measured on the benchmark loop): 2*10^12 units are about an hour or more of one
-#: core.  The Sim 1 wing's bundled 0.5 s run is about 10^9 units; :data:`MAX_PERIODS` periods of the wing under
+#: core.  A 0.5 s run of that plant at Ts = 0.2 us is about 10^9 units; :data:`MAX_PERIODS` periods of it under
 #: MP-ADRC are about 1.2*10^12.  It bounds what a large plant costs (a linear plant with n = 1000 under MP-ADRC
 #: is ~4*10^7 units a period).
 MAX_WORK = 2 * 10**12
@@ -463,7 +463,7 @@ def simulate(
     Parameters
     ----------
     plant : plant of the plant protocol
-        Anything with ``kernel()`` (``docs/plants.md``): the wing, a
+        Anything with ``kernel()`` (``docs/plants.md``): a
         ``MechanicalPlant``, a ``LinearPlant`` (Eq. (21)), a user's plant.
         Its ``axis_names`` name the axes of the result.
     controller : LinearController or DiscreteController

@@ -1,9 +1,8 @@
 """Scenario files (TOML): a plant, signals, sampling and named controllers, validated strictly.
 
-A scenario is everything a run needs apart from the controller choice.  The
-paper's Simulations 1 and 2 are ``analysis/sim1.toml`` and
-``analysis/sim2.toml``; what the paper shows only in figures (reference,
-wind, noise level, duration, sample time) is stated there as an assumption.
+A scenario is everything a run needs apart from the controller choice.  What a
+source leaves unstated (a reference only drawn, a noise level, a sample
+time) belongs in ``[scenario] assumptions``.
 
 Every key is checked before anything is computed, by the schema engine of
 every file (:mod:`mpadrc.config.schema`, :func:`scenario_schema`; the keys of
@@ -16,22 +15,18 @@ or an unknown plant or parameter-set name raises
 
 Format (all sections but ``[scenario]`` optional)::
 
-    [plant]      the plant (mpadrc.config.plant_spec): name = "wing" | "two-link-arm" | ...,
-                 params (its parameter set), variant, options; or factory = "arm.py:make_plant"
-                 (relative to this file) | "package.module:make_plant"; or kind = "linear" with
-                 B, A1, A0 (n x n), G (n).  Default: the wing, with [scenario] params/variant
-    [scenario]   name, description, params (the wing's set; same as [plant] params), variant
-                 (the wing's), duration, Ts, substeps, method ("zoh"|"euler"), transient_s,
+    [plant]      the plant (mpadrc.config.plant_spec), required: name = "two-link-arm" | ... (any
+                 name of mpadrc.plants.available()), params (its parameter set), variant, options
+                 (the plant's keyword options); or factory = "arm.py:make_plant" (relative to this
+                 file) | "package.module:make_plant"; or kind = "linear" with B, A1, A0 (n x n), G (n)
+    [scenario]   name, description, duration, Ts, substeps, method ("zoh"|"euler"), transient_s,
                  noise_cutoff_hz, q0, qd0 (n-vectors), assumptions (list of strings)
-    [aero]       air_density_kg_m3, normal_force_coefficient, span_points, enabled (plants with
-                 aerodynamics: the wing)
     [actuator]   tau_max (a number or an n-vector), anti_windup ("back-calculation" (default)
                  | "clamp" | "none"); the drive after the saturation, each a number or an n-vector,
                  all off by default: delay (whole periods), bits or resolution (output quantisation),
                  rate_limit (units/s), bandwidth (rad/s, first-order lag)
     [sensor]     resolution (the position measurement's quantisation step, e.g. 2 pi / counts)
-    [reference]  kind = "default-flapping" (frequency_hz; the wing's 3 axes) | "sinusoid"
-                 (amplitude, frequency_hz, phase_rad, offset) | "constant" (value)
+    [reference]  kind = "sinusoid" (amplitude, frequency_hz, phase_rad, offset) | "constant" (value)
                  | "quintic" (start, goal, duration_s, t0_s) | "waypoints" (points,
                  start_times_s, durations_s) | "minimum-jerk" (points, v_max, a_max, t0_s,
                  dwell_s, synchronise); the last three also v_max, a_max (checked),
@@ -65,7 +60,6 @@ from mpadrc.controllers import Actuator, LinearController, Sensor
 from mpadrc.controllers.actuator import ANTI_WINDUP_RULES, MAX_BITS
 from mpadrc.controllers.registry import BuildSetting, controller_type, controller_types
 from mpadrc.errors import ConfigError, InputError
-from mpadrc.params import AeroParams, resolve_set_name
 from mpadrc.sim import references as refs
 from mpadrc.sim import signals as sig
 
@@ -78,9 +72,8 @@ _WIND_CLASSES = {
     "gusty": sig.GustyWind,
     "turbulent": sig.TurbulentWind,
 }
-# a reference class by kind; default-flapping (a function, refs.default_flapping) by its keyword names
+# a reference class by kind
 _REFERENCE_KINDS: dict[str, Any] = {
-    "default-flapping": ("frequency_hz",),
     "sinusoid": refs.SinusoidReference,
     "constant": refs.ConstantReference,
 }
@@ -88,8 +81,8 @@ _REFERENCE_KINDS: dict[str, Any] = {
 
 def _class_table(cls: Any, doc: str) -> sc_.Table:
     """The keys of a signal class (its constructor checks the values)."""
-    names = cls if isinstance(cls, tuple) else tuple(f.name for f in fields(cls) if f.init)
-    what = f"{doc}.{getattr(cls, '__name__', 'default_flapping')}"
+    names = tuple(f.name for f in fields(cls) if f.init)
+    what = f"{doc}.{cls.__name__}"
     return sc_.Table({k: sc_.anything(doc=what) for k in names})
 
 
@@ -180,8 +173,6 @@ def scenario_schema() -> sc_.Schema:
                 {
                     "name": sc_.string(doc="default: the file's stem"),
                     "description": sc_.string(""),
-                    "params": sc_.string(doc="the wing's set, for files without [plant]"),
-                    "variant": sc_.string(doc="the wing's variant, for files without [plant]"),
                     "duration": sc_.positive(0.5, doc="s"),
                     "Ts": sc_.positive(1e-6, doc="controller period, s"),
                     "substeps": sc_.integer(1, low=1, doc="RK4 steps per period"),
@@ -192,15 +183,6 @@ def scenario_schema() -> sc_.Schema:
                     "qd0": number_or_vector,
                     "assumptions": sc_.list_of(sc_.string(), nonempty=False),
                 }
-            ),
-            "aero": sc_.Table(
-                {
-                    "air_density_kg_m3": sc_.positive(),
-                    "normal_force_coefficient": sc_.positive(),
-                    "span_points": sc_.integer(low=1),
-                    "enabled": sc_.boolean(),
-                },
-                doc="plants with aerodynamics: the wing",
             ),
             "actuator": sc_.Table(
                 {
@@ -242,7 +224,7 @@ def scenario_schema() -> sc_.Schema:
 
 
 def scenario_path(name_or_path: str | Path) -> Path:
-    """The scenario file ``name_or_path``: a bundled scenario name (``sim1``, ``sim2``, ``two-link-arm-sim``:
+    """The scenario file ``name_or_path``: a bundled scenario name (``two-link-arm-sim``, ``rigid-body-sim``:
     package data, see :func:`mpadrc.config.bundled_file`) or a path to a TOML file."""
     text = str(name_or_path)
     bundled = bundled_file(text)
@@ -339,16 +321,6 @@ def _reference(data: Mapping[str, Any], n: int = 3, plant: Any = None) -> Any:
     for key, value in raw.items():
         if isinstance(value, list) and len(value) != n:
             raise InputError(f"[reference] {key}: must have {n} entries (one per axis of the plant), got {len(value)}")
-    if kind == "default-flapping":
-        if n != 3:
-            raise InputError(
-                f"[reference] kind: default-flapping is the wing's 3-axis profile; this plant has "
-                f"n = {n}: use sinusoid or constant"
-            )
-        try:
-            return refs.default_flapping(**raw)
-        except ValueError as exc:
-            raise InputError(f"[reference] {exc}") from None
     return _construct("reference", _REFERENCE_KINDS[kind], raw)
 
 
@@ -365,16 +337,14 @@ class Scenario:
     Attributes
     ----------
     plant_spec : mpadrc.config.plant_spec.PlantSpec
-        The plant as named in the file (``[plant]``, or the wing of ``[scenario] params/variant``).
+        The plant as named in the file's ``[plant]``.
     n : int
         The plant's number of axes; ``q0``, ``qd0``, the reference, the noise and the actuator limits are
         n-vectors.
     params_name : str or None
         The plant's parameter set (resolved full name; None for a plant without sets).
     variant : str or None
-        The wing's model variant (None for other plants).
-    aero : AeroParams or None
-        The ``[aero]`` table (None when the file has none: the plant's own default).
+        The plant's ``variant`` option (the model variant of a plant that has several; None for others).
     built_plant : Plant
         The plant, built once when the file was validated (:meth:`plant`).
     actuator : Actuator
@@ -387,7 +357,6 @@ class Scenario:
     description: str
     params_name: str | None
     variant: str | None
-    aero: AeroParams | None
     duration: float
     Ts: float
     substeps: int
@@ -425,35 +394,23 @@ class Scenario:
         file it came from (empty for none)."""
         checked = scenario_schema().check(data, extra=("plant", "reference"))
         sc = checked.get("scenario", {})
-        aero_kw = checked.get("aero", {})
         act = checked.get("actuator", {})
         noise_kw = checked.get("noise", {})
-        spec = _plant_spec(data, sc, source)
-        aero = None
-        if "aero" in data:
-            try:
-                aero = AeroParams(**aero_kw)
-            except ValueError as exc:
-                raise InputError(f"[aero] {exc}") from None
-        try:
-            plant = _build(spec, aero)
-        except InputError as exc:
-            if _legacy_wing(data):  # the wing named by [scenario] params/variant: the message names those keys
-                raise InputError(str(exc).replace("[plant]", "[scenario]", 1)) from None
-            raise
+        spec = _plant_spec(data, source)
+        plant = spec.build()
         n = int(plant.n)
-        params_name = getattr(plant, "params_name", None) or _resolved_set(spec)
+        params_name = getattr(plant, "params_name", None) or spec.params
         variant = spec.options.get("variant") if spec.kind == "builtin" else None
         if variant is None and hasattr(plant, "variant"):
             variant = plant.variant
         method = sc.get("method", "zoh")
         substeps = sc.get("substeps", 1)
         anti_windup = act.get("anti_windup", "back-calculation")
-        if "tau_max" not in act and not _legacy_wing(data):
+        if "tau_max" not in act:
             raise InputError(
-                "[actuator] tau_max: required (the torque limit, a number or an n-vector; there is no default)"
+                "[actuator] tau_max: required (the effort limit, a number or an n-vector; there is no default)"
             )
-        tau_max = act.get("tau_max", 30.0)  # wing files without [plant]: +/- 30 N m (paper Sec. 7), as before
+        tau_max = act["tau_max"]
         if not isinstance(tau_max, float):
             tau_max = _nvec("actuator", "tau_max", tau_max, n)
         noise = None
@@ -490,7 +447,6 @@ class Scenario:
             description=sc.get("description", ""),
             params_name=params_name,
             variant=variant,
-            aero=aero,
             duration=duration,
             Ts=Ts,
             substeps=substeps,
@@ -534,7 +490,7 @@ class Scenario:
         if params is None or params == self.params_name or (spec.params is not None and params == spec.params):
             return self.built_plant
         try:
-            return _build(spec.with_params(params), self.aero)
+            return spec.with_params(params).build()
         except InputError as exc:
             raise InputError(str(exc).replace("[plant] params", "params")) from None
 
@@ -709,30 +665,6 @@ def metrics_start(transient_s: float | None, duration: float) -> tuple[float | N
     )
 
 
-def _legacy_wing(data: Mapping[str, Any]) -> bool:
-    """A file without ``[plant]``: the wing of the paper's scenarios, with today's defaults."""
-    return "plant" not in data
-
-
-def _resolved_set(spec: PlantSpec) -> str | None:
-    if spec.params is None:
-        return None
-    if spec.kind == "builtin" and spec.name == "wing":  # the registry's full name for an alias (sim1)
-        return resolve_set_name(spec.params)
-    return spec.params
-
-
-def _build(spec: PlantSpec, aero: AeroParams | None) -> Any:
-    if aero is None:
-        return spec.build()
-    try:
-        return spec.build(aero=aero)
-    except InputError as exc:
-        if "options" in str(exc) and "aero" in str(exc):
-            raise InputError(f"[aero]: the plant {spec.label!r} has no aerodynamics; leave [aero] out") from None
-        raise
-
-
 def _n_wind(plant: Any) -> int:
     return int(getattr(plant.kernel(), "n_wind", 0))
 
@@ -771,23 +703,15 @@ def _sensor(table: Mapping[str, Any], n: int) -> Sensor | None:
         raise InputError(f"[sensor] resolution: {exc}") from None
 
 
-def _plant_spec(data: Mapping[str, Any], sc: Mapping[str, Any], source: str) -> PlantSpec:
-    """The ``[plant]`` table, or the wing of the legacy ``[scenario] params/variant`` keys."""
+def _plant_spec(data: Mapping[str, Any], source: str) -> PlantSpec:
+    """The ``[plant]`` table (required)."""
+    if "plant" not in data:
+        raise ConfigError(
+            '[plant]: required section (name = "..." of mpadrc.plants.available(), factory = "FILE.py:FUNCTION" '
+            'or kind = "linear"; see mpadrc.config.plant_spec)'
+        )
     base = str(Path(source).resolve().parent) if source else None
-    if "plant" in data:
-        for key in ("params", "variant"):
-            if key in sc:
-                raise InputError(f"[scenario] {key}: give the plant's {key} in [plant] (not both)")
-        return parse_plant(data["plant"], base_dir=base)
-    table: dict[str, Any] = {
-        "name": "wing",
-        "params": sc.get("params", "gouvea2023-sim1"),
-        "variant": sc.get("variant", "derived"),
-    }
-    try:
-        return parse_plant(table, base_dir=base)
-    except InputError as exc:
-        raise InputError(str(exc).replace("[plant]", "[scenario]")) from None
+    return parse_plant(data["plant"], base_dir=base)
 
 
 def _plain(v: Any) -> Any:
@@ -802,17 +726,12 @@ def with_plant(
     """A scenario document with its plant replaced (``--plant SPEC``) and/or its parameter set (``--params SET``).
 
     ``plant`` is a ``[plant]`` table or a ``--plant`` string (``NAME``, ``FILE.py:FUNCTION`` relative to the
-    current folder, ``MODULE:FUNCTION``); the document's ``[scenario] params/variant`` give way to it.  The result
+    current folder, ``MODULE:FUNCTION``).  The result
     is validated by :meth:`Scenario.from_dict` like any file (an n-vector of the old plant that does not fit the
     new one is an error naming its key).
     """
     out = {k: (dict(v) if isinstance(v, Mapping) else v) for k, v in data.items()}
-    sc = dict(out.get("scenario", {}))
-    table = (
-        dict(out["plant"])
-        if "plant" in out
-        else {"name": "wing", "params": sc.get("params", "gouvea2023-sim1"), "variant": sc.get("variant", "derived")}
-    )
+    table = dict(out.get("plant", {}))
     if plant is not None:
         if isinstance(plant, str):
             text = plant.strip()
@@ -825,15 +744,10 @@ def with_plant(
                 table = {"name": text}
         else:
             table = dict(plant)
-        if table.get("name") != "wing":
-            out.pop("aero", None)  # [aero] belongs to the wing
     if params is not None:
         if table.get("kind") == "linear":
             raise InputError("params: a linear plant given by matrices has no parameter sets")
         table["params"] = params
-    sc.pop("params", None)
-    sc.pop("variant", None)
-    out["scenario"] = sc
     out["plant"] = table
     return out
 
@@ -841,7 +755,7 @@ def with_plant(
 def load_scenario(
     name_or_path: str | Path, *, plant: str | Mapping[str, Any] | None = None, params: str | None = None
 ) -> Scenario:
-    """Load and validate a scenario file (a bundled name such as ``sim1``, or a path).
+    """Load and validate a scenario file (a bundled name such as ``two-link-arm-sim``, or a path).
 
     Parameters
     ----------

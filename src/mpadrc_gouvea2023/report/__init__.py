@@ -13,13 +13,13 @@ Table 2).
 
 from __future__ import annotations
 
-from mpadrc import parameter_sets
 from mpadrc.config import schema as sc_
-from mpadrc.plants.derivation import appendix_findings
-from mpadrc.plants.wing import WingModel
 from mpadrc.report import ReportExtension, Wording
 from mpadrc.report.sections.common import hold_points, hold_values
 from mpadrc_gouvea2023 import wing as _wing
+from mpadrc_gouvea2023.plant import parameter_sets
+from mpadrc_gouvea2023.plant.derivation import appendix_findings
+from mpadrc_gouvea2023.plant.wing import WingModel
 from mpadrc_gouvea2023.report import claims, plant, readings
 from mpadrc_gouvea2023.validation import validation_plan
 
@@ -37,7 +37,7 @@ def enclosure(scen, percent, model):
     percent : float or None
         The Table 1 box of +/- ``percent`` %, or None for the set's values.
     model : str
-        The wing model (``"derived"``, ``"appendix-a"``: :meth:`mpadrc.WingModel.models`).
+        The wing model (``"derived"``, ``"appendix-a"``: :meth:`WingModel.models`).
     """
     if not isinstance(scen.plant(), WingModel):
         return None

@@ -1,21 +1,21 @@
 """Section 1, the plant: Table 1 sets, the derived model at the hold point, and Appendix A entry by entry.
 
 Paper: Sec. 3 (Eq. 1-3), Table 1, Appendix A.  The symbolic comparison is
-:func:`mpadrc.plants.derivation.appendix_findings`; the sizes of the
+:func:`mpadrc_gouvea2023.plant.derivation.appendix_findings`; the sizes of the
 differences are evaluated on an ``alpha x beta`` grid of the working envelope
 (``|beta| <= 80 deg``; ``gamma`` does not enter M) with
-:meth:`mpadrc.WingModel.inertia`, :meth:`~mpadrc.WingModel.input_matrix` and
-:meth:`~mpadrc.WingModel.gravity` of both variants.
+:meth:`WingModel.inertia`, :meth:`~WingModel.input_matrix` and
+:meth:`~WingModel.gravity` of both variants.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from mpadrc.params import get_parameter_set, resolve_set_name
-from mpadrc.plants.derivation import appendix_findings
-from mpadrc.plants.wing import BETA_MAX_RAD, WingModel
 from mpadrc.report.results import FigureData, SectionResult, Table, WorkUnits, fmt
+from mpadrc_gouvea2023.plant.derivation import appendix_findings
+from mpadrc_gouvea2023.plant.params import get_parameter_set, resolve_set_name
+from mpadrc_gouvea2023.plant.wing import BETA_MAX_RAD, WingModel
 
 __all__ = ["compute", "plan", "difference_sizes"]
 
@@ -118,7 +118,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
         tuple(cols),
         tuple(entry_rows),
         note=f"Grid: {na} alpha in [-pi, pi] x {nb} beta in [-80, 80] deg, gamma = {float(first['gamma']):g} rad "
-        "(M does not depend on gamma). Proved symbolically by mpadrc.plants.derivation.appendix_findings().",
+        "(M does not depend on gamma). Proved symbolically by mpadrc_gouvea2023.plant.derivation.appendix_findings().",
     )
     agg_rows = []
     for s in sets:
@@ -140,7 +140,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
     )
     t_find = Table(
         "plant_findings",
-        "Symbolic findings on Appendix A (mpadrc.plants.derivation.appendix_findings).",
+        "Symbolic findings on Appendix A (mpadrc_gouvea2023.plant.derivation.appendix_findings).",
         ("finding", "value"),
         (
             ("printed M - derived M", str(f.difference.tolist())),

@@ -60,7 +60,7 @@ def compute_readings(study, cfg, variant: str | None = None) -> tuple[ReadingRes
     study : ReportStudy
     cfg : the study's configuration (``study.config(quick)``)
     variant : str, optional
-        The wing's model (``"derived"``, ``"appendix-a"``; :meth:`mpadrc.WingModel.with_variant` of each
+        The wing's model (``"derived"``, ``"appendix-a"``; :meth:`WingModel.with_variant` of each
         scenario's wing, whose set and aerodynamics it keeps); default each scenario's own.  The unit-gain
         reading's ``M(q0)`` is the design wing's under the same model.
     """

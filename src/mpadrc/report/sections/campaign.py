@@ -1,5 +1,5 @@
 """Section 9, a robustness campaign (issue 7, :mod:`mpadrc.campaign`): many runs over plants drawn around a
-parameter set (the wing's: Table 1), with per-run wind and noise seeds, each with its nonlinear metrics and exact
+parameter set, with per-run wind and noise seeds, each with its nonlinear metrics and exact
 linear verdict; the report shows the summary per configuration and the campaign's own figures
 (:mod:`mpadrc.plotting.campaign`)."""
 

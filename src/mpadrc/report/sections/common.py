@@ -137,7 +137,7 @@ def hold_axis(scen) -> str:
 
 
 def hold_index(scen) -> int:
-    """The index of the axis :func:`hold_points` varies: the second (the wing's beta), the first of a one-axis
+    """The index of the axis :func:`hold_points` varies: the second, the first of a one-axis
     plant."""
     return 1 if scen.n > 1 else 0
 
@@ -179,7 +179,7 @@ def hold_values(scen, values) -> np.ndarray:
 
 
 def hold_points(scen, values) -> list[tuple[float, ...]]:
-    """Hold points along the plant's second axis (the wing's beta; the first for a one-axis plant): ``q0`` with
+    """Hold points along the plant's second axis (the first for a one-axis plant): ``q0`` with
     that axis set to each of ``values`` (rad or m, as the axis)."""
     k = 1 if scen.n > 1 else 0
     out = []
@@ -269,7 +269,7 @@ def trajectory(scen, n: int):
 
 
 def point_text(names, point, units=None) -> str:
-    """``name=value unit`` for each axis of ``point``: angles (unit ``rad``, or without ``units`` the wing's alpha,
+    """``name=value unit`` for each axis of ``point``: angles (unit ``rad``, or without ``units`` axes named alpha,
     beta, gamma) in degrees, other axes in their own unit (``units``: one per name; ``""`` or None: none shown)."""
     parts = []
     for k, (n, v) in enumerate(zip(names, point, strict=True)):

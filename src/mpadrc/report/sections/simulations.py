@@ -1,5 +1,5 @@
-"""Section 6, the simulations of the study's scenarios (the paper study: Simulations 1 and 2 on the nonlinear
-wing): positions against references, tracking errors and torques for every controller entry (each run's caption
+"""Section 6, the simulations of the study's scenarios (on the nonlinear
+plant): positions against references, tracking errors and torques for every controller entry (each run's caption
 names what it is the counterpart of when the study's extension says, :attr:`mpadrc.report.Wording.figures`), a
 metrics table and the saturated limit cycles.
 

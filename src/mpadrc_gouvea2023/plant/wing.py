@@ -32,12 +32,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from mpadrc import _validate as _v
 from mpadrc.errors import InputError
-from mpadrc.params import AeroParams, WingParams, get_parameter_set
-from mpadrc.plants import _wing_generated as gen
-from mpadrc.plants.aero import aero_kernel_params, aero_torque_kernel, span_quadrature
-from mpadrc.plants.kernels import (
+from mpadrc.plants.protocol import Energy, Linearization, PlantKernel, PlantModel, WorkingRange
+from mpadrc_gouvea2023.plant import _checks as _v
+from mpadrc_gouvea2023.plant import _generated as gen
+from mpadrc_gouvea2023.plant.aero import aero_kernel_params, aero_torque_kernel, span_quadrature
+from mpadrc_gouvea2023.plant.kernels import (
     VARIANT_INDEX,
     pack_wing_params,
     wing_accel,
@@ -45,7 +45,7 @@ from mpadrc.plants.kernels import (
     wing_acceleration_reference,
     wing_computed_torque,
 )
-from mpadrc.plants.protocol import Energy, Linearization, PlantKernel, PlantModel, WorkingRange
+from mpadrc_gouvea2023.plant.params import AeroParams, WingParams, get_parameter_set
 
 __all__ = ["AXIS_NAMES", "BETA_MAX_RAD", "KernelArgs", "VARIANTS", "VARIANT_LABELS", "WORKING_RANGE", "WingModel"]
 
@@ -95,7 +95,7 @@ _FUNCS = {
 
 @dataclass(frozen=True)
 class KernelArgs:
-    """Everything :func:`mpadrc.plants.kernels.wing_acceleration` needs besides the state.
+    """Everything :func:`mpadrc_gouvea2023.plant.kernels.wing_acceleration` needs besides the state.
 
     Attributes
     ----------
@@ -124,7 +124,7 @@ class WingModel:
     variant : {"derived", "appendix-a"}
         Which inertia matrix and gravity vector to use (module docstring).
     aero : AeroParams
-        Quasi-steady aerodynamics (``tau_v``, :mod:`mpadrc.plants.aero`);
+        Quasi-steady aerodynamics (``tau_v``, :mod:`mpadrc_gouvea2023.plant.aero`);
         ``AeroParams(enabled=False)`` switches it off.
 
     Notes
@@ -167,7 +167,7 @@ class WingModel:
     def from_set(cls, name: str, variant: str = "derived", aero: AeroParams | None = None) -> WingModel:
         """Wing of the parameter set ``name`` (``"gouvea2023-sim1"``, ``"gouvea2023-sim2"``); ``variant`` is
         ``"derived"`` or ``"appendix-a"`` (the paper's printed equations), ``aero`` the aerodynamic parameters
-        (default :class:`~mpadrc.params.AeroParams`).
+        (default :class:`~mpadrc_gouvea2023.plant.params.AeroParams`).
 
         Unknown names raise :class:`ValueError` listing the valid ones
         (:func:`mpadrc.params.get_parameter_set`).
@@ -222,10 +222,10 @@ class WingModel:
 
     def symbolic_model(self):
         """``M``, ``C``, ``N`` of this variant in sympy (:class:`~mpadrc.plants.protocol.SymbolicModel`), from
-        :func:`mpadrc.plants.derivation.model` (the expressions the numeric code is generated from), with the
+        :func:`mpadrc_gouvea2023.plant.derivation.model` (the expressions the numeric code is generated from), with the
         parameter set's mass, chord, span and gravity; the aerodynamic torque is external (not part of it)."""
-        from mpadrc.plants import derivation as d
         from mpadrc.plants.protocol import SymbolicModel
+        from mpadrc_gouvea2023.plant import derivation as d
 
         s = d.symbols()
         dyn = d.model(self.variant)
@@ -238,7 +238,7 @@ class WingModel:
             C=dyn.C,
             N=dyn.N,
             values=values,
-            label=f"wing {p.name} ({self.variant}), mpadrc.plants.derivation",
+            label=f"wing {p.name} ({self.variant}), mpadrc_gouvea2023.plant.derivation",
         )
 
     # ------------------------------------------------------------------ protocol attributes
@@ -346,7 +346,7 @@ class WingModel:
         return np.array(self._f(3)(q[0], q[1], q[2], *self._p()))
 
     def aero_torque(self, q, qd, wind=(0.0, 0.0, 0.0)) -> np.ndarray:
-        """Aerodynamic torque ``tau_v`` (3,) of :mod:`mpadrc.plants.aero` (zero if off) at ``(q, qd)`` in the
+        """Aerodynamic torque ``tau_v`` (3,) of :mod:`mpadrc_gouvea2023.plant.aero` (zero if off) at ``(q, qd)`` in the
         ``wind`` (m/s, world axes)."""
         q = _v.vector(q, "q", 3)
         qd = _v.vector(qd, "qd", 3)
@@ -408,7 +408,7 @@ class WingModel:
         ``A0 = -d(qdd)/dq``, ``A1 = -d(qdd)/d(qd)`` and the wind Jacobian ``E``
         are computed by complex-step differentiation (step 1e-20, exact to
         round-off, no subtractive cancellation) of the plain-numpy
-        :func:`mpadrc.plants.kernels.wing_acceleration_reference`, which is
+        :func:`mpadrc_gouvea2023.plant.kernels.wing_acceleration_reference`, which is
         analytic in its arguments; ``B = M(q)^-1`` exactly (Eq. (3)).  ``G``
         makes the affine model exact at the point (Eq. (21) with constant
         ``G``).
@@ -491,9 +491,9 @@ class WingModel:
         )
 
     def kernel(self) -> PlantKernel:
-        """The contract kernel: :func:`~mpadrc.plants.kernels.wing_accel` and
-        :func:`~mpadrc.plants.kernels.wing_computed_torque` with the packed ``prm`` of
-        :func:`~mpadrc.plants.kernels.pack_wing_params` (``docs/architecture.md``).
+        """The contract kernel: :func:`~mpadrc_gouvea2023.plant.kernels.wing_accel` and
+        :func:`~mpadrc_gouvea2023.plant.kernels.wing_computed_torque` with the packed ``prm`` of
+        :func:`~mpadrc_gouvea2023.plant.kernels.pack_wing_params` (``docs/architecture.md``).
         """
         prm = pack_wing_params(self._prm, self._gl_x, self._gl_w, self.variant_index)
         return PlantKernel(

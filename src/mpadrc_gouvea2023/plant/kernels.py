@@ -6,16 +6,16 @@
 .. math:: \\ddot q = M(q)^{-1} \\left(\\tau + \\tau_v - C(q, \\dot q)\\,\\dot q - N(q)\\right)
 
 (paper Eq. (1)-(2)) into ``out`` without allocating.  ``M``, ``C qd`` and
-``N`` come from the generated module :mod:`mpadrc.plants._wing_generated`
+``N`` come from the generated module :mod:`mpadrc_gouvea2023.plant._generated`
 (one common-subexpression pass ``terms_*``), ``tau_v`` from
-:func:`mpadrc.plants.aero.aero_torque_kernel` when ``prm[6] != 0``, and the
+:func:`mpadrc_gouvea2023.plant.aero.aero_torque_kernel` when ``prm[6] != 0``, and the
 3x3 symmetric system is solved by an explicit LDL^T factorisation.
 
 :func:`wing_acceleration_reference` is the same function in plain numpy
-(pure-Python generated terms, :func:`mpadrc.plants.aero.aero_torque_reference`,
+(pure-Python generated terms, :func:`mpadrc_gouvea2023.plant.aero.aero_torque_reference`,
 ``numpy.linalg.solve``).  It is the benchmark baseline and, because every
 operation in it is complex-analytic, the function that
-:meth:`mpadrc.plants.wing.WingModel.linearize` differentiates by complex step.
+:meth:`mpadrc_gouvea2023.plant.wing.WingModel.linearize` differentiates by complex step.
 """
 
 from __future__ import annotations
@@ -23,8 +23,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from mpadrc.plants import _wing_generated as gen
-from mpadrc.plants.aero import aero_torque_core, aero_torque_reference
+from mpadrc_gouvea2023.plant import _generated as gen
+from mpadrc_gouvea2023.plant.aero import aero_torque_core, aero_torque_reference
 
 __all__ = [
     "PRM_HEADER",
@@ -43,7 +43,7 @@ VARIANT_INDEX: dict[str, int] = {"derived": 0, "appendix-a": 1}
 
 # The aerodynamic kernel (``aero_torque_core``: ``aero_torque_kernel`` with the
 # sines/cosines of q given, shared with the inertia terms), compiled from the
-# very same Python source as in ``mpadrc.plants.aero`` but inlined at the
+# very same Python source as in ``mpadrc_gouvea2023.plant.aero`` but inlined at the
 # numba IR level into ``wing_acceleration``.  A plain call passes arrays across
 # a function boundary and costs ~100 ns of reference counting per call even
 # when the branch is not taken (measured, benchmarks/README.md); the inlined
@@ -79,7 +79,7 @@ def wing_acceleration(q, qd, tau, wind, prm, gl_x, gl_w, variant, out):
 
     ``qdd = M(q)^-1 (tau + tau_v - C(q, qd) qd - N(q))`` (Eq. (1) solved for
     ``qdd``), with the terms of Appendix A (``variant = 1``) or of the
-    derivation (``variant = 0``), see :mod:`mpadrc.plants.derivation`.
+    derivation (``variant = 0``), see :mod:`mpadrc_gouvea2023.plant.derivation`.
 
     Parameters
     ----------
@@ -107,7 +107,7 @@ def wing_acceleration(q, qd, tau, wind, prm, gl_x, gl_w, variant, out):
     does not track other files: after editing ``aero.py`` or the generated
     terms, clear the ``__pycache__`` numba cache files (``*.nbi``/``*.nbc``).
 
-    No validation is done here (hot path); :class:`mpadrc.plants.wing.WingModel`
+    No validation is done here (hot path); :class:`mpadrc_gouvea2023.plant.wing.WingModel`
     validates at the boundary.  ``M`` is singular at ``cos(beta) = 0``.
     """
     m = prm[0]

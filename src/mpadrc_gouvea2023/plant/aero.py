@@ -77,9 +77,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from mpadrc import _validate as _v
 from mpadrc.errors import InputError
-from mpadrc.params import AeroParams, WingParams
+from mpadrc_gouvea2023.plant import _checks as _v
+from mpadrc_gouvea2023.plant.params import AeroParams, WingParams
 
 __all__ = [
     "aero_kernel_params",
@@ -435,7 +435,7 @@ def aero_torque(
 
     Examples
     --------
-    >>> from mpadrc.params import get_parameter_set
+    >>> from mpadrc_gouvea2023.plant.params import get_parameter_set
     >>> tau = aero_torque([0, 0, 0], [0, 1.0, 0], wing=get_parameter_set("sim1"))
     >>> bool(tau[1] < 0)  # still air resists the flapping rate
     True
