@@ -48,7 +48,10 @@ def _build(params: Any = None, **options: Any) -> Any:
         unknown = sorted(set(aero) - set(valid))
         if unknown:
             raise InputError(f"option aero: unknown key(s) {unknown}; valid: {', '.join(valid)}")
-        aero = AeroParams(**aero)
+        try:
+            aero = AeroParams(**aero)
+        except InputError as exc:
+            raise InputError(f"option aero: {exc}") from None
     elif aero is not None and not isinstance(aero, AeroParams):
         raise InputError(f"option aero must be an AeroParams or a mapping of its fields, got {type(aero).__name__}")
     return WingModel(p, variant=options.get("variant", "derived"), aero=AeroParams() if aero is None else aero)
