@@ -35,16 +35,15 @@ shared: compare only figures of the same run).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import statistics
-import subprocess
-import sys
 import tempfile
 import textwrap
-import time
 from pathlib import Path
+
+from _child import load as _load
+from _child import run_json_child
 
 _COMMON = '''\
 """A 4-DOF underwater vehicle (benchmarks/bench_plant_cache.py docstring)."""
@@ -176,29 +175,12 @@ _CHILD = textwrap.dedent("""
 """)
 
 
-def _load() -> str:
-    return " ".join(f"{x:.2f}" for x in os.getloadavg())
-
-
 def _process(plant_file: Path, cache: Path, duration: float, no_cache: bool) -> dict:
     env = dict(os.environ, MPADRC_CACHE_DIR=str(cache), PYTHONWARNINGS="ignore")
     env.pop("BENCH_NO_CACHE", None)
     if no_cache:
         env["BENCH_NO_CACHE"] = "1"
-    t = time.perf_counter()
-    run = subprocess.run(
-        [sys.executable, "-c", _CHILD, str(plant_file), str(duration)],
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=1800,
-    )
-    wall = time.perf_counter() - t
-    if run.returncode != 0:
-        raise RuntimeError(f"child failed:\n{run.stderr[-3000:]}")
-    out = json.loads(run.stdout.strip().splitlines()[-1])
-    out["wall"] = wall
-    return out
+    return run_json_child(["-c", _CHILD, str(plant_file), str(duration)], env)
 
 
 def _no_cache_supported() -> bool:

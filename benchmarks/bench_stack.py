@@ -49,7 +49,6 @@ import json
 import os
 import platform
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
@@ -59,11 +58,10 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
+from _child import load as _load  # noqa: E402  (benchmarks/ on the path first)
+from _child import run_json_child  # noqa: E402
+
 PLANTS = ("arm filled", "arm lists", "auv 4-dof")
-
-
-def _load() -> str:
-    return " ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
 def _spread(values: list[float], fmt: str = ",.0f") -> str:
@@ -196,20 +194,7 @@ def _child(kind: str, stack: bool, auv_file: Path) -> None:
 
 def _process(kind: str, stack: bool, auv_file: Path, cache: Path, numba_cache: Path) -> dict:
     env = dict(os.environ, MPADRC_CACHE_DIR=str(cache), NUMBA_CACHE_DIR=str(numba_cache), PYTHONWARNINGS="ignore")
-    t = time.perf_counter()
-    run = subprocess.run(
-        [sys.executable, __file__, "--child", kind, str(int(stack)), str(auv_file)],
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=1800,
-    )
-    wall = time.perf_counter() - t
-    if run.returncode != 0:
-        raise RuntimeError(f"child failed:\n{run.stderr[-3000:]}")
-    out = json.loads(run.stdout.strip().splitlines()[-1])
-    out["wall"] = wall
-    return out
+    return run_json_child([__file__, "--child", kind, str(int(stack)), str(auv_file)], env)
 
 
 def fresh(rounds: int, auv_file: Path, root: Path) -> None:

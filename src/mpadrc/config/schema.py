@@ -14,6 +14,15 @@ Only the per-key rules live here (type, bounds, choices, unknown and required ke
 keys or on the plant (an n-vector's length, a controller entry a scenario must have) stays with the file's loader,
 which raises in the same style (:func:`fail`).  :func:`reference` prints the keys of a schema (``docs/files.md``
 holds that reference; a test checks every key is there).
+
+Why not jsonschema (issue 20; measured in ``benchmarks/bench_schema.py``, figures in ``benchmarks/README.md``):
+translated keyword by keyword into Draft 2020-12, the three schemas lose four rules JSON Schema cannot state
+(finite numbers: TOML has nan, which passes its bounds; an integer that is not 2.0; increasing lists;
+rectangular matrices), and its messages name the enclosing table instead of an unknown key, never the valid
+keys, and not the entry of a number-or-list (``$.scenario: Additional properties are not allowed ('Tss' was
+unexpected)`` beside ``[scenario] Tss: unknown key; valid: Ts, ...``): the messages tests/config pins would need
+an adapter per keyword.  jsonschema also takes 7-22x our time on the bundled files (0.2-5 ms against
+0.02-0.65 ms a check, both small beside a load).  What it does that this does not: report every error at once.
 """
 
 from __future__ import annotations

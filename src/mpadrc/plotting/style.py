@@ -8,6 +8,10 @@ its own line style (and, where points are drawn, a marker), so that lines stay d
 Sizes are chosen for the report: a figure at most :data:`MAX_WIDTH_IN` inches wide is shown at its natural size
 (1 pt = 4/3 CSS px in an SVG) in a 1200 px page, so a 9 pt tick label is 12 CSS px; at an 800 px window it is
 scaled by about 0.8.  :func:`styled` applies the style to a drawing function; :func:`context` to a block.
+
+Log-axis tick labels are Unicode text (:class:`UnicodeLogFormatter`), not matplotlib's default mathtext
+labels: the same labels, and a two-axes log-log figure drawn 1.3-1.7x faster in a process that draws several
+(issue 20; measured in ``benchmarks/bench_typeset.py``, figures in ``benchmarks/README.md``).
 """
 
 from __future__ import annotations

@@ -10,6 +10,13 @@ The HTML page is typeset for reading and needs no network: the plain-text mathem
 (``s^3 I + c0 B beta0 (sI + pI)^2``) is set with Greek letters, sub- and superscripts and proper operators
 (:func:`typeset`); every table sits in a horizontal-scroll wrapper with a sticky first column, so a wide table
 never widens the page.  ``report.md`` keeps the plain form, which reads as it is on a code-hosting site.
+
+Why :func:`typeset` and not LaTeX from sympy drawn by matplotlib's mathtext or by MathJax (issue 20; measured in
+``benchmarks/bench_typeset.py``, figures in ``benchmarks/README.md``): the sections write mathematics as plain
+text inside prose, without delimiters; even given each formula alone, every name a plain symbol, sympy's parser
+refuses 3 of the 8 forms of ``tests/report/test_typeset.py`` and sets ``pI`` as π and ``1.082e+09`` as
+1082000000.0; a mathtext image costs 30-60 ms a formula (30-65 s for the paper's report, whose every string
+:func:`typeset` sets in 0.1-0.2 s); MathJax would add 2 MiB of script to every offline report folder.
 """
 
 from __future__ import annotations
