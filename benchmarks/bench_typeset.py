@@ -1,6 +1,6 @@
 """Benchmark: the report's maths typesetting beside the standard tools it stands in for.
 
-Run ``python benchmarks/bench_typeset.py [--repeats 7] [--figures 5]``.
+Run ``python benchmarks/bench_typeset.py [--repeats 7] [--figures 7] [--fresh 3]``.
 
 Issue 20 asks that home-made machinery be kept only where a benchmark or a missing feature says why.  Two
 pieces typeset the report's mathematics:
@@ -302,7 +302,7 @@ def fresh(rounds: int) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=7)
-    ap.add_argument("--figures", type=int, default=5, help="alternating figure drawings per label kind and format")
+    ap.add_argument("--figures", type=int, default=7, help="alternating figure drawings per label kind and format")
     ap.add_argument("--fresh", type=int, default=3, help="rounds of fresh processes drawing one figure (0: skip)")
     ap.add_argument("--child-figure", type=int, choices=(0, 1), help=argparse.SUPPRESS)
     args = ap.parse_args()
