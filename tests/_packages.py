@@ -13,6 +13,7 @@ PACKAGES: tuple[str, ...] = (
     "mpadrc.plotting",
     "mpadrc.report",
     "mpadrc.sim",
+    "mpadrc_gouvea2023.plant",
     "mpadrc_gouvea2023.wing",
     "mpadrc_gouvea2023.readings",
     "mpadrc_gouvea2023.report",

@@ -110,7 +110,7 @@ def test_sim_exports_what_it_owns():
     from mpadrc.sim import engine, references, result, scenario, signals
 
     assert sim.simulate is engine.simulate and sim.SimulationResult is result.SimulationResult
-    assert sim.default_flapping is references.default_flapping and sim.WhiteNoise is signals.WhiteNoise
+    assert "default_flapping" not in sim.__all__ and sim.WhiteNoise is signals.WhiteNoise  # the paper study's
     assert sim.load_scenario is scenario.load_scenario
     assert sim.QuinticReference is references.QuinticReference and sim.minimum_jerk is references.minimum_jerk
     assert sim.TrajectoryLimits is references.TrajectoryLimits and sim.WaypointReference is references.WaypointReference

@@ -12,7 +12,7 @@ from mpadrc_gouvea2023.plant import WingModel
 
 
 def test_json_output_matches_the_api(capsys):
-    rc = main(["model", "--params", "sim1", "--q", "0.1,0.2,0.3", "--qd", "1,2,3", "--json"])
+    rc = main(["model", "--plant", "wing", "--plant", "wing", "--params", "sim1", "--q", "0.1,0.2,0.3", "--qd", "1,2,3", "--json"])
     assert rc == 0
     res = json.loads(capsys.readouterr().out)
     wing = WingModel.from_set("gouvea2023-sim1")
@@ -23,11 +23,11 @@ def test_json_output_matches_the_api(capsys):
     np.testing.assert_allclose(res["N"], wing.gravity(q), rtol=1e-15)
     np.testing.assert_allclose(res["B"], wing.input_matrix(q), rtol=1e-15)
     np.testing.assert_allclose(res["eig_M"], np.linalg.eigvalsh(wing.inertia(q)), rtol=1e-12)
-    assert res["in_envelope"] is True
+    assert res["in_working_range"] is True and "in_envelope" not in res  # the working range is the envelope
 
 
 def test_appendix_variant_and_default_qd(capsys):
-    assert main(["model", "--params", "sim2", "--q", "[0, 0.5, 0]", "--variant", "appendix-a", "--json"]) == 0
+    assert main(["model", "--plant", "wing", "--plant", "wing", "--params", "sim2", "--q", "[0, 0.5, 0]", "--variant", "appendix-a", "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
     wing = WingModel.from_set("sim2", variant="appendix-a")
     np.testing.assert_allclose(res["M"], wing.inertia([0, 0.5, 0]), rtol=1e-15)
@@ -35,7 +35,7 @@ def test_appendix_variant_and_default_qd(capsys):
 
 
 def test_table_output(capsys):
-    assert main(["model", "--q", "0.1,0.2,0.3"]) == 0
+    assert main(["model", "--plant", "wing", "--plant", "wing", "--q", "0.1,0.2,0.3"]) == 0
     out = capsys.readouterr().out
     for label in ("M (kg m^2)", "C (kg m^2/s)", "N (N m)", "B = M^-1", "eig(M)"):
         assert label in out
@@ -45,12 +45,12 @@ def test_table_output(capsys):
 @pytest.mark.parametrize(
     ("argv", "needle"),
     [
-        (["model", "--q", "0.1,0.2"], "--q must have 3 values"),
-        (["model", "--q", "a,b,c"], "--q must be 3 comma-separated numbers"),
-        (["model", "--q", "0,0,0", "--qd", "nan,0,0"], "--qd must be finite"),
-        (["model", "--params", "sim9", "--q", "0,0,0"], "unknown parameter set 'sim9'"),
-        (["model", "--q", "0,0,0", "--variant", "printed"], "unknown variant 'printed'"),
-        (["model", "--q", "0,1.5707963267948966,0"], "singular"),
+        (["model", "--plant", "wing", "--q", "0.1,0.2"], "--q must have 3 values"),
+        (["model", "--plant", "wing", "--q", "a,b,c"], "--q must be 3 comma-separated numbers"),
+        (["model", "--plant", "wing", "--q", "0,0,0", "--qd", "nan,0,0"], "--qd must be finite"),
+        (["model", "--plant", "wing", "--params", "sim9", "--q", "0,0,0"], "unknown parameter set 'sim9'"),
+        (["model", "--plant", "wing", "--q", "0,0,0", "--variant", "printed"], "unknown variant 'printed'"),
+        (["model", "--plant", "wing", "--q", "0,1.5707963267948966,0"], "singular"),
         (["model"], "--q"),
     ],
 )

@@ -13,12 +13,12 @@ MP = ["--controller", "mp-adrc", "--p", "80", "--omega0", "3000", "--beta0", "[0
 @pytest.mark.parametrize(
     "argv, message",
     [
-        (["simulate", "--Ts", "-1e-3"], "--Ts must be > 0"),
-        (["simulate", "--Ts", "-.5"], "--Ts must be > 0"),
-        (["simulate", "--Ts", "-1"], "--Ts must be > 0"),
-        (["simulate", "--Ts", "-inf"], "--Ts must be finite"),
-        (["simulate", "--duration", "-2E-1"], "--duration must be > 0"),
-        (["simulate", "--noise-std", "-1e-3"], "--noise-std must be > 0"),
+        (["simulate", "--scenario", "sim1", "--Ts", "-1e-3"], "--Ts must be > 0"),
+        (["simulate", "--scenario", "sim1", "--Ts", "-.5"], "--Ts must be > 0"),
+        (["simulate", "--scenario", "sim1", "--Ts", "-1"], "--Ts must be > 0"),
+        (["simulate", "--scenario", "sim1", "--Ts", "-inf"], "--Ts must be finite"),
+        (["simulate", "--scenario", "sim1", "--duration", "-2E-1"], "--duration must be > 0"),
+        (["simulate", "--scenario", "sim1", "--noise-std", "-1e-3"], "--noise-std must be > 0"),
         (["export", *MP, "--Ts", "-1e-3", "--tau-max", "30", "--out", "OUT"], "--Ts must be > 0"),
         (["export", *MP, "--Ts", "1e-3", "--tau-max", "-3e1", "--out", "OUT"], "tau_max must be"),
         (["export", *MP, "--Ts", "1e-3", "--tau-max", "-1,2,3", "--out", "OUT"], "tau_max must be"),

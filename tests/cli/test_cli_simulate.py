@@ -34,7 +34,7 @@ def test_simulate_json_keys_and_values_equal_the_library(capsys):
 
 def test_simulate_writes_outputs(tmp_path, capsys):
     out, fig = tmp_path / "run.npz", tmp_path / "run.png"
-    main(["simulate", "--duration", "0.001", "--beta0", "[7.4, 7.1, 0.29]", "--out", str(out), "--plot", str(fig)])
+    main(["simulate", "--scenario", "sim1", "--duration", "0.001", "--beta0", "[7.4, 7.1, 0.29]", "--out", str(out), "--plot", str(fig)])
     capsys.readouterr()
     res = SimulationResult.load(out)
     assert res.meta["gains"]["beta0"] == [7.4, 7.1, 0.29]
@@ -47,7 +47,7 @@ def test_table2_gains_saturate_without_divergence_exit_zero(capsys):
         capsys,
         [
             "simulate",
-            "--params",
+            "--scenario",
             "sim1",
             "--controller",
             "mp-adrc",
@@ -68,17 +68,17 @@ def test_table2_gains_saturate_without_divergence_exit_zero(capsys):
 @pytest.mark.parametrize(
     "argv, needle",
     [
-        (["simulate", "--p", "0"], "--p must be > 0"),
-        (["simulate", "--omega0", "-3"], "--omega0 must be > 0"),
-        (["simulate", "--beta0", "[1, 2]"], "beta0"),
-        (["simulate", "--beta0", "nan"], "--beta0"),
-        (["simulate", "--Ts", "0"], "--Ts must be > 0"),
+        (["simulate", "--scenario", "sim1", "--p", "0"], "--p must be > 0"),
+        (["simulate", "--scenario", "sim1", "--omega0", "-3"], "--omega0 must be > 0"),
+        (["simulate", "--scenario", "sim1", "--beta0", "[1, 2]"], "beta0"),
+        (["simulate", "--scenario", "sim1", "--beta0", "nan"], "--beta0"),
+        (["simulate", "--scenario", "sim1", "--Ts", "0"], "--Ts must be > 0"),
         (["simulate", "--scenario", "nowhere.toml"], "scenario file not found"),
-        (["simulate", "--params", "sim9"], "unknown parameter set"),
-        (["simulate", "--out", "x.txt"], "--out must end in"),
-        (["simulate", "--seed", "-1"], "--seed must be >= 0"),
-        (["simulate", "--controller", "lqr"], "no controller 'lqr'"),
-        (["simulate", "--tau-d", "1e-3"], "tau_d does not apply"),
+        (["simulate", "--scenario", "sim1", "--params", "sim9"], "unknown parameter set"),
+        (["simulate", "--scenario", "sim1", "--out", "x.txt"], "--out must end in"),
+        (["simulate", "--scenario", "sim1", "--seed", "-1"], "--seed must be >= 0"),
+        (["simulate", "--scenario", "sim1", "--controller", "lqr"], "no controller 'lqr'"),
+        (["simulate", "--scenario", "sim1", "--tau-d", "1e-3"], "tau_d does not apply"),
         (["bench", "--repeats", "0"], "--repeats must be >= 1"),
     ],
 )

@@ -58,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # python-control: unused recorded outputs
         res = run_benchmark(
-            scenario=args.scenario or DEFAULT_SCENARIO,
+            scenario=DEFAULT_SCENARIO if args.scenario is None else args.scenario,
             controller=args.controller,
             duration=duration,
             repeats=repeats,
