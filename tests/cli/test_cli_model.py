@@ -52,6 +52,7 @@ def test_table_output(capsys):
         (["model", "--plant", "wing", "--q", "0,0,0", "--variant", "printed"], "unknown variant 'printed'"),
         (["model", "--plant", "wing", "--q", "0,1.5707963267948966,0"], "singular"),
         (["model"], "--q"),
+        (["model", "--q", "0,0,0"], "--plant: required (a NAME of two-link-arm, rigid-body"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(argv, needle, capsys):

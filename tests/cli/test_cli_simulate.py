@@ -74,6 +74,7 @@ def test_table2_gains_saturate_without_divergence_exit_zero(capsys):
         (["simulate", "--scenario", "sim1", "--beta0", "nan"], "--beta0"),
         (["simulate", "--scenario", "sim1", "--Ts", "0"], "--Ts must be > 0"),
         (["simulate", "--scenario", "nowhere.toml"], "scenario file not found"),
+        (["simulate"], "--scenario: give a scenario (a bundled name or a TOML file), or --plant"),
         (["simulate", "--scenario", "sim1", "--params", "sim9"], "unknown parameter set"),
         (["simulate", "--scenario", "sim1", "--out", "x.txt"], "--out must end in"),
         (["simulate", "--scenario", "sim1", "--seed", "-1"], "--seed must be >= 0"),
