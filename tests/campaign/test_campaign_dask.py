@@ -116,3 +116,16 @@ def test_unreachable_scheduler_is_one_line(tmp_path, capsys):
     rc = main(["sweep", "--study", "quick", "--scheduler", f"tcp://127.0.0.1:{port}", "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err
     assert rc == 2 and err.count("\n") == 1 and "cannot connect" in err and not (tmp_path / "o").exists()
+
+
+def test_dask_runs_a_plant_given_in_python(cluster):
+    """The pendulum pair of test_python_study, given as an object: the cluster receives it pickled."""
+    import tomllib
+
+    import _pendulums as P
+
+    from mpadrc.campaign import CampaignStudy
+
+    study = CampaignStudy.create(tomllib.loads(P.SCENARIO_TOML), ["ladrc", "pd"], plant=P.pendulum_pair(), **P.STUDY)
+    on_cluster = run_campaign(study, scheduler=cluster.scheduler_address)
+    assert bits(on_cluster.records) == bits(run_campaign(study, workers=0).records)

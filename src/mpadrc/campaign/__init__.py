@@ -1,6 +1,7 @@
 """Robustness campaigns: many runs over uncertain plants, seeds and gain grids, locally or on Dask.
 
-A study file (:mod:`~mpadrc.campaign.study`) names a scenario, controllers,
+A study file (:mod:`~mpadrc.campaign.study`), or :meth:`CampaignStudy.create` in Python (with a plant
+object: :mod:`~mpadrc.campaign.given`), names a scenario, controllers,
 a distribution of the plant's parameters around a parameter set,
 wind and noise seeds per run and grids over the gains.  Each run
 (:func:`~mpadrc.campaign.execute.run_one`) yields its metrics and the exact

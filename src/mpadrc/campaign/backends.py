@@ -1,7 +1,8 @@
 """Where runs execute: in this process, on a local process pool, or on a Dask distributed cluster.
 
 Every backend runs the same pure function
-(:func:`mpadrc.campaign.execute.run_one`) on the same plain inputs and yields
+(:func:`mpadrc.campaign.execute.run_one`) on the same inputs (the plant objects among them, pickled once for
+the workers of a pool or a cluster: :mod:`mpadrc.campaign.given`) and yields
 the records as they finish, keeping at most ``window`` runs in flight (so a
 stop or an interruption loses at most those).  Order of completion does not
 matter: the campaign sorts by run index.
@@ -143,6 +144,24 @@ class Backend:
         """One line for the log: where the runs go."""
         return type(self).__name__
 
+    def check(self, ctx: RunContext) -> None:
+        """Raise :class:`~mpadrc.errors.InputError` when the runs of ``ctx`` cannot reach this backend's workers:
+        its plants do not pickle, or do not unpickle where the runs go (:mod:`mpadrc.campaign.given`); nothing to
+        check for the runs of this process."""
+
+
+def _check_plants(ctx: RunContext, unpickled_there: Any) -> None:
+    """:meth:`Backend.check` of a backend whose runs go to other processes: the plants pickle here (once), and
+    ``unpickled_there(shipment)`` (one worker's :func:`mpadrc.campaign.given.probe`) says they unpickle there."""
+    from mpadrc.campaign import given
+
+    if ctx.plants is None:
+        return
+    ctx.plants.blob()  # InputError naming what to do when they do not pickle
+    why = unpickled_there(ctx.plants)
+    if why:
+        raise given.unloadable(ctx.plants.plant(None), why)
+
 
 class InlineBackend(Backend):
     """Runs in this process, in index order (for debugging and small tests)."""
@@ -246,6 +265,20 @@ class LocalBackend(Backend):
         """One line for the log: the pool's size."""
         return f"local pool, {self.workers} worker{'s' if self.workers > 1 else ''}"
 
+    def check(self, ctx: RunContext) -> None:
+        """:meth:`Backend.check`: the plants pickle here and unpickle in a worker of the pool."""
+        from concurrent.futures.process import BrokenProcessPool
+
+        from mpadrc.campaign.given import probe
+
+        if self._pool is None:
+            raise RuntimeError("backend is closed")
+        pool = self._pool
+        try:
+            _check_plants(ctx, lambda shipment: pool.submit(probe, shipment).result())
+        except BrokenProcessPool:
+            raise WorkerLost("a worker process died") from None
+
     def run(self, ctx: RunContext, specs: Sequence[RunSpec]) -> Generator[RunRecord, None, None]:
         """:meth:`Backend.run` on the process pool (at most two runs per worker in flight); ``ctx`` and
         ``specs`` as there."""
@@ -333,6 +366,12 @@ class DaskBackend(Backend):
     def describe(self) -> str:
         """One line for the log: the scheduler's address and the worker threads."""
         return f"dask cluster at {self.client.scheduler.address}, {self.workers} worker threads"
+
+    def check(self, ctx: RunContext) -> None:
+        """:meth:`Backend.check`: the plants pickle here and unpickle on a worker of the cluster."""
+        from mpadrc.campaign.given import probe
+
+        _check_plants(ctx, lambda shipment: self.client.submit(probe, shipment, pure=False).result())
 
     def run(self, ctx: RunContext, specs: Sequence[RunSpec]) -> Generator[RunRecord, None, None]:
         """:meth:`Backend.run` on the cluster (at most two runs per worker thread in flight); ``ctx`` and

@@ -1,10 +1,11 @@
-"""One campaign run, as a pure function of plain data (the same on a local process and a Dask worker).
+"""One campaign run, as a pure function of its inputs (the same on a local process and a Dask worker).
 
-:func:`run_one` takes a :class:`RunContext` (the scenario's file contents,
-the per-run duration and period, the parameter set, the plant's axis names) and a
+:func:`run_one` takes a :class:`RunContext` (the scenario's file contents, the plant
+objects themselves, the per-run duration and period, the parameter set, the plant's axis names) and a
 :class:`~mpadrc.campaign.plan.RunSpec`, and returns a
 :class:`~mpadrc.campaign.records.RunRecord`.  It reads no file and no
-global state apart from a per-process cache of the validated scenario, so
+global state apart from a per-process cache of the validated scenario (and the registry through which that
+scenario finds the context's plants, :mod:`mpadrc.campaign.given`), so
 the same inputs give bit-identical records wherever they run.  It never
 raises for a numerical outcome: a diverging run, an ill-conditioned
 verdict, or an exception inside the run become the record's ``status``.
@@ -20,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from mpadrc.campaign import given
 from mpadrc.campaign.plan import RunSpec
 from mpadrc.campaign.records import AXIS_METRICS, RunRecord, nan_metrics, nan_note, run_metrics
 from mpadrc.errors import InputError
@@ -31,14 +33,15 @@ _CACHE: dict[str, Any] = {}
 
 @dataclass(frozen=True)
 class RunContext:
-    """What every run of a campaign shares (plain data, shipped to the workers).
+    """What every run of a campaign shares (shipped to the workers: plain data and the plants, pickled once).
 
     Attributes
     ----------
     key : str
         The study fingerprint (cache key).
     scenario_json : str
-        The scenario file's contents as JSON.
+        The scenario document as JSON, its ``[plant]`` table naming the plants of ``plants``
+        (:func:`mpadrc.campaign.given.worker_document`).
     scenario_source : str
         For messages only.
     params_set : str
@@ -49,6 +52,10 @@ class RunContext:
         The plant's axis names (what every record, an error's too, names its per-axis metrics by).
     transient_s : float or None
         ``[campaign] transient_s``; None: the scenario's rule (:func:`mpadrc.sim.scenario.metrics_start`).
+    plants : mpadrc.campaign.given.PlantShipment or None
+        The plant objects the runs use (the scenario's and those of the sets its study and controllers name):
+        pickled once here, unpickled once per worker process.  None: the plant of ``scenario_json``'s own
+        ``[plant]`` table, built where the runs go.
     """
 
     key: str
@@ -59,20 +66,26 @@ class RunContext:
     Ts: float
     axes: tuple[str, ...]
     transient_s: float | None = None
+    plants: Any = None
 
 
 def context_for(study: Any) -> RunContext:
-    """The :class:`RunContext` of a :class:`~mpadrc.campaign.study.CampaignStudy`."""
-    d = study.as_dict()
+    """The :class:`RunContext` of a :class:`~mpadrc.campaign.study.CampaignStudy`: the workers receive its plant
+    objects (:func:`mpadrc.campaign.given.shipment_for`)."""
+    from mpadrc.campaign.study import _plain
+
+    key = study.fingerprint()
+    shipment = given.shipment_for(study.scenario, study.params_set, key)
     return RunContext(
-        key=study.fingerprint(),
-        scenario_json=json.dumps(d["scenario_data"], sort_keys=True),
+        key=key,
+        scenario_json=json.dumps(_plain(given.worker_document(study.scenario, shipment)), sort_keys=True),
         scenario_source=study.scenario.source,
         params_set=study.params_set,
         duration=study.duration,
         Ts=study.Ts,
         axes=tuple(study.scenario.axis_names),
         transient_s=study.transient_s,
+        plants=shipment,
     )
 
 
@@ -81,6 +94,8 @@ def _scenario(ctx: RunContext) -> Any:
     if scen is None:
         from mpadrc.sim.scenario import Scenario
 
+        if ctx.plants is not None:
+            ctx.plants.register()  # the [plant] table of scenario_json names these plants
         scen = Scenario.from_dict(json.loads(ctx.scenario_json), source=ctx.scenario_source)
         _CACHE.clear()
         _CACHE[ctx.key] = scen
@@ -180,7 +195,8 @@ def with_parameters(nominal: Any, changes: Mapping[str, float]) -> Any:
     """``nominal`` rebuilt with other values of some of its numeric parameters (names of
     :func:`~mpadrc.campaign.plan.plant_parameters`).
 
-    * ``params`` a dataclass (e.g. :class:`~mpadrc.params.WingParams`): ``dataclasses.replace`` of the plant
+    * ``params`` a dataclass (a parameter dataclass of the user's, like
+      :class:`~mpadrc.params.TwoLinkArmParams`): ``dataclasses.replace`` of the plant
       with ``params.with_changes(...)`` (or ``dataclasses.replace`` of ``params``).
     * a plant with ``with_params`` (:meth:`mpadrc.plants.mechanical.MechanicalPlant.with_params`, the two-link arm,
       the rigid body, a factory's mechanical plant): ``nominal.with_params(changes)``; the compiled kernel takes the

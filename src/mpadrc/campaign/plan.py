@@ -49,8 +49,8 @@ def plant_parameters(plant: Any) -> dict[str, float]:
 
     * A plant whose ``params`` is a mapping (a :class:`~mpadrc.plants.mechanical.MechanicalPlant`: the
       two-link arm's ``m1, l1, ...``, the rigid body's ``Jxx, ...``; a factory plant): its numeric entries.
-    * A plant whose ``params`` is a dataclass (e.g. :class:`~mpadrc.params.WingParams`): its numeric fields, in
-      field order.
+    * A plant whose ``params`` is a dataclass (a parameter dataclass of the user's, like
+      :class:`~mpadrc.params.TwoLinkArmParams`): its numeric fields, in field order.
     * Anything else: ``{}`` (its samples vary only the seeds).
     """
     params = getattr(plant, "params", None)

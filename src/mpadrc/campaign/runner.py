@@ -314,6 +314,13 @@ def _run(
             object.__setattr__(res, "files", files)
         return res
 
+    if todo and be is not None:
+        try:  # the plants reach the workers (before the journal is begun)
+            be.check(ctx)
+        except BaseException:
+            if own:
+                be.close()
+            raise
     try:
         if journal is not None:
             journal.open()

@@ -1,7 +1,9 @@
-"""Campaign study files (TOML): a scenario, controllers, a parameter distribution, seeds and gain grids.
+"""Campaign studies: a scenario, controllers, a parameter distribution, seeds and gain grids.
 
 A study says *what* to run many times; :func:`mpadrc.campaign.run_campaign`
-runs it.  Every key is checked before anything is computed, as strictly as
+runs it.  :meth:`CampaignStudy.create` builds one from Python objects (a plant object, a scenario, the
+controllers' gains); a study file (TOML, below) is read into that same call (:meth:`CampaignStudy.from_dict`),
+its keys being the call's keywords.  Every key is checked before anything is computed, as strictly as
 scenario files, by the same schema engine (:mod:`mpadrc.config.schema`,
 :func:`campaign_schema`): an unknown section or key, a wrong type, a
 non-finite, zero or negative value where a positive one is needed, or an
@@ -54,6 +56,7 @@ from typing import Any
 import numpy as np
 
 from mpadrc import _validate as _v
+from mpadrc.campaign import given
 from mpadrc.config import bundled_file, file_errors, read_toml, resolve_relative
 from mpadrc.config import schema as sc_
 from mpadrc.controllers.registry import controller_type, controller_types
@@ -247,6 +250,71 @@ def gain_overrides(scenario: Any, entry: str, point: Sequence[tuple[str, Any]]) 
     return out
 
 
+def _is_plant_object(plant: Any) -> bool:
+    """Whether ``plant`` is a plant object (not a ``[plant]`` table or a ``--plant`` string)."""
+    return plant is not None and not isinstance(plant, (str, Mapping))
+
+
+def _scenario_of(
+    scenario: Any, controllers: Any, plant: Any, params: str | None, base_dir: Path | None, source: str
+) -> tuple[Any, str]:
+    """The validated scenario of :meth:`CampaignStudy.create` and its reference (``sim1``, an absolute path, or
+    ``""`` for one given as an object or a document)."""
+    from mpadrc.sim.scenario import Scenario, scenario_path
+
+    if isinstance(scenario, Scenario):
+        doc, ref, where = given.user_document(scenario), scenario.source, scenario.source
+        if plant is None and params is None and isinstance(controllers, Mapping) and given.is_given(scenario):
+            plant = scenario.built_plant  # the same plant object, with the added controllers
+        if not isinstance(controllers, Mapping) and plant is None and params is None:
+            return scenario, ref
+        return _scenario_from(doc, where, controllers, plant, params), ref
+    if isinstance(scenario, (str, Path)):
+        ref = resolve_relative(str(scenario), base_dir, "[campaign] scenario")
+        try:
+            path = scenario_path(ref)
+            return _scenario_from(read_toml(path)[0], str(path), controllers, plant, params), ref
+        except ValueError as exc:
+            raise InputError(f"[campaign] scenario: {exc}") from None
+    if isinstance(scenario, Mapping):
+        return _scenario_from(given.document(scenario), source, controllers, plant, params), ""
+    raise InputError(
+        f"scenario: must be a Scenario, a scenario file or a scenario document (a dict of its tables), "
+        f"got {type(scenario).__name__}"
+    )
+
+
+def _scenario_from(doc: Mapping[str, Any], where: str, controllers: Any, plant: Any, params: str | None) -> Any:
+    """The scenario of the document ``doc`` (from the file ``where``) with :meth:`CampaignStudy.create`'s
+    ``controllers`` tables, ``plant`` and ``params``."""
+    from mpadrc.sim.scenario import Scenario, with_plant
+
+    if isinstance(controllers, Mapping):
+        tables = dict(doc.get("controllers", {}))
+        for entry, gains in controllers.items():
+            if not isinstance(entry, str) or not isinstance(gains, Mapping):
+                raise InputError(
+                    f"controllers: {{entry: gains}} maps names to [controllers.NAME] tables, got {entry!r}: "
+                    f"{type(gains).__name__}"
+                )
+            tables[entry] = given.document(dict(gains))
+        doc = {**doc, "controllers": tables}
+    if _is_plant_object(plant):
+        if params is not None:
+            raise InputError("params: a plant given as an object has its own parameters; build it with the set")
+        return given.scenario_with_plant(doc, plant, source=where)
+    if plant is not None or params is not None:
+        doc = with_plant(doc, plant, params)
+    return Scenario.from_dict(doc, source=where)
+
+
+def _plant_label(scenario: Any) -> str:
+    """The scenario's plant for messages: its ``[plant]`` spec's label, or the plant object's name."""
+    if given.is_given(scenario):
+        return given.plant_name(scenario.built_plant)
+    return str(scenario._plant_spec().label)
+
+
 @dataclass(frozen=True, eq=False)
 class CampaignStudy:
     """A validated campaign study (see the module docstring for the file format).
@@ -305,7 +373,102 @@ class CampaignStudy:
     source: str = ""
     transient_s: float | None = None
 
-    # ----------------------------------------------------------- loading
+    # ----------------------------------------------------------- building
+    @classmethod
+    @file_errors
+    def create(
+        cls,
+        scenario: Any,
+        controllers: Sequence[str] | Mapping[str, Mapping[str, Any]],
+        *,
+        plant: Any = None,
+        params: str | None = None,
+        name: str | None = None,
+        description: str = "",
+        runs: int = 100,
+        seed: int = 0,
+        duration: float | None = None,
+        Ts: float | None = None,
+        transient_s: float | None = None,
+        params_set: str | None = None,
+        distribution: str = "box",
+        percent: float | None = None,
+        std_percent: float | None = None,
+        vary: Sequence[str] | None = None,
+        wind_seeds: str | None = None,
+        noise_seeds: str | None = None,
+        grid: Mapping[str, Mapping[str, Sequence[Any]]] | None = None,
+        source: str = "",
+        base_dir: Path | None = None,
+    ) -> CampaignStudy:
+        """A validated study from Python objects; a study file is read into the same call (:meth:`from_dict`).
+
+        Every argument but ``scenario``, ``controllers``, ``plant`` and ``params`` is the study file's key of the
+        same name (module docstring; ``params_set`` is ``[parameters] set``, ``wind_seeds`` and ``noise_seeds``
+        are ``[seeds] wind`` and ``noise``, ``grid`` is ``{TYPE: {key: values}}``), checked as strictly: a bad
+        value raises :class:`~mpadrc.errors.ConfigError` (an InputError) naming that key.
+
+        Parameters
+        ----------
+        scenario : Scenario, str, Path or mapping
+            A validated :class:`~mpadrc.sim.scenario.Scenario`, a scenario file (a bundled name such as ``sim1``,
+            or a path, relative to ``base_dir``), or a scenario document (the tables of a scenario file as a
+            dict: ``{"scenario": {...}, "actuator": {"tau_max": 5.0}, "reference": {...}, ...}``).
+        controllers : sequence of str, or mapping
+            The scenario's entries (or controller types) to run; or ``{entry: gains}`` with ``gains`` a
+            ``[controllers.NAME]`` table (``{"type": "ladrc", "omega0": 40.0, "omega_c": 10.0}``): those entries
+            are added to the scenario's (replacing any of the same name) and run.
+        plant : plant object, str or mapping, optional
+            The plant to run instead of the scenario's: an object of the plant protocol
+            (:class:`mpadrc.plants.protocol.Plant`: ``MechanicalPlant.from_functions(...)``,
+            ``LinearPlant(...)``, ``mpadrc.plant("two-link-arm")``), or a ``[plant]`` table or ``--plant``
+            string (:func:`mpadrc.sim.scenario.with_plant`).  The workers receive the plant object itself,
+            pickled (:mod:`mpadrc.campaign.given`).
+        params : str, optional
+            The parameter set of the scenario's (or ``plant``'s named) plant (``--params``); not with a plant
+            object (it has its own).
+        name : str, optional
+            Default: the stem of ``source``, else ``"campaign"``.
+        source : str
+            The study file it came from (for messages and the default name); empty for none.
+        base_dir : Path, optional
+            The folder a relative ``scenario`` path is resolved against (the study file's).
+
+        Examples
+        --------
+        >>> import mpadrc
+        >>> study = CampaignStudy.create(
+        ...     {"scenario": {"duration": 0.2, "Ts": 1e-3}, "actuator": {"tau_max": [150.0, 15.0]}},
+        ...     {"pd": {"type": "pd", "Kp": [80.0, 8.0], "Kv": [6.0, 0.5], "tau_d": 1e-3}},
+        ...     plant=mpadrc.plant("two-link-arm"), name="arm-pd", runs=4, vary=["m2"], percent=10.0,
+        ... )
+        >>> study.total_runs, study.vary
+        (4, ('m2',))
+        """
+        camp: dict[str, Any] = {
+            "name": name if name is not None else (Path(source).stem if source else "campaign"),
+            "description": description,
+            "scenario": scenario if isinstance(scenario, (str, Path)) else "<given>",
+            "controllers": list(controllers) if isinstance(controllers, Mapping) else controllers,
+            "runs": runs,
+            "seed": seed,
+        }
+        for key, value in (("duration", duration), ("Ts", Ts), ("transient_s", transient_s)):
+            if value is not None:
+                camp[key] = value
+        prm: dict[str, Any] = {"distribution": distribution}
+        given_prm: dict[str, Any] = {"set": params_set, "percent": percent, "std_percent": std_percent, "vary": vary}
+        prm |= {k: v for k, v in given_prm.items() if v is not None}
+        doc = {
+            "campaign": camp,
+            "parameters": prm,
+            "seeds": {k: v for k, v in (("wind", wind_seeds), ("noise", noise_seeds)) if v is not None},
+            **({} if grid is None else {"grid": grid}),
+        }
+        checked = campaign_schema().check(given.document(doc))
+        scen, scen_ref = _scenario_of(scenario, controllers, plant, params, base_dir, source)
+        return cls._validated(checked, scen, scen_ref, source)
+
     @classmethod
     @file_errors
     def from_dict(
@@ -317,7 +480,7 @@ class CampaignStudy:
         plant: Any = None,
         params: str | None = None,
     ) -> CampaignStudy:
-        """Validate a parsed study document (raises ConfigError naming the key).
+        """Validate a parsed study document (raises ConfigError naming the key) into :meth:`create`'s call.
 
         Parameters
         ----------
@@ -328,16 +491,38 @@ class CampaignStudy:
         base_dir : Path, optional
             The folder relative scenario paths are resolved against (the study file's).
         plant, params : optional
-            Replace the scenario's plant and/or parameter set (:func:`mpadrc.sim.scenario.with_plant`;
-            ``mpadrc sweep --plant/--params``).
+            Replace the scenario's plant and/or parameter set (:meth:`create`; ``mpadrc sweep --plant/--params``
+            give a name or file).
         """
-        from mpadrc.sim.scenario import load_scenario
-
         if not isinstance(data, Mapping):
             raise InputError("a study must be a table")
         checked = campaign_schema().check(data)
         camp = checked["campaign"]
-        name = camp.get("name", Path(source).stem if source else "campaign")
+        prm = checked.get("parameters", {})
+        seeds = checked.get("seeds", {})
+        keys = {
+            k: camp[k] for k in ("name", "description", "runs", "seed", "duration", "Ts", "transient_s") if k in camp
+        }
+        keys |= {k: prm[k] for k in ("distribution", "percent", "std_percent", "vary") if k in prm}
+        if "set" in prm:
+            keys["params_set"] = prm["set"]
+        keys |= {f"{k}_seeds": seeds[k] for k in ("wind", "noise") if k in seeds}
+        return cls.create(
+            camp["scenario"],
+            camp["controllers"],
+            plant=plant,
+            params=params,
+            grid=checked.get("grid"),
+            source=source,
+            base_dir=base_dir,
+            **keys,
+        )
+
+    @classmethod
+    def _validated(cls, checked: Mapping[str, Any], scenario: Any, scen_ref: str, source: str) -> CampaignStudy:
+        """The study of the checked document ``checked`` (:func:`campaign_schema`) on the validated ``scenario``."""
+        camp = checked["campaign"]
+        name = camp["name"]
         if (
             not name
             or len(name) > MAX_NAME_CHARS
@@ -352,12 +537,6 @@ class CampaignStudy:
         description = camp.get("description", "")
         runs = camp.get("runs", 100)
         seed = camp.get("seed", 0)
-        scen_text = camp["scenario"]
-        scen_ref = resolve_relative(scen_text, base_dir, "[campaign] scenario")
-        try:
-            scenario = load_scenario(scen_ref, plant=plant, params=params)
-        except ValueError as exc:
-            raise InputError(f"[campaign] scenario: {exc}") from None
         duration = camp.get("duration", float(scenario.duration))
         Ts = camp.get("Ts", float(scenario.Ts))
         if Ts >= duration:
@@ -384,6 +563,11 @@ class CampaignStudy:
         prm = checked.get("parameters", {})
         set_name = prm.get("set", scenario.params_name)
         if "set" in prm:
+            if given.is_given(scenario) and set_name != scenario.params_name:
+                raise InputError(
+                    f"[parameters] set: the plant was given as an object, with its own parameters (set "
+                    f"{scenario.params_name!r}), not {set_name!r}; give the plant of that set instead"
+                )
             try:
                 set_name = getattr(scenario.plant(set_name), "params_name", None) or set_name
             except ValueError as exc:
@@ -391,9 +575,10 @@ class CampaignStudy:
         dist = prm.get("distribution", "box")
         from mpadrc.campaign.plan import plant_parameters, resolve_vary
 
+        label = _plant_label(scenario)
         if dist != "nominal" and not plant_parameters(scenario.plant(set_name)):
             raise InputError(
-                f"[parameters] distribution: the plant {scenario._plant_spec().label!r} has no "
+                f"[parameters] distribution: the plant {label!r} has no "
                 "numeric parameters to draw (a plant carries them as `params`: "
                 "MechanicalPlant.from_symbolic's params, a dataclass plant's params; from_functions "
                 'plants have none); use distribution = "nominal" '
@@ -416,8 +601,7 @@ class CampaignStudy:
         if "vary" not in prm:
             if dist != "nominal":
                 raise InputError(
-                    f"[parameters] vary: name the parameters of the plant {scenario._plant_spec().label!r} to "
-                    f"vary, of: {', '.join(table)}"
+                    f"[parameters] vary: name the parameters of the plant {label!r} to vary, of: {', '.join(table)}"
                 )
             vary: tuple[str, ...] = ()
         else:  # any numeric parameter of the plant (plan.plant_parameters), or its stem
@@ -542,7 +726,9 @@ class CampaignStudy:
             "name": self.name,
             "description": self.description,
             "scenario": self.scenario_ref,
-            "scenario_data": _plain(self.scenario.raw),
+            "scenario_data": _plain(given.user_document(self.scenario)),
+            # a plant given as an object (no [plant] table in scenario_data): what identifies it
+            **({"plant": given.plant_recipe(self.scenario.built_plant)} if given.is_given(self.scenario) else {}),
             "controllers": list(self.controllers),
             "runs": self.runs,
             "seed": self.seed,
@@ -578,7 +764,7 @@ class CampaignStudy:
         d.pop("scenario")  # the path may differ between machines; its contents are in scenario_data
         d["mpadrc"] = __version__
         d["plant_parameters"] = plant_parameters(self.scenario.plant(self.params_set))
-        d["plant_source"] = factory_source_hash(self.scenario.plant_spec)
+        d["plant_source"] = None if given.is_given(self.scenario) else factory_source_hash(self.scenario.plant_spec)
         text = json.dumps(d, sort_keys=True, allow_nan=False)
         return hashlib.sha256(text.encode()).hexdigest()
 

@@ -46,7 +46,7 @@ Format (every section but ``[study]`` optional)::
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -282,15 +282,80 @@ class ReportStudy:
     def from_dict(
         cls, data: Mapping[str, Any], source: str = "", text: str = "", *, plant: Any = None, params: str | None = None
     ) -> ReportStudy:
-        """Validate a parsed study document (ConfigError naming the key); loads and validates its scenarios.
+        """Validate a parsed study document (ConfigError naming the key) into :meth:`create`'s call.
 
         ``data``: the parsed TOML; ``source``: the file it came from (relative scenario paths resolve against
-        its folder); ``text``: the file's text (kept for the report).  ``plant``, ``params``: replace every
-        scenario's plant and/or parameter set (``mpadrc report --plant``, ``--params``; the campaign's scenario
-        too).
+        its folder); ``text``: the file's text (kept for the report).  ``plant``, ``params``: as in
+        :meth:`create` (``mpadrc report --plant``, ``--params`` give a name or file).
         """
+        if not isinstance(data, Mapping):
+            raise InputError("a study must be a table")
+        settings = {k: v for k, v in data.items() if k != "quick"}
+        return cls.create(
+            settings=settings, quick=data.get("quick"), plant=plant, params=params, source=source, text=text
+        )
+
+    @classmethod
+    @file_errors
+    def create(
+        cls,
+        scenarios: Sequence[Any] | None = None,
+        *,
+        settings: Mapping[str, Mapping[str, Any]] | None = None,
+        quick: Mapping[str, Mapping[str, Any]] | None = None,
+        plant: Any = None,
+        params: str | None = None,
+        source: str = "",
+        text: str = "",
+    ) -> ReportStudy:
+        """A validated study from Python objects; a study file is read into the same call (:meth:`from_dict`).
+
+        Parameters
+        ----------
+        scenarios : sequence, optional
+            The study's scenarios, each a :class:`~mpadrc.sim.scenario.Scenario`, a scenario file (a bundled name
+            or a path, relative to ``source``'s folder) or a scenario document (a dict of its tables); default
+            the names of ``settings``' ``[study] scenarios``.
+        settings : mapping
+            The study file's tables, ``{section: {key: value}}`` (module docstring; ``[study] title`` at least,
+            and ``scenarios`` unless given above), checked as the file's keys are.
+        quick : mapping, optional
+            The ``[quick]`` sub-tables.
+        plant : plant object, str or mapping, optional
+            Replace every scenario's plant (and the campaign's): an object of the plant protocol
+            (``MechanicalPlant.from_functions(...)``, ``LinearPlant(...)``, ``mpadrc.plant(...)``; the scenarios'
+            own ``[plant]`` tables are then not used), or a ``[plant]`` table or ``--plant`` string.
+        params : str, optional
+            The parameter set of a named plant (``--params``); not with a plant object.
+        source, text : str
+            The study file and its text (for relative paths and the report); empty for none.
+
+        Examples
+        --------
+        >>> import mpadrc
+        >>> study = ReportStudy.create(
+        ...     ["two-link-arm-sim"], settings={"study": {"title": "The arm"}, "campaign": {"file": ""}},
+        ...     plant=mpadrc.plant("two-link-arm"),
+        ... )
+        >>> study.scenarios[0].axis_names
+        ('shoulder', 'elbow')
+        """
+        from mpadrc.campaign import given
         from mpadrc.report.extension import load_extension
 
+        data: dict[str, Any] = given.document(dict(settings or {}))
+        given_scenarios: list[Any] | None = None
+        if scenarios is not None:
+            if isinstance(scenarios, (str, Path, Mapping)) or not isinstance(scenarios, Sequence):
+                raise InputError("scenarios: must be a list of scenarios, scenario files or scenario documents")
+            given_scenarios = list(scenarios)
+            study_table = dict(data.get("study", {})) if isinstance(data.get("study", {}), Mapping) else {}
+            study_table["scenarios"] = [
+                str(s) if isinstance(s, (str, Path)) else f"<scenario {i}>" for i, s in enumerate(given_scenarios)
+            ]
+            data["study"] = study_table
+        if quick is not None:
+            data["quick"] = given.document(quick)
         folder = Path(source).parent if source else Path(".")
         named = data.get("study", {}).get("extension", "") if isinstance(data.get("study"), Mapping) else ""
         extension = load_extension(named, folder) if isinstance(named, str) else None  # its keys, checked too
@@ -318,14 +383,12 @@ class ReportStudy:
                 "bundled two-link-arm.toml)"
             )
         scenarios = []
-        for name in base["study"]["scenarios"]:
+        for i, name in enumerate(base["study"]["scenarios"]):
+            item = name if given_scenarios is None else given_scenarios[i]
             try:
-                ref = resolve_relative(name, folder, "scenario file")
-                scenario_path(ref)
-                scen = load_scenario(ref, plant=plant, params=params)
+                scenarios.append(_scenario(item, folder, plant, params))
             except ValueError as exc:
                 raise InputError(f"[study] scenarios: {name!r}: {exc}") from None
-            scenarios.append(scen)
         names = [s.name for s in scenarios]
         if len(set(names)) != len(names):
             raise InputError(f"[study] scenarios: two scenarios share a name: {names}")
@@ -406,6 +469,35 @@ class ReportStudy:
             _check_hold_points(cfg, scenarios)
             _check_validation(cfg["validation"], scenarios)
         return study
+
+
+def _scenario(item: Any, folder: Path, plant: Any, params: str | None) -> Scenario:
+    """One scenario of :meth:`ReportStudy.create`: ``item`` (a Scenario, a file relative to ``folder``, or a
+    document) with ``plant`` (an object, a ``[plant]`` table or a ``--plant`` string) and ``params`` applied."""
+    from mpadrc.campaign import given
+    from mpadrc.sim.scenario import with_plant
+
+    if isinstance(item, (str, Path)):
+        ref = resolve_relative(str(item), folder, "scenario file")
+        path = scenario_path(ref)
+        if plant is None or isinstance(plant, (str, Mapping)):
+            return load_scenario(ref, plant=plant, params=params)
+        doc, where = read_toml(path)[0], str(path)
+    elif isinstance(item, Scenario):
+        if plant is None and params is None:
+            return item
+        doc, where = given.user_document(item), item.source
+    elif isinstance(item, Mapping):
+        doc, where = given.document(item), ""
+    else:
+        raise InputError(f"must be a Scenario, a scenario file or a scenario document, got {type(item).__name__}")
+    if plant is not None and not isinstance(plant, (str, Mapping)):
+        if params is not None:
+            raise InputError("params: a plant given as an object has its own parameters; build it with the set")
+        return given.scenario_with_plant(doc, plant, source=where)
+    if plant is not None or params is not None:
+        doc = with_plant(doc, plant, params)
+    return Scenario.from_dict(doc, source=where)
 
 
 #: The most work each grid of a study may ask for, in evaluations, and what one evaluation is: ``(cap, what one is,
