@@ -122,7 +122,7 @@ def test_a_plant_that_does_not_pickle_is_refused_before_any_run(tmp_path):
     study = CampaignStudy.create(scenario_doc(), ["pd"], plant=plant, name="locked", runs=1, distribution="nominal")
     with LocalBackend(1) as be, pytest.raises(InputError, match=r"'locked'.*does not pickle.*workers=0"):
         run_campaign(study, backend=be, out=tmp_path / "out")
-    assert not (tmp_path / "out" / "runs.jsonl").exists() or (tmp_path / "out" / "runs.jsonl").stat().st_size == 0
+    assert not (tmp_path / "out" / "runs.jsonl").exists()  # refused before the journal is begun
     assert run_campaign(study, workers=0).complete  # in this process it runs
 
 
@@ -184,3 +184,30 @@ def test_a_report_study_takes_a_plant_object():
     assert own.scenarios[0].name == "pendulums" and own.scenarios[0].built_plant is plant
     with pytest.raises(InputError, match=r"\[study\] scenarios.*must be a Scenario"):
         ReportStudy.create([42], settings={"study": {"title": "x"}, "theorem": {"tunings": ["mp-adrc"]}})
+
+
+def test_a_plant_the_workers_cannot_rebuild_is_refused_before_any_run(tmp_path, monkeypatch):
+    """Functions of a module that exists only in this process (as a script's ``__main__`` or a notebook's cells to
+    the workers): they pickle by reference here, and a worker cannot import them."""
+    import sys
+    import types
+
+    mod = types.ModuleType("mpadrc_test_only_here")
+    exec(
+        "import numpy as np\n"
+        "def inertia(q):\n    return np.array([[0.25, 0.0], [0.0, 0.096]])\n"
+        "def coriolis(q, qd):\n    return np.zeros((2, 2))\n"
+        "def gravity(q):\n    return np.array([4.9 * np.sin(q[0]), 2.35 * np.sin(q[1])])\n",
+        mod.__dict__,
+    )
+    monkeypatch.setitem(sys.modules, mod.__name__, mod)
+    plant = P.pendulum_pair().__class__.from_functions(
+        2, inertia=mod.inertia, coriolis=mod.coriolis, gravity=mod.gravity, name="only-here"
+    )
+    study = CampaignStudy.create(scenario_doc(), ["pd"], plant=plant, name="here", runs=1, distribution="nominal")
+    with (
+        LocalBackend(1) as be,
+        pytest.raises(InputError, match=r"'only-here' cannot be rebuilt in a worker.*workers=0"),
+    ):
+        run_campaign(study, backend=be, out=tmp_path / "out")
+    assert not (tmp_path / "out" / "runs.jsonl").exists()

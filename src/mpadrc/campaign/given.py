@@ -118,24 +118,25 @@ class PlantShipment:
                 try:  # optional (dask's): by name, so that its absence is no import error of this module
                     cloudpickle = importlib.import_module("cloudpickle")
                 except ImportError:
-                    raise _unpicklable(self.plants[None], exc) from None
+                    raise _unpicklable(self.plants[None], exc, False) from None
                 try:
                     self._blob = cloudpickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
                 except Exception as exc2:  # noqa: BLE001 - as above
-                    raise _unpicklable(self.plants[None], exc2) from None
+                    raise _unpicklable(self.plants[None], exc2, True) from None
         return self._blob
 
     def __reduce__(self) -> tuple[Any, tuple[str, bytes]]:
         return (_arrived, (self.token, self.blob()))
 
 
-def _unpicklable(plant: Any, exc: BaseException) -> InputError:
+def _unpicklable(plant: Any, exc: BaseException, cloudpickled: bool) -> InputError:
     msg = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+    hint = "" if cloudpickled else "; `pip install cloudpickle` sends those by value"
     return InputError(
         f"plant: {plant_label(plant)} cannot be sent to worker processes, it does not pickle "
         f"({type(exc).__name__}{': ' + msg if msg else ''}); build it from functions defined at the top level of "
-        "an importable module (not lambdas, closures or functions of an interactive session; `pip install "
-        "cloudpickle` pickles those), or run the campaign in this process (workers=0 or backend=InlineBackend())"
+        f"an importable module, holding no open resource (not lambdas, closures or functions of an interactive "
+        f"session{hint}), or run the campaign in this process (workers=0 or backend=InlineBackend())"
     )
 
 
