@@ -316,7 +316,7 @@ def wing_inertia_enclosure(set_name: str = "sim1", percent: float | None = None,
         ``"derived"`` or ``"appendix-a"``.
     """
     from mpadrc.linear.certificate import SymbolicInertia
-    from mpadrc.plants import derivation
+    from mpadrc_gouvea2023.plant import derivation
     from mpadrc_gouvea2023.plant.params import get_parameter_set
 
     base = get_parameter_set(WING_SETS.get(set_name, set_name))
