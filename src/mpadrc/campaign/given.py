@@ -53,7 +53,7 @@ _ARRIVED: dict[str, PlantShipment] = {}  # token -> the shipment as unpickled in
 
 def given_plant(token: str, params: str | None = None, **options: Any) -> Any:
     """The plant registered under ``token`` with the parameter set ``params`` (the factory that
-    :data:`GIVEN_FACTORY` names; ``options``, e.g. the wing's ``aero``, are those the plant was built with)."""
+    :data:`GIVEN_FACTORY` names; ``options`` are those the plant was built with)."""
     shipment = _REGISTRY.get(token)
     if shipment is None:
         raise InputError(f"no plant registered under {token!r} in this process")
@@ -241,20 +241,9 @@ class GivenPlantSpec(PlantSpec):
         return self.plant_name or super().label
 
 
-def _hooked(doc: Mapping[str, Any], token: str, tau_max: Any = None) -> dict[str, Any]:
-    """``doc`` with its ``[plant]`` table naming the plant registered under ``token``.  A document without
-    ``[plant]`` (the wing of ``[scenario] params/variant``) gets its torque limit written out (``tau_max``,
-    the validated scenario's), since only such a document has a default."""
+def _hooked(doc: Mapping[str, Any], token: str) -> dict[str, Any]:
+    """``doc`` with its ``[plant]`` table naming the plant registered under ``token``."""
     out = {k: (dict(v) if isinstance(v, Mapping) else v) for k, v in doc.items()}
-    if "plant" not in out:
-        sc = dict(out.get("scenario", {}))
-        sc.pop("params", None)
-        sc.pop("variant", None)
-        out["scenario"] = sc
-        if tau_max is not None:
-            act = dict(out.get("actuator", {}))
-            act.setdefault("tau_max", list(tau_max) if isinstance(tau_max, tuple) else tau_max)
-            out["actuator"] = act
     out["plant"] = {"factory": GIVEN_FACTORY, "options": {"token": token}}
     return out
 
@@ -262,20 +251,13 @@ def _hooked(doc: Mapping[str, Any], token: str, tau_max: Any = None) -> dict[str
 def scenario_with_plant(doc: Mapping[str, Any], plant: Any, source: str = "") -> Any:
     """The scenario of the document ``doc`` (a scenario file's tables) with ``plant`` as its plant.
 
-    ``doc``'s own ``[plant]`` table (or the wing of ``[scenario] params/variant``) is replaced; every other table
-    is validated against ``plant`` as :meth:`mpadrc.sim.scenario.Scenario.from_dict` validates a file.  ``[aero]``
-    (the wing's air) is refused: a plant given as an object is built with its own.
+    ``doc``'s own ``[plant]`` table, if any, is replaced; every other table is validated against ``plant`` as
+    :meth:`mpadrc.sim.scenario.Scenario.from_dict` validates a file.
     """
     from mpadrc.config.plant_spec import check_plant
     from mpadrc.sim.scenario import Scenario
 
     check_plant(plant, "plant")
-    if "aero" in doc:
-        raise InputError("scenario [aero]: a plant given as an object carries its own aerodynamics; leave [aero] out")
-    if "plant" not in doc and "tau_max" not in doc.get("actuator", {}):
-        raise InputError(
-            "scenario [actuator] tau_max: required (the torque limit, a number or an n-vector; there is no default)"
-        )
     import dataclasses
 
     shipment = PlantShipment(token=uuid.uuid4().hex, plants={None: plant})
@@ -322,7 +304,7 @@ def worker_document(scenario: Any, shipment: PlantShipment) -> dict[str, Any]:
     """The scenario document the workers validate: ``scenario``'s with its ``[plant]`` naming ``shipment``."""
     if is_given(scenario):
         return dict(scenario.raw)
-    doc = _hooked(scenario.raw, shipment.token, scenario.actuator.tau_max)
+    doc = _hooked(scenario.raw, shipment.token)
     if scenario.plant_spec.params is not None and scenario.plant_spec.kind != "linear":
         doc["plant"]["params"] = scenario.plant_spec.params
     return doc

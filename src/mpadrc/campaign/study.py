@@ -16,7 +16,7 @@ too, before any run.
 
 Format (``[campaign]`` required, the rest optional; see docs/campaigns.md)::
 
-    [campaign]    name, description, scenario ("sim1" | "sim2" | a path, relative to the
+    [campaign]    name, description, scenario (a bundled name such as "two-link-arm-sim" | a path, relative to the
                   study file), controllers (list of [controllers.NAME] entries or types),
                   runs (Monte Carlo samples, int >= 1), seed (int >= 0),
                   duration, Ts (s, > 0; override the scenario's for speed), transient_s (s, >= 0, < duration:
@@ -186,7 +186,7 @@ def campaign_schema() -> sc_.Schema:
 
 
 def study_path(name_or_path: str | Path) -> Path:
-    """The study file ``name_or_path``: a bundled name (``quick``, ``sim1``: ``campaign-NAME.toml`` in the
+    """The study file ``name_or_path``: a bundled name (``two-link-arm``: ``campaign-NAME.toml`` in the
     package data, or a bundled file's full stem such as ``paper-campaign``) or a path."""
     text = str(name_or_path)
     bundled = bundled_file(text, "campaign-") or (bundled_file(text) if "campaign" in text else None)
@@ -258,7 +258,7 @@ def _is_plant_object(plant: Any) -> bool:
 def _scenario_of(
     scenario: Any, controllers: Any, plant: Any, params: str | None, base_dir: Path | None, source: str
 ) -> tuple[Any, str]:
-    """The validated scenario of :meth:`CampaignStudy.create` and its reference (``sim1``, an absolute path, or
+    """The validated scenario of :meth:`CampaignStudy.create` and its reference (``two-link-arm-sim``, an absolute path, or
     ``""`` for one given as an object or a document)."""
     from mpadrc.sim.scenario import Scenario, scenario_path
 
@@ -323,7 +323,7 @@ class CampaignStudy:
     ----------
     name, description : str
     scenario_ref : str
-        The ``[campaign] scenario`` value as resolved (``sim1``, ``sim2`` or an absolute path).
+        The ``[campaign] scenario`` value as resolved (a bundled name or an absolute path).
     scenario : mpadrc.sim.scenario.Scenario
         The validated scenario.
     controllers : tuple of str
@@ -411,7 +411,7 @@ class CampaignStudy:
         Parameters
         ----------
         scenario : Scenario, str, Path or mapping
-            A validated :class:`~mpadrc.sim.scenario.Scenario`, a scenario file (a bundled name such as ``sim1``,
+            A validated :class:`~mpadrc.sim.scenario.Scenario`, a scenario file (a bundled name such as ``two-link-arm-sim``,
             or a path, relative to ``base_dir``), or a scenario document (the tables of a scenario file as a
             dict: ``{"scenario": {...}, "actuator": {"tau_max": 5.0}, "reference": {...}, ...}``).
         controllers : sequence of str, or mapping
@@ -807,7 +807,7 @@ def load_campaign_study(name_or_path: str | Path, *, plant: Any = None, params: 
     Parameters
     ----------
     name_or_path : str or Path
-        A bundled name such as ``quick`` or ``sim1``, or a path (:func:`study_path`).
+        A bundled name such as ``two-link-arm``, or a path (:func:`study_path`).
     plant, params : optional
         Replace the scenario's plant and/or parameter set (see :meth:`CampaignStudy.from_dict`).
 
