@@ -6,7 +6,7 @@ Run::
 
 ``--baseline-src`` is the ``src`` folder of another checkout (e.g. an export of
 the commit before the any-n engine: ``git archive fb7c7ed src | tar -x -C /tmp/base``).
-Both engines run the ``mpadrc bench`` loop (Sim 1 wing, aerodynamics, constant
+Both engines run the ``mpadrc bench --scenario wing-bench`` loop (Sim 1 wing, aerodynamics, constant
 wind, seeded noise, MP-ADRC, RK4 with one substep, Ts = 1 us, 2e5 periods per
 run) in two warmed-up worker processes, **alternating** run by run so both see
 the same machine load; the script prints medians, ranges and the load average.

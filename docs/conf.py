@@ -114,6 +114,7 @@ PACKAGES = (
     "mpadrc.plotting",
     "mpadrc.config",
     "mpadrc.cli",
+    "mpadrc_gouvea2023.plant",
     "mpadrc_gouvea2023.wing",
     "mpadrc_gouvea2023.readings",
     "mpadrc_gouvea2023.report",
