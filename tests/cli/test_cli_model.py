@@ -12,7 +12,7 @@ from mpadrc_gouvea2023.plant import WingModel
 
 
 def test_json_output_matches_the_api(capsys):
-    rc = main(["model", "--plant", "wing", "--plant", "wing", "--params", "sim1", "--q", "0.1,0.2,0.3", "--qd", "1,2,3", "--json"])
+    rc = main(["model", "--plant", "wing", "--params", "sim1", "--q", "0.1,0.2,0.3", "--qd", "1,2,3", "--json"])
     assert rc == 0
     res = json.loads(capsys.readouterr().out)
     wing = WingModel.from_set("gouvea2023-sim1")
@@ -27,7 +27,12 @@ def test_json_output_matches_the_api(capsys):
 
 
 def test_appendix_variant_and_default_qd(capsys):
-    assert main(["model", "--plant", "wing", "--plant", "wing", "--params", "sim2", "--q", "[0, 0.5, 0]", "--variant", "appendix-a", "--json"]) == 0
+    assert (
+        main(
+            ["model", "--plant", "wing", "--params", "sim2", "--q", "[0, 0.5, 0]", "--variant", "appendix-a", "--json"]
+        )
+        == 0
+    )
     res = json.loads(capsys.readouterr().out)
     wing = WingModel.from_set("sim2", variant="appendix-a")
     np.testing.assert_allclose(res["M"], wing.inertia([0, 0.5, 0]), rtol=1e-15)
@@ -35,7 +40,7 @@ def test_appendix_variant_and_default_qd(capsys):
 
 
 def test_table_output(capsys):
-    assert main(["model", "--plant", "wing", "--plant", "wing", "--q", "0.1,0.2,0.3"]) == 0
+    assert main(["model", "--plant", "wing", "--q", "0.1,0.2,0.3"]) == 0
     out = capsys.readouterr().out
     for label in ("M (kg m^2)", "C (kg m^2/s)", "N (N m)", "B = M^-1", "eig(M)"):
         assert label in out

@@ -34,7 +34,21 @@ def test_simulate_json_keys_and_values_equal_the_library(capsys):
 
 def test_simulate_writes_outputs(tmp_path, capsys):
     out, fig = tmp_path / "run.npz", tmp_path / "run.png"
-    main(["simulate", "--scenario", "sim1", "--duration", "0.001", "--beta0", "[7.4, 7.1, 0.29]", "--out", str(out), "--plot", str(fig)])
+    main(
+        [
+            "simulate",
+            "--scenario",
+            "sim1",
+            "--duration",
+            "0.001",
+            "--beta0",
+            "[7.4, 7.1, 0.29]",
+            "--out",
+            str(out),
+            "--plot",
+            str(fig),
+        ]
+    )
     capsys.readouterr()
     res = SimulationResult.load(out)
     assert res.meta["gains"]["beta0"] == [7.4, 7.1, 0.29]

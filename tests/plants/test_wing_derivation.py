@@ -7,9 +7,9 @@ import pytest
 import sympy as sp
 from _wing_helpers import VARIANTS, mass_matrix, prm_tuple, py, random_states
 
+from mpadrc_gouvea2023.plant import _generated as gen
 from mpadrc_gouvea2023.plant import derivation as d
 from mpadrc_gouvea2023.plant import generate
-from mpadrc_gouvea2023.plant import _generated as gen
 from mpadrc_gouvea2023.plant.params import get_parameter_set
 
 P1 = get_parameter_set("gouvea2023-sim1")

@@ -285,3 +285,16 @@ def test_envelope_grid_defaults_to_one_count_for_every_axis() -> None:
     assert (
         ReportStudy.from_dict(d, source=str(analysis_dir() / "two-link-arm.toml")).base["theorem"]["envelope_grid"] == 5
     )
+
+
+def test_the_default_study_is_an_installed_study_packages_own(monkeypatch):
+    """Without --study: the study a study package names by its entry point, else the core's two-link-arm."""
+    import importlib.metadata as md
+
+    from mpadrc.config import CORE_STUDY, default_study
+
+    assert default_study() == "paper"  # this checkout's study package offers paper.toml as "paper"
+    # a study package whose folder holds no study file of its entry point's name
+    eps = md.EntryPoints([md.EntryPoint("nostudy", "mpadrc_gouvea2023:STUDY_DIR", "mpadrc.studies")])
+    monkeypatch.setattr(md, "entry_points", lambda group=None: eps if group == "mpadrc.studies" else md.EntryPoints())
+    assert default_study() == CORE_STUDY == "two-link-arm"

@@ -375,8 +375,8 @@ def test_loop_module_is_keyed_by_kernel_code_across_processes():
 def _wing_cases():
     """Each case as ``(plant, controller, reference, keywords of simulate)``, run by :func:`_run`."""
     from mpadrc.sim.references import CallableReference
-    from mpadrc_gouvea2023.plant import default_flapping
     from mpadrc.sim.signals import GustyWind, OneMinusCosineGust, TurbulentWind
+    from mpadrc_gouvea2023.plant import default_flapping
 
     w1 = WingModel.from_set("gouvea2023-sim1")
     w2 = WingModel.from_set("gouvea2023-sim2", variant="appendix-a")

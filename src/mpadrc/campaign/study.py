@@ -258,8 +258,8 @@ def _is_plant_object(plant: Any) -> bool:
 def _scenario_of(
     scenario: Any, controllers: Any, plant: Any, params: str | None, base_dir: Path | None, source: str
 ) -> tuple[Any, str]:
-    """The validated scenario of :meth:`CampaignStudy.create` and its reference (``two-link-arm-sim``, an absolute path, or
-    ``""`` for one given as an object or a document)."""
+    """The validated scenario of :meth:`CampaignStudy.create` and its reference (a bundled name, an absolute path,
+    or ``""`` for one given as an object or a document)."""
     from mpadrc.sim.scenario import Scenario, scenario_path
 
     if isinstance(scenario, Scenario):
@@ -411,9 +411,9 @@ class CampaignStudy:
         Parameters
         ----------
         scenario : Scenario, str, Path or mapping
-            A validated :class:`~mpadrc.sim.scenario.Scenario`, a scenario file (a bundled name such as ``two-link-arm-sim``,
-            or a path, relative to ``base_dir``), or a scenario document (the tables of a scenario file as a
-            dict: ``{"scenario": {...}, "actuator": {"tau_max": 5.0}, "reference": {...}, ...}``).
+            A validated :class:`~mpadrc.sim.scenario.Scenario`, a scenario file (a bundled name such as
+            ``two-link-arm-sim``, or a path, relative to ``base_dir``), or a scenario document (the tables of a
+            scenario file as a dict: ``{"scenario": {...}, "actuator": {"tau_max": 5.0}, "reference": {...}, ...}``).
         controllers : sequence of str, or mapping
             The scenario's entries (or controller types) to run; or ``{entry: gains}`` with ``gains`` a
             ``[controllers.NAME]`` table (``{"type": "ladrc", "omega0": 40.0, "omega_c": 10.0}``): those entries

@@ -267,7 +267,9 @@ def run(args: argparse.Namespace) -> int:
             scenario = args.scenario
             if args.variant and plant is None:
                 base = load_scenario(scenario, params=args.params)
-                plant = {**base.plant_spec.as_dict(), "variant": args.variant}
+                spec = base.plant_spec
+                assert spec is not None, "a loaded scenario carries its PlantSpec"
+                plant = {**spec.as_dict(), "variant": args.variant}
             scen = load_scenario(scenario, plant=plant, params=args.params)
             changes: dict[str, Any] = {}
             if args.substeps is not None:

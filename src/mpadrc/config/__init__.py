@@ -19,7 +19,17 @@ from mpadrc.errors import ConfigError, InputError
 
 # ``file_errors`` and ``resolve_relative`` are the file loaders' plumbing, ``probe_writable`` the write test of
 # ``check_out_dir`` (importable, not exported).
-__all__ = ["read_toml", "analysis_dir", "study_dirs", "STUDY_GROUP", "bundled_file", "bundled_names", "check_out_dir"]
+__all__ = [
+    "read_toml",
+    "analysis_dir",
+    "study_dirs",
+    "STUDY_GROUP",
+    "CORE_STUDY",
+    "default_study",
+    "bundled_file",
+    "bundled_names",
+    "check_out_dir",
+]
 
 
 def file_errors(fn):
@@ -60,6 +70,22 @@ def study_dirs() -> tuple[Path, ...]:
         if d not in dirs:
             dirs.append(d)
     return tuple(dirs)
+
+
+#: The report study of the core, built by ``mpadrc report`` when no installed study package names its own.
+CORE_STUDY = "two-link-arm"
+
+
+def default_study() -> str:
+    """The report study ``mpadrc report`` builds without ``--study``: that of the first installed study package
+    (entry-point group :data:`STUDY_GROUP`, in name order) whose folder holds a study file named as its entry
+    point (``NAME = "pkg:DIR"`` offering ``DIR/NAME.toml``), else the core's :data:`CORE_STUDY`."""
+    from importlib.metadata import entry_points
+
+    for ep in sorted(entry_points(group=STUDY_GROUP), key=lambda e: e.name):
+        if (Path(ep.load()) / f"{ep.name}.toml").is_file():
+            return ep.name
+    return CORE_STUDY
 
 
 def bundled_names() -> tuple[str, ...]:

@@ -1,6 +1,6 @@
 """Reports: a study file (TOML) in, a folder with ``index.html``, ``report.md``, figures and data out.
 
-* :func:`load_report_study` validates a study file (the bundled ``paper``: the paper study, from its package);
+* :func:`load_report_study` validates a study file (default :func:`mpadrc.config.default_study`);
 * :func:`compute_study` computes every section into a frozen :class:`StudyResults` (no drawing);
 * :func:`write_report` turns results into files; :func:`build_report` does all three atomically;
 * :class:`ReportExtension` is what a study package adds: its own sections (``[study] extension``), and the
@@ -10,17 +10,15 @@
 ``mpadrc report`` is the command line over :func:`build_report`.
 """
 
-from mpadrc.report.build import DEFAULT_OUT, BuildResult, build_report
+from mpadrc.report.build import BuildResult, build_report
 from mpadrc.report.compute import compute_study
 from mpadrc.report.extension import ReportExtension, ValidationCase, ValidationPlan, Wording
 from mpadrc.report.results import FigureData, SectionResult, StudyResults, Table, WorkUnits
-from mpadrc.report.study import DEFAULT_STUDY, ReportStudy, StudyConfig, load_report_study
+from mpadrc.report.study import ReportStudy, StudyConfig, load_report_study
 from mpadrc.report.writer import REPORT_FILES, write_report
 
 __all__ = [
     "BuildResult",
-    "DEFAULT_OUT",
-    "DEFAULT_STUDY",
     "FigureData",
     "REPORT_FILES",
     "ReportExtension",

@@ -19,13 +19,11 @@ from mpadrc._progress import Progress
 from mpadrc.config import check_out_dir
 from mpadrc.report.compute import compute_study, plan_stages
 from mpadrc.report.results import StudyResults
-from mpadrc.report.study import ReportStudy, load_report_study
+from mpadrc.report.study import ReportStudy, default_out, load_report_study
 from mpadrc.report.writer import write_report
 
-__all__ = ["BuildResult", "build_report", "DEFAULT_OUT", "REPORT_MARKER"]
+__all__ = ["BuildResult", "build_report", "REPORT_MARKER"]
 
-#: Where ``mpadrc report`` writes without ``--out`` (relative to the working directory).
-DEFAULT_OUT = Path("reports") / "paper"
 #: The file that marks a folder as a report (a folder holding it may be replaced by a new build).
 REPORT_MARKER = "report.json"
 
@@ -47,7 +45,8 @@ def build_report(
     quick: bool = False,
     progress: bool | IO[str] = True,
 ) -> BuildResult:
-    """Build a report: ``study`` (a path, or None for the paper study) into ``out`` (default ``reports/paper``).
+    """Build a report: ``study`` (a path or bundled name, or None for :func:`mpadrc.config.default_study`) into
+    ``out`` (default ``reports/NAME``, :func:`mpadrc.report.study.default_out`).
 
     ``quick``: the study's ``[quick]`` settings (smaller grids and shorter runs, for a fast check).
 
@@ -60,7 +59,7 @@ def build_report(
     folder is invalid.
     """
     st = study if isinstance(study, ReportStudy) else load_report_study(study)
-    target = Path(DEFAULT_OUT if out is None else out)
+    target = Path(default_out(st) if out is None else out)
     remove_stale(target.resolve())  # what a killed build left (a swapped-out previous report is put back)
     folder = check_out_dir(target, replaces=REPORT_MARKER, name="out")
     prog = Progress(  # one total for the whole build, computing and drawing, known before either starts

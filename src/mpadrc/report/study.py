@@ -2,8 +2,8 @@
 
 A study names the scenarios (``arm-sim.toml``... relative to the study file, or bundled names),
 the controller entries to simulate, the tunings to analyse and the sizes of
-every grid; ``[quick]`` holds smaller sizes for tests and CI.  The paper study
-is the bundled ``paper`` (``mpadrc_gouvea2023/study/paper.toml``, package data of the study package).
+every grid; ``[quick]`` holds smaller sizes for tests and CI.  ``mpadrc report`` without ``--study`` builds
+:func:`mpadrc.config.default_study` (an installed study package's own study, else the core's ``two-link-arm``).
 
 Every key is checked by the schema engine of every file (:mod:`mpadrc.config.schema`, :func:`report_schema`):
 an unknown section or key, a wrong type, an impossible value (a grid of 0 points, a percentage of 100, a reversed
@@ -14,7 +14,7 @@ Defaults: :data:`DEFAULTS`; the keys of :data:`DERIVED` (None there) are derived
 from the study's own plants, designs and sample times (:func:`derive_defaults`, resolved by
 :meth:`ReportStudy.config`): hold points inside the plant's working range in the axis's own unit, the maps and
 beta0 ranges around the designs' omega0, p and beta0, frequency ranges ending at or below the Nyquist frequency.
-The paper study sets every one of them explicitly (``paper.toml``).
+A study may set every one of them explicitly.
 
 Format (every section but ``[study]`` optional)::
 
@@ -54,7 +54,7 @@ from typing import Any
 
 import numpy as np
 
-from mpadrc.config import bundled_file, file_errors, read_toml, resolve_relative
+from mpadrc.config import bundled_file, default_study, file_errors, read_toml, resolve_relative
 from mpadrc.config import schema as sc_
 from mpadrc.controllers.registry import controller_type
 from mpadrc.errors import InputError
@@ -68,14 +68,9 @@ __all__ = [
     "StudyConfig",
     "load_report_study",
     "study_path",
-    "DEFAULT_STUDY",
     "default_out",
     "report_schema",
 ]
-
-#: The bundled name of the study ``mpadrc report`` builds without arguments (the paper study, offered by its
-#: study package through :func:`mpadrc.config.study_dirs`).
-DEFAULT_STUDY: str = "paper"
 
 # The keys of each section (mpadrc.config.schema); cross-key rules (a scenario's entries, angles inside the
 # working range, counts per axis) are checked by ReportStudy.from_dict once the scenarios are loaded.
@@ -877,10 +872,10 @@ def _check_validation(v: Mapping[str, Any], scenarios) -> None:
 
 
 def study_path(name_or_path: str | Path | None) -> Path:
-    """Resolve ``None`` to the paper study, a bundled name (``paper``, ``two-link-arm``) to its package-data file,
-    or check that a path is a file."""
+    """Resolve ``None`` to :func:`mpadrc.config.default_study`, a bundled name (``two-link-arm``, a study
+    package's) to its package-data file, or check that a path is a file."""
     if name_or_path is None:
-        name_or_path = DEFAULT_STUDY
+        name_or_path = default_study()
     bundled = bundled_file(str(name_or_path))
     if bundled is not None:
         return bundled
@@ -892,20 +887,20 @@ def study_path(name_or_path: str | Path | None) -> Path:
 
 def default_out(study: ReportStudy) -> Path:
     """Where ``mpadrc report`` writes without ``--out``: ``reports/NAME`` under the current directory, NAME the
-    study file's stem (the paper study: ``reports/paper``; ``two-link-arm.toml``: ``reports/two-link-arm``).
+    study file's stem (``two-link-arm.toml``: ``reports/two-link-arm``).
 
     Relative to the working directory in every install (a checkout or a non-editable ``pip install``), never
     inside the installed package.
     """
-    stem = Path(study.path).stem if study.path else "paper"
-    return Path("reports") / (stem or "paper")
+    stem = Path(study.path).stem if study.path else ""
+    return Path("reports") / (stem or "study")
 
 
 def load_report_study(
     name_or_path: str | Path | None = None, *, plant: Any = None, params: str | None = None
 ) -> ReportStudy:
-    """Load and validate a study file ``name_or_path``: a bundled name or a path (default: the paper study,
-    bundled as ``paper``); ``plant``, ``params`` as in :meth:`ReportStudy.from_dict`."""
+    """Load and validate a study file ``name_or_path``: a bundled name or a path (default:
+    :func:`mpadrc.config.default_study`); ``plant``, ``params`` as in :meth:`ReportStudy.from_dict`."""
     path = study_path(name_or_path)
     data, text = read_toml(path)
     return ReportStudy.from_dict(data, source=str(path), text=text, plant=plant, params=params)
