@@ -136,7 +136,7 @@ class WingModel:
     Examples
     --------
     >>> import mpadrc
-    >>> wing = mpadrc.WingModel.from_set("gouvea2023-sim1")
+    >>> wing = mpadrc.plant("wing", "gouvea2023-sim1")  # or WingModel.from_set("gouvea2023-sim1")
     >>> M = wing.inertia([0.1, 0.2, 0.3])
     >>> bool(np.allclose(M, M.T))
     True
