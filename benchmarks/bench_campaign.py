@@ -24,14 +24,9 @@ import platform  # noqa: E402
 import statistics  # noqa: E402
 import time  # noqa: E402
 
-from mpadrc.campaign import (  # noqa: E402
-    LocalBackend,
-    context_for,
-    load_campaign_study,
-    plan_runs,
-    run_campaign,
-    run_one,
-)
+from mpadrc.campaign import LocalBackend, load_campaign_study, run_campaign  # noqa: E402
+from mpadrc.campaign.execute import context_for, run_one  # noqa: E402
+from mpadrc.campaign.plan import plan_runs  # noqa: E402
 from mpadrc.config import analysis_dir, bundled_file  # noqa: E402
 
 ROOT = analysis_dir()  # the bundled files (package data)

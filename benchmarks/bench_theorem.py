@@ -5,7 +5,7 @@ the Sim 1 wing on a 10 x 40 x 25 grid of its working envelope (alpha in
 [-pi, pi], |beta| <= 80 deg, gamma in [-pi/2, pi/2]; A1 = A0 = 0, Table 2
 gains).  Built once, not timed.  Timed (median of REPEATS runs, one core):
 
-* batched: :func:`mpadrc.linear.theorem1_batch` (stacked SVD and eig of
+* batched: :func:`mpadrc.linear.batch.theorem1_batch` (stacked SVD and eig of
   c0 B beta0, one ``np.linalg.eigvals`` on the (N, 24, 24) loop stack);
 * naive loop, same math: a Python loop over the matrices doing the same
   per-matrix numpy calls (svd, eigvals of c0 B beta0, assembly and eigvals
@@ -30,7 +30,8 @@ os.environ.setdefault("MKL_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from mpadrc.controllers import mp_adrc  # noqa: E402
-from mpadrc.linear import as_linearization, closed_loop, theorem1, theorem1_batch  # noqa: E402
+from mpadrc.linear import as_linearization, closed_loop, theorem1  # noqa: E402
+from mpadrc.linear.batch import theorem1_batch  # noqa: E402
 from mpadrc_gouvea2023.wing import wing_model  # noqa: E402
 
 P, W0, BETA0 = 80.0, 3e4, 5000.0

@@ -169,32 +169,26 @@ def _section(title: str) -> str:
     return f"{title}\n{'-' * len(title)}\n\n"
 
 
-#: Packages whose submodules' own public names (result types, helpers) are documented on the package's page
-#: beside its exported entry points.
-MODULE_NAMES = ("mpadrc.linear",)
+def _load_packages():
+    """``tests/_packages.py``: the one list of the packages and of the documented submodules."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("_packages", ROOT / "tests" / "_packages.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+_PACKAGES = _load_packages()
 
 
 def _module_names(package: str) -> dict[str, list[str]]:
-    """``{submodule: [names]}``: the classes and functions each public submodule of ``package`` defines and
-    lists in its ``__all__`` that the package itself does not export."""
-    import pkgutil
-
-    mod = importlib.import_module(package)
-    exported = {id(getattr(mod, n)) for n in mod.__all__}
+    """``{submodule: [names]}``: the public names of each documented submodule of ``package`` (the classes and
+    functions it defines and lists in its ``__all__`` that the package itself does not export)."""
     out: dict[str, list[str]] = {}
-    for info in pkgutil.iter_modules(mod.__path__):
-        if info.name.startswith("_"):
-            continue
-        sub = importlib.import_module(f"{package}.{info.name}")
-        names = [
-            n
-            for n in getattr(sub, "__all__", ())
-            if _kind(getattr(sub, n)) in ("class", "function")
-            and getattr(getattr(sub, n), "__module__", None) == sub.__name__
-            and id(getattr(sub, n)) not in exported
-        ]
-        if names:
-            out[sub.__name__] = names
+    for sub in _PACKAGES.documented_modules():
+        if sub.rsplit(".", 1)[0] == package and (names := _PACKAGES.module_names(sub)):
+            out[sub] = names
     return out
 
 
@@ -229,13 +223,15 @@ def _package_page(package: str, also_documented: dict[int, str]) -> str:
     if kinds["data"]:
         out.append(_section("Constants"))
         out += [_data_entry(package, n, getattr(mod, n)) + "\n" for n in kinds["data"]]
-    if package in MODULE_NAMES:
-        out.append(_section("Result types and helpers, by module"))
+    if modules := _module_names(package):
+        example = next(iter(modules))
+        out.append(_section("Public in their modules"))
         out.append(
-            "What the entry points return and what they are built from: public in their modules (import them "
-            f"from there, e.g. ``from {package}.theorem import Theorem1Result``), not exported by the package.\n\n"
+            "What the entry points return, take and are built from, and groups of like classes: public in their "
+            f"modules (import them from there, e.g. ``from {example} import {modules[example][0]}``), not exported "
+            "by the package.\n\n"
         )
-        for sub, names in _module_names(package).items():
+        for sub, names in modules.items():
             out.append(f"``{sub}``\n\n")
             out.append(_autosummary([f"{sub[len(package) + 1 :]}.{n}" for n in names]))
     return "".join(out)
@@ -273,8 +269,7 @@ def write_api_pages() -> None:
             obj = getattr(mod, name)
             if _kind(obj) in ("class", "exception", "function") and (package != "mpadrc" or id(obj) not in owner):
                 stubs.add(f"{package}.{name}.rst")
-        if package in MODULE_NAMES:
-            stubs |= {f"{sub}.{n}.rst" for sub, names in _module_names(package).items() for n in names}
+        stubs |= {f"{sub}.{n}.rst" for sub, names in _module_names(package).items() for n in names}
     _sync(API, pages, keep=stubs)
 
 

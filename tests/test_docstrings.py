@@ -1,10 +1,11 @@
 """Every public function and class is documented, and every parameter is named in its docstring.
 
 After python-control's ``control/tests/docstrings_test.py``: the test walks ``__all__`` of :mod:`mpadrc` and of
-every subpackage; for each public function, each public class (its ``__init__`` when the class writes one) and
-each public method a class defines, the docstring exists and names every parameter (a word match: ``q``,
-``omega0``, ``*args``, ``**kwargs``).  The parameters of a frozen dataclass are its fields, documented where they
-are declared, so its generated ``__init__`` is not checked.
+every subpackage, and the public names of the documented submodules (``tests/_packages.py``); for each public
+function, each public class (its ``__init__`` when the class writes one) and each public method a class defines,
+the docstring exists and names every parameter (a word match: ``q``, ``omega0``, ``*args``, ``**kwargs``).  The
+parameters of a frozen dataclass are its fields, documented where they are declared, so its generated
+``__init__`` is not checked.
 """
 
 from __future__ import annotations
@@ -15,11 +16,12 @@ import inspect
 import re
 
 import pytest
-from _packages import PACKAGES
+from _packages import PACKAGES, documented_modules, module_names
 
 
 def _public_objects() -> dict[str, object]:
-    """Qualified name -> public function or class, over the ``__all__`` of every package."""
+    """Qualified name -> public function or class, over the ``__all__`` of every package and the public names of
+    every documented submodule (``tests/_packages.py``)."""
     out = {}
     for package in PACKAGES:
         mod = importlib.import_module(package)
@@ -27,6 +29,10 @@ def _public_objects() -> dict[str, object]:
             obj = getattr(mod, name)
             if inspect.isfunction(obj) or inspect.isclass(obj):
                 out[f"{obj.__module__}.{obj.__qualname__}"] = obj
+    for module in documented_modules():
+        for name in module_names(module):
+            obj = getattr(importlib.import_module(module), name)
+            out[f"{obj.__module__}.{obj.__qualname__}"] = obj
     return out
 
 
@@ -98,6 +104,7 @@ def test_the_walk_sees_the_public_api():
         "mpadrc.controllers.modified_plant.mp_adrc",
         "mpadrc.plants.wing.WingModel",
         "mpadrc.report.build.build_report",
+        "mpadrc.sim.references.ConstantReference",  # a documented submodule's
     ):
         assert name in objects
     assert sum(inspect.isfunction(o) for o in objects.values()) > 100

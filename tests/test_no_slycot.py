@@ -49,7 +49,9 @@ SCRIPT = textwrap.dedent(r"""
     import control
     import mpadrc.linear as lin
     from mpadrc.controllers import mp_adrc
-    from mpadrc.campaign import context_for, load_campaign_study, plan_runs, run_one
+    from mpadrc.campaign import load_campaign_study
+    from mpadrc.campaign.execute import context_for, run_one
+    from mpadrc.campaign.plan import plan_runs
     from mpadrc.sim.scenario import load_scenario
 
     if mode == "finder":

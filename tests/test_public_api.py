@@ -6,7 +6,7 @@ import importlib
 import importlib.util
 
 import pytest
-from _packages import PACKAGES
+from _packages import PACKAGES, documented_modules, module_names
 
 import mpadrc
 
@@ -80,15 +80,32 @@ def test_the_docs_show_imports():
 
 @pytest.mark.parametrize("where, module, name", documented_imports())
 def test_documented_import_is_public(where, module, name):
-    """Every name the README and docs/*.md import is in its package's ``__all__`` (or is a subpackage): users
-    are shown public names, never a module's internals (``mpadrc.sim.engine``)."""
+    """Every name the README and docs/*.md import is public where it is imported from: in its package's
+    ``__all__`` (or a subpackage), or, from a documented submodule (``tests/_packages.py``: the references, the
+    wind profiles, the result types), one of the names that module defines and lists that its package does not
+    export.  Users are shown public names, never a module's internals (``mpadrc.sim.engine``)."""
     mod = importlib.import_module(module)
-    assert hasattr(mod, "__path__"), f"{where}: {module} is a module, not a package: import from its package"
+    if not hasattr(mod, "__path__"):
+        assert module in documented_modules(), f"{where}: {module} is not a documented module: import from its package"
+        assert not name or name in module_names(module), (
+            f"{where}: {name} is not a public name of {module} (in its __all__ and not exported by its package)"
+        )
+        return
     if name:
         sub = importlib.util.find_spec(f"{module}.{name}")
         is_package = sub is not None and sub.submodule_search_locations is not None
         assert name in mod.__all__ or is_package, f"{where}: {name} is not in {module}.__all__"
         getattr(mod, name)
+
+
+def test_the_import_rule_refuses_internals():
+    """The rule above can fail: a module that is not documented, a name its module does not list, and a name
+    its package exports (imported from the package, not the module) are refused."""
+    assert "mpadrc.sim.engine" not in documented_modules()
+    assert "mpadrc.sim.references" in documented_modules() and "mpadrc.linear.theorem" in documented_modules()
+    names = module_names("mpadrc.sim.references")
+    assert "ConstantReference" in names and "REF_CONSTANT" not in names  # a kernel constant, not a class
+    assert "closed_loop" not in module_names("mpadrc.linear.loop")  # the package's, imported from mpadrc.linear
 
 
 SUBPACKAGES = PACKAGES[1:]
@@ -110,14 +127,34 @@ def test_sim_exports_what_it_owns():
     from mpadrc.sim import engine, references, result, scenario, signals
 
     assert sim.simulate is engine.simulate and sim.SimulationResult is result.SimulationResult
-    assert sim.default_flapping is references.default_flapping and sim.WhiteNoise is signals.WhiteNoise
-    assert sim.load_scenario is scenario.load_scenario
-    assert sim.QuinticReference is references.QuinticReference and sim.minimum_jerk is references.minimum_jerk
-    assert sim.TrajectoryLimits is references.TrajectoryLimits and sim.WaypointReference is references.WaypointReference
+    assert sim.load_scenario is scenario.load_scenario and sim.Metrics is result.Metrics
+    # the references and the wind profiles are their modules' (documented there), not the package's
+    assert not {"ConstantReference", "QuinticReference", "default_flapping", "WhiteNoise"} & set(sim.__all__)
+    assert {"ConstantReference", "QuinticReference", "default_flapping"} <= set(module_names("mpadrc.sim.references"))
+    assert {"WhiteNoise", "GustyWind"} <= set(module_names("mpadrc.sim.signals"))
+    with pytest.raises(AttributeError, match="no attribute 'ConstantReference'"):
+        sim.ConstantReference  # noqa: B018
+    assert sim.references is references and sim.signals is signals  # the submodules, as attributes
     # the compiled-kernel plumbing stays in its module
     assert not {"reference_kernel", "wind_kernel", "REF_CONSTANT", "REF_SEGMENTS", "WIND_NONE"} & set(sim.__all__)
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
         sim.nope  # noqa: B018
+
+
+def test_the_surface_is_curated():
+    """The packages' ``__all__`` hold the entry points (issue 20: about 150 names over the core, ``mpadrc.linear``
+    at most 40); the rest is public in documented submodules or internal to its module."""
+    import mpadrc.linear
+
+    assert len(mpadrc.linear.__all__) <= 40
+    internal = {
+        "mpadrc.campaign": {"QUANTILES", "STATUSES", "RunContext", "context_for", "draw_sample", "study_path"},
+        "mpadrc.report": {"DEFAULT_OUT", "DEFAULT_STUDY", "REPORT_FILES"},
+        "mpadrc.config": {"read_toml", "check_out_dir", "STUDY_GROUP"},
+        "mpadrc.controllers": {"ANTI_WINDUP_RULES", "INPUT_BLOCKS"},
+    }
+    for package, names in internal.items():
+        assert not names & set(importlib.import_module(package).__all__), package
 
 
 def _submodules(package):

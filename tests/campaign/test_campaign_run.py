@@ -16,18 +16,10 @@ import pytest
 from _campaign_helpers import quick_dict, study
 from _progress_helpers import frames
 
-from mpadrc.campaign import (
-    QUANTILES,
-    CampaignStudy,
-    InlineBackend,
-    LocalBackend,
-    WorkerLost,
-    load_campaign,
-    run_campaign,
-    summarize,
-)
+from mpadrc.campaign import CampaignStudy, InlineBackend, LocalBackend, WorkerLost, load_campaign, run_campaign
 from mpadrc.campaign.records import RunRecord, metric_columns
 from mpadrc.campaign.store import JOURNAL, read_journal
+from mpadrc.campaign.summary import QUANTILES, summarize
 from mpadrc.cli import main
 from mpadrc.config import bundled_file
 

@@ -10,7 +10,8 @@ from _campaign_helpers import ANALYSIS, quick_dict
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from mpadrc.campaign import CampaignStudy, draw_sample, load_campaign_study, plan_runs
+from mpadrc.campaign import CampaignStudy, load_campaign_study
+from mpadrc.campaign.plan import draw_sample, plan_runs
 from mpadrc.config import bundled_file
 
 

@@ -9,7 +9,8 @@ import tomllib
 
 import pytest
 
-from mpadrc.campaign import CampaignStudy, plan_runs, run_campaign
+from mpadrc.campaign import CampaignStudy, run_campaign
+from mpadrc.campaign.plan import plan_runs
 from mpadrc.campaign.study import LOOP_GRID_KEYS, campaign_schema, grid_keys, scenario_at
 from mpadrc.config import analysis_dir
 from mpadrc.errors import InputError

@@ -10,8 +10,9 @@ import tomllib
 import numpy as np
 import pytest
 
-from mpadrc.campaign import CampaignStudy, load_campaign_study, plan_runs
+from mpadrc.campaign import CampaignStudy, load_campaign_study
 from mpadrc.campaign.execute import context_for, run_one, sampled_plant
+from mpadrc.campaign.plan import plan_runs
 from mpadrc.config import analysis_dir, bundled_file
 from mpadrc.errors import ConfigError
 

@@ -8,9 +8,9 @@ import tomllib
 
 import pytest
 
-from mpadrc.campaign import CampaignStudy, load_campaign_study, plan_runs
+from mpadrc.campaign import CampaignStudy, load_campaign_study
 from mpadrc.campaign.execute import context_for, run_one, sampled_plant
-from mpadrc.campaign.plan import draw_sample, plant_parameters
+from mpadrc.campaign.plan import draw_sample, plan_runs, plant_parameters
 from mpadrc.campaign.records import RunRecord, columns, parameters_of
 from mpadrc.campaign.summary import summarize
 from mpadrc.config import analysis_dir, bundled_file

@@ -14,17 +14,8 @@ from mpadrc.campaign import CampaignStudy
 from mpadrc.cli import main
 from mpadrc.config import analysis_dir
 from mpadrc.config import schema as sc
-from mpadrc.controllers import (
-    BuildSetting,
-    ControllerType,
-    augmented_pd,
-    controller_type,
-    controller_types,
-    ladrc,
-    mp_adrc,
-    register_controller_type,
-    unregister_controller_type,
-)
+from mpadrc.controllers import BuildSetting, augmented_pd, controller_type, controller_types, ladrc, mp_adrc
+from mpadrc.controllers.registry import ControllerType, register_controller_type, unregister_controller_type
 from mpadrc.errors import ConfigError, InputError
 from mpadrc.sim.scenario import Scenario, load_scenario
 

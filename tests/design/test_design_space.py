@@ -120,7 +120,7 @@ def test_the_certified_box_covers_a_slow_references_whole_period():
     """A 0.2 Hz sinusoid reaches its minimum at 3.75 s: the box the design space certifies (the reference sampled
     over one period of its slowest component at least, not a fixed 1 s) covers it."""
     from mpadrc.report.sections.design_space import _box
-    from mpadrc.sim import SinusoidReference
+    from mpadrc.sim.references import SinusoidReference
 
     ref = SinusoidReference(amplitude=(0.5, 0.1), frequency_hz=(0.2, 0.2), offset=(0.0, 0.05))
     lo, hi = _box(ref, None, 1.0)

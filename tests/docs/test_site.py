@@ -23,7 +23,7 @@ from urllib.parse import unquote, urlparse
 
 import pytest
 from _browser_helpers import chromium, require_chromium
-from _packages import PACKAGES
+from _packages import PACKAGES, documented_modules, module_names
 
 ROOT = Path(__file__).resolve().parents[2]
 DOCS_MODULES = ("sphinx", "myst_parser", "myst_nb", "numpydoc", "pydata_sphinx_theme", "sphinx-mathjax-offline")
@@ -213,7 +213,8 @@ def test_the_maths_is_typeset(visited) -> None:
 
 def test_every_public_name_has_its_entry(site) -> None:
     """Each name of each package's ``__all__`` is documented (its anchor ``package.name`` exists), or, for a name
-    the facade ``mpadrc`` re-exports, documented in the subpackage that owns it; subpackages have their page."""
+    the facade ``mpadrc`` re-exports, documented in the subpackage that owns it; subpackages have their page; each
+    public name of a documented submodule has its anchor ``module.name``."""
     anchors: set[str] = set()
     for page in (site / "api" / "generated").glob("*.html"):
         anchors |= set(re.findall(r'\bid="(mpadrc[\w.]*)"', page.read_text(encoding="utf-8")))
@@ -229,4 +230,6 @@ def test_every_public_name_has_its_entry(site) -> None:
                 )
             if not ok:
                 missing.append(f"{package}.{name}")
+    for module in documented_modules():  # the public names of the documented submodules (tests/_packages.py)
+        missing += [f"{module}.{n}" for n in module_names(module) if f"{module}.{n}" not in anchors]
     assert not missing, missing

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from mpadrc.controllers import mp_adrc
-from mpadrc.linear import as_linearization, closed_loop, theorem1, theorem1_batch
-from mpadrc.linear.batch import CONDITION_IDS
+from mpadrc.linear import as_linearization, closed_loop, theorem1
+from mpadrc.linear.batch import CONDITION_IDS, theorem1_batch
 
 
 def test_batch_equals_per_matrix():

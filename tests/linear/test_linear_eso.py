@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mpadrc.linear import DEFAULT_C0, eso_frequency_response
-from mpadrc.linear.eso import c0_from_omega, eso_error_ss, eso_estimation_ss
+from mpadrc.linear import eso_frequency_response
+from mpadrc.linear.eso import DEFAULT_C0, c0_from_omega, eso_error_ss, eso_estimation_ss
 from mpadrc.linear.loop import transfer_matrices
 from mpadrc.linear.polynomial import polynomial_roots
 

@@ -4,8 +4,9 @@
   loops to the bit (a differential test: three routes into the same functions);
 * ``Linearization.ss()`` is the block ``[[0, I], [-A0, -A1]]`` of Eq. (21), checked against a hand-built
   one on seeded random plants;
-* every analysis function of ``mpadrc.linear.__all__`` takes the plant first, the controller or the tuning
-  ``p, omega0[, beta0]`` second, everything else by keyword (docs/architecture.md).
+* every analysis function of ``mpadrc.linear.__all__`` (and the batch and set-certificate functions public in
+  their modules) takes the plant first, the controller or the tuning ``p, omega0[, beta0]`` second, everything
+  else by keyword (docs/architecture.md).
 """
 
 from __future__ import annotations
@@ -192,8 +193,24 @@ NO_PLANT |= {"certify_set", "interval_box"}
 BUILDERS = {"linearize_points"}
 
 
+#: analysis functions public in their modules (not exported by the package), held to the same order
+IN_MODULES = {
+    "theorem1_batch": "batch",
+    "closed_loop_batch": "batch",
+    "plant_enclosure": "certificate",
+    "certify_set": "bset",
+    "interval_box": "bset",
+}
+
+
 def _functions():
-    return {n: getattr(L, n) for n in L.__all__ if inspect.isfunction(getattr(L, n))}
+    import importlib
+
+    out = {n: getattr(L, n) for n in L.__all__ if inspect.isfunction(getattr(L, n))}
+    for n, module in IN_MODULES.items():
+        assert n not in out, f"{n} is exported by mpadrc.linear: drop it from IN_MODULES"
+        out[n] = getattr(importlib.import_module(f"mpadrc.linear.{module}"), n)
+    return out
 
 
 def test_every_public_function_is_classified():
@@ -205,7 +222,7 @@ def test_every_public_function_is_classified():
 
 @pytest.mark.parametrize("name", sorted(set(PLANT_CONTROLLER) | set(PLANT_TUNING)))
 def test_plant_first_then_controller_or_tuning_then_keywords(name):
-    params = list(inspect.signature(getattr(L, name)).parameters.values())
+    params = list(inspect.signature(_functions()[name]).parameters.values())
     first = "B" if name in STACKS else "plant"
     assert params[0].name == first and params[0].kind is inspect.Parameter.POSITIONAL_OR_KEYWORD
     positional = [p.name for p in params if p.kind is inspect.Parameter.POSITIONAL_OR_KEYWORD]

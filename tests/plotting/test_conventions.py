@@ -3,6 +3,7 @@ something else."""
 
 from __future__ import annotations
 
+import importlib
 import inspect
 
 import matplotlib
@@ -13,6 +14,7 @@ import control  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
+from _packages import documented_modules, module_names  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 import mpadrc  # noqa: E402
@@ -28,18 +30,30 @@ from mpadrc.linear import loop_frequency_response  # noqa: E402
 TAKES_FIG = {"result_plot", "distributions_plot"}
 
 
-def _plot_functions():
-    return [name for name in plotting.__all__ if name.endswith("_plot")]
+def _plot_functions() -> dict[str, object]:
+    """Every public ``*_plot``: the package's and those of its documented submodules (``tests/_packages.py``)."""
+    out = {name: getattr(plotting, name) for name in plotting.__all__ if name.endswith("_plot")}
+    for module in documented_modules():
+        if module.startswith("mpadrc.plotting."):
+            mod = importlib.import_module(module)
+            out |= {name: getattr(mod, name) for name in module_names(module) if name.endswith("_plot")}
+    return out
 
 
-@pytest.mark.parametrize("name", _plot_functions())
+def test_the_plot_functions_are_found():
+    found = _plot_functions()
+    assert {"result_plot", "region_plot", "validation_plot"} <= set(found) and len(found) > 15
+
+
+@pytest.mark.parametrize("name", sorted(_plot_functions()))
 def test_every_plot_function_takes_ax_none(name):
-    params = inspect.signature(getattr(plotting, name)).parameters
+    fn = _plot_functions()[name]
+    params = inspect.signature(fn).parameters
     where = "fig" if name in TAKES_FIG else "ax"
     assert where in params and params[where].default is None, f"{name} must take {where}=None"
     if name in TAKES_FIG:
         assert "ax" not in params
-        assert "A figure, not axes" in (getattr(plotting, name).__doc__ or ""), f"{name} must say why it takes fig="
+        assert "A figure, not axes" in (fn.__doc__ or ""), f"{name} must say why it takes fig="
 
 
 @pytest.mark.parametrize(

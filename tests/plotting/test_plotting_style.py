@@ -49,7 +49,7 @@ def test_one_plotting_convention() -> None:
     drawers = [
         n for n in plotting.__all__ if callable(getattr(plotting, n)) and not isinstance(getattr(plotting, n), type)
     ]
-    assert all(n.endswith("_plot") or n in {"save_campaign_figures", "save_result_figure"} for n in drawers), drawers
+    assert all(n.endswith("_plot") for n in drawers), drawers  # the figure files are their modules'
 
 
 def test_gershgorin_discs_visible_when_one_eigenvalue_dominates() -> None:
@@ -129,10 +129,11 @@ def test_every_colour_has_its_own_line_style() -> None:
 def test_campaign_figures_are_written(quick_study, tmp_path) -> None:
     """``save_campaign_figures`` and the report's distributions drawer, on one sample of the quick campaign."""
     from mpadrc.campaign import run_campaign
+    from mpadrc.plotting.campaign import save_campaign_figures
     from mpadrc.plotting.report import FIGURES
 
     res = run_campaign(quick_study, workers=0, runs=1)
-    files = plotting.save_campaign_figures(res, tmp_path)
+    files = save_campaign_figures(res, tmp_path)
     grids = {g.controller for g in res.summary.groups.values() if g.gains}
     assert [p.name for p in files] == ["distributions.png", *(f"stability-{e}.png" for e in grids)]
     assert all(p.stat().st_size > 0 for p in files)

@@ -117,7 +117,7 @@ def test_result_plot_labels_from_a_run_of_a_metre_plant():
     the engine's ``meta["axis_units"]``."""
     import mpadrc
     from mpadrc.plotting import result_plot
-    from mpadrc.sim import ConstantReference
+    from mpadrc.sim.references import ConstantReference
 
     plant = mpadrc.LinearPlant(
         A1=np.array([[-0.25]]),

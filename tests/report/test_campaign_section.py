@@ -7,7 +7,8 @@ import math
 
 import pytest
 
-from mpadrc.campaign import QUANTILES, load_campaign_study, run_campaign
+from mpadrc.campaign import load_campaign_study, run_campaign
+from mpadrc.campaign.summary import QUANTILES
 from mpadrc.report.sections import campaign as section
 from mpadrc.report.study import load_report_study
 

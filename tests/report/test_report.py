@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from mpadrc.cli import main
-from mpadrc.report import REPORT_FILES, load_report_study
+from mpadrc.report import load_report_study
+from mpadrc.report.writer import REPORT_FILES
 
 HEADINGS = [
     "1. The plant",

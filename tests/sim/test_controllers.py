@@ -14,15 +14,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mpadrc.controllers import (
-    Actuator,
-    SampledESOWarning,
-    augmented_pd,
-    expanded_observer_polynomial,
-    ladrc,
-    mp_adrc,
-    observer_matrix,
-)
+from mpadrc.controllers import Actuator, SampledESOWarning, augmented_pd, ladrc, mp_adrc
+from mpadrc.controllers.modified_plant import expanded_observer_polynomial, observer_matrix
 
 
 def freqresp(A, B, C, D, s):

@@ -7,6 +7,11 @@ wind and noise seeds per run and grids over the gains.  Each run
 linear verdict at the scenario's hold point; :func:`run_campaign` runs them
 on a local process pool or a Dask cluster, journals each as it finishes
 (resumable), and writes ``results.csv`` (+ Parquet) and ``summary.json``.
+The result (:class:`CampaignResult`) holds a :class:`RunRecord` per run and the :class:`CampaignSummary`
+(its groups and metrics: :mod:`mpadrc.campaign.summary`); :func:`load_campaign` reads a finished campaign's
+folder back.  :class:`LocalBackend`, :class:`InlineBackend` and :class:`DaskBackend` are the
+:class:`Backend` choices (a lost Dask worker: :class:`WorkerLost`).  Planning, one run and the journal are the
+submodules' (:mod:`~mpadrc.campaign.plan`, :mod:`~mpadrc.campaign.execute`, :mod:`~mpadrc.campaign.store`).
 Figures: :mod:`mpadrc.plotting.campaign`.  See docs/campaigns.md.
 
 Examples
@@ -17,50 +22,23 @@ Examples
 True
 """
 
-from mpadrc.campaign.backends import (
-    Backend,
-    DaskBackend,
-    InlineBackend,
-    LocalBackend,
-    WorkerLost,
-    default_workers,
-)
-from mpadrc.campaign.execute import RunContext, context_for, run_one
-from mpadrc.campaign.plan import RunSpec, Sample, draw_sample, plan_runs
-from mpadrc.campaign.records import STATUSES, RunRecord, metric_columns
+from mpadrc.campaign.backends import Backend, DaskBackend, InlineBackend, LocalBackend, WorkerLost
+from mpadrc.campaign.records import RunRecord
 from mpadrc.campaign.runner import CampaignResult, load_campaign, run_campaign
-from mpadrc.campaign.store import read_journal
-from mpadrc.campaign.study import CampaignStudy, grid_keys, load_campaign_study, study_path
-from mpadrc.campaign.summary import QUANTILES, CampaignSummary, GroupSummary, MetricSummary, summarize
+from mpadrc.campaign.study import CampaignStudy, load_campaign_study
+from mpadrc.campaign.summary import CampaignSummary
 
 __all__ = [
     "Backend",
     "CampaignResult",
+    "CampaignStudy",
     "CampaignSummary",
     "DaskBackend",
-    "GroupSummary",
     "InlineBackend",
     "LocalBackend",
-    "MetricSummary",
-    "QUANTILES",
-    "RunContext",
     "RunRecord",
-    "RunSpec",
-    "STATUSES",
-    "Sample",
-    "CampaignStudy",
     "WorkerLost",
-    "context_for",
-    "default_workers",
-    "draw_sample",
     "load_campaign",
-    "grid_keys",
     "load_campaign_study",
-    "metric_columns",
-    "plan_runs",
-    "read_journal",
     "run_campaign",
-    "run_one",
-    "study_path",
-    "summarize",
 ]

@@ -16,9 +16,10 @@ from typing import Any
 
 from mpadrc.errors import ConfigError, InputError
 
-# ``file_errors`` and ``resolve_relative`` are the file loaders' plumbing, ``probe_writable`` the write test of
-# ``check_out_dir`` (importable, not exported).
-__all__ = ["read_toml", "analysis_dir", "study_dirs", "STUDY_GROUP", "bundled_file", "bundled_names", "check_out_dir"]
+# ``read_toml``, ``file_errors`` and ``resolve_relative`` are the file loaders' plumbing, ``check_out_dir`` (and
+# its write test ``probe_writable``) the commands' output-folder check, ``STUDY_GROUP`` the entry-point group
+# ``study_dirs`` reads (importable, not exported).
+__all__ = ["analysis_dir", "bundled_file", "bundled_names", "study_dirs"]
 
 
 def file_errors(fn):

@@ -57,7 +57,8 @@ LAMBDA_TS_MAX = 0.5
 
 
 def as_gain_matrix(value: Any, n: int, name: str) -> np.ndarray:
-    """Interpret a gain given as a scalar (times I), a length-n list (diagonal) or an n x n matrix.
+    """Interpret a gain ``value`` given as a scalar (times I), a length-n list (diagonal) or an n x n matrix;
+    ``name`` names it in an error.
 
     Every entry is 0 or of magnitude in ``[MAGNITUDE_MIN, MAGNITUDE_MAX]`` = [1e-19, 1e19]
     (:func:`mpadrc._validate.magnitudes`: the realizations multiply a gain by up to four further rates, e.g.

@@ -1,9 +1,10 @@
-"""Design-space studies: what a sample rate buys (:mod:`mpadrc.design.space`); a design checked in the nonlinear
-loop from rest (:mod:`mpadrc.design.validate`); the rate proposal validated there, or an honest "no valid design"
-(:mod:`mpadrc.design.propose`)."""
+"""Design-space studies: what a sample rate buys (:func:`design_space`, :mod:`mpadrc.design.space`, with
+``rate_needed``); a design checked in the nonlinear loop from rest (:func:`validate_nonlinear`,
+:mod:`mpadrc.design.validate`); the rate proposal validated there, or an honest "no valid design"
+(:func:`propose_validated`, :mod:`mpadrc.design.propose`, with ``authority_bandwidth``)."""
 
-from mpadrc.design.propose import ValidatedProposal, authority_bandwidth, propose_validated
-from mpadrc.design.space import DesignPoint, DesignSpace, design_space, rate_needed
+from mpadrc.design.propose import ValidatedProposal, propose_validated
+from mpadrc.design.space import DesignPoint, DesignSpace, design_space
 from mpadrc.design.validate import NonlinearValidation, validate_nonlinear
 
 __all__ = [
@@ -11,9 +12,7 @@ __all__ = [
     "DesignSpace",
     "NonlinearValidation",
     "ValidatedProposal",
-    "authority_bandwidth",
     "design_space",
     "propose_validated",
-    "rate_needed",
     "validate_nonlinear",
 ]

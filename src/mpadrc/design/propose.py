@@ -89,6 +89,7 @@ class Attempt:
     summary: str
 
     def as_dict(self) -> dict:
+        """The attempt's fields, by name."""
         return dict(self.__dict__)
 
 

@@ -48,7 +48,8 @@ from pathlib import Path
 import numpy as np
 
 from mpadrc import _validate as _v
-from mpadrc.controllers import INPUT_BLOCKS, LinearController
+from mpadrc.controllers import LinearController
+from mpadrc.controllers.realization import INPUT_BLOCKS
 from mpadrc.errors import InputError
 from mpadrc.export.delta import DeltaForm, InnovationForm, delta_form, innovation_form
 from mpadrc.export.plant_c import PlantC
@@ -89,7 +90,7 @@ def check_prefix(prefix: str) -> str:
 
 
 def check_tau_max(tau_max, n: int) -> np.ndarray:
-    """The actuator limit per axis: a number or ``n`` numbers, each finite and > 0 (N m)."""
+    """The actuator limit per axis from ``tau_max``: a number or ``n`` numbers, each finite and > 0 (N m)."""
     arr = np.asarray(tau_max, dtype=float).reshape(-1)
     if arr.size == 1:
         arr = np.full(n, float(arr[0]))

@@ -3,7 +3,7 @@
 * :mod:`~mpadrc.linear.plant` — :func:`as_linearization`, the one coercion of every analysis
   function's first argument (a Plant, a :class:`~mpadrc.plants.protocol.Linearization` or a B
   matrix); the controller or the tuning ``p, omega0[, beta0]`` comes second, the rest by keyword.
-* :mod:`~mpadrc.linear.eso` — H(s) (Eq. 48), its error transfer (Eq. 47), c0 (Eq. 49).
+* :mod:`~mpadrc.linear.eso` — H(s) (Eq. 48), its error transfer (Eq. 47), c0 (Eq. 49; ``DEFAULT_C0``).
 * :mod:`~mpadrc.linear.polynomial` — P(s) (Eq. 54), its approximations (55)-(57) and the
   exact degree-6 polynomial; roots by block-companion linearization.
 * :mod:`~mpadrc.linear.decision` — :class:`Decision`, the three-valued outcome (holds / fails / inconclusive).
@@ -11,11 +11,14 @@
 * :mod:`~mpadrc.linear.theorem` — every condition of Theorem 1 (signs restored), and the corrected theorem.
 * :mod:`~mpadrc.linear.hinf` — a proved H-infinity upper bound and the corrected theorem's small-gain decision.
 * :mod:`~mpadrc.linear.region` — the stability region K(p, omega0[, Ts]) of the eigenvalues of B beta0.
-* :mod:`~mpadrc.linear.certificate` — the corrected condition certified over a plant's working range.
-* :mod:`~mpadrc.linear.bset` — the corrected condition certified over an interval matrix of B.
+* :mod:`~mpadrc.linear.certificate` — the corrected condition certified over a plant's working range
+  (:func:`certify`; the enclosure it is built on: ``plant_enclosure``, ``SymbolicInertia``).
+* :mod:`~mpadrc.linear.bset` — the corrected condition certified over an interval matrix of B (``certify_set``,
+  ``interval_box``).
 * :mod:`~mpadrc.linear.loop` — the exact continuous loop (plant Eq. 21 + any controller).
 * :mod:`~mpadrc.linear.sampled` — the sampled-data loop and the largest stable Ts.
-* :mod:`~mpadrc.linear.batch` — conditions and exact poles for stacks of B.
+* :mod:`~mpadrc.linear.batch` — conditions and exact poles for stacks of B (``theorem1_batch``,
+  ``closed_loop_batch``).
 * :mod:`~mpadrc.linear.window` — every stable interval of beta0 along a direction (scalar, per-axis,
   any), continuous and sampled: :func:`stability_window`.
 * :mod:`~mpadrc.linear.summary` — all of the above for one B (what ``mpadrc theorem`` prints).
@@ -30,18 +33,17 @@
 * :mod:`~mpadrc.linear.saturation` — the loop opened at the saturations: describing-function limit cycles
   (:func:`saturation_loop`, :func:`limit_cycle`) and the circle criterion (:func:`circle_criterion`).
 
-The package exports the entry points (:data:`__all__`, 40 names); the result types they return and the
+The package exports the entry points (:data:`__all__`); the result types they return and the
 helpers they are built from are public in their modules (``from mpadrc.linear.theorem import Theorem1Result``,
-``from mpadrc.linear.margins import BrokenLoop``), each module's ``__all__`` listing them.
+``from mpadrc.linear.margins import BrokenLoop``, ``from mpadrc.linear.bset import certify_set``), each
+module's ``__all__`` listing them.
 
 Nothing here imports matplotlib (figures: :mod:`mpadrc.plotting.linear`).
 """
 
-from mpadrc.linear.batch import closed_loop_batch, theorem1_batch
-from mpadrc.linear.bset import certify_set, interval_box
-from mpadrc.linear.certificate import SymbolicInertia, certify, plant_enclosure
+from mpadrc.linear.certificate import certify
 from mpadrc.linear.decision import Decision
-from mpadrc.linear.eso import DEFAULT_C0, eso_frequency_response
+from mpadrc.linear.eso import eso_frequency_response
 from mpadrc.linear.frequency import loop_frequency_response, paper_error_maps, sampled_frequency_response
 from mpadrc.linear.hinf import hinf_bound, small_gain_decision
 from mpadrc.linear.loop import closed_loop
@@ -68,14 +70,11 @@ __all__ = [
     "theorem1",
     "corrected_theorem1",
     "verdict",
-    "theorem1_batch",
-    "closed_loop_batch",
     "sweep_points",
     "hinf_bound",
     "small_gain_decision",
     "Decision",
     "DEFAULT_KAPPA",
-    "DEFAULT_C0",
     # the stability region, windows and maps
     "stability_region",
     "stability_window",
@@ -83,12 +82,8 @@ __all__ = [
     "stability_map",
     "closed_loop_polynomials",
     "gain_locus",
-    # certificates over a working range or a set of B
+    # the certificate over a working range
     "certify",
-    "plant_enclosure",
-    "SymbolicInertia",
-    "certify_set",
-    "interval_box",
     # the continuous and sampled loop
     "closed_loop",
     "sampled_loop",

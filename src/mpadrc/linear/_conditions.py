@@ -1,6 +1,6 @@
 """Theorem 1's conditions (after Eq. 60, signs restored) for a stack of plants, each decided three-valued.
 
-One table serves :func:`mpadrc.linear.theorem1` (a stack of one) and :func:`mpadrc.linear.theorem1_batch`.
+One table serves :func:`mpadrc.linear.theorem1` (a stack of one) and :func:`mpadrc.linear.batch.theorem1_batch`.
 Every side of every condition is enclosed in an interval that contains the exact value for the floats given:
 
 * ``K = c0 B beta0`` is computed in floating point; the exact product differs by at most

@@ -35,7 +35,8 @@ CONDITION_IDS: tuple[str, ...] = tuple(cid for cid, _, _ in CONDITIONS)
 
 
 def as_stack(value, name: str, N: int | None = None, n: int | None = None) -> np.ndarray:
-    """A finite ``(N, n, n)`` float stack (a single ``(n, n)`` is broadcast to N)."""
+    """``value`` as a finite ``(N, n, n)`` float stack (a single ``(n, n)`` is broadcast to N); ``name`` names
+    it in an error, ``N`` and ``n``, when given, are the sizes it must have."""
     arr = np.asarray(value, dtype=float)
     if arr.ndim == 2:
         if N is None:

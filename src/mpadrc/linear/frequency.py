@@ -146,7 +146,8 @@ def loop_state_space(plant, ctrl: LinearController, *, q=None, A1=None, A0=None)
     Inputs (blocks of n): ``r, r_dot, r_ddot, g, w``; outputs ``y, u``.  The
     noise ``w`` enters wherever the measured ``y`` enters the controller
     (``y_meas = X + w``): state columns ``[Bp Du_y ; Bc_y]`` and the
-    feed-through ``Du_y`` into ``u``.  ``plant`` as in :func:`mpadrc.linear.as_linearization`.
+    feed-through ``Du_y`` into ``u``.  ``plant`` as in :func:`mpadrc.linear.as_linearization` (``q``, ``A1``,
+    ``A0`` likewise), ``ctrl`` any controller.
     """
     plant = as_linearization(plant, q=q, A1=A1, A0=A0)
     loop = closed_loop(plant, ctrl)
@@ -163,7 +164,7 @@ def loop_state_space(plant, ctrl: LinearController, *, q=None, A1=None, A0=None)
 
 
 def default_omega(lo: float = 1e-1, hi: float = 1e7, n: int = 600) -> np.ndarray:
-    """A logarithmic frequency grid, rad/s."""
+    """A logarithmic frequency grid of ``n`` points from ``lo`` to ``hi``, rad/s."""
     return np.geomspace(positive(lo, "lo"), positive(hi, "hi"), int(n))
 
 

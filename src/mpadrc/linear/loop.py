@@ -63,7 +63,7 @@ def plant_ss(plant, name: str = "plant", *, q=None, A1=None, A0=None) -> control
 
 
 def closed_controller(ctrl: LinearController) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The controller with ``u_applied = u`` closed: ``(A, B, C, D)`` with inputs y, r, r_dot, r_ddot.
+    """The controller ``ctrl`` with ``u_applied = u`` closed: ``(A, B, C, D)`` with inputs y, r, r_dot, r_ddot.
 
     ``D`` has no ``u_applied`` columns into ``u`` (architecture contract), so
     the substitution is explicit: ``A + B_ua C_u``, ``B + B_ua D_u`` ...

@@ -168,7 +168,7 @@ def broken_loop(plant, ctrl: LinearController, *, q=None, A1=None, A0=None) -> B
 
 
 def margin_omega(A, n_points: int = 3000, decades: float = 3.0) -> np.ndarray:
-    """A log grid spanning the moduli of the eigenvalues of ``A`` and ``decades`` beyond each end."""
+    """A log grid of ``n_points`` spanning the moduli of the eigenvalues of ``A`` and ``decades`` beyond each end."""
     ev = np.abs(np.linalg.eigvals(np.asarray(A, dtype=float)))
     ev = ev[ev > 1e-9]
     lo = float(ev.min()) if ev.size else 1.0
@@ -192,7 +192,8 @@ class DiskMargin:
 
 
 def disk_margin_from_alpha(alpha: float, omega: float = math.nan) -> DiskMargin:
-    """Gain range ``[(2-a)/(2+a), (2+a)/(2-a)]`` and phase ``2 atan(a/2)`` of a symmetric disk (Seiler et al. 2020)."""
+    """Gain range ``[(2-a)/(2+a), (2+a)/(2-a)]`` and phase ``2 atan(a/2)`` of a symmetric disk of size
+    ``a = alpha`` (Seiler et al. 2020), reached at the frequency ``omega`` (rad/s, NaN when not known)."""
     a = float(alpha)
     if a >= 2.0:
         lo, hi = 0.0, math.inf

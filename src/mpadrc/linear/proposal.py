@@ -468,10 +468,11 @@ class RateProposal:
         return self.stability.holds
 
     def controller(self, **kwargs):
-        """The proposed :func:`~mpadrc.controllers.mp_adrc` realization."""
+        """The proposed :func:`~mpadrc.controllers.mp_adrc` realization (``kwargs`` passed on to it)."""
         return mp_adrc(self.p, self.omega0, self.beta0, n=self.beta0.shape[0], **kwargs)
 
     def as_dict(self) -> dict:
+        """The proposal as plain numbers, lists and strings (the JSON of ``mpadrc tune``)."""
         return {
             "p": self.p,
             "omega0": self.omega0,
@@ -507,7 +508,8 @@ class RateProposal:
 
 
 def sampled_noise_gain(plant, ctrl, *, Ts: float) -> float:
-    """Rms torque (worst axis, N m) per rad rms of white sensor noise, one sample per period, exact.
+    """Rms torque (worst axis, N m) per rad rms of white sensor noise, one sample per period ``Ts``, exact, of the
+    loop of ``plant`` and ``ctrl``.
 
     The sampled loop of :mod:`mpadrc.linear.sampled` driven by ``y[k] = X(kTs) + w[k]``, ``w`` white with unit
     variance on every axis: ``x+ = M x + N w``, ``u = H x + Du_y w``; the stationary covariance solves
@@ -633,7 +635,8 @@ def propose_at_rate(
 
 
 def propose_front(plant, *, Ts: float, noise_fractions=(0.3, 0.1), **kwargs) -> tuple[RateProposal, ...]:
-    """The unconstrained proposal at ``Ts`` and those with ``noise_limit = f * its noise gain`` (one scan).
+    """The unconstrained proposal for ``plant`` at ``Ts`` and those with ``noise_limit = f * its noise gain``, for
+    each ``f`` of ``noise_fractions`` (one scan).
 
     The tracking/noise trade-off at one rate (the design-space study's Pareto front); a fraction that admits
     no candidate is left out.  ``kwargs`` as :func:`propose_at_rate` (without ``noise_limit``).

@@ -88,7 +88,7 @@ def _eig(A: np.ndarray) -> np.ndarray:
 
 
 def track_branches(eigs: list[np.ndarray]) -> np.ndarray:
-    """Order each eigenvalue set to continue the branches of the previous ones (Hungarian matching)."""
+    """Order each eigenvalue set of ``eigs`` to continue the branches of the previous ones (Hungarian matching)."""
     out = [np.asarray(eigs[0], dtype=complex)]
     for k in range(1, len(eigs)):
         prev = out[-1]

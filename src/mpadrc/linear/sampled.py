@@ -349,7 +349,8 @@ def delayed_loop_matrix(Phi, Gam0, Gam1, m: int, Cp, Ad, Bd_y, Bd_ua, Cu, Du_y, 
 
 
 def delayed_pieces(plant: Linearization, ctrl: LinearController, Ts: float, delay: float) -> tuple:
-    """The pieces of the sampled loop with a computational delay of ``delay`` samples: the plant's held
+    """The pieces of the sampled loop of ``plant`` and ``ctrl`` at ``Ts`` with a computational delay of ``delay``
+    samples: the plant's held
     transition (:func:`delayed_hold`) and the controller sampled with a zero-order hold, as
     ``(Phi, G0, G1, m, Cp, Ad, Bd_y, Bd_ua, Cu, Du_y)``, the arguments :func:`delayed_loop_matrix` (the closed
     loop) and :func:`mpadrc.linear.sampled_frequency.broken_from_pieces` (the loop broken at the plant input)

@@ -108,7 +108,8 @@ class SampledBrokenLoop:
         )
 
     def default_omega(self, n_points: int = 2000) -> np.ndarray:
-        """A log grid from three decades below the slowest mode (``|ln z| / Ts``) to just below Nyquist."""
+        """A log grid of ``n_points`` from three decades below the slowest mode (``|ln z| / Ts``) to just below
+        Nyquist."""
         ev = np.linalg.eigvals(self.closed())
         rates = np.abs(np.log(ev[np.abs(ev) > 0])) / self.Ts
         rates = rates[rates > 0]
@@ -121,7 +122,10 @@ def broken_from_pieces(
 ) -> SampledBrokenLoop:
     """The broken loop of the pieces of :func:`mpadrc.linear.sampled.delayed_loop_matrix` (same states, same
     ``scale`` of the delay line): ``v[k]`` replaces ``u[k]`` where it enters the plant and the delay line,
-    the controller keeps its own ``u[k]``."""
+    the controller keeps its own ``u[k]``.
+
+    ``Phi, Gam0, Gam1, m, Cp, Ad, Bd_y, Bd_ua, Cu, Du_y`` are the pieces
+    :func:`mpadrc.linear.sampled.delayed_pieces` returns (for ``Ts`` and ``delay``); ``name`` labels the loop."""
     Phi, Gam0, Gam1, Cp, Ad, Bd_y, Bd_ua, Cu, Du_y = loop_pieces(Phi, Gam0, Gam1, Cp, Ad, Bd_y, Bd_ua, Cu, Du_y)
     ns, n = Gam0.shape
     nc = Ad.shape[0]
@@ -161,7 +165,7 @@ def sampled_broken_loop(
     """Break the sampled loop of :func:`mpadrc.linear.sampled_loop` (``Ts``, ``delay``) at the plant input.
 
     ``closed()`` has the spectrum of ``sampled_loop(...).A`` (the same matrix, state for state).  ``plant`` as in
-    :func:`mpadrc.linear.as_linearization` (``q``, ``A1``, ``A0`` likewise).
+    :func:`mpadrc.linear.as_linearization` (``q``, ``A1``, ``A0`` likewise), ``ctrl`` any controller.
     """
     lin = as_linearization(plant, q=q, A1=A1, A0=A0)
     Ts = positive(Ts, "Ts")

@@ -233,7 +233,8 @@ class SaturationLoop:
         return 1e3 * float(max(ev.max(), 1.0))
 
     def grid(self, points: int = 4000) -> np.ndarray:
-        """A log grid of frequencies (rad/s) from 1e-3 of the slowest nonzero mode to :meth:`nyquist_omega`."""
+        """A log grid of ``points`` frequencies (rad/s) from 1e-3 of the slowest nonzero mode to
+        :meth:`nyquist_omega`."""
         ev = np.linalg.eigvals(self.closed())
         if self.Ts is not None:
             ev = np.log(ev.astype(complex)) / self.Ts
@@ -370,6 +371,7 @@ class AxisCycle:
         return self.omega / (2.0 * math.pi)
 
     def as_dict(self) -> dict[str, Any]:
+        """The predicted cycle of the axis as plain numbers (the report's JSON)."""
         return {
             "axis": self.axis,
             "amplitude": self.amplitude,
@@ -416,6 +418,7 @@ class LimitCyclePrediction:
         return any(c is not None and c.stable_estimate for c in self.axes)
 
     def as_dict(self) -> dict[str, Any]:
+        """The prediction as plain numbers, lists and strings (the report's JSON)."""
         return {
             "method": self.method,
             "sampled": self.sampled,
@@ -608,6 +611,7 @@ class MeasuredCycle:
         return self.omega / (2.0 * math.pi)
 
     def as_dict(self) -> dict[str, Any]:
+        """The measured cycle of the axis as plain numbers (the report's JSON)."""
         return {
             "axis": self.axis,
             "present": self.present,
@@ -816,9 +820,9 @@ def _sector_ok(loop: SaturationLoop, kappa: float, grid: np.ndarray) -> bool:
 
 
 def smallest_sector(loop: SaturationLoop, *, tol: float = 1e-3) -> SectorBound:
-    """Bisect (floating point, on a frequency grid) the smallest ``kappa`` whose sector passes, then prove the
-    circle criterion at ``kappa (1 + 10 tol)`` (:func:`circle_criterion`): the saturation then stays in the
-    proved sector while ``|u_i| <= a_i / kappa`` (``region``)."""
+    """Bisect (floating point, on a frequency grid) the smallest ``kappa`` whose sector passes for ``loop``, then
+    prove the circle criterion at ``kappa (1 + 10 tol)`` (:func:`circle_criterion`): the saturation then stays in
+    the proved sector while ``|u_i| <= a_i / kappa`` (``region``)."""
     grid = loop.grid(2000)
     if _sector_ok(loop, 0.0, grid):
         d = circle_criterion(loop, 0.0)

@@ -53,7 +53,7 @@ __all__ = [
 
 
 def beta0_direction(B, direction=None) -> np.ndarray:
-    """The vector ``d`` of ``beta0 = b diag(d)``.
+    """The vector ``d`` of ``beta0 = b diag(d)`` for the ``direction`` given, on the plant's ``B``.
 
     ``None`` or ``"scalar"``: ones (beta0 = b I).  ``"per-axis"``:
     ``d_i = 1 / B_ii`` (the same per-axis gain ``b_i beta0_i = b`` on every

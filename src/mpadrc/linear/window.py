@@ -131,7 +131,8 @@ def _matrices(plant, q, A1, A0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def window_direction(B, direction=None) -> tuple[str, tuple[np.ndarray, ...], str | None]:
-    """``(kind, candidates, alternative)`` of a direction argument of :func:`stability_window`.
+    """``(kind, candidates, alternative)`` of a direction argument ``direction`` of :func:`stability_window`, on
+    the plant's ``B``.
 
     ``candidates`` are the directions to scan in order (two for a scalar
     beta0 on a diagonal of mixed sign: ``+1`` then ``-1``).

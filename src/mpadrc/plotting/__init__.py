@@ -9,27 +9,23 @@ panels follows the result and carries a suptitle (their docstrings say so).  Eve
 (:mod:`mpadrc.plotting.style`: font sizes, line widths, a colour-blind- and greyscale-safe cycle).  The report's
 figures (:mod:`mpadrc.plotting.report`: ``FIGURES[kind](data, fig=None)``, ``draw``) draw on plain figures,
 never pyplot; they are the report's plumbing and are not exported here.
+
+Public in their modules: the figures of the linear-versus-nonlinear checks of :mod:`mpadrc.sim.validation`
+(``validation_plot``, ``step_validation_plot``, ``stability_validation_plot``: :mod:`mpadrc.plotting.frequency`),
+the figure files of ``mpadrc simulate`` and ``mpadrc sweep`` (``save_result_figure``: :mod:`mpadrc.plotting.sim`;
+``save_campaign_figures``: :mod:`mpadrc.plotting.campaign`) and the palette ``OKABE_ITO``
+(:mod:`mpadrc.plotting.style`).
 """
 
 from mpadrc.plotting.base import Plot
-from mpadrc.plotting.campaign import campaign_stability_plot, distributions_plot, save_campaign_figures
-from mpadrc.plotting.frequency import (
-    error_map_plot,
-    frequency_map_plot,
-    margins_plot,
-    sigma_plot,
-    stability_validation_plot,
-    step_validation_plot,
-    validation_plot,
-)
+from mpadrc.plotting.campaign import campaign_stability_plot, distributions_plot
+from mpadrc.plotting.frequency import error_map_plot, frequency_map_plot, margins_plot, sigma_plot
 from mpadrc.plotting.linear import eso_bode_plot, gershgorin_plot, poles_plot
 from mpadrc.plotting.region import region_plot
-from mpadrc.plotting.sim import comparison_plot, result_plot, save_result_figure
-from mpadrc.plotting.style import OKABE_ITO
+from mpadrc.plotting.sim import comparison_plot, result_plot
 from mpadrc.plotting.tuning import gain_locus_plot, stability_map_plot, stability_window_plot, window_sweep_plot
 
 __all__ = [
-    "OKABE_ITO",
     "Plot",
     "campaign_stability_plot",
     "comparison_plot",
@@ -43,13 +39,8 @@ __all__ = [
     "poles_plot",
     "region_plot",
     "result_plot",
-    "save_campaign_figures",
-    "save_result_figure",
     "sigma_plot",
     "stability_map_plot",
-    "stability_validation_plot",
     "stability_window_plot",
-    "step_validation_plot",
-    "validation_plot",
     "window_sweep_plot",
 ]

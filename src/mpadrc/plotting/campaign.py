@@ -65,7 +65,7 @@ def _unit(metric: str, units: Mapping[str, str] | None) -> str:
 
 
 def distributions_size(result: Any, metrics: tuple[str, ...] | None = None) -> tuple[float, float]:
-    """The figure size (inches) :func:`distributions_plot` uses for ``result``."""
+    """The figure size (inches) :func:`distributions_plot` uses for ``result`` (and its ``metrics``)."""
     n = len(result.summary.groups)
     k = len(metrics) if metrics is not None else len(default_metrics(_axes_of(result)))
     return min(10.0, max(6.0, 1.2 * n + 3)), 2.4 * k + 0.6

@@ -35,14 +35,14 @@ __all__ = [
 
 
 def slug(text: str) -> str:
-    """The anchor a code-hosting site gives a Markdown heading (lower case, spaces to '-')."""
+    """The anchor a code-hosting site gives a Markdown heading ``text`` (lower case, spaces to '-')."""
     s = text.strip().lower()
     s = re.sub(r"[^\w\- ]", "", s)
     return s.replace(" ", "-")
 
 
 def fmt(x: Any, digits: int = 4) -> str:
-    """A table cell: numbers to ``digits`` significant figures, booleans as yes/no, None as '-'."""
+    """A table cell of ``x``: numbers to ``digits`` significant figures, booleans as yes/no, None as '-'."""
     if x is None:
         return "-"
     if isinstance(x, (bool, np.bool_)):

@@ -1,19 +1,21 @@
-"""Simulation: the nonlinear sampled-data loop, its signals, scenario files and checks against the linear analysis.
+"""Simulation: the nonlinear sampled-data loop and scenario files.
 
 * :func:`simulate` (:mod:`~mpadrc.sim.engine`): any plant of the protocol under any controller, a zero-order
-  hold at ``Ts``, RK4 between samples; :func:`simulate_continuous` the continuous-time loop.  Both return a
-  :class:`SimulationResult` (arrays and :class:`Metrics`).
-* References (:mod:`~mpadrc.sim.references`): :class:`ConstantReference`, :class:`SinusoidReference`,
-  :class:`CallableReference`, :func:`default_flapping` (an assumption: the paper only draws its profile);
-  trajectories: :class:`QuinticReference`, :class:`WaypointReference`, :func:`minimum_jerk` (durations from
-  :func:`quintic_duration`), checked against a plant's limits by :class:`TrajectoryLimits`
-  (:class:`ReferenceEnvelope`).
-* Wind and noise (:mod:`~mpadrc.sim.signals`): :class:`NoWind`, :class:`ConstantWind`,
-  :class:`OneMinusCosineGust`, :class:`GustyWind`, :class:`TabulatedWind`, :class:`TurbulentWind`,
-  :class:`WhiteNoise`.
+  hold at ``Ts``, RK4 between samples; :func:`simulate_continuous` the continuous-time loop
+  (:class:`ContinuousRun`).  Both return a :class:`SimulationResult` (arrays and :class:`Metrics`).
 * Scenario files (:mod:`~mpadrc.sim.scenario`): :func:`load_scenario` gives a :class:`Scenario`.
-* The loop against the exact linear analysis (:mod:`~mpadrc.sim.validation`) and the speed benchmark
-  (:mod:`~mpadrc.sim.bench`, ``mpadrc bench``).
+
+The parts of a run are public in their modules:
+
+* references, :mod:`mpadrc.sim.references`: ``ConstantReference``, ``SinusoidReference``, ``CallableReference``,
+  ``default_flapping`` (an assumption: the paper only draws its profile); trajectories: ``QuinticReference``,
+  ``WaypointReference``, ``minimum_jerk`` (durations from ``quintic_duration``), checked against a plant's
+  limits by ``TrajectoryLimits`` (``ReferenceEnvelope``);
+* wind and noise, :mod:`mpadrc.sim.signals`: ``NoWind``, ``ConstantWind``, ``OneMinusCosineGust``,
+  ``GustyWind``, ``TabulatedWind``, ``TurbulentWind`` (each a ``WindProfile``), ``WhiteNoise``;
+* the loop against the exact linear analysis, :mod:`mpadrc.sim.validation` (``validate_step``,
+  ``validate_sinusoids``, ``validate_stability``), and the speed benchmark, :mod:`mpadrc.sim.bench`
+  (``run_benchmark``, ``mpadrc bench``).
 
 Names are loaded lazily, so that importing a submodule (``mpadrc.sim.references``) stays cheap.
 """
@@ -30,36 +32,8 @@ _LAZY: dict[str, str] = {
     "ContinuousRun": "mpadrc.sim.engine",
     "SimulationResult": "mpadrc.sim.result",
     "Metrics": "mpadrc.sim.result",
-    "ConstantReference": "mpadrc.sim.references",
-    "SinusoidReference": "mpadrc.sim.references",
-    "CallableReference": "mpadrc.sim.references",
-    "default_flapping": "mpadrc.sim.references",
-    "QuinticReference": "mpadrc.sim.references",
-    "WaypointReference": "mpadrc.sim.references",
-    "minimum_jerk": "mpadrc.sim.references",
-    "quintic_duration": "mpadrc.sim.references",
-    "TrajectoryLimits": "mpadrc.sim.references",
-    "ReferenceEnvelope": "mpadrc.sim.references",
-    "WindProfile": "mpadrc.sim.signals",
-    "NoWind": "mpadrc.sim.signals",
-    "ConstantWind": "mpadrc.sim.signals",
-    "OneMinusCosineGust": "mpadrc.sim.signals",
-    "GustyWind": "mpadrc.sim.signals",
-    "TabulatedWind": "mpadrc.sim.signals",
-    "TurbulentWind": "mpadrc.sim.signals",
-    "WhiteNoise": "mpadrc.sim.signals",
     "Scenario": "mpadrc.sim.scenario",
     "load_scenario": "mpadrc.sim.scenario",
-    "scenario_path": "mpadrc.sim.scenario",
-    "SinusoidPoint": "mpadrc.sim.validation",
-    "SinusoidValidation": "mpadrc.sim.validation",
-    "StepValidation": "mpadrc.sim.validation",
-    "StabilityValidation": "mpadrc.sim.validation",
-    "validate_sinusoids": "mpadrc.sim.validation",
-    "validate_step": "mpadrc.sim.validation",
-    "validate_stability": "mpadrc.sim.validation",
-    "BenchResult": "mpadrc.sim.bench",
-    "run_benchmark": "mpadrc.sim.bench",
 }
 
 __all__ = sorted(_LAZY)

@@ -399,7 +399,7 @@ def validate_sinusoids(
 
 
 def prony_poles(t: np.ndarray, x: np.ndarray, t0: float, t1: float, *, order: int = 4, dt: float = 1e-3) -> np.ndarray:
-    """Dominant poles of ``x(t)`` (``(N, m)``) on ``[t0, t1]`` by Prony's method, resampled at ``dt``.
+    """Dominant poles of ``x(t)`` (``(N, m)``) on ``[t0, t1]`` by Prony's method of ``order``, resampled at ``dt``.
 
     Fits ``x[k] = sum_i a_i x[k - i]`` (coefficients shared by the m
     channels) by least squares and returns ``ln(roots)/dt``.

@@ -109,7 +109,7 @@ def compute(study, cfg, ctx, progress=None) -> SectionResult:
 
 
 def _q_hi() -> float:
-    from mpadrc.campaign import QUANTILES
+    from mpadrc.campaign.summary import QUANTILES
 
     return QUANTILES[-1]
 

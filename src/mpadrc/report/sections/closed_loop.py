@@ -4,7 +4,7 @@ loop over a range of beta0.
 
 Library: :func:`mpadrc.linear.verdict`, :func:`~mpadrc.linear.stability_window`,
 :func:`~mpadrc.linear.max_stable_Ts`, :func:`~mpadrc.linear.closed_loop_polynomials`,
-:func:`~mpadrc.linear.closed_loop_batch`.
+:func:`~mpadrc.linear.batch.closed_loop_batch`.
 """
 
 from __future__ import annotations
@@ -17,14 +17,8 @@ from types import MappingProxyType
 import numpy as np
 
 from mpadrc.controllers import mp_adrc
-from mpadrc.linear import (
-    as_linearization,
-    closed_loop_batch,
-    closed_loop_polynomials,
-    max_stable_Ts,
-    stability_window,
-    verdict,
-)
+from mpadrc.linear import as_linearization, closed_loop_polynomials, max_stable_Ts, stability_window, verdict
+from mpadrc.linear.batch import closed_loop_batch
 from mpadrc.linear.maps import stability_map
 from mpadrc.linear.polynomial import FORMS
 from mpadrc.linear.rootlocus import gain_locus

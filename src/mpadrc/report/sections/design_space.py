@@ -131,7 +131,8 @@ def _limits(tau_max, effort: str = "N m", efforts: tuple[str, ...] = ()) -> str:
 
 def compute(study, cfg, ctx, progress=None, number: int = 10, quick: bool = False) -> SectionResult:
     """Compute the section (``number``: its place in the report; ``quick``: the small grid)."""
-    from mpadrc.design import design_space, rate_needed
+    from mpadrc.design import design_space
+    from mpadrc.design.space import rate_needed
 
     s = settings(study, cfg, quick)
     words = wording(ctx)
