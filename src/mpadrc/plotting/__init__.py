@@ -10,11 +10,11 @@ panels follows the result and carries a suptitle (their docstrings say so).  Eve
 figures (:mod:`mpadrc.plotting.report`: ``FIGURES[kind](data, fig=None)``, ``draw``) draw on plain figures,
 never pyplot; they are the report's plumbing and are not exported here.
 
-Public in their modules: the figures of the linear-versus-nonlinear checks of :mod:`mpadrc.sim.validation`
-(``validation_plot``, ``step_validation_plot``, ``stability_validation_plot``: :mod:`mpadrc.plotting.frequency`),
-the figure files of ``mpadrc simulate`` and ``mpadrc sweep`` (``save_result_figure``: :mod:`mpadrc.plotting.sim`;
-``save_campaign_figures``: :mod:`mpadrc.plotting.campaign`) and the palette ``OKABE_ITO``
-(:mod:`mpadrc.plotting.style`).
+Public in their module: the figures of the linear-versus-nonlinear checks of :mod:`mpadrc.sim.validation`
+(``validation_plot``, ``step_validation_plot``, ``stability_validation_plot``: :mod:`mpadrc.plotting.frequency`).
+The figure files of ``mpadrc simulate`` and ``mpadrc sweep`` (``save_result_figure`` in :mod:`mpadrc.plotting.sim`,
+``save_campaign_figures`` in :mod:`mpadrc.plotting.campaign`) and the palette ``OKABE_ITO``
+(:mod:`mpadrc.plotting.style`) are the commands' and the style's plumbing.
 """
 
 from mpadrc.plotting.base import Plot
