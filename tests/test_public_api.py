@@ -99,8 +99,9 @@ def test_documented_import_is_public(where, module, name):
 
 
 def test_the_import_rule_refuses_internals():
-    """The rule above can fail: a module that is not documented, a name its module does not list, and a name
-    its package exports (imported from the package, not the module) are refused."""
+    """The rule above can fail: a module that is not documented, a documented module's constant (not one of the
+    classes and functions documented there), and a name its package exports (imported from the package, not the
+    module) are refused."""
     assert "mpadrc.sim.engine" not in documented_modules()
     assert "mpadrc.sim.references" in documented_modules() and "mpadrc.linear.theorem" in documented_modules()
     names = module_names("mpadrc.sim.references")
