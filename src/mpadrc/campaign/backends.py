@@ -147,7 +147,7 @@ class Backend:
     def check(self, ctx: RunContext) -> None:
         """Raise :class:`~mpadrc.errors.InputError` when the runs of ``ctx`` cannot reach this backend's workers:
         its plants do not pickle, or do not unpickle where the runs go (:mod:`mpadrc.campaign.given`); nothing to
-        check for the runs of this process."""
+        check for the runs of this process.  ``ctx``: the runs' :class:`~mpadrc.campaign.execute.RunContext`."""
 
 
 def _check_plants(ctx: RunContext, unpickled_there: Any) -> None:
@@ -266,7 +266,8 @@ class LocalBackend(Backend):
         return f"local pool, {self.workers} worker{'s' if self.workers > 1 else ''}"
 
     def check(self, ctx: RunContext) -> None:
-        """:meth:`Backend.check`: the plants pickle here and unpickle in a worker of the pool."""
+        """:meth:`Backend.check`: the plants of ``ctx`` (the runs' context) pickle here and unpickle in a worker of
+        the pool."""
         from concurrent.futures.process import BrokenProcessPool
 
         from mpadrc.campaign.given import probe
@@ -368,7 +369,8 @@ class DaskBackend(Backend):
         return f"dask cluster at {self.client.scheduler.address}, {self.workers} worker threads"
 
     def check(self, ctx: RunContext) -> None:
-        """:meth:`Backend.check`: the plants pickle here and unpickle on a worker of the cluster."""
+        """:meth:`Backend.check`: the plants of ``ctx`` (the runs' context) pickle here and unpickle on a worker of
+        the cluster."""
         from mpadrc.campaign.given import probe
 
         _check_plants(ctx, lambda shipment: self.client.submit(probe, shipment, pure=False).result())

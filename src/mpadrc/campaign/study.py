@@ -429,6 +429,14 @@ class CampaignStudy:
             object (it has its own).
         name : str, optional
             Default: the stem of ``source``, else ``"campaign"``.
+        description, runs, seed, duration, Ts, transient_s
+            The ``[campaign]`` keys of the same names.
+        params_set, distribution, percent, std_percent, vary
+            The ``[parameters]`` keys (``params_set`` is ``set``).
+        wind_seeds, noise_seeds
+            ``[seeds] wind`` and ``noise``.
+        grid : mapping, optional
+            The ``[grid.TYPE]`` tables, ``{TYPE: {key: values}}``.
         source : str
             The study file it came from (for messages and the default name); empty for none.
         base_dir : Path, optional
