@@ -1,7 +1,7 @@
 """Benchmark: the full nonlinear closed loop, engine vs python-control (issue: engine speed).
 
 Run: ``python benchmarks/bench_simulation.py``.  Prints the engine's median
-controller periods per second (Sim 1 wing with aerodynamics, constant wind,
+controller periods per second on the paper study's ``wing-bench`` scenario (Sim 1 wing with aerodynamics, constant wind,
 seeded noise, MP-ADRC, RK4 with one substep, Ts = 1 us), the same loop run by
 ``control.input_output_response`` in the same process, their ratio, and the
 largest difference in q between the two (they compute the same numbers).
@@ -25,7 +25,7 @@ from mpadrc.sim.bench import run_benchmark
 def main() -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
-        r = run_benchmark(duration=0.2, repeats=7, pc_steps=3000)
+        r = run_benchmark(scenario="wing-bench", duration=0.2, repeats=7, pc_steps=3000)
     print(f"machine: {platform.machine()}, python {platform.python_version()}, one core")
     print(f"{'':28}{'periods/s':>14}{'target':>12}")
     print(f"load average: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
@@ -39,9 +39,9 @@ def main() -> None:
     # a fresh process loads the cached compilation
     code = (
         "import time; t=time.perf_counter(); from mpadrc.sim.bench import _setup, _start; "
-        "from mpadrc.sim.engine import simulate; w,c,ref,wi,n=_setup(); q0,qd0=_start(ref); "
-        "from mpadrc.controllers import Actuator; "
-        "simulate(w,c,ref,wind=wi,noise=n,Ts=1e-6,duration=1e-5,q0=q0,qd0=qd0,actuator=Actuator(30.0)); "
+        "from mpadrc.sim.engine import simulate; w,_,c,ref,wi,_,n,act,Ts=_setup('wing-bench', None); "
+        "q0,qd0=_start(ref); "
+        "simulate(w,c,ref,wind=wi,noise=n,Ts=Ts,duration=10*Ts,q0=q0,qd0=qd0,actuator=act); "
         "print(time.perf_counter()-t)"
     )
     with tempfile.TemporaryDirectory() as cache:
