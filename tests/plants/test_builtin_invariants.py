@@ -125,3 +125,69 @@ def test_registry_lists_and_rejects():
     with pytest.raises(InputError, match="unknown option"):
         mpadrc.plant("rigid-body", variant="derived")
     assert mpadrc.plant("wing", "sim2").params_name == "gouvea2023-sim2"
+
+
+# ---------------------------------------------------------------- plants offered by installed packages
+def _with_entry_points(monkeypatch, *eps):
+    """The registry as if the installed packages' ``mpadrc.plants`` entry points were ``eps``."""
+    import importlib.metadata as md
+
+    from mpadrc.plants import registry
+
+    monkeypatch.setattr(registry, "entry_points", lambda group=None: md.EntryPoints(eps) if group else None)
+    registry._entries.cache_clear()  # cleared again by restore_registry, after the test
+
+
+MINE = None  # set by the test: the PlantEntry an entry point names
+
+
+@pytest.fixture
+def restore_registry():
+    """The registry's cache of entry points, emptied after the test (it is read again, unpatched, on next use)."""
+    from mpadrc.plants import registry
+
+    yield
+    registry._entries.cache_clear()
+
+
+def test_an_installed_package_offers_a_plant_by_name(monkeypatch, restore_registry):
+    import importlib.metadata as md
+
+    import mpadrc
+    from mpadrc.plants.registry import PlantEntry
+
+    global MINE
+    seen = {}
+
+    def build(params=None, **options):
+        seen.update(params=params, **options)
+        return mpadrc.LinearPlant(A1=[[0.0]], A0=[[1.0]], B=[[2.0]])
+
+    MINE = PlantEntry(build=build, sets=lambda: ("a", "b"), options=("gain",))
+    _with_entry_points(monkeypatch, md.EntryPoint("mine", f"{__name__}:MINE", "mpadrc.plants"))
+    assert mpadrc.plants.available()["mine"] == ("a", "b") and "two-link-arm" in mpadrc.plants.available()
+    assert mpadrc.plant("mine", "b", gain=3).n == 1 and seen == {"params": "b", "gain": 3}
+    with pytest.raises(InputError, match=r"unknown option\(s\) \['gian'\] for plant 'mine'; valid: \['gain'\]"):
+        mpadrc.plant("mine", gian=3)
+
+
+@pytest.mark.parametrize(
+    "name, value, match",
+    [
+        ("two-link-arm", "MINE", "repeats a plant name already offered"),
+        ("other", "pathlib:Path", "is not a PlantEntry"),
+    ],
+)
+def test_a_bad_entry_point_is_named(monkeypatch, restore_registry, name, value, match):
+    """A package's entry point that repeats a name or names something else is its bug: named, not skipped."""
+    import importlib.metadata as md
+
+    import mpadrc
+    from mpadrc.plants.registry import PlantEntry
+
+    global MINE
+    MINE = PlantEntry(build=lambda params=None: None, sets=lambda: ())
+    target = f"{__name__}:MINE" if value == "MINE" else value
+    _with_entry_points(monkeypatch, md.EntryPoint(name, target, "mpadrc.plants"))
+    with pytest.raises(RuntimeError, match=rf"plant entry point {name!r} .*{match}"):
+        mpadrc.plant("two-link-arm")
