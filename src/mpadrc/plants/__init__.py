@@ -29,6 +29,7 @@ _LAZY: dict[str, str] = {
     "Energy": "mpadrc.plants.protocol",
     "SymbolicModel": "mpadrc.plants.protocol",
     "PythonFallbackWarning": "mpadrc.plants._compile",
+    "PlantEntry": "mpadrc.plants.registry",
     "available": "mpadrc.plants.registry",
     "plant": "mpadrc.plants.registry",
 }
