@@ -4,7 +4,8 @@ A campaign runs a scenario's plant.  The plant is either named by the scenario's
 a factory, matrices) or given in Python as an object of the plant protocol
 (:class:`mpadrc.plants.protocol.Plant`: ``MechanicalPlant.from_functions(...)``, ``LinearPlant(...)``,
 ``mpadrc.plant("two-link-arm")``).  Either way the workers receive the plant objects themselves, not a recipe to
-build them again:
+build them again, except a plant a user's file builds (``[plant] factory = "FILE.py:FUNCTION"``): each worker
+loads that file, which is the plant's recipe.
 
 * :func:`scenario_with_plant` validates a scenario document around a plant object: the document's ``[plant]``
   table names :data:`GIVEN_FACTORY`, a factory that returns the object registered under a token, so that the
@@ -285,24 +286,38 @@ def _sets_used(scenario: Any, extra: tuple[str | None, ...]) -> list[str | None]
     return list(dict.fromkeys(keys))
 
 
-def shipment_for(scenario: Any, params_set: str | None, key: str) -> PlantShipment:
+def _file_factory(spec: PlantSpec) -> bool:
+    """Whether ``spec`` names a factory in a user's file (``FILE.py:FUNCTION``)."""
+    target = (spec.factory or "").rpartition(":")[0]
+    return spec.kind == "factory" and (target.endswith(".py") or "/" in target or "\\" in target)
+
+
+def shipment_for(scenario: Any, params_set: str | None, key: str) -> PlantShipment | None:
     """What the workers receive of ``scenario``'s plants: its own plant and those of ``params_set`` and of the sets
     its controllers name, built here (registered in this process under a token derived from ``key``, the study's
-    fingerprint)."""
+    fingerprint).
+
+    None for a plant a user's file builds (``[plant] factory = "FILE.py:FUNCTION"``): the file is its recipe, and
+    each worker loads it (the plant's functions live in a module loaded from that file, which pickling would name
+    but a worker could not import).
+    """
     if is_given(scenario):
         token = scenario.plant_spec.options["token"]
         shipment = _REGISTRY[token]
         return shipment
     spec = scenario.plant_spec
+    if _file_factory(spec):
+        return None
     plants = {s: scenario.plant(s) for s in _sets_used(scenario, (params_set, spec.params))}
     shipment = PlantShipment(token=f"study-{key[:32]}", plants=plants, table=spec.as_dict(), base_dir=spec.base_dir)
     shipment.register()
     return shipment
 
 
-def worker_document(scenario: Any, shipment: PlantShipment) -> dict[str, Any]:
-    """The scenario document the workers validate: ``scenario``'s with its ``[plant]`` naming ``shipment``."""
-    if is_given(scenario):
+def worker_document(scenario: Any, shipment: PlantShipment | None) -> dict[str, Any]:
+    """The scenario document the workers validate: ``scenario``'s, with its ``[plant]`` naming ``shipment`` (as
+    it is without one)."""
+    if is_given(scenario) or shipment is None:
         return dict(scenario.raw)
     doc = _hooked(scenario.raw, shipment.token)
     if scenario.plant_spec.params is not None and scenario.plant_spec.kind != "linear":
