@@ -298,3 +298,15 @@ def test_the_default_study_is_an_installed_study_packages_own(monkeypatch):
     eps = md.EntryPoints([md.EntryPoint("nostudy", "mpadrc_gouvea2023:STUDY_DIR", "mpadrc.studies")])
     monkeypatch.setattr(md, "entry_points", lambda group=None: eps if group == "mpadrc.studies" else md.EntryPoints())
     assert default_study() == CORE_STUDY == "two-link-arm"
+
+
+def test_a_point_is_written_in_its_axes_units_whatever_their_names():
+    """Degrees for an angle unit, the unit itself otherwise, no unit when none is given: by unit, never by name."""
+    import numpy as np
+
+    from mpadrc.report.sections.common import point_text
+
+    q = np.array([np.pi / 2, 0.25])
+    assert point_text(("alpha", "x"), q, ("rad", "m")) == "alpha=90 deg, x=0.25 m"
+    assert point_text(("shoulder", "elbow"), q, ("rad", "rad")) == "shoulder=90 deg, elbow=14.3 deg"
+    assert point_text(("alpha", "beta"), q) == "alpha=1.571, beta=0.25"

@@ -44,7 +44,6 @@ __all__ = [
     "sigma_maps",
 ]
 
-AXES = ("alpha", "beta", "gamma")
 
 
 def _fig(fig: Figure | None, size: tuple[float, float]) -> Figure:

@@ -21,7 +21,7 @@ import numpy as np
 
 from mpadrc.controllers import controller_type
 from mpadrc.report.results import FigureData, Subsection, Table, WorkUnits, fmt, handoff
-from mpadrc.report.sections.common import hold_model, trajectory
+from mpadrc.report.sections.common import axis_units, hold_model, trajectory
 from mpadrc.report.sections.simulations import SimRun, SimulationsData, envelope
 from mpadrc.report.sections.simulations import entries as sim_entries
 from mpadrc_gouvea2023.readings import ReadingResult, premise_failure, table2_readings
@@ -260,7 +260,9 @@ def _sim_run(scen, res, entry, lab, bins) -> SimRun:
     _, r_lo, r_hi = envelope(res.t, res.q_ref, bins)
     _, e_lo, e_hi = envelope(res.t, res.error, bins)
     _, u_lo, u_hi = envelope(res.t, res.tau, bins)
-    return SimRun(scen.name, entry, lab, res.summary(), t, q_lo, q_hi, 0.5 * (r_lo + r_hi), e_lo, e_hi, u_lo, u_hi)
+    r_mid = 0.5 * (r_lo + r_hi)
+    names, units = tuple(scen.axis_names), axis_units(scen)
+    return SimRun(scen.name, entry, lab, res.summary(), t, q_lo, q_hi, r_mid, e_lo, e_hi, u_lo, u_hi, names, units)
 
 
 def compute(study, cfg, ctx, sections: dict | None = None, progress=None) -> Subsection:

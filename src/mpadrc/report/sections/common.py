@@ -269,12 +269,12 @@ def trajectory(scen, n: int):
 
 
 def point_text(names, point, units=None) -> str:
-    """``name=value unit`` for each axis of ``point``: angles (unit ``rad``, or without ``units`` axes named alpha,
-    beta, gamma) in degrees, other axes in their own unit (``units``: one per name; ``""`` or None: none shown)."""
+    """``name=value unit`` for each axis of ``point``: angles (an angle unit, ``rad``) in degrees, other axes in
+    their own unit (``units``: one per name; ``""`` or None: none shown)."""
     parts = []
     for k, (n, v) in enumerate(zip(names, point, strict=True)):
         u = units[k] if units is not None and k < len(units) else None
-        if (u is None and n in ("alpha", "beta", "gamma")) or (u is not None and angle_unit(u)):
+        if u is not None and angle_unit(u):
             parts.append(f"{n}={np.degrees(v):.3g} deg")
         elif u:
             parts.append(f"{n}={v:.4g} {u}")

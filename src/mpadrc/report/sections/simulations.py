@@ -146,7 +146,7 @@ class SimRun:
     error_hi: np.ndarray
     tau_lo: np.ndarray
     tau_hi: np.ndarray
-    axis_names: tuple[str, ...] = ("alpha", "beta", "gamma")
+    axis_names: tuple[str, ...] = ()
     axis_units: tuple[str, ...] | None = None
 
     @property
