@@ -1,5 +1,6 @@
-"""The fresh-process runner shared by the benchmarks that time whole processes (``bench_plant_cache.py``,
-``bench_stack.py``): run a child, time its wall clock, read the JSON object its last line prints."""
+"""What the benchmarks share: the fresh-process runner of those that time whole processes (``bench_plant_cache.py``,
+``bench_stack.py``: run a child, time its wall clock, read the JSON object its last line prints), the calibrated
+per-call timer of those that time one call (``bench_schema.py``, ``bench_typeset.py``) and the load line."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ import os
 import subprocess
 import sys
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 
@@ -29,4 +30,25 @@ def run_json_child(args: Sequence[str], env: Mapping[str, str], timeout: float =
         raise RuntimeError(f"child failed:\n{run.stderr[-3000:]}")
     out = json.loads(run.stdout.strip().splitlines()[-1])
     out["wall"] = wall
+    return out
+
+
+def per_call(fn: Callable[[], Any], repeats: int) -> list[float]:
+    """Seconds per call of ``fn``: ``repeats`` repeats of a loop calibrated to >= 20 ms."""
+    fn()
+    number = 1
+    while True:
+        t = time.perf_counter()
+        for _ in range(number):
+            fn()
+        dt = time.perf_counter() - t
+        if dt >= 0.02 or number >= 1 << 16:
+            break
+        number *= 4
+    out = [dt / number]
+    for _ in range(repeats - 1):
+        t = time.perf_counter()
+        for _ in range(number):
+            fn()
+        out.append((time.perf_counter() - t) / number)
     return out

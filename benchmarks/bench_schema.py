@@ -38,6 +38,8 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
+from _child import per_call
+
 from mpadrc import _validate as _v
 from mpadrc.config import read_toml, study_dirs
 from mpadrc.config import schema as sc
@@ -247,27 +249,6 @@ def large_cases(n: int) -> list[Case]:
         Case("scenario", f"generated: {n} more controllers, {n} waypoints", scen),
         Case("campaign", f"generated: 2 grid lists of {n}", camp, path.parent),
     ]
-
-
-def per_call(fn: Callable[[], Any], repeats: int) -> list[float]:
-    """Seconds per call of ``fn``: ``repeats`` repeats of a loop calibrated to >= 20 ms."""
-    fn()
-    number = 1
-    while True:
-        t = time.perf_counter()
-        for _ in range(number):
-            fn()
-        dt = time.perf_counter() - t
-        if dt >= 0.02 or number >= 1 << 16:
-            break
-        number *= 4
-    out = [dt / number]
-    for _ in range(repeats - 1):
-        t = time.perf_counter()
-        for _ in range(number):
-            fn()
-        out.append((time.perf_counter() - t) / number)
-    return out
 
 
 def timings(cases: list[Case], repeats: int, js: Any) -> None:

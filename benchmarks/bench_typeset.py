@@ -43,9 +43,11 @@ import platform
 import re
 import statistics
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
+
+from _child import per_call
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -69,27 +71,6 @@ def _load() -> str:
 def _spread(values: list[float], scale: float = 1e3, fmt: str = ".2f") -> str:
     v = [x * scale for x in values]
     return f"{statistics.median(v):{fmt}} ({min(v):{fmt}}-{max(v):{fmt}})"
-
-
-def per_call(fn: Callable[[], Any], repeats: int) -> list[float]:
-    """Seconds per call of ``fn``: ``repeats`` repeats of a loop calibrated to >= 20 ms."""
-    fn()
-    number = 1
-    while True:
-        t = time.perf_counter()
-        for _ in range(number):
-            fn()
-        dt = time.perf_counter() - t
-        if dt >= 0.02 or number >= 1 << 16:
-            break
-        number *= 4
-    out = [dt / number]
-    for _ in range(repeats - 1):
-        t = time.perf_counter()
-        for _ in range(number):
-            fn()
-        out.append((time.perf_counter() - t) / number)
-    return out
 
 
 # ---------------------------------------------------------------------------- 1. the corpus

@@ -40,6 +40,7 @@ __all__ = [
     "is_given",
     "plant_label",
     "plant_recipe",
+    "scenario_of",
     "scenario_with_plant",
     "shipment_for",
     "worker_document",
@@ -267,6 +268,21 @@ def scenario_with_plant(doc: Mapping[str, Any], plant: Any, source: str = "") ->
     spec = scen.plant_spec
     fields = {f.name: getattr(spec, f.name) for f in dataclasses.fields(spec)}
     return dataclasses.replace(scen, plant_spec=GivenPlantSpec(**fields, plant_name=plant_name(plant)))
+
+
+def scenario_of(doc: Mapping[str, Any], plant: Any, params: str | None, source: str = "") -> Any:
+    """The scenario of the document ``doc`` with its plant replaced by ``plant`` (an object of the plant protocol:
+    :func:`scenario_with_plant`; a ``[plant]`` table or ``--plant`` string: :func:`mpadrc.sim.scenario.with_plant`)
+    and/or its parameter set by ``params`` (not with a plant object, which has its own)."""
+    from mpadrc.sim.scenario import Scenario, with_plant
+
+    if plant is not None and not isinstance(plant, (str, Mapping)):
+        if params is not None:
+            raise InputError("params: a plant given as an object has its own parameters; build it with the set")
+        return scenario_with_plant(doc, plant, source=source)
+    if plant is not None or params is not None:
+        doc = with_plant(doc, plant, params)
+    return Scenario.from_dict(doc, source=source)
 
 
 def user_document(scenario: Any) -> dict[str, Any]:

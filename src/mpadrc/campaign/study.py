@@ -250,11 +250,6 @@ def gain_overrides(scenario: Any, entry: str, point: Sequence[tuple[str, Any]]) 
     return out
 
 
-def _is_plant_object(plant: Any) -> bool:
-    """Whether ``plant`` is a plant object (not a ``[plant]`` table or a ``--plant`` string)."""
-    return plant is not None and not isinstance(plant, (str, Mapping))
-
-
 def _scenario_of(
     scenario: Any, controllers: Any, plant: Any, params: str | None, base_dir: Path | None, source: str
 ) -> tuple[Any, str]:
@@ -287,7 +282,6 @@ def _scenario_of(
 def _scenario_from(doc: Mapping[str, Any], where: str, controllers: Any, plant: Any, params: str | None) -> Any:
     """The scenario of the document ``doc`` (from the file ``where``) with :meth:`CampaignStudy.create`'s
     ``controllers`` tables, ``plant`` and ``params``."""
-    from mpadrc.sim.scenario import Scenario, with_plant
 
     if isinstance(controllers, Mapping):
         tables = dict(doc.get("controllers", {}))
@@ -299,13 +293,7 @@ def _scenario_from(doc: Mapping[str, Any], where: str, controllers: Any, plant: 
                 )
             tables[entry] = given.document(dict(gains))
         doc = {**doc, "controllers": tables}
-    if _is_plant_object(plant):
-        if params is not None:
-            raise InputError("params: a plant given as an object has its own parameters; build it with the set")
-        return given.scenario_with_plant(doc, plant, source=where)
-    if plant is not None or params is not None:
-        doc = with_plant(doc, plant, params)
-    return Scenario.from_dict(doc, source=where)
+    return given.scenario_of(doc, plant, params, source=where)
 
 
 def _plant_label(scenario: Any) -> str:

@@ -45,7 +45,6 @@ __all__ = [
 ]
 
 
-
 def _fig(fig: Figure | None, size: tuple[float, float]) -> Figure:
     w, h = size
     if w > MAX_WIDTH_IN:  # keep the aspect, shown at natural size

@@ -470,7 +470,6 @@ def _scenario(item: Any, folder: Path, plant: Any, params: str | None) -> Scenar
     """One scenario of :meth:`ReportStudy.create`: ``item`` (a Scenario, a file relative to ``folder``, or a
     document) with ``plant`` (an object, a ``[plant]`` table or a ``--plant`` string) and ``params`` applied."""
     from mpadrc.campaign import given
-    from mpadrc.sim.scenario import with_plant
 
     if isinstance(item, (str, Path)):
         ref = resolve_relative(str(item), folder, "scenario file")
@@ -486,13 +485,7 @@ def _scenario(item: Any, folder: Path, plant: Any, params: str | None) -> Scenar
         doc, where = given.document(item), ""
     else:
         raise InputError(f"must be a Scenario, a scenario file or a scenario document, got {type(item).__name__}")
-    if plant is not None and not isinstance(plant, (str, Mapping)):
-        if params is not None:
-            raise InputError("params: a plant given as an object has its own parameters; build it with the set")
-        return given.scenario_with_plant(doc, plant, source=where)
-    if plant is not None or params is not None:
-        doc = with_plant(doc, plant, params)
-    return Scenario.from_dict(doc, source=where)
+    return given.scenario_of(doc, plant, params, source=where)
 
 
 #: The most work each grid of a study may ask for, in evaluations, and what one evaluation is: ``(cap, what one is,
