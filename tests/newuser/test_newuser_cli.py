@@ -339,4 +339,3 @@ def test_a_scenarios_plant_replaced_by_a_bad_inertia_is_named_as_the_plant(user,
     assert rc == 2 and err.count("\n") == 1, err
     assert err.startswith("mpadrc simulate: error: [plant] at [scenario] q0 = ") and "not positive definite" in err
     assert "[controllers." not in err
-

@@ -74,7 +74,7 @@ def _setup(scenario: str, controller: str | None):
     if controller is None:
         entries = [k for k, cfg in scen.controllers.items() if cfg["type"] == "mp-adrc"] or list(scen.controllers)
         if not entries:
-            raise InputError(f"bench: scenario {scenario!r} has no [controllers.NAME] entry")
+            raise InputError(f"scenario {scenario!r} has no [controllers.NAME] entry")
         controller = entries[0]
     ctrl = scen.controller(controller)
     plant = scen.plant()
@@ -82,7 +82,7 @@ def _setup(scenario: str, controller: str | None):
     wind = scen.wind if n_wind else None
     if wind is not None and not isinstance(wind, (sig.ConstantWind, sig.NoWind)):
         raise InputError(
-            f"bench: the python-control baseline takes a constant wind; scenario {scenario!r} has {type(wind).__name__}"
+            f"the python-control baseline takes a constant wind; scenario {scenario!r} has {type(wind).__name__}"
         )
     wind_velocity = np.zeros(n_wind)
     if isinstance(wind, sig.ConstantWind):
@@ -91,7 +91,7 @@ def _setup(scenario: str, controller: str | None):
     drive = {k: getattr(act, k) for k in ("bandwidth", "rate_limit", "bits", "resolution") if getattr(act, k)}
     if drive or np.any(np.asarray(act.delay) != 0) or scen.sensor is not None:
         raise InputError(
-            f"bench: the python-control baseline is a plain saturation; scenario {scenario!r} has an actuator "
+            f"the python-control baseline is a plain saturation; scenario {scenario!r} has an actuator "
             f"drive or a sensor ({', '.join(drive) or 'delay or sensor'})"
         )
     return plant, controller, ctrl, scen.reference, wind, wind_velocity, scen.noise, act, scen.Ts
@@ -155,8 +155,9 @@ def _python_control_loop(plant, ctrl, ref, wind_velocity, noise, tau_max, Ts, n_
         + [[f"ctrl.r_ddot[{i}]"] for i in range(n)]
         + [[f"meas.n[{i}]"] for i in range(n)]
     )
-    sys_ = control.interconnect(
+    sys_ = control.interconnect(  # the controller's extra outputs (ESO states, ...) are read by nobody: no warning
         [nl_plant, d, sat, meas],
+        check_unused=False,
         connections=conn,
         inplist=inplist,
         inputs=[f"r[{i}]" for i in range(n)]
@@ -233,7 +234,7 @@ def run_benchmark(
     short = simulate(plant, ctrl, ref, duration=pc_steps * Ts, record_every=1, **kw)
     if short.metrics.saturation_fraction > 0:
         raise InputError(
-            f"bench: the loop of scenario {scenario!r} saturates; the python-control baseline has no anti-windup "
+            f"the loop of scenario {scenario!r} saturates; the python-control baseline has no anti-windup "
             "(choose a scenario or controller that does not saturate)"
         )
     # python-control's output at t_k is the state at t_k, as recorded by the engine
