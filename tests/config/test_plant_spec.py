@@ -326,3 +326,13 @@ def test_a_bundled_name_offered_twice_is_refused_naming_both(tmp_path, monkeypat
         c.bundled_file("sim1")
     assert c.bundled_file("only-mine") == own / "only-mine.toml"
     assert c.bundled_file("two-link-arm") == c.analysis_dir() / "two-link-arm.toml"
+
+
+@pytest.mark.parametrize(
+    "factory, is_file",
+    [("arm.py:make_plant", True), ("plants/arm:make", True), ("mypkg.plants:make_plant", False)],
+)
+def test_a_factory_in_a_file_is_told_from_one_in_a_module(factory, is_file):
+    """What decides whether a campaign's workers load the factory's file (``given.shipment_for``)."""
+    assert parse_plant({"factory": factory}).factory_file is is_file
+    assert parse_plant({"name": "two-link-arm"}).factory_file is False

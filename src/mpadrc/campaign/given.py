@@ -302,12 +302,6 @@ def _sets_used(scenario: Any, extra: tuple[str | None, ...]) -> list[str | None]
     return list(dict.fromkeys(keys))
 
 
-def _file_factory(spec: PlantSpec) -> bool:
-    """Whether ``spec`` names a factory in a user's file (``FILE.py:FUNCTION``)."""
-    target = (spec.factory or "").rpartition(":")[0]
-    return spec.kind == "factory" and (target.endswith(".py") or "/" in target or "\\" in target)
-
-
 def shipment_for(scenario: Any, params_set: str | None, key: str) -> PlantShipment | None:
     """What the workers receive of ``scenario``'s plants: its own plant and those of ``params_set`` and of the sets
     its controllers name, built here (registered in this process under a token derived from ``key``, the study's
@@ -322,7 +316,7 @@ def shipment_for(scenario: Any, params_set: str | None, key: str) -> PlantShipme
         shipment = _REGISTRY[token]
         return shipment
     spec = scenario.plant_spec
-    if _file_factory(spec):
+    if spec.factory_file:
         return None
     plants = {s: scenario.plant(s) for s in _sets_used(scenario, (params_set, spec.params))}
     shipment = PlantShipment(token=f"study-{key[:32]}", plants=plants, table=spec.as_dict(), base_dir=spec.base_dir)

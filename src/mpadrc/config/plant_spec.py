@@ -110,6 +110,11 @@ class PlantSpec:
 
     # ------------------------------------------------------------------ views
     @property
+    def factory_file(self) -> bool:
+        """Whether the plant is built by a factory in a file (``FILE.py:FUNCTION``), not in an importable module."""
+        return self.kind == "factory" and _is_file(str(self.factory or "").rpartition(":")[0])
+
+    @property
     def label(self) -> str:
         """A short name: ``"two-link-arm kelly2005-pelican"``, ``"arm.py:make_plant"``, ``"linear n=2"``."""
         if self.kind == "linear":
@@ -238,6 +243,11 @@ def _where(exc: BaseException, path: Path | None) -> str:
     return f"{type(exc).__name__}{': ' + msg if msg else ''}{loc}"
 
 
+def _is_file(target: str) -> bool:
+    """Whether the part of ``TARGET:FUNCTION`` before the colon names a file (``.py``, or a path), not a module."""
+    return target.endswith(".py") or "/" in target or "\\" in target
+
+
 def _load_factory(spec: PlantSpec) -> Any:
     text = spec.factory
     assert text is not None, "a factory PlantSpec carries its factory"  # parse_plant sets it
@@ -245,7 +255,7 @@ def _load_factory(spec: PlantSpec) -> Any:
     w = f"{spec.where} factory"
     if not target or not func or not func.isidentifier():
         raise ConfigError(f"{w}: must be 'FILE.py:FUNCTION' or 'MODULE:FUNCTION', got {text!r}")
-    if target.endswith(".py") or "/" in target or "\\" in target:
+    if _is_file(target):
         path = Path(target)
         if not path.is_absolute():
             path = Path(spec.base_dir or ".") / path
